@@ -84,6 +84,11 @@ pub struct Frame {
     pub band_consts: Vec<BandConst>,
     pub tables: OpticsTables,
     pub bands: SpectralBands,
+    /// Toward the sun, and the refracted sun's propagation direction in water.
+    sun: [f64; 3],
+    sun_w: [f64; 3],
+    /// Fresnel reflectance of a flat surface for the sun.
+    r_sun: f64,
 }
 
 fn normalize(v: [f64; 3]) -> [f64; 3] {
@@ -193,15 +198,13 @@ impl Frame {
         };
         let f0 = |c: &[f64; 5]| undersea_optics::sky::perez(c, 0.0, sky.sun_zenith_rad);
         let pz = |c: &[f64; 5]| [[c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32], [c[4] as f32, 0.0, 0.0, 0.0]];
-        let cam = &scene.camera;
-        let [fwd, right, up] = camera_basis(cam.yaw_deg, cam.pitch_deg);
         let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
         let surface = &scene.water.surface;
         let params = FrameParams {
-            camera_pos: v4(cam.position_m, (cam.vfov_deg.to_radians() / 2.0).tan()),
-            camera_fwd: v4(fwd, 0.0),
-            camera_right: v4(right, 0.0),
-            camera_up: v4(up, 0.0),
+            camera_pos: [0.0; 4],
+            camera_fwd: [0.0; 4],
+            camera_right: [0.0; 4],
+            camera_up: [0.0; 4],
             sun_dir: v4(sun, SUN_ANGULAR_RADIUS_RAD.cos()),
             sun_dir_water: v4(sun_w, cos_w),
             image: [r.width, r.height, nb as u32, r.march_steps],
@@ -233,9 +236,31 @@ impl Frame {
                 _pad: 0.0,
             })
             .collect();
-        let mut params = params;
-        let caustics = if scene.caustics.surface && surface.wind_mps > 0.0 {
-            use crate::passes::caustics::{CausticsSetup, PhotonParams, SplatParams};
+        let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun };
+        frame.set_view(scene);
+        Ok(frame)
+    }
+
+    /// The camera and the caustics setup (the photon grid follows the camera's
+    /// wave period): what changes when only `scene.camera` moved.
+    pub fn set_view(&mut self, scene: &Scene) {
+        let cam = &scene.camera;
+        let [fwd, right, up] = camera_basis(cam.yaw_deg, cam.pitch_deg);
+        let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
+        let params = &mut self.params;
+        params.camera_pos = v4(cam.position_m, (cam.vfov_deg.to_radians() / 2.0).tan());
+        params.camera_fwd = v4(fwd, 0.0);
+        params.camera_right = v4(right, 0.0);
+        params.camera_up = v4(up, 0.0);
+        let (sun, sun_w, r_sun) = (self.sun, self.sun_w, self.r_sun);
+        let cos_w = -sun_w[1];
+        let n_w = scene.water.ior;
+        let surface = &scene.water.surface;
+        let t = &scene.terrain;
+        params.caustics = [0.0, 0.0, surface.patch_m as f32, 0.0];
+        params.caustics_volume = [0.0; 4];
+        self.caustics = if scene.caustics.surface && surface.wind_mps > 0.0 {
+            use crate::passes::caustics::{CausticsSetup, PhotonParams, SplatParams, VolumeParams};
             let l = surface.patch_m;
             let origin = [(cam.position_m[0] / l).floor() * l, (cam.position_m[2] / l).floor() * l];
             // A flat surface shifts the pattern by the refracted sun's horizontal run to the base depth.
@@ -243,39 +268,49 @@ impl Frame {
             let map_origin = [origin[0] + sun_w[0] * run, origin[1] + sun_w[2] * run];
             params.caustics = [map_origin[0] as f32, map_origin[1] as f32, l as f32, 1.0];
             let sun4 = [sun[0] as f32, sun[1] as f32, sun[2] as f32, n_w as f32];
-            let grid = [origin[0] as f32, origin[1] as f32, l as f32, scene.caustics.photon_grid as f32];
+            let t_flat = (1.0 - r_sun) as f32;
             let c = &scene.caustics;
             let slices = if c.volume { c.volume_slices } else { 0 };
             let spacing = c.volume_depth_m / c.volume_slices.max(1) as f64;
             params.caustics_volume = [origin[0] as f32, origin[1] as f32, spacing as f32, slices as f32];
-            let splat = |origin_xz: [f64; 2], layer: u32| SplatParams {
-                sun_dir: [sun4[0], sun4[1], sun4[2], (1.0 - r_sun) as f32],
-                grid,
-                limits: [c.max_compression as f32, origin_xz[0] as f32, origin_xz[1] as f32, layer as f32],
+            let grid = |cells: u32| [origin[0] as f32, origin[1] as f32, l as f32, cells as f32];
+            let photon_params = |cells: u32| PhotonParams {
+                sun_dir: sun4,
+                grid: grid(cells),
+                ocean: [surface.resolution as f32, 0.0, 0.0, 0.0],
+                terrain_a: params.terrain,
+                terrain_b: [t.rock_radius_m as f32, t.seed as f32, (t.kind == TerrainKind::Sdf) as u32 as f32, 0.0],
             };
-            let mut splat_params = vec![splat(map_origin, 0)];
-            for k in 1..=slices {
-                let run = k as f64 * spacing / cos_w;
-                splat_params.push(splat([origin[0] + sun_w[0] * run, origin[1] + sun_w[2] * run], k));
-            }
+            let volume_params = (1..=slices)
+                .map(|k| {
+                    let depth = k as f64 * spacing;
+                    let run = depth / cos_w;
+                    VolumeParams {
+                        sun_dir: [sun4[0], sun4[1], sun4[2], t_flat],
+                        grid: grid(c.volume_photon_grid),
+                        tess: [c.volume_tessellation as f32, c.max_compression as f32, depth as f32, (l / c.volume_map_resolution as f64) as f32],
+                        map: [(origin[0] + sun_w[0] * run) as f32, (origin[1] + sun_w[2] * run) as f32, 0.0, 0.0],
+                        camera: [0.0; 4],
+                    }
+                })
+                .collect();
             Some(CausticsSetup {
-                photon_params: PhotonParams {
-                    sun_dir: sun4,
-                    grid,
-                    ocean: [surface.resolution as f32, 0.0, spacing as f32, slices as f32],
-                    terrain_a: params.terrain,
-                    terrain_b: [t.rock_radius_m as f32, t.seed as f32, (t.kind == TerrainKind::Sdf) as u32 as f32, 0.0],
-                },
-                splat_params,
+                photon_params: photon_params(c.photon_grid),
+                splat_params: SplatParams { sun_dir: [sun4[0], sun4[1], sun4[2], t_flat], grid: grid(c.photon_grid), limits: [c.max_compression as f32, map_origin[0] as f32, map_origin[1] as f32, 0.0] },
+                beam_params: photon_params(c.volume_photon_grid * c.volume_tessellation),
+                volume_params,
                 map_origin_xz: map_origin,
                 period_m: l,
                 slices,
                 slice_spacing_m: spacing,
                 volume_resolution: c.volume_map_resolution,
+                photon_grid: c.photon_grid,
+                map_resolution: c.map_resolution,
+                volume_grid: c.volume_photon_grid,
+                tessellation: c.volume_tessellation,
             })
         } else {
             None
         };
-        Ok(Self { params, caustics, band_consts, tables, bands })
     }
 }

@@ -18,33 +18,8 @@ pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, G
 
 /// Reads a 2-D `Rgba32Float` texture as rows of texels.
 pub fn read_rgba32f_texture(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<[f32; 4]>, GpuError> {
-    let (w, h) = (texture.width(), texture.height());
-    let unpadded = w as u64 * 16;
-    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
-    let padded = unpadded.div_ceil(align) * align;
-    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("texture readback"),
-        size: padded * h as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("texture readback") });
-    enc.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded as u32), rows_per_image: Some(h) },
-        },
-        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-    );
-    ctx.queue.submit([enc.finish()]);
-    let bytes = read_buffer(ctx, &buffer)?;
-    let mut out = Vec::with_capacity((w * h) as usize);
-    for row in bytes.chunks_exact(padded as usize) {
-        let texels: &[[f32; 4]] = bytemuck::cast_slice(&row[..unpadded as usize]);
-        out.extend_from_slice(texels);
-    }
-    Ok(out)
+    let bytes = read_texel_rows(ctx, texture, 0, 0, 16)?;
+    Ok(bytes.chunks_exact(16).map(|c| std::array::from_fn(|k| f32::from_le_bytes([c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]]))).collect())
 }
 
 /// IEEE 754 half → f32.
@@ -80,13 +55,26 @@ pub fn read_r16f_level(ctx: &GpuContext, texture: &wgpu::Texture, level: u32) ->
     read_r16f_at(ctx, texture, level, 0)
 }
 
-/// The same for mip level `level` of array layer `layer`.
-pub fn read_r16f_at(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u32) -> Result<Vec<f32>, GpuError> {
+/// Mip level `level` of array layer `layer` of a single-channel `R16Float`
+/// or `R32Float` texture as f32, row-major.
+pub fn read_r_at(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u32) -> Result<Vec<f32>, GpuError> {
+    match texture.format() {
+        wgpu::TextureFormat::R16Float => read_r16f_at(ctx, texture, level, layer),
+        wgpu::TextureFormat::R32Float => {
+            let bytes = read_texel_rows(ctx, texture, level, layer, 4)?;
+            Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+        }
+        f => Err(GpuError::Readback(format!("read_r_at: unsupported format {f:?}"))),
+    }
+}
+
+/// The bytes of one mip level and layer, rows unpadded.
+fn read_texel_rows(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u32, texel_bytes: u64) -> Result<Vec<u8>, GpuError> {
     let (w, h) = ((texture.width() >> level).max(1), (texture.height() >> level).max(1));
-    let unpadded = w as u64 * 2;
+    let unpadded = w as u64 * texel_bytes;
     let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
     let padded = unpadded.div_ceil(align) * align;
-    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor { label: Some("r16f readback"), size: padded * h as u64, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
+    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor { label: Some("texture readback"), size: padded * h as u64, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo { texture, mip_level: level, origin: wgpu::Origin3d { x: 0, y: 0, z: layer }, aspect: wgpu::TextureAspect::All },
@@ -95,11 +83,17 @@ pub fn read_r16f_at(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer
     );
     ctx.queue.submit([enc.finish()]);
     let bytes = read_buffer(ctx, &buffer)?;
-    let mut out = Vec::with_capacity((w * h) as usize);
+    let mut out = Vec::with_capacity((unpadded * h as u64) as usize);
     for row in bytes.chunks_exact(padded as usize) {
-        out.extend(row[..unpadded as usize].chunks_exact(2).map(|c| f16_to_f32(u16::from_le_bytes([c[0], c[1]]))));
+        out.extend_from_slice(&row[..unpadded as usize]);
     }
     Ok(out)
+}
+
+/// The same for mip level `level` of array layer `layer`.
+pub fn read_r16f_at(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u32) -> Result<Vec<f32>, GpuError> {
+    let bytes = read_texel_rows(ctx, texture, level, layer, 2)?;
+    Ok(bytes.chunks_exact(2).map(|c| f16_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect())
 }
 
 #[cfg(test)]

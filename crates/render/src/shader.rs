@@ -8,6 +8,7 @@ const LIBRARY: &[(&str, &str)] = &[
     ("lib/terrain.wgsl", include_str!("shaders/lib/terrain.wgsl")),
     ("lib/ocean.wgsl", include_str!("shaders/lib/ocean.wgsl")),
     ("lib/caustics.wgsl", include_str!("shaders/lib/caustics.wgsl")),
+    ("lib/photon.wgsl", include_str!("shaders/lib/photon.wgsl")),
 ];
 
 /// Expands the includes of `source`. Unknown includes are an error naming the file.

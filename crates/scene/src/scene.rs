@@ -43,11 +43,23 @@ pub struct Caustics {
     pub volume_depth_m: f64,
     /// Texels per side of each slice.
     pub volume_map_resolution: u32,
+    /// Photons per side of the coarse beam grid of the volumetric caustics
+    /// (each beam is then tessellated adaptively, up to `volume_tessellation`).
+    pub volume_photon_grid: u32,
+    /// Most subdivisions per side of one beam (1 = no tessellation).
+    pub volume_tessellation: u32,
+    /// Temporal accumulation: frames in the caustics history (1 = off). Each
+    /// frame jitters the photon grid; a still view converges to the map of a
+    /// grid √N finer, moving waves clamp the history to the current frame.
+    pub temporal_frames: u32,
+    /// Edge-aware (depth/normal) spatial filter of the floor caustics on
+    /// screen: radius in pixels (0 = off).
+    pub denoise_radius_px: u32,
 }
 
 impl Default for Caustics {
     fn default() -> Self {
-        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256 }
+        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, temporal_frames: 8, denoise_radius_px: 2 }
     }
 }
 
@@ -222,6 +234,9 @@ pub const TIME_S: Limit = Limit::closed(-1e7, 1e7, "s");
 pub const PHOTON_GRID: Limit = Limit::closed(8.0, 2048.0, "photons per side");
 pub const MAP_RESOLUTION: Limit = Limit::closed(16.0, 4096.0, "texels per side");
 pub const MAX_COMPRESSION: Limit = Limit::closed(1.0, 10000.0, "");
+pub const VOLUME_TESSELLATION: Limit = Limit::closed(1.0, 8.0, "subdivisions per side");
+pub const TEMPORAL_FRAMES: Limit = Limit::closed(1.0, 256.0, "frames");
+pub const DENOISE_RADIUS_PX: Limit = Limit::closed(0.0, 8.0, "pixels");
 pub const VOLUME_SLICES: Limit = Limit::closed(1.0, 64.0, "slices");
 pub const VOLUME_DEPTH_M: Limit = Limit::above(0.0, 1000.0, "m");
 
@@ -263,6 +278,13 @@ impl Scene {
         VOLUME_SLICES.check("caustics.volume_slices", self.caustics.volume_slices as f64)?;
         VOLUME_DEPTH_M.check("caustics.volume_depth_m", self.caustics.volume_depth_m)?;
         MAP_RESOLUTION.check("caustics.volume_map_resolution", self.caustics.volume_map_resolution as f64)?;
+        PHOTON_GRID.check("caustics.volume_photon_grid", self.caustics.volume_photon_grid as f64)?;
+        VOLUME_TESSELLATION.check("caustics.volume_tessellation", self.caustics.volume_tessellation as f64)?;
+        if !self.caustics.volume_tessellation.is_power_of_two() {
+            return Err(ValidationError::Invalid { field: "caustics.volume_tessellation".into(), message: format!("must be 1, 2, 4 or 8 (a power of two), got {}", self.caustics.volume_tessellation) }.into());
+        }
+        TEMPORAL_FRAMES.check("caustics.temporal_frames", self.caustics.temporal_frames as f64)?;
+        DENOISE_RADIUS_PX.check("caustics.denoise_radius_px", self.caustics.denoise_radius_px as f64)?;
         let r = &self.render;
         IMAGE_SIZE.check("render.width", r.width as f64)?;
         IMAGE_SIZE.check("render.height", r.height as f64)?;

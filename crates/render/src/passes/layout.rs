@@ -17,10 +17,10 @@ pub fn texture(binding: u32, visibility: wgpu::ShaderStages, view_dimension: wgp
 
 /// A write-only `Rgba32Float` storage texture for compute at `binding`.
 pub fn storage_texture_rgba32f(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format: wgpu::TextureFormat::Rgba32Float, view_dimension: wgpu::TextureViewDimension::D2 },
-        count: None,
-    }
+    storage_texture(binding, wgpu::TextureFormat::Rgba32Float, wgpu::TextureViewDimension::D2)
+}
+
+/// A write-only storage texture of `format` for compute at `binding`.
+pub fn storage_texture(binding: u32, format: wgpu::TextureFormat, view_dimension: wgpu::TextureViewDimension) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension }, count: None }
 }

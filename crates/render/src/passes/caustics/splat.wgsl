@@ -1,16 +1,17 @@
-// Caustics steps 3–4: every photon-grid triangle carries the sun's flux through
-// its specular (surface) triangle to its caustic (floor) triangle; the
-// compression ratio A_specular / A_caustic, with the Fresnel transmittance and
-// relative to a flat surface, is splatted over the caustic triangle by
-// rasterisation with additive blending. A flat surface maps each grid triangle
-// to a translated copy: C = 1 everywhere. Overlaps (folds) add up.
+// Caustics steps 3–4 on the floor: every photon-grid triangle carries the
+// sun's flux through its specular (surface) triangle to its caustic (floor)
+// triangle; the compression ratio A_specular / A_caustic, with the Fresnel
+// transmittance and relative to a flat surface, is splatted over the caustic
+// triangle by rasterisation with additive blending. A flat surface maps each
+// grid triangle to a translated copy: C = 1 everywhere. Overlaps (folds) add up.
+#include "lib/photon.wgsl"
 
 struct SplatParams {
     // toward the sun; w: Fresnel transmittance of a flat surface for the sun
     sun_dir: vec4<f32>,
     // origin x, origin z, period L [m], photon grid G
     grid: vec4<f32>,
-    // max compression (clamp), map origin x, map origin z, target layer
+    // max compression (clamp), map origin x, map origin z, unused
     limits: vec4<f32>,
 }
 
@@ -21,7 +22,7 @@ struct Photon {
 
 @group(0) @binding(0) var<uniform> params: SplatParams;
 @group(0) @binding(1) var<storage, read> photons: array<Photon>;
-// (x, z, valid, _) per photon and target layer (photons.wgsl)
+// (x, z, valid, _) per photon on the floor (photons.wgsl)
 @group(0) @binding(2) var<storage, read> targets: array<vec4<f32>>;
 
 struct VertexOut {
@@ -50,12 +51,10 @@ fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> Verte
     let a = photons[ia];
     let b = photons[ib];
     let c = photons[ic];
-    let base = u32(params.limits.w) * (g + 1u) * (g + 1u);
-    let qa = targets[base + ia];
-    let qb = targets[base + ib];
-    let qc = targets[base + ic];
-    let me = targets[base + photon_index(cell, corner, g)];
-    var out: VertexOut;
+    let qa = targets[ia];
+    let qb = targets[ib];
+    let qc = targets[ic];
+    let me = targets[photon_index(cell, corner, g)];
     let l = params.grid.z;
     // Specular triangle projected on the plane perpendicular to the sun, and the
     // horizontal area of the grid triangle (what a flat surface would have).
@@ -67,15 +66,12 @@ fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> Verte
     let e2 = qc.xy - qa.xy;
     let a_caustic = abs(e1.x * e2.y - e1.y * e2.x) * 0.5;
     let t = (a.surface.w + b.surface.w + c.surface.w) / 3.0;
-    // Flux relative to a flat surface, per unit floor area relative to the flat footprint.
-    let flux = t * a_perp / (params.sun_dir.w * s.y * a_grid);
-    var factor = min(flux * a_grid / max(a_caustic, 1e-12), params.limits.x);
     let landed = qa.z * qb.z * qc.z;
-    factor *= landed;
-    out.factor = factor;
-    // Periodic map: draw at the 3×3 offsets −L, 0, +L (instance ii).
-    let off = vec2<f32>(f32(ii % 3u) - 1.0, f32(ii / 3u) - 1.0) * l;
-    let uv = (me.xy + off - params.limits.yz) / l;
+    var out: VertexOut;
+    out.factor = beam_factor(t, a_perp, a_grid, a_caustic, params.sun_dir.w, s.y, params.limits.x) * landed;
+    // Periodic map: the triangle moved into the period, drawn at 4 offsets.
+    let shift = period_shift(min(qa.xy, min(qb.xy, qc.xy)), params.limits.yz, l) + wrap_offset(ii, l);
+    let uv = (me.xy + shift - params.limits.yz) / l;
     out.clip = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
     if (landed < 0.5) {
         out.clip = vec4<f32>(-2.0, -2.0, 0.0, 1.0);

@@ -29,6 +29,10 @@ pub struct WaterPass {
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
     pub output: wgpu::Texture,
+    /// The primary floor's sun term without caustics (XYZ) and the caustic factor applied (w).
+    pub floor_sun: wgpu::Texture,
+    /// The primary floor's normal (xyz) and distance from the camera along the path (w; 0 = no floor).
+    pub floor_geometry: wgpu::Texture,
     width: u32,
     height: u32,
 }
@@ -72,6 +76,8 @@ impl WaterPass {
                     layout::texture(11, c, d2),
                     layout::texture(12, c, d2),
                     layout::texture(13, c, wgpu::TextureViewDimension::D2Array),
+                    layout::storage_texture_rgba32f(14),
+                    layout::storage_texture_rgba32f(15),
                 ],
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -97,17 +103,19 @@ impl WaterPass {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let output = d.create_texture(&wgpu::TextureDescriptor {
-                label: Some("water xyz"),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            Self { pipeline, probe_pipeline, layout, params, output, width, height }
+            let image = |label: &str| {
+                d.create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba32Float,
+                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                })
+            };
+            Self { pipeline, probe_pipeline, layout, params, output: image("water xyz"), floor_sun: image("floor sun"), floor_geometry: image("floor geometry"), width, height }
         })
     }
 
@@ -154,6 +162,8 @@ impl WaterPass {
 
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, inputs: &WaterInputs, timer: Option<&mut GpuTimer>) {
         let out_view = self.output.create_view(&Default::default());
+        let sun_view = self.floor_sun.create_view(&Default::default());
+        let geo_view = self.floor_geometry.create_view(&Default::default());
         let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("water"),
             layout: &self.layout,
@@ -170,6 +180,8 @@ impl WaterPass {
                 wgpu::BindGroupEntry { binding: 11, resource: wgpu::BindingResource::TextureView(inputs.surface_normal) },
                 wgpu::BindGroupEntry { binding: 12, resource: wgpu::BindingResource::TextureView(inputs.caustics_map) },
                 wgpu::BindGroupEntry { binding: 13, resource: wgpu::BindingResource::TextureView(inputs.caustics_volume) },
+                wgpu::BindGroupEntry { binding: 14, resource: wgpu::BindingResource::TextureView(&sun_view) },
+                wgpu::BindGroupEntry { binding: 15, resource: wgpu::BindingResource::TextureView(&geo_view) },
             ],
         });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("water"));

@@ -67,6 +67,10 @@ struct BandConst {
 @group(0) @binding(4) var ocean_disp: texture_2d<f32>;
 @group(0) @binding(5) var ocean_normal: texture_2d<f32>;
 @group(0) @binding(6) var out_xyz: texture_storage_2d<rgba32float, write>;
+// For the caustics denoiser: the primary floor's sun term without caustics (XYZ)
+// and the factor applied (w); the floor normal and its distance (w, 0 = none).
+@group(0) @binding(14) var out_floor_sun: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(15) var out_floor_geometry: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(7) var<storage, read> bands: array<BandConst>;
 // G-buffer of the rasterised surface mesh: world position (w = 1 where hit) and normal.
 @group(0) @binding(10) var surface_position: texture_2d<f32>;
@@ -312,10 +316,21 @@ fn step_optical_depth(tau0: f32, tau1: f32, sigma_t_mid: f32, z0: f32, z1: f32, 
 struct Segment {
     radiance: array<f32, MAX_BANDS>,
     transmittance: array<f32, MAX_BANDS>,
+    // The floor's direct-sun term as seen at o without the caustic factor (XYZ),
+    // the factor applied, the floor normal and the distance from the camera
+    // (0: no floor) — what the screen-space caustics filter needs.
+    floor_sun_xyz: vec3<f32>,
+    floor_c: f32,
+    floor_n: vec3<f32>,
+    floor_t: f32,
 }
 
 fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps: u32, t_offset: f32) -> Segment {
     var seg: Segment;
+    seg.floor_sun_xyz = vec3<f32>(0.0);
+    seg.floor_c = 1.0;
+    seg.floor_n = vec3<f32>(0.0);
+    seg.floor_t = 0.0;
     let nb = frame.image.z;
     for (var b = 0u; b < nb; b += 1u) {
         seg.radiance[b] = 0.0;
@@ -382,13 +397,17 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         let footprint_t = t_offset + t_end;
         let n = terrain_normal(p);
         let rock = terrain_sdf(p).y;
-        var vis = sun_visibility(p);
+        let vis = sun_visibility(p);
+        var c = 1.0;
         if (frame.caustics.w > 0.5) {
             // Pixel footprint on the floor: distance × pixel angle / |cos| of the view incidence.
             let pixel_angle = 2.0 * frame.camera_pos.w / f32(frame.image.y);
             let footprint = footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2);
-            vis *= caustic_factor_filtered(caustics_map, frame.caustics.xy, frame.caustics.z, p.xz, footprint);
+            c = caustic_factor_filtered(caustics_map, frame.caustics.xy, frame.caustics.z, p.xz, footprint);
         }
+        seg.floor_c = c;
+        seg.floor_n = n;
+        seg.floor_t = footprint_t;
         let z = -p.y;
         let l_sun = -frame.sun_dir_water.xyz;
         for (var b = 0u; b < nb; b += 1u) {
@@ -397,7 +416,9 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             let e_sun = bands[b].ed_sun_below / cos_w * att * max(0.0, dot(n, l_sun)) * vis;
             let e_sky = bands[b].ed_sky_below * att * 0.5 * (1.0 + n.y);
             let rho = bands[b].albedo * mix(1.0, 0.45, rock);
-            seg.radiance[b] += seg.transmittance[b] * rho / PI * (e_sun + e_sky);
+            let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
+            seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
+            seg.radiance[b] += l_sun_floor * c + seg.transmittance[b] * rho / PI * e_sky;
         }
     }
     return seg;
@@ -537,8 +558,14 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var b = 0u; b < nb; b += 1u) {
         through[b] = 1.0;
     }
+    var aux_sun = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    var aux_geo = vec4<f32>(0.0);
     for (var j = 0u; j < jobs; j += 1u) {
         let seg = water_ray(job_o[j], job_d[j], job_steps[j], job_limit[j], job_offset[j]);
+        if (j == 0u) {
+            aux_sun = vec4<f32>(job_weight[0] * seg.floor_sun_xyz, seg.floor_c);
+            aux_geo = vec4<f32>(seg.floor_n, seg.floor_t);
+        }
         for (var b = 0u; b < nb; b += 1u) {
             radiance[b] += job_weight[j] * through[b] * seg.radiance[b];
         }
@@ -553,7 +580,10 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     let xyz = to_xyz(radiance);
-    textureStore(out_xyz, vec2<i32>(i32(gid.x), i32(gid.y)), vec4<f32>(xyz, 1.0));
+    let pix = vec2<i32>(i32(gid.x), i32(gid.y));
+    textureStore(out_xyz, pix, vec4<f32>(xyz, 1.0));
+    textureStore(out_floor_sun, pix, aux_sun);
+    textureStore(out_floor_geometry, pix, aux_geo);
 }
 
 // ---- probe: the table look-ups above, exposed for tests against the CPU -------

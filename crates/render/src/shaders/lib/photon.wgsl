@@ -1,0 +1,57 @@
+// One photon of the caustics photon grid: the sun's light entering the water
+// at the surface point above the undisplaced grid point x0 (steps 1–2 of
+// thesis §6.2.1). Shared by the floor photons (photons.wgsl) and the
+// tessellated beams of the volumetric caustics (volume.wgsl).
+#include "lib/optics.wgsl"
+#include "lib/ocean.wgsl"
+
+struct SurfacePhoton {
+    // displaced surface point [m]
+    p: vec3<f32>,
+    // Fresnel transmittance of the sun at this point (0 when the sun is behind the facet)
+    transmittance: f32,
+    // refracted propagation direction in water (unit, downward)
+    dir: vec3<f32>,
+}
+
+// `to_sun` is the unit vector toward the sun, `ior` the water's index; the
+// ocean textures have n texels over period_m; flat_surface skips them.
+fn surface_photon(disp: texture_2d<f32>, nrm: texture_2d<f32>, x0: vec2<f32>, period_m: f32, n: i32, flat_surface: bool, to_sun: vec3<f32>, ior: f32) -> SurfacePhoton {
+    var p = vec3<f32>(x0.x, 0.0, x0.y);
+    var nn = vec3<f32>(0.0, 1.0, 0.0);
+    if (!flat_surface) {
+        let d = ocean_bilinear(disp, x0, period_m, n);
+        p = vec3<f32>(x0.x + d.x, d.y, x0.y + d.z);
+        nn = normalize(ocean_bilinear(nrm, x0, period_m, n).xyz);
+    }
+    let cos_i = max(dot(to_sun, nn), 0.0);
+    let eta = 1.0 / ior;
+    let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+    var out: SurfacePhoton;
+    out.p = p;
+    out.transmittance = select(1.0 - fresnel(cos_i, 1.0, ior), 0.0, cos_i <= 0.0);
+    out.dir = normalize(-eta * to_sun + (eta * cos_i - sqrt(max(k, 0.0))) * nn);
+    return out;
+}
+
+// Shift of a caustic triangle whose bounding box starts at q_min into the map
+// period [origin, origin + period)²: after it, the triangle (smaller than a
+// period) can only cross the +x and +z borders, so instances 0–3 of
+// `wrap_offset` cover every wrapped copy.
+fn period_shift(q_min: vec2<f32>, origin: vec2<f32>, period_m: f32) -> vec2<f32> {
+    return -floor((q_min - origin) / period_m) * period_m;
+}
+
+// Instance ii (0–3) of a periodic splat: offsets 0, −L along x, z and both.
+fn wrap_offset(ii: u32, period_m: f32) -> vec2<f32> {
+    return -vec2<f32>(f32(ii & 1u), f32(ii >> 1u)) * period_m;
+}
+
+// Caustic factor of one beam triangle (step 3): flux relative to a flat
+// surface (Fresnel transmittance t, projected specular area a_perp of a
+// triangle of horizontal grid area a_grid; flat transmittance t_flat for the
+// sun at cos_s) over its cross-section's horizontal area a_caustic, clamped.
+fn beam_factor(t: f32, a_perp: f32, a_grid: f32, a_caustic: f32, t_flat: f32, cos_s: f32, max_compression: f32) -> f32 {
+    let flux = t * a_perp / (t_flat * cos_s * a_grid);
+    return min(flux * a_grid / max(a_caustic, 1e-12), max_compression);
+}
