@@ -51,6 +51,9 @@ pub struct FrameParams {
     pub caustics: [f32; 4],
     /// Volumetric caustics: photon-grid origin x, z [m], slice spacing [m], slices (0 = off).
     pub caustics_volume: [f32; 4],
+    /// View-ray march offset of this frame in [0, 1), per-pixel scramble (0 or 1),
+    /// shaft fade for steps longer than the slice spacing (1 without temporal accumulation, else 0), unused.
+    pub jitter: [f32; 4],
 }
 
 /// Per-band constants (WGSL `BandConst`, a storage buffer indexed by band).
@@ -219,6 +222,7 @@ impl Frame {
             zenith2: [f0(&sky.coeffs[1]) as f32, f0(&sky.coeffs[2]) as f32, surface.resolution as f32, 0.0],
             caustics: [0.0, 0.0, surface.patch_m as f32, 0.0],
             caustics_volume: [0.0; 4],
+            jitter: [0.0; 4],
         };
         let band_consts = (0..nb)
             .map(|b| BandConst {

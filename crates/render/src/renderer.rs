@@ -2,12 +2,12 @@
 //! that keeps them (and the caustics history) from frame to frame.
 //!
 //! 1. `ocean_fft` — the surface at `render.time_s` (first cascade).
-//! 2. `caustics` — photons traced to the floor and the beams' slices, splatted,
-//!    accumulated over frames (temporal half of the denoiser).
+//! 2. `caustics` — photons traced to the floor and the beams' slices, splatted.
 //! 3. `surface_mesh` — the displaced surface rasterised into a G-buffer.
 //! 4. `water` — camera rays through surface, water volume, terrain and sky → XYZ
 //!    (and the floor's sun term, depth and normal for the next pass).
 //! 5. `caustics_denoise` — edge-aware spatial filter of the floor caustics.
+//! 6. `temporal` — accumulation over frames (jittered march, reprojected, clamped).
 //!
 //! Tone mapping to sRGB is done on the CPU after readback ([`crate::tonemap`]).
 
@@ -18,10 +18,11 @@ use undersea_scene::Scene;
 
 use crate::context::{GpuContext, GpuError};
 use crate::frame::Frame;
-use crate::passes::caustics::{r2_offset, CausticsPass, CausticsSetup, FrameJitter};
+use crate::passes::caustics::{BeamView, CausticsPass};
 use crate::passes::caustics_denoise::DenoisePass;
 use crate::passes::ocean_fft::OceanFftPass;
 use crate::passes::surface_mesh::{clip_from_world, SurfaceMeshPass};
+use crate::passes::temporal::{blend_weight, march_offset, TemporalPass};
 use crate::passes::water::{Probe, WaterInputs, WaterPass};
 use crate::timing::GpuTimer;
 
@@ -55,14 +56,12 @@ impl Renderer {
         Self { ctx }
     }
 
-    /// Renders `scene` as a still: the caustics accumulated over
-    /// `caustics.temporal_frames` jittered frames, then one image.
+    /// Renders `scene` as a still (`render.still_frames` frames accumulated).
     pub fn render(&self, scene: &Scene) -> Result<RenderOutput, GpuError> {
         RenderSession::new(self.ctx.clone(), scene)?.render_still()
     }
 
-    /// Runs the ocean and caustics passes only (accumulated as for a still)
-    /// and reads the caustics map back (row-major, `caustics.map_resolution`²);
+    /// Runs the ocean and caustics passes only and reads the caustics map back (row-major, `caustics.map_resolution`²);
     /// `None` when caustics are off.
     pub fn caustics_map(&self, scene: &Scene) -> Result<Option<Vec<f32>>, GpuError> {
         self.caustics_map_level(scene, 0)
@@ -70,24 +69,21 @@ impl Renderer {
 
     /// As [`Self::caustics_map`], for mip level `level` of the prefiltered map.
     pub fn caustics_map_level(&self, scene: &Scene, level: u32) -> Result<Option<Vec<f32>>, GpuError> {
-        self.caustics_texture(scene, |ctx, c| crate::readback::read_r_at(ctx, c.map(), level, 0))
+        self.caustics_texture(scene, |s| s.read_caustics_map(level))
     }
 
     /// Slice `layer` (0-based, depth (layer + 1) · spacing) of the volumetric caustics.
     pub fn caustics_volume_slice(&self, scene: &Scene, layer: u32) -> Result<Option<Vec<f32>>, GpuError> {
-        self.caustics_texture(scene, |ctx, c| crate::readback::read_r_at(ctx, c.volume(), 0, layer))
+        self.caustics_texture(scene, |s| s.read_volume_slice(layer))
     }
 
-    fn caustics_texture(&self, scene: &Scene, read: impl Fn(&GpuContext, &CausticsPass) -> Result<Vec<f32>, GpuError>) -> Result<Option<Vec<f32>>, GpuError> {
+    fn caustics_texture(&self, scene: &Scene, read: impl Fn(&RenderSession) -> Result<Option<Vec<f32>>, GpuError>) -> Result<Option<Vec<f32>>, GpuError> {
         let mut s = RenderSession::new(self.ctx.clone(), scene)?;
-        if s.res.caustics.is_none() {
+        if s.caustics().is_none() {
             return Ok(None);
         }
-        for _ in 0..scene.caustics.temporal_frames {
-            s.encode_frame(false)?;
-        }
-        s.ctx.wait()?;
-        Ok(Some(read(&s.ctx, s.res.caustics.as_ref().expect("checked above"))?))
+        s.step_caustics()?;
+        read(&s)
     }
 
     /// The water shader's table look-ups for `probes` (see [`WaterPass::probe`]).
@@ -108,6 +104,8 @@ pub struct FrameResources {
     pub mesh: SurfaceMeshPass,
     pub caustics: Option<CausticsPass>,
     patch_m: f64,
+    /// This frame's camera (clip from world).
+    clip: [[f32; 4]; 4],
     iops: wgpu::Buffer,
     integrals: wgpu::Buffer,
     phase: wgpu::Buffer,
@@ -118,6 +116,7 @@ pub struct FrameResources {
     gnrm: wgpu::TextureView,
     /// A 1×1 map read by the water pass when caustics are off (its factor is not applied).
     no_caustics: wgpu::Texture,
+    beam_view: BeamView,
 }
 
 impl FrameResources {
@@ -154,11 +153,12 @@ impl FrameResources {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: crate::passes::caustics::HISTORY_FORMAT,
+            format: crate::passes::caustics::MAP_FORMAT,
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
-        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m: patch.patch_m, iops, integrals, phase, band_consts, disp_view, normal_view, gpos, gnrm, no_caustics };
+        let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
+        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m: patch.patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, disp_view, normal_view, gpos, gnrm, no_caustics, beam_view };
         res.set_view(ctx, scene);
         Ok(res)
     }
@@ -173,6 +173,11 @@ impl FrameResources {
         let (w, h) = (scene.render.width, scene.render.height);
         let m = clip_from_world(cam.position_m, basis, cam.vfov_deg.to_radians(), w as f64 / h as f64, 0.05, 5000.0);
         self.mesh.prepare(ctx, m, [cam.position_m[0], cam.position_m[2]], self.patch_m);
+        self.clip = m;
+        self.beam_view = BeamView { camera_m: cam.position_m, pixel_angle_rad: 2.0 * (cam.vfov_deg.to_radians() / 2.0).tan() / h as f64 };
+        if let (Some(c), Some(setup)) = (&self.caustics, &self.frame.caustics) {
+            c.prepare(ctx, setup, &self.beam_view);
+        }
     }
 
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
@@ -183,7 +188,7 @@ impl FrameResources {
     /// Views of the current caustics maps (the 1×1 placeholder when off).
     fn caustics_views(&self) -> (wgpu::TextureView, wgpu::TextureView) {
         let (map, volume) = match &self.caustics {
-            Some(c) => (c.map(), c.volume()),
+            Some(c) => (&c.map, &c.volume),
             None => (&self.no_caustics, &self.no_caustics),
         };
         (map.create_view(&Default::default()), volume.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() }))
@@ -191,19 +196,19 @@ impl FrameResources {
 }
 
 /// A scene kept on the GPU across frames: the passes, the optics tables and
-/// the caustics history. [`Self::set_scene`] with a new camera or time keeps
-/// everything (the history too, unless the photon grid moved); any other
-/// change rebuilds.
+/// the temporal history. [`Self::set_scene`] with a new camera, time or
+/// exposure keeps everything (the history is reprojected and clamped); any
+/// other change rebuilds and starts a new history.
 pub struct RenderSession {
     pub ctx: Arc<GpuContext>,
     scene: Scene,
     res: FrameResources,
     water: WaterPass,
     denoise: DenoisePass,
-    /// Frames in the caustics history and the wave time and setup they belong to.
-    history_frames: u32,
-    history_time_s: f64,
-    history_setup: Option<CausticsSetup>,
+    temporal: TemporalPass,
+    /// Frames in the history, and the camera of the last one.
+    frames: u32,
+    prev_clip: [[f32; 4]; 4],
 }
 
 /// `scene` without what [`RenderSession::set_scene`] updates in place.
@@ -221,7 +226,8 @@ impl RenderSession {
         let (w, h) = (scene.render.width, scene.render.height);
         let water = WaterPass::new(&ctx, w, h)?;
         let denoise = DenoisePass::new(&ctx, w, h)?;
-        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, history_frames: 0, history_time_s: scene.render.time_s, history_setup: None })
+        let temporal = TemporalPass::new(&ctx, w, h)?;
+        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, temporal, frames: 0, prev_clip: [[0.0; 4]; 4] })
     }
 
     pub fn scene(&self) -> &Scene {
@@ -244,81 +250,92 @@ impl RenderSession {
         Ok(())
     }
 
-    /// Forgets the caustics history (the next frame starts a new accumulation).
+    /// Forgets the history (the next frame starts a new accumulation).
     pub fn reset_history(&mut self) {
-        self.history_frames = 0;
+        self.frames = 0;
     }
 
-    /// This frame's jitter and blend, and the history bookkeeping.
-    fn next_jitter(&mut self) -> FrameJitter {
-        let cam = &self.scene.camera;
-        let pixel_angle = 2.0 * (cam.vfov_deg.to_radians() / 2.0).tan() / self.scene.render.height as f64;
-        let n = self.scene.caustics.temporal_frames;
-        if self.res.frame.caustics != self.history_setup {
-            self.history_frames = 0;
-            self.history_setup = self.res.frame.caustics.clone();
-        }
-        let moved = self.scene.render.time_s != self.history_time_s;
-        self.history_time_s = self.scene.render.time_s;
-        if n <= 1 {
-            return FrameJitter::single(cam.position_m, pixel_angle);
-        }
-        let k = self.history_frames;
-        self.history_frames = self.history_frames.saturating_add(1);
-        FrameJitter { offset: r2_offset(k), alpha: 1.0 / (k + 1).min(n) as f64, clamp: k > 0 && moved, camera_m: cam.position_m, pixel_angle_rad: pixel_angle }
+    /// Frames in the history since the last reset.
+    pub fn history_frames(&self) -> u32 {
+        self.frames
     }
 
-    /// Records and submits one frame: the caustics always, the image when `image`.
-    fn encode_frame(&mut self, image: bool) -> Result<Vec<(&'static str, f64)>, GpuError> {
-        let jitter = self.next_jitter();
+    /// The ocean and caustics passes only (for reading the maps).
+    pub fn step_caustics(&mut self) -> Result<(), GpuError> {
         let ctx = self.ctx.clone();
+        let res = &self.res;
+        ctx.checked("caustics", || {
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            res.ocean_pass.encode(&mut enc, None);
+            if let Some(c) = &res.caustics {
+                c.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, None);
+            }
+            ctx.queue.submit([enc.finish()]);
+        })?;
+        ctx.wait()
+    }
+
+    /// The floor caustics map at mip `level` (row-major), `None` when caustics are off.
+    pub fn read_caustics_map(&self, level: u32) -> Result<Option<Vec<f32>>, GpuError> {
+        self.res.caustics.as_ref().map(|c| crate::readback::read_r_at(&self.ctx, &c.map, level, 0)).transpose()
+    }
+
+    /// Volume slice `layer` (0-based), `None` when caustics are off.
+    pub fn read_volume_slice(&self, layer: u32) -> Result<Option<Vec<f32>>, GpuError> {
+        self.res.caustics.as_ref().map(|c| crate::readback::read_r_at(&self.ctx, &c.volume, 0, layer)).transpose()
+    }
+
+    /// Records and submits one frame with history length `history` (1 = none).
+    fn encode_frame(&mut self, history: u32) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        let ctx = self.ctx.clone();
+        let k = if history <= 1 { 0 } else { self.frames };
+        let alpha = blend_weight(k, history);
+        let fade = if history <= 1 { 1.0 } else { 0.0 };
+        self.res.frame.params.jitter = [march_offset(k) as f32, if k == 0 { 0.0 } else { 1.0 }, fade, 0.0];
         let mut timer = GpuTimer::new(&ctx, 16);
-        let res = &mut self.res;
-        if let (Some(c), Some(setup)) = (&res.caustics, &res.frame.caustics) {
-            c.prepare(&ctx, setup, &jitter);
-        }
-        if image {
-            self.water.prepare(&ctx, &res.frame);
-            self.denoise.prepare(&ctx, &self.scene);
-        }
+        let res = &self.res;
+        self.water.prepare(&ctx, &res.frame);
+        self.denoise.prepare(&ctx, &self.scene);
+        self.temporal.prepare(&ctx, alpha, self.prev_clip);
         ctx.checked("frame", || {
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
             res.ocean_pass.encode(&mut enc, Some(&mut timer));
-            if let Some(c) = &mut res.caustics {
+            if let Some(c) = &res.caustics {
                 c.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut timer));
             }
-            if image {
-                res.mesh.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut timer));
-                let (map, volume) = res.caustics_views();
-                self.water.encode(&ctx, &mut enc, &res.inputs(&map, &volume), Some(&mut timer));
-                self.denoise.encode(&ctx, &mut enc, &self.water, Some(&mut timer));
-            }
+            res.mesh.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut timer));
+            let (map, volume) = res.caustics_views();
+            self.water.encode(&ctx, &mut enc, &res.inputs(&map, &volume), Some(&mut timer));
+            self.denoise.encode(&ctx, &mut enc, &self.water, Some(&mut timer));
+            self.temporal.encode(&ctx, &mut enc, self.denoise.output(), &self.water.reproject, Some(&mut timer));
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
         })?;
         ctx.wait()?;
+        self.frames = self.frames.saturating_add(1);
+        self.prev_clip = res.clip;
         timer.read(&ctx)
     }
 
-    /// One frame (the caustics history advances) and its XYZ image.
+    /// One frame of a running view (history `render.temporal_frames`) and its XYZ image.
     pub fn render(&mut self) -> Result<RenderOutput, GpuError> {
-        let pass_ms = self.encode_frame(true)?;
+        let pass_ms = self.encode_frame(self.scene.render.temporal_frames)?;
         self.read(pass_ms)
     }
 
-    /// A still: `caustics.temporal_frames` − 1 caustics-only frames at this
-    /// time, then [`Self::render`]. Only the caustics passes repeat.
+    /// A still: a new history of `render.still_frames` frames at this camera and time.
     pub fn render_still(&mut self) -> Result<RenderOutput, GpuError> {
-        if self.res.caustics.is_some() {
-            for _ in 1..self.scene.caustics.temporal_frames {
-                self.encode_frame(false)?;
-            }
+        self.reset_history();
+        let n = self.scene.render.still_frames;
+        let mut pass_ms = Vec::new();
+        for _ in 0..n {
+            pass_ms = self.encode_frame(n)?;
         }
-        self.render()
+        self.read(pass_ms)
     }
 
     fn read(&self, pass_ms: Vec<(&'static str, f64)>) -> Result<RenderOutput, GpuError> {
-        let texels = crate::readback::read_rgba32f_texture(&self.ctx, self.denoise.output())?;
+        let texels = crate::readback::read_rgba32f_texture(&self.ctx, self.temporal.output())?;
         let (w, h) = (self.scene.render.width, self.scene.render.height);
         Ok(RenderOutput { width: w, height: h, xyz: texels.iter().map(|t| [t[0], t[1], t[2]]).collect(), pass_ms })
     }

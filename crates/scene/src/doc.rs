@@ -57,13 +57,14 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("caustics.volume_map_resolution", "texels per side of each slice (16-4096)"),
     ("caustics.volume_photon_grid", "photons per side of the coarse beam grid of the god rays (8-2048)"),
     ("caustics.volume_tessellation", "most subdivisions per side of one beam, chosen by compression and on-screen size (1-8; 1 = none)"),
-    ("caustics.temporal_frames", "frames of temporal accumulation of the caustics, jittered photon grid (1-256; 1 = off)"),
     ("caustics.denoise_radius_px", "radius of the edge-aware (depth/normal) screen filter of the floor caustics (0-8 px; 0 = off)"),
     ("render.width", "image width [pixels]"),
     ("render.height", "image height [pixels]"),
     ("render.march_steps", "steps of the view-ray integration of the water volume"),
     ("render.exposure_ev", "exposure EV100: pixel = luminance / (1.2 * 2^EV) before tone mapping"),
     ("render.time_s", "time of the waves [s]"),
+    ("render.temporal_frames", "history length of the temporal accumulation in the viewer and videos (1-256; 1 = off)"),
+    ("render.still_frames", "frames a still image accumulates, jittered view-ray march (1-256)"),
 ];
 
 /// The default scene as TOML with a comment above every key.

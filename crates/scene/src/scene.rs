@@ -48,10 +48,6 @@ pub struct Caustics {
     pub volume_photon_grid: u32,
     /// Most subdivisions per side of one beam (1 = no tessellation).
     pub volume_tessellation: u32,
-    /// Temporal accumulation: frames in the caustics history (1 = off). Each
-    /// frame jitters the photon grid; a still view converges to the map of a
-    /// grid √N finer, moving waves clamp the history to the current frame.
-    pub temporal_frames: u32,
     /// Edge-aware (depth/normal) spatial filter of the floor caustics on
     /// screen: radius in pixels (0 = off).
     pub denoise_radius_px: u32,
@@ -59,7 +55,7 @@ pub struct Caustics {
 
 impl Default for Caustics {
     fn default() -> Self {
-        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, temporal_frames: 8, denoise_radius_px: 2 }
+        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, denoise_radius_px: 0 }
     }
 }
 
@@ -142,6 +138,12 @@ pub struct Render {
     pub march_steps: u32,
     pub exposure_ev: f64,
     pub time_s: f64,
+    /// Temporal accumulation (frames of history, 1 = off) of a running view
+    /// (viewer, video): the view-ray march is jittered per frame and the
+    /// history reprojected to the new camera and clamped to the new frame.
+    pub temporal_frames: u32,
+    /// Frames a still (`undersea render`) accumulates at a fixed camera and time.
+    pub still_frames: u32,
 }
 
 impl Default for Scene {
@@ -197,7 +199,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0 }
+        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1 }
     }
 }
 
@@ -283,7 +285,6 @@ impl Scene {
         if !self.caustics.volume_tessellation.is_power_of_two() {
             return Err(ValidationError::Invalid { field: "caustics.volume_tessellation".into(), message: format!("must be 1, 2, 4 or 8 (a power of two), got {}", self.caustics.volume_tessellation) }.into());
         }
-        TEMPORAL_FRAMES.check("caustics.temporal_frames", self.caustics.temporal_frames as f64)?;
         DENOISE_RADIUS_PX.check("caustics.denoise_radius_px", self.caustics.denoise_radius_px as f64)?;
         let r = &self.render;
         IMAGE_SIZE.check("render.width", r.width as f64)?;
@@ -291,6 +292,8 @@ impl Scene {
         MARCH_STEPS.check("render.march_steps", r.march_steps as f64)?;
         EXPOSURE_EV.check("render.exposure_ev", r.exposure_ev)?;
         TIME_S.check("render.time_s", r.time_s)?;
+        TEMPORAL_FRAMES.check("render.temporal_frames", r.temporal_frames as f64)?;
+        TEMPORAL_FRAMES.check("render.still_frames", r.still_frames as f64)?;
         Ok(())
     }
 

@@ -4,4 +4,5 @@ pub mod caustics_denoise;
 pub mod layout;
 pub mod ocean_fft;
 pub mod surface_mesh;
+pub mod temporal;
 pub mod water;

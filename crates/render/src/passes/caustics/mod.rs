@@ -2,9 +2,8 @@
 //!
 //! Inputs: the ocean textures of [`crate::passes::ocean_fft`] and a
 //! [`CausticsSetup`] (from the scene) with this frame's [`FrameJitter`].
-//! Outputs: the accumulated floor map C(x, z) over one period (mips for the
-//! footprint filter) and the accumulated volume slices C_vol(x, z_k), all
-//! `R32Float`, 1 under a flat surface.
+//! Outputs: the floor map C(x, z) over one period (mips for the footprint
+//! filter) and the volume slices C_vol(x, z_k), 1 under a flat surface.
 //!
 //! 1–2. "caustics_photons" (compute): a photon grid over one period of the sea
 //!    surface, independent of the water mesh; each photon refracted by the exact
@@ -19,10 +18,12 @@
 //! 5. "caustics_volume" (raster): the beams between specular and caustic
 //!    triangles, adaptively tessellated (compression ratio, size on screen),
 //!    cut at depth slices and splatted the same way.
-//! 6. "caustics_temporal" (compute): accumulation over frames in map space
-//!    with a jittered photon grid and a neighbourhood clamp when the waves move;
-//!    then the floor map's box-filtered mip chain. The screen-space, edge-aware
-//!    half of the denoiser is [`crate::passes::caustics_denoise`].
+//! 6. The floor map's box-filtered mip chain (the water pass reads it at the
+//!    pixel's footprint). The edge-aware screen-space filter is
+//!    [`crate::passes::caustics_denoise`], the temporal accumulation
+//!    [`crate::passes::temporal`]. Accumulating the maps themselves over frames
+//!    with a jittered photon grid was tried and measured worse (docs/caustics.md):
+//!    triangle splatting has no sampling noise, so jitter only blurs.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -58,24 +59,39 @@ pub struct VolumeParams {
     pub grid: [f32; 4],
     /// most tessellation K, max compression, slice depth [m], slice texel [m]
     pub tess: [f32; 4],
-    /// slice map origin x, z, pixel angle [rad], unused
+    /// slice map origin x, z, pixel angle [rad], extra-region capacity [triangles]
     pub map: [f32; 4],
-    /// camera position [m], unused
+    /// camera position [m], most subdivisions per side in use
     pub camera: [f32; 4],
 }
 
+/// WGSL `SliceParams` of volume.wgsl: map origin x, z, period, first record.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-struct AccumulateParams {
-    blend: [f32; 4],
+struct SliceParams {
+    map: [f32; 4],
 }
 
-/// Format the photons are splatted into: blendable in core WebGPU.
-pub const MAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
-/// Format of the accumulated maps the water pass reads (storage-writable).
-pub const HISTORY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+/// Bytes of one beam record (WGSL `BeamTri`).
+const BEAM_TRI_BYTES: u64 = 32;
 
-/// Where the photons start and where the maps lie (everything but the per-frame jitter and camera).
+/// Most memory the beam records of all slices may take.
+pub const BEAM_BUDGET_BYTES: u64 = 96 << 20;
+
+/// The largest power of two k ≤ `tessellation` for which `slices` slices of
+/// `base_tris` beams, each with room for k² sub-beams, fit in [`BEAM_BUDGET_BYTES`].
+pub fn beam_tessellation_within_budget(base_tris: u32, slices: u32, tessellation: u32) -> u32 {
+    let mut k = tessellation.max(1);
+    while k > 1 && slices as u64 * base_tris as u64 * (1 + (k * k) as u64) * BEAM_TRI_BYTES > BEAM_BUDGET_BYTES {
+        k /= 2;
+    }
+    k
+}
+
+/// Format of the maps: blendable in core WebGPU.
+pub const MAP_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
+
+/// Where the photons start and where the maps lie (everything but the camera).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CausticsSetup {
     pub photon_params: PhotonParams,
@@ -98,32 +114,12 @@ pub struct CausticsSetup {
     pub tessellation: u32,
 }
 
-/// What changes from frame to frame without invalidating the history.
+/// The camera, for the on-screen size of the beams.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrameJitter {
-    /// Photon-grid offset as a fraction of a cell, in [0, 1)².
-    pub offset: [f64; 2],
-    /// Blend weight of this frame (1: replace the history).
-    pub alpha: f64,
-    /// Clamp the history to the current frame's neighbourhood (the waves moved).
-    pub clamp: bool,
+pub struct BeamView {
     pub camera_m: [f64; 3],
-    /// Angle of one pixel [rad] (on-screen size of the beams).
+    /// Angle of one pixel [rad].
     pub pixel_angle_rad: f64,
-}
-
-impl FrameJitter {
-    /// No jitter, no history: a single frame.
-    pub fn single(camera_m: [f64; 3], pixel_angle_rad: f64) -> Self {
-        Self { offset: [0.0; 2], alpha: 1.0, clamp: false, camera_m, pixel_angle_rad }
-    }
-}
-
-/// Offset k of the R2 low-discrepancy sequence (Roberts 2018), k = 0 → (0, 0).
-pub fn r2_offset(k: u32) -> [f64; 2] {
-    const A1: f64 = 0.754_877_666_246_692_8; // 1/φ₂, φ₂ the plastic number
-    const A2: f64 = 0.569_840_290_998_053_3; // 1/φ₂²
-    [(k as f64 * A1).fract(), (k as f64 * A2).fract()]
 }
 
 pub struct CausticsPass {
@@ -144,19 +140,26 @@ pub struct CausticsPass {
     splat_params: wgpu::Buffer,
     volume_pipeline: wgpu::RenderPipeline,
     volume_layout: wgpu::BindGroupLayout,
-    volume_params: Vec<wgpu::Buffer>,
-    accumulate: wgpu::ComputePipeline,
-    accumulate_layout: wgpu::BindGroupLayout,
-    accumulate_params: wgpu::Buffer,
+    /// Per slice: the beams' setup (storage, one per slice) and the splat's uniform.
+    volume_params: wgpu::Buffer,
+    slice_params: Vec<wgpu::Buffer>,
+    build_beams: wgpu::ComputePipeline,
+    finish_beams: wgpu::ComputePipeline,
+    beams_layout: wgpu::BindGroupLayout,
+    /// Per slice: base region (one record per coarse triangle) then the extra region.
+    beam_tris: wgpu::Buffer,
+    extra_used: wgpu::Buffer,
+    draws: wgpu::Buffer,
+    /// Triangles per slice in the base and the extra region.
+    base_tris: u32,
+    extra_capacity: u32,
+    /// Most subdivisions per side actually used (≤ the setting, within [`BEAM_BUDGET_BYTES`]).
+    max_k: u32,
     mip_pipeline: wgpu::RenderPipeline,
     mip_layout: wgpu::BindGroupLayout,
-    /// This frame's splats (before accumulation).
-    current_map: wgpu::Texture,
-    current_volume: wgpu::Texture,
-    /// Accumulated maps, ping-pong; `latest` holds the newest.
-    history: [wgpu::Texture; 2],
-    volume_history: [wgpu::Texture; 2],
-    latest: usize,
+    /// The floor map (mip chain) and the volume slices (one layer each; a 1-layer dummy when off).
+    pub map: wgpu::Texture,
+    pub volume: wgpu::Texture,
 }
 
 fn texture(d: &wgpu::Device, label: &str, size: u32, layers: u32, mips: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
@@ -209,10 +212,6 @@ fn layer_view(t: &wgpu::Texture, level: u32, layer: u32) -> wgpu::TextureView {
     t.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2), base_mip_level: level, mip_level_count: Some(1), base_array_layer: layer, array_layer_count: Some(1), ..Default::default() })
 }
 
-fn array_view(t: &wgpu::Texture, level: u32) -> wgpu::TextureView {
-    t.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), base_mip_level: level, mip_level_count: Some(1), ..Default::default() })
-}
-
 impl CausticsPass {
     pub fn new(ctx: &GpuContext, setup: &CausticsSetup) -> Result<Self, GpuError> {
         let d = &ctx.device;
@@ -220,10 +219,10 @@ impl CausticsPass {
         let trace_src = compose_for(include_str!("photons.wgsl"), "photons.wgsl")?;
         let splat_src = compose_for(include_str!("splat.wgsl"), "splat.wgsl")?;
         let volume_src = compose_for(include_str!("volume.wgsl"), "volume.wgsl")?;
+        let beams_src = compose_for(include_str!("beams.wgsl"), "beams.wgsl")?;
         let mip_src = compose_for(include_str!("mips.wgsl"), "mips.wgsl")?;
-        let acc_src = compose_for(include_str!("accumulate.wgsl"), "accumulate.wgsl")?;
         ctx.checked("caustics pipelines", || {
-            let (c, v, d2, da) = (wgpu::ShaderStages::COMPUTE, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2, wgpu::TextureViewDimension::D2Array);
+            let (c, v, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2);
             let tm = create_module(d, "photons.wgsl", trace_src);
             let trace_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics photons"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::storage(3, c, false), layout::storage(4, c, false)] });
             let tpl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics photons"), bind_group_layouts: &[Some(&trace_layout)], immediate_size: 0 });
@@ -233,20 +232,28 @@ impl CausticsPass {
             let splat_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics splat"), entries: &[layout::uniform(0, v), layout::storage(1, v, true), layout::storage(2, v, true)] });
             let splat = raster_pipeline(d, "caustics splat", &create_module(d, "splat.wgsl", splat_src), &splat_layout, MAP_FORMAT, true);
             let volume_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics volume"), entries: &[layout::uniform(0, v), layout::storage(1, v, true)] });
+            let beams_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics beams"), entries: &[layout::storage(0, c, true), layout::storage(1, c, true), layout::storage(2, c, false), layout::storage(3, c, false), layout::storage(4, c, false)] });
+            let bpl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics beams"), bind_group_layouts: &[Some(&beams_layout)], immediate_size: 0 });
+            let bm = create_module(d, "beams.wgsl", beams_src);
+            let build_beams = compute("caustics beams", &bm, "build_beams", &bpl);
+            let finish_beams = compute("caustics beam draws", &bm, "finish_beams", &bpl);
             let volume_pipeline = raster_pipeline(d, "caustics volume", &create_module(d, "volume.wgsl", volume_src), &volume_layout, MAP_FORMAT, true);
             let mip_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics mips"), entries: &[layout::texture(0, wgpu::ShaderStages::FRAGMENT, d2)] });
-            let mip_pipeline = raster_pipeline(d, "caustics mips", &create_module(d, "mips.wgsl", mip_src), &mip_layout, HISTORY_FORMAT, false);
-            let accumulate_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics temporal"), entries: &[layout::uniform(0, c), layout::texture(1, c, da), layout::texture(2, c, da), layout::storage_texture(3, HISTORY_FORMAT, da)] });
-            let apl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics temporal"), bind_group_layouts: &[Some(&accumulate_layout)], immediate_size: 0 });
-            let accumulate = compute("caustics temporal", &create_module(d, "accumulate.wgsl", acc_src), "accumulate", &apl);
+            let mip_pipeline = raster_pipeline(d, "caustics mips", &create_module(d, "mips.wgsl", mip_src), &mip_layout, MAP_FORMAT, false);
             let storage = |label: &str, size: u64| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
             let ub = |label: &str, size: usize| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: size as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
             let fine = if slices > 0 { vgrid * tess } else { 1 };
             let (vr, layers) = if slices > 0 { (setup.volume_resolution, slices) } else { (1, 1) };
             let res = setup.map_resolution;
-            let splat_usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
-            let history_usage = splat_usage | wgpu::TextureUsages::STORAGE_BINDING;
+            let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
             let mips = res.ilog2() + 1;
+            let base_tris = 2 * vgrid * vgrid;
+            let max_k = beam_tessellation_within_budget(base_tris, slices, tess);
+            // Room for every beam at the most subdivision: allocation never
+            // fails, so the result does not depend on the order of the atomics.
+            let extra_capacity = if slices > 0 { (base_tris * max_k * max_k).max(4) } else { 1 };
+            let nslices = slices.max(1) as u64;
+            let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
             Self {
                 setup_grid: grid,
                 slices,
@@ -265,56 +272,41 @@ impl CausticsPass {
                 splat_params: ub("splat params", std::mem::size_of::<SplatParams>()),
                 volume_pipeline,
                 volume_layout,
-                volume_params: (0..slices).map(|_| ub("volume params", std::mem::size_of::<VolumeParams>())).collect(),
-                accumulate,
-                accumulate_layout,
-                accumulate_params: ub("temporal params", std::mem::size_of::<AccumulateParams>()),
+                volume_params: buffer("volume params", nslices * std::mem::size_of::<VolumeParams>() as u64, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST),
+                slice_params: (0..slices).map(|_| ub("slice params", std::mem::size_of::<SliceParams>())).collect(),
+                build_beams,
+                finish_beams,
+                beams_layout,
+                beam_tris: storage("beam triangles", nslices * (base_tris + extra_capacity) as u64 * BEAM_TRI_BYTES),
+                extra_used: buffer("beam allocation", nslices * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST),
+                draws: buffer("beam draws", nslices * 16, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT),
+                base_tris,
+                extra_capacity,
+                max_k,
                 mip_pipeline,
                 mip_layout,
-                current_map: texture(d, "caustics splat", res, 1, 1, MAP_FORMAT, splat_usage),
-                current_volume: texture(d, "volume caustics splat", vr, layers, 1, MAP_FORMAT, splat_usage),
-                history: [0, 1].map(|_| texture(d, "caustics map", res, 1, mips, HISTORY_FORMAT, history_usage)),
-                volume_history: [0, 1].map(|_| texture(d, "volume caustics", vr, layers, 1, HISTORY_FORMAT, history_usage)),
-                latest: 0,
+                map: texture(d, "caustics map", res, 1, mips, MAP_FORMAT, usage),
+                volume: texture(d, "volume caustics", vr, layers, 1, MAP_FORMAT, usage),
             }
         })
     }
 
-    /// The accumulated floor map (mip chain).
-    pub fn map(&self) -> &wgpu::Texture {
-        &self.history[self.latest]
-    }
-
-    /// The accumulated volume slices (one layer per slice; a 1-layer dummy when off).
-    pub fn volume(&self) -> &wgpu::Texture {
-        &self.volume_history[self.latest]
-    }
-
-    /// This frame's floor splat before accumulation (R16Float).
-    pub fn current_map(&self) -> &wgpu::Texture {
-        &self.current_map
-    }
-
-    /// Uploads `setup` with this frame's jitter and blend.
-    pub fn prepare(&self, ctx: &GpuContext, setup: &CausticsSetup, jitter: &FrameJitter) {
+    /// Uploads `setup` for the camera `view`.
+    pub fn prepare(&self, ctx: &GpuContext, setup: &CausticsSetup, view: &BeamView) {
         let q = &ctx.queue;
         let l = setup.period_m;
-        let shifted = |grid: [f32; 4], cells: u32| {
-            let cell = l / cells as f64;
-            [(grid[0] as f64 + jitter.offset[0] * cell) as f32, (grid[1] as f64 + jitter.offset[1] * cell) as f32, grid[2], grid[3]]
-        };
-        let photon = PhotonParams { grid: shifted(setup.photon_params.grid, setup.photon_grid), ..setup.photon_params };
-        q.write_buffer(&self.photon_params, 0, bytemuck::bytes_of(&photon));
+        q.write_buffer(&self.photon_params, 0, bytemuck::bytes_of(&setup.photon_params));
         q.write_buffer(&self.splat_params, 0, bytemuck::bytes_of(&setup.splat_params));
-        let beam = PhotonParams { grid: shifted(setup.beam_params.grid, setup.volume_grid), ..setup.beam_params };
-        q.write_buffer(&self.beam_params, 0, bytemuck::bytes_of(&beam));
-        let cam = [jitter.camera_m[0] as f32, jitter.camera_m[1] as f32, jitter.camera_m[2] as f32, 0.0];
-        for (b, p) in self.volume_params.iter().zip(&setup.volume_params) {
-            let v = VolumeParams { grid: shifted(p.grid, setup.volume_grid), map: [p.map[0], p.map[1], jitter.pixel_angle_rad as f32, 0.0], camera: cam, ..*p };
-            q.write_buffer(b, 0, bytemuck::bytes_of(&v));
+        q.write_buffer(&self.beam_params, 0, bytemuck::bytes_of(&setup.beam_params));
+        let cam = [view.camera_m[0] as f32, view.camera_m[1] as f32, view.camera_m[2] as f32, 0.0];
+        let volume: Vec<VolumeParams> = setup.volume_params.iter().map(|p| VolumeParams { map: [p.map[0], p.map[1], view.pixel_angle_rad as f32, self.extra_capacity as f32], camera: [cam[0], cam[1], cam[2], self.max_k as f32], ..*p }).collect();
+        if !volume.is_empty() {
+            q.write_buffer(&self.volume_params, 0, bytemuck::cast_slice(&volume));
         }
-        let acc = AccumulateParams { blend: [jitter.alpha as f32, if jitter.clamp { 1.0 } else { 0.0 }, 0.0, 0.0] };
-        q.write_buffer(&self.accumulate_params, 0, bytemuck::bytes_of(&acc));
+        for (k, (b, p)) in self.slice_params.iter().zip(&setup.volume_params).enumerate() {
+            let first = k as u32 * (self.base_tris + self.extra_capacity);
+            q.write_buffer(b, 0, bytemuck::bytes_of(&SliceParams { map: [p.map[0], p.map[1], l as f32, first as f32] }));
+        }
     }
 
     fn photon_bind(&self, d: &wgpu::Device, params: &wgpu::Buffer, photons: &wgpu::Buffer, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView) -> wgpu::BindGroup {
@@ -331,9 +323,8 @@ impl CausticsPass {
         })
     }
 
-    /// Records steps 1–6 for one frame; afterwards [`Self::map`] and
-    /// [`Self::volume`] are the newly accumulated maps.
-    pub fn encode(&mut self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {
+    /// Records steps 1–6 for one frame into [`Self::map`] and [`Self::volume`].
+    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {
         let d = &ctx.device;
         let mut timer = timer;
         let floor_bind = self.photon_bind(d, &self.photon_params, &self.photons, ocean_disp, ocean_normal);
@@ -352,6 +343,27 @@ impl CausticsPass {
                 pass.dispatch_workgroups(groups, groups, 1);
             }
         }
+        if self.slices > 0 {
+            enc.clear_buffer(&self.extra_used, 0, None);
+            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("caustics beams"),
+                layout: &self.beams_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: self.volume_params.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: self.beam_photons.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: self.beam_tris.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 3, resource: self.extra_used.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 4, resource: self.draws.as_entire_binding() },
+                ],
+            });
+            let timestamp_writes = timer.as_deref_mut().and_then(|t| t.compute_scope("caustics_beams"));
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics beams"), timestamp_writes });
+            pass.set_bind_group(0, &bind, &[]);
+            pass.set_pipeline(&self.build_beams);
+            pass.dispatch_workgroups(self.base_tris.div_ceil(64), self.slices, 1);
+            pass.set_pipeline(&self.finish_beams);
+            pass.dispatch_workgroups(self.slices.div_ceil(64), 1, 1);
+        }
         let sb = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("caustics splat"),
             layout: &self.splat_layout,
@@ -362,7 +374,7 @@ impl CausticsPass {
             ],
         });
         {
-            let view = layer_view(&self.current_map, 0, 0);
+            let view = layer_view(&self.map, 0, 0);
             let timestamp_writes = timer.as_deref_mut().and_then(|t| t.render_scope("caustics_splat"));
             let mut pass = clear_pass(enc, "caustics splat", &view, timestamp_writes);
             pass.set_pipeline(&self.splat);
@@ -372,54 +384,27 @@ impl CausticsPass {
         // All volume slices are one timing scope (begin on the first slice's pass, end on the last's).
         let volume_scope = if self.slices > 0 { timer.as_deref_mut().and_then(|t| t.reserve("caustics_volume")).map(|(i, _)| i) } else { None };
         let query_set = timer.as_deref().and_then(|t| t.query_set());
-        let k2 = self.tessellation * self.tessellation;
-        for (layer, params) in self.volume_params.iter().enumerate() {
+        for (layer, params) in self.slice_params.iter().enumerate() {
             let layer = layer as u32;
             let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("caustics volume"),
                 layout: &self.volume_layout,
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: self.beam_photons.as_entire_binding() }],
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: self.beam_tris.as_entire_binding() }],
             });
             let (first, last) = (layer == 0, layer + 1 == self.slices);
             let timestamp_writes = match (query_set, volume_scope) {
                 (Some(qs), Some(i)) if first || last => Some(wgpu::RenderPassTimestampWrites { query_set: qs, beginning_of_pass_write_index: first.then_some(2 * i), end_of_pass_write_index: last.then_some(2 * i + 1) }),
                 _ => None,
             };
-            let view = layer_view(&self.current_volume, 0, layer);
+            let view = layer_view(&self.volume, 0, layer);
             let mut pass = clear_pass(enc, "caustics volume", &view, timestamp_writes);
             pass.set_pipeline(&self.volume_pipeline);
             pass.set_bind_group(0, &bind, &[]);
-            pass.draw(0..6 * self.volume_grid * self.volume_grid * k2, 0..4);
+            pass.draw(0..3 * self.base_tris, 0..4);
+            pass.draw_indirect(&self.draws, layer as u64 * 16);
         }
-        // Step 6 (temporal): current + history[latest] → history[next].
-        let next = 1 - self.latest;
-        {
-            let timestamp_writes = timer.as_deref_mut().and_then(|t| t.compute_scope("caustics_temporal"));
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics temporal"), timestamp_writes });
-            pass.set_pipeline(&self.accumulate);
-            let mut jobs = vec![(&self.current_map, &self.history[self.latest], &self.history[next], 1u32)];
-            if self.slices > 0 {
-                jobs.push((&self.current_volume, &self.volume_history[self.latest], &self.volume_history[next], self.slices));
-            }
-            for (cur, hist, out, layers) in jobs {
-                let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("caustics temporal"),
-                    layout: &self.accumulate_layout,
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: self.accumulate_params.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&array_view(cur, 0)) },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&array_view(hist, 0)) },
-                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&array_view(out, 0)) },
-                    ],
-                });
-                pass.set_bind_group(0, &bind, &[]);
-                let g = cur.width().div_ceil(8);
-                pass.dispatch_workgroups(g, g, layers);
-            }
-        }
-        self.latest = next;
         // Prefilter: the mip chain the water pass picks by pixel footprint.
-        let map = &self.history[self.latest];
+        let map = &self.map;
         for level in 1..map.mip_level_count() {
             let src = layer_view(map, level - 1, 0);
             let dst = layer_view(map, level, 0);
@@ -435,15 +420,13 @@ impl CausticsPass {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn r2_offsets_fill_the_cell_evenly() {
-        assert_eq!(super::r2_offset(0), [0.0, 0.0]);
-        // 64 offsets: every 4×4 sub-cell gets 4 ± 2.
-        let mut count = [0u32; 16];
-        for k in 0..64 {
-            let [u, v] = super::r2_offset(k);
-            assert!((0.0..1.0).contains(&u) && (0.0..1.0).contains(&v));
-            count[(u * 4.0) as usize + 4 * (v * 4.0) as usize] += 1;
-        }
-        assert!(count.iter().all(|&c| (2..=6).contains(&c)), "{count:?}");
+    fn beam_tessellation_fits_the_budget() {
+        // Default: 64² coarse grid (8192 beams), 16 slices, K = 4 fits.
+        assert_eq!(super::beam_tessellation_within_budget(8192, 16, 4), 4);
+        // 64 slices of 8192 beams at K = 8 would need 1 GiB: lowered to a power of two that fits.
+        let k = super::beam_tessellation_within_budget(8192, 64, 8);
+        assert!(k.is_power_of_two() && k < 8);
+        assert!(64 * 8192 * (1 + (k * k) as u64) * super::BEAM_TRI_BYTES <= super::BEAM_BUDGET_BYTES);
+        assert_eq!(super::beam_tessellation_within_budget(8192, 64, 1), 1);
     }
 }

@@ -79,8 +79,48 @@ impl DenoisePass {
     }
 
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, water: &WaterPass, timer: Option<&mut GpuTimer>) {
+        self.encode_textures(ctx, enc, [&water.output, &water.floor_sun, &water.floor_geometry], timer);
+    }
+
+    /// Filters given inputs (image, floor sun + C, floor normal + distance;
+    /// row-major, this pass's size) with `params` and reads the result back:
+    /// the GPU side of the test against [`reference`].
+    pub fn filter(&self, ctx: &GpuContext, params: &DenoiseParams, inputs: [&[[f32; 4]]; 3]) -> Result<Vec<[f32; 4]>, GpuError> {
+        let (w, h) = (self.output.width(), self.output.height());
+        let textures: Vec<wgpu::Texture> = inputs
+            .iter()
+            .map(|data| {
+                let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("denoise input"),
+                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba32Float,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                    view_formats: &[],
+                });
+                ctx.queue.write_texture(
+                    wgpu::TexelCopyTextureInfo { texture: &t, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+                    bytemuck::cast_slice(data),
+                    wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 16), rows_per_image: Some(h) },
+                    wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                );
+                t
+            })
+            .collect();
+        ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        ctx.checked("caustics denoise", || {
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            self.encode_textures(ctx, &mut enc, [&textures[0], &textures[1], &textures[2]], None);
+            ctx.queue.submit([enc.finish()]);
+        })?;
+        crate::readback::read_rgba32f_texture(ctx, &self.output)
+    }
+
+    fn encode_textures(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, inputs: [&wgpu::Texture; 3], timer: Option<&mut GpuTimer>) {
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-        let (a, b, c, o) = (view(&water.output), view(&water.floor_sun), view(&water.floor_geometry), view(&self.output));
+        let (a, b, c, o) = (view(inputs[0]), view(inputs[1]), view(inputs[2]), view(&self.output));
         let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("caustics denoise"),
             layout: &self.layout,

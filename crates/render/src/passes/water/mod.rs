@@ -33,6 +33,8 @@ pub struct WaterPass {
     pub floor_sun: wgpu::Texture,
     /// The primary floor's normal (xyz) and distance from the camera along the path (w; 0 = no floor).
     pub floor_geometry: wgpu::Texture,
+    /// The world point seen first in each pixel (w = 1) or the view direction (w = 0).
+    pub reproject: wgpu::Texture,
     width: u32,
     height: u32,
 }
@@ -78,6 +80,7 @@ impl WaterPass {
                     layout::texture(13, c, wgpu::TextureViewDimension::D2Array),
                     layout::storage_texture_rgba32f(14),
                     layout::storage_texture_rgba32f(15),
+                    layout::storage_texture_rgba32f(16),
                 ],
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -115,7 +118,7 @@ impl WaterPass {
                     view_formats: &[],
                 })
             };
-            Self { pipeline, probe_pipeline, layout, params, output: image("water xyz"), floor_sun: image("floor sun"), floor_geometry: image("floor geometry"), width, height }
+            Self { pipeline, probe_pipeline, layout, params, output: image("water xyz"), floor_sun: image("floor sun"), floor_geometry: image("floor geometry"), reproject: image("reprojection points"), width, height }
         })
     }
 
@@ -164,6 +167,7 @@ impl WaterPass {
         let out_view = self.output.create_view(&Default::default());
         let sun_view = self.floor_sun.create_view(&Default::default());
         let geo_view = self.floor_geometry.create_view(&Default::default());
+        let reproject_view = self.reproject.create_view(&Default::default());
         let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("water"),
             layout: &self.layout,
@@ -182,6 +186,7 @@ impl WaterPass {
                 wgpu::BindGroupEntry { binding: 13, resource: wgpu::BindingResource::TextureView(inputs.caustics_volume) },
                 wgpu::BindGroupEntry { binding: 14, resource: wgpu::BindingResource::TextureView(&sun_view) },
                 wgpu::BindGroupEntry { binding: 15, resource: wgpu::BindingResource::TextureView(&geo_view) },
+                wgpu::BindGroupEntry { binding: 16, resource: wgpu::BindingResource::TextureView(&reproject_view) },
             ],
         });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("water"));

@@ -35,6 +35,9 @@ struct FrameParams {
     caustics: vec4<f32>,
     // volumetric caustics: photon origin x, z, slice spacing, slices (0 = off)
     caustics_volume: vec4<f32>,
+    // march offset of this frame, per-pixel scramble (0 or 1), shaft fade for
+    // long steps (1: a single frame; 0 under temporal accumulation), unused
+    jitter: vec4<f32>,
 }
 
 // Per-band constants of the frame.
@@ -71,6 +74,8 @@ struct BandConst {
 // and the factor applied (w); the floor normal and its distance (w, 0 = none).
 @group(0) @binding(14) var out_floor_sun: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(15) var out_floor_geometry: texture_storage_2d<rgba32float, write>;
+// For the temporal pass: the world point seen first (w = 1) or the view direction (w = 0).
+@group(0) @binding(16) var out_reproject: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(7) var<storage, read> bands: array<BandConst>;
 // G-buffer of the rasterised surface mesh: world position (w = 1 where hit) and normal.
 @group(0) @binding(10) var surface_position: texture_2d<f32>;
@@ -325,7 +330,11 @@ struct Segment {
     floor_t: f32,
 }
 
-fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps: u32, t_offset: f32) -> Segment {
+// The march has `steps` steps of dt = t_end / steps whose boundaries are
+// shifted by u·dt (u in [0, 1), per frame and pixel, for temporal
+// accumulation): steps + 1 pieces [0, u dt], [u dt, (1 + u) dt], … ; u = 0 is
+// the plain march.
+fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps: u32, t_offset: f32, u: f32) -> Segment {
     var seg: Segment;
     seg.floor_sun_xyz = vec3<f32>(0.0);
     seg.floor_c = 1.0;
@@ -346,9 +355,13 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         g_prev[b] = integral_at(z_start, b);
     }
     let zmax = frame.tables.y;
-    for (var i = 0u; i < steps; i += 1u) {
-        let t0 = dt * f32(i);
-        let t1 = t0 + dt;
+    for (var i = 0u; i <= steps; i += 1u) {
+        let t0 = max(dt * (f32(i) - 1.0 + u), 0.0);
+        let t1 = min(dt * (f32(i) + u), t_end);
+        if (t1 <= t0) {
+            continue;
+        }
+        let h = t1 - t0;
         let z0 = -(o.y + d.y * t0);
         let z1 = -(o.y + d.y * t1);
         let zm = 0.5 * (z0 + z1);
@@ -357,7 +370,9 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         // step longer than the slice spacing averages over many shafts, whose
         // mean is 1 (energy conservation), so the factor fades to 1 there
         // instead of aliasing into bands.
-        let fade = clamp((dt - frame.caustics_volume.z) / frame.caustics_volume.z, 0.0, 1.0);
+        // Under temporal accumulation (jitter.z = 0) the jittered steps resolve the
+        // shafts over frames instead.
+        let fade = frame.jitter.z * clamp((dt - frame.caustics_volume.z) / frame.caustics_volume.z, 0.0, 1.0);
         let beam_c = mix(volume_caustic(o + d * (0.5 * (t0 + t1))), 1.0, fade);
         let s1 = depth_sample(z1);
         let inside = z1 <= zmax;
@@ -371,7 +386,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
                 g1 = integral_at(z1, b);
             }
             g_prev[b] = g1;
-            let dtau = step_optical_depth(g0.x, g1.x, io.z, z0, z1, dt);
+            let dtau = step_optical_depth(g0.x, g1.x, io.z, z0, z1, h);
             let gm = 0.5 * (g0 + g1);
             let ed_sun = bands[b].ed_sun_below;
             let ed_sky = bands[b].ed_sky_below;
@@ -383,9 +398,9 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             let source = io.y * (p * beam + diffuse / (4.0 * PI));
             // Hillaire (2015), corrected (SPEC 5): L += T (S - S e^{-dtau}) / sigma_t.
             let e = exp(-dtau);
-            var contrib = source * dt;
+            var contrib = source * h;
             if (dtau > 1e-6) {
-                contrib = source * (1.0 - e) * dt / dtau;
+                contrib = source * (1.0 - e) * h / dtau;
             }
             seg.radiance[b] += seg.transmittance[b] * contrib;
             seg.transmittance[b] *= e;
@@ -425,7 +440,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
 }
 
 // A ray that stays in the water: to the floor, to `t_limit`, or until the water is opaque.
-fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32) -> Segment {
+fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32, u: f32) -> Segment {
     let tmax = min(frame.terrain2.w, t_limit);
     let tg = intersect_terrain(o, d, tmax);
     var t_end = tmax;
@@ -433,7 +448,15 @@ fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32
         // An upward ray that misses the surface (grazing): stop at the mean surface.
         t_end = min(tmax, max(0.0, -o.y) / d.y);
     }
-    return water_segment(o, d, min(tg, t_end), tg < INF, steps, t_offset);
+    return water_segment(o, d, min(tg, t_end), tg < INF, steps, t_offset, u);
+}
+
+// A uniform number in [0, 1) per pixel (integer hash, Jarzynski & Olano 2020 "pcg").
+fn pixel_hash(p: vec2<u32>) -> f32 {
+    var v = p.x * 1664525u + p.y * 1013904223u + 374761393u;
+    v = v * 747796405u + 2891336453u;
+    let w = ((v >> ((v >> 28u) + 4u)) ^ v) * 277803737u;
+    return f32((w >> 22u) ^ w) / 4294967296.0;
 }
 
 fn to_xyz(l: array<f32, MAX_BANDS>) -> vec3<f32> {
@@ -454,6 +477,8 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     terrain = frame_terrain();
     let nb = frame.image.z;
     let n_w = frame.tables.z;
+    // This frame's march offset, scrambled per pixel from the second frame on.
+    let march_u = fract(frame.jitter.x + frame.jitter.y * pixel_hash(gid.xy));
     let aspect = f32(w) / f32(h);
     let ndc = vec2<f32>((f32(gid.x) + 0.5) / f32(w) * 2.0 - 1.0, 1.0 - (f32(gid.y) + 0.5) / f32(h) * 2.0);
     let tan_half = frame.camera_pos.w;
@@ -561,7 +586,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     var aux_sun = vec4<f32>(0.0, 0.0, 0.0, 1.0);
     var aux_geo = vec4<f32>(0.0);
     for (var j = 0u; j < jobs; j += 1u) {
-        let seg = water_ray(job_o[j], job_d[j], job_steps[j], job_limit[j], job_offset[j]);
+        let seg = water_ray(job_o[j], job_d[j], job_steps[j], job_limit[j], job_offset[j], march_u);
         if (j == 0u) {
             aux_sun = vec4<f32>(job_weight[0] * seg.floor_sun_xyz, seg.floor_c);
             aux_geo = vec4<f32>(seg.floor_n, seg.floor_t);
@@ -584,6 +609,14 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     textureStore(out_xyz, pix, vec4<f32>(xyz, 1.0));
     textureStore(out_floor_sun, pix, aux_sun);
     textureStore(out_floor_geometry, pix, aux_geo);
+    var seen = vec4<f32>(d, 0.0);
+    if (ts < INF) {
+        seen = vec4<f32>(o + d * ts, 1.0);
+    }
+    if (under && aux_geo.w > 0.0 && aux_geo.w < ts) {
+        seen = vec4<f32>(o + d * aux_geo.w, 1.0);
+    }
+    textureStore(out_reproject, pix, seen);
 }
 
 // ---- probe: the table look-ups above, exposed for tests against the CPU -------

@@ -1,0 +1,177 @@
+//! Temporal accumulation of the final image (compute, "temporal"): inputs this
+//! frame's XYZ image, the world point (or direction) seen in each pixel from
+//! the water pass, the previous camera and the history; output the new
+//! history, which is the displayed image. The water pass jitters its view-ray
+//! march per frame ([`march_offset`]), so a still view converges to the
+//! continuous volume integral; reprojection and the neighbourhood clamp keep a
+//! moving camera and moving caustics from ghosting.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::context::{GpuContext, GpuError};
+use crate::passes::layout;
+use crate::timing::GpuTimer;
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+struct TemporalParams {
+    prev_clip_from_world: [[f32; 4]; 4],
+    blend: [f32; 4],
+}
+
+/// The march offset of frame `k` in [0, 1): the golden-ratio (Weyl) sequence,
+/// k = 0 → 0, so a single frame marches exactly as without accumulation.
+pub fn march_offset(k: u32) -> f64 {
+    (k as f64 * 0.618_033_988_749_894_9).fract()
+}
+
+/// Blend weight of frame `k` (0-based since the last reset) with history length `n`.
+pub fn blend_weight(k: u32, n: u32) -> f64 {
+    1.0 / (k + 1).min(n.max(1)) as f64
+}
+
+pub struct TemporalPass {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+    /// Ping-pong: `latest` is the newest output.
+    images: [wgpu::Texture; 2],
+    latest: usize,
+}
+
+impl TemporalPass {
+    pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Result<Self, GpuError> {
+        let d = &ctx.device;
+        let src = crate::shader::compose_for(include_str!("temporal.wgsl"), "temporal.wgsl")?;
+        ctx.checked("temporal pipeline", || {
+            let module = crate::shader::create_module(d, "temporal.wgsl", src);
+            let (c, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::TextureViewDimension::D2);
+            let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("temporal"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::texture(3, c, d2), layout::storage_texture_rgba32f(4)] });
+            let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("temporal"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("temporal"), layout: Some(&pl), module: &module, entry_point: Some("temporal"), compilation_options: Default::default(), cache: None });
+            let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("temporal params"), size: std::mem::size_of::<TemporalParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+            let image = || {
+                d.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("temporal history"),
+                    size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba32Float,
+                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+                    view_formats: &[],
+                })
+            };
+            Self { pipeline, layout, params, images: [image(), image()], latest: 0 }
+        })
+    }
+
+    /// The newest accumulated image.
+    pub fn output(&self) -> &wgpu::Texture {
+        &self.images[self.latest]
+    }
+
+    /// `alpha`: this frame's weight (1 = no history); `prev_clip_from_world`: the previous frame's camera.
+    pub fn prepare(&self, ctx: &GpuContext, alpha: f64, prev_clip_from_world: [[f32; 4]; 4]) {
+        let p = TemporalParams { prev_clip_from_world, blend: [alpha as f32, if alpha < 1.0 { 1.0 } else { 0.0 }, 0.0, 0.0] };
+        ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+    }
+
+    /// Test access: uploads `history` as the newest output, then blends
+    /// `current` with its `reproject` points (row-major, this pass's size)
+    /// into it with weight `alpha` and the previous camera, and reads the result.
+    pub fn run(&mut self, ctx: &GpuContext, alpha: f64, prev_clip_from_world: [[f32; 4]; 4], history: &[[f32; 4]], current: &[[f32; 4]], reproject: &[[f32; 4]]) -> Result<Vec<[f32; 4]>, GpuError> {
+        let (w, h) = (self.images[0].width(), self.images[0].height());
+        let upload = |texture: &wgpu::Texture, data: &[[f32; 4]]| {
+            ctx.queue.write_texture(
+                wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+                bytemuck::cast_slice(data),
+                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 16), rows_per_image: Some(h) },
+                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            )
+        };
+        let input = |label: &str| {
+            ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            })
+        };
+        let (cur, rep) = (input("temporal current"), input("temporal reprojection"));
+        ctx.checked("temporal", || {
+            // The history textures are storage outputs; copy the test history in through a staging texture.
+            let staging = ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("temporal history in"),
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            upload(&staging, history);
+            upload(&cur, current);
+            upload(&rep, reproject);
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            enc.copy_texture_to_texture(staging.as_image_copy(), self.images[self.latest].as_image_copy(), wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 });
+            ctx.queue.submit([enc.finish()]);
+        })?;
+        self.prepare(ctx, alpha, prev_clip_from_world);
+        ctx.checked("temporal", || {
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            self.encode(ctx, &mut enc, &cur, &rep, None);
+            ctx.queue.submit([enc.finish()]);
+        })?;
+        crate::readback::read_rgba32f_texture(ctx, self.output())
+    }
+
+    /// Blends `current` (with its `reproject` points) into the history; afterwards [`Self::output`] is the result.
+    pub fn encode(&mut self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, current: &wgpu::Texture, reproject: &wgpu::Texture, timer: Option<&mut GpuTimer>) {
+        let next = 1 - self.latest;
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let (a, b, c, o) = (view(current), view(&self.images[self.latest]), view(reproject), view(&self.images[next]));
+        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("temporal"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&a) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&b) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&c) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&o) },
+            ],
+        });
+        {
+            let timestamp_writes = timer.and_then(|t| t.compute_scope("temporal"));
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("temporal"), timestamp_writes });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(current.width().div_ceil(8), current.height().div_ceil(8), 1);
+        }
+        self.latest = next;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn march_offsets_are_stratified_and_weights_form_a_running_mean() {
+        assert_eq!(super::march_offset(0), 0.0);
+        // Any 8 consecutive offsets put at most 2 in each eighth of [0, 1).
+        let mut count = [0u32; 8];
+        for k in 3..11 {
+            count[(super::march_offset(k) * 8.0) as usize] += 1;
+        }
+        assert!(count.iter().all(|&c| c <= 2), "{count:?}");
+        // 1, 1/2, 1/3 … is the running mean; capped at 1/n.
+        assert_eq!(super::blend_weight(0, 8), 1.0);
+        assert_eq!(super::blend_weight(2, 8), 1.0 / 3.0);
+        assert_eq!(super::blend_weight(20, 8), 1.0 / 8.0);
+    }
+}
