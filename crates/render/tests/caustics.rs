@@ -197,3 +197,46 @@ fn light_shafts_run_along_the_refracted_sun() {
     eprintln!("best shift between slices {k} and {}: ({}, {}) texels", k + 1, best.1, best.2);
     assert!(best.1.abs() <= 1 && best.2.abs() <= 1, "shafts are not along the refracted sun: best shift ({}, {})", best.1, best.2);
 }
+
+#[test]
+fn god_rays_fade_along_the_view_as_exp_minus_tau() {
+    let Some(r) = renderer() else { return };
+    // Shafts only in the top 9 m (8 slices of 1 m, fading to 1 over one more);
+    // a camera below them looks straight up along one vertical line through
+    // them, from 12 m and from 20 m (the centre pixel of a 9×9 image: the same
+    // line from both depths). The god rays' signal there (volume caustics on −
+    // off) seen from 20 m must be the one seen from 12 m times
+    // e^{−(τ(20) − τ(12))}, per band. With 3 bands the XYZ pixel determines the
+    // band radiances (XYZ = Wᵀ L, W invertible).
+    let at = |x: f64, depth: f64, volume: bool| {
+        scene(&sets(60.0, 6.0, &[
+            &format!("camera.position_m=[{x},{},2]", -depth), "camera.pitch_deg=90", "camera.vfov_deg=4", "render.width=9", "render.height=9",
+            "render.march_steps=256", "water.optics.band_count=3", "caustics.volume_slices=8", "caustics.volume_depth_m=8",
+            &format!("caustics.volume={volume}"),
+        ]))
+    };
+    let centre = |s: &Scene| {
+        let p = r.render(s).unwrap().xyz[4 * 9 + 4];
+        [p[0] as f64, p[1] as f64, p[2] as f64]
+    };
+    let (_, frame) = r.probe(&at(0.0, 12.0, true), &[]).unwrap();
+    let w = frame.bands.xyz_weights();
+    let wt = [[w[0][0], w[1][0], w[2][0]], [w[0][1], w[1][1], w[2][1]], [w[0][2], w[1][2], w[2][2]]];
+    let inv = undersea_optics::colour::invert3(&wt);
+    let signal = |x: f64, depth: f64| {
+        let (on, off) = (centre(&at(x, depth, true)), centre(&at(x, depth, false)));
+        (undersea_optics::colour::mul3(&inv, [on[0] - off[0], on[1] - off[1], on[2] - off[2]]), undersea_optics::colour::mul3(&inv, off))
+    };
+    // The line with the strongest shaft among a few (relative to the radiance there).
+    let candidates: Vec<(f64, ([f64; 3], [f64; 3]))> = [0.3, 2.6, 4.2].into_iter().map(|x| (x, signal(x, 12.0))).collect();
+    let (x, (near, near_l)) = candidates.into_iter().max_by(|a, b| (a.1 .0[1] / a.1 .1[1]).abs().total_cmp(&(b.1 .0[1] / b.1 .1[1]).abs())).unwrap();
+    let (far, _) = signal(x, 20.0);
+    for b in 0..3 {
+        let t = &frame.tables;
+        let expected = (-(t.optical_depth(b, 20.0) - t.optical_depth(b, 12.0))).exp();
+        let ratio = far[b] / near[b];
+        eprintln!("x = {x} m, band {b} ({:.0} nm): shaft signal {:.3e} at 12 m ({:.1}% of the radiance), {:.3e} at 20 m; ratio {ratio:.4} vs e^-Δτ {expected:.4}", frame.bands.centre_nm(b), near[b], 100.0 * near[b] / near_l[b], far[b]);
+        assert!((near[b] / near_l[b]).abs() > 1e-3, "no god rays in band {b}");
+        assert!((ratio / expected - 1.0).abs() < 0.03, "band {b}: the shafts fade by {ratio}, e^-Δτ = {expected}");
+    }
+}
