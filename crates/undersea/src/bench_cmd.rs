@@ -24,11 +24,16 @@ pub struct BenchRenderArgs {
     /// Frames to time (after one warm-up frame that also compiles the shaders).
     #[arg(long, default_value_t = 5)]
     pub frames: usize,
+    /// Also time the scene with these overrides (KEY=VALUE, repeatable) in the
+    /// same run, as the baseline: e.g. `--baseline caustics.surface=false`.
+    #[arg(long = "baseline", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    pub baseline: Vec<String>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
 }
 
+/// Timings of one scene: frames of a running view (one [`RenderSession`], as in the viewer and videos).
 #[derive(Debug, Serialize)]
 pub struct BenchRenderReport {
     pub width: u32,
@@ -37,10 +42,49 @@ pub struct BenchRenderReport {
     /// Median over frames of the summed GPU pass times (timestamps), or of the wall time without them.
     pub frame_ms_median: f64,
     pub frame_ms_p90: f64,
+    /// Median wall-clock time per frame on the CPU side (submit to read-back).
+    pub wall_ms_median: f64,
     /// Median GPU time per pass [ms].
     pub passes: std::collections::BTreeMap<String, f64>,
     pub adapter: String,
     pub clock: &'static str,
+    /// The same for the baseline scene, when `--baseline` was given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<Box<BenchRenderReport>>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub baseline_sets: Vec<String>,
+}
+
+fn time_scene(ctx: &std::sync::Arc<undersea_render::GpuContext>, scene: &undersea_scene::Scene, frames: usize) -> Result<BenchRenderReport, CliError> {
+    let mut session = undersea_render::renderer::RenderSession::new(ctx.clone(), scene).map_err(crate::render_cmd::gpu_error)?;
+    session.render().map_err(crate::render_cmd::gpu_error)?;
+    let mut frame_ms = Vec::new();
+    let mut wall_ms = Vec::new();
+    let mut per_pass: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
+    for _ in 0..frames {
+        let t0 = Instant::now();
+        let img = session.render().map_err(crate::render_cmd::gpu_error)?;
+        let wall = t0.elapsed().as_secs_f64() * 1e3;
+        for (name, ms) in &img.pass_ms {
+            per_pass.entry(name.to_string()).or_default().push(*ms);
+        }
+        frame_ms.push(if img.pass_ms.is_empty() { wall } else { img.pass_ms.iter().map(|p| p.1).sum() });
+        wall_ms.push(wall);
+    }
+    let (median, p90) = percentiles(frame_ms);
+    Ok(BenchRenderReport {
+        width: scene.render.width,
+        height: scene.render.height,
+        frames,
+        frame_ms_median: median,
+        frame_ms_p90: p90,
+        wall_ms_median: percentiles(wall_ms).0,
+        passes: per_pass.into_iter().map(|(k, v)| (k, percentiles(v).0)).collect(),
+        adapter: ctx.describe(),
+        clock: if ctx.timestamps { "gpu-timestamp" } else { "wall" },
+        baseline: None,
+        baseline_sets: Vec::new(),
+    })
 }
 
 fn bench_render(a: &BenchRenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -49,37 +93,22 @@ fn bench_render(a: &BenchRenderArgs, out: &mut dyn Write) -> Result<(), CliError
     }
     let scene = a.scene.load()?;
     let ctx = undersea_render::GpuContext::new_headless().map_err(crate::render_cmd::gpu_error)?;
-    let adapter = ctx.describe();
-    let timestamps = ctx.timestamps;
-    let r = undersea_render::renderer::Renderer::new(ctx);
-    r.render(&scene).map_err(crate::render_cmd::gpu_error)?;
-    let mut frame_ms = Vec::new();
-    let mut per_pass: std::collections::BTreeMap<String, Vec<f64>> = Default::default();
-    for _ in 0..a.frames {
-        let t0 = Instant::now();
-        let img = r.render(&scene).map_err(crate::render_cmd::gpu_error)?;
-        let wall = t0.elapsed().as_secs_f64() * 1e3;
-        for (name, ms) in &img.pass_ms {
-            per_pass.entry(name.to_string()).or_default().push(*ms);
-        }
-        frame_ms.push(if img.pass_ms.is_empty() { wall } else { img.pass_ms.iter().map(|p| p.1).sum() });
+    let mut r = time_scene(&ctx, &scene, a.frames)?;
+    if !a.baseline.is_empty() {
+        let mut with = crate::render_cmd::SceneArgs { sets: a.scene.sets.clone(), ..a.scene.clone() };
+        with.sets.extend(a.baseline.iter().cloned());
+        let base = with.load()?;
+        r.baseline = Some(Box::new(time_scene(&ctx, &base, a.frames)?));
+        r.baseline_sets = a.baseline.clone();
     }
-    let (median, p90) = percentiles(frame_ms);
-    let r = BenchRenderReport {
-        width: scene.render.width,
-        height: scene.render.height,
-        frames: a.frames,
-        frame_ms_median: median,
-        frame_ms_p90: p90,
-        passes: per_pass.into_iter().map(|(k, v)| (k, percentiles(v).0)).collect(),
-        adapter,
-        clock: if timestamps { "gpu-timestamp" } else { "wall" },
-    };
     if a.json {
         serde_json::to_writer(&mut *out, &r).context("write JSON")?;
         writeln!(out).context("write")?;
     } else {
-        writeln!(out, "render {}x{} on {}: median {:.1} ms, p90 {:.1} ms; passes {:?}", r.width, r.height, r.adapter, median, p90, r.passes).context("write")?;
+        writeln!(out, "render {}x{} on {}: median {:.1} ms, p90 {:.1} ms (wall {:.1} ms); passes {:?}", r.width, r.height, r.adapter, r.frame_ms_median, r.frame_ms_p90, r.wall_ms_median, r.passes).context("write")?;
+        if let Some(b) = &r.baseline {
+            writeln!(out, "baseline ({}): median {:.1} ms, p90 {:.1} ms (wall {:.1} ms); passes {:?}; the scene costs {:+.1} ms ({:.2}×) over it", r.baseline_sets.join(" "), b.frame_ms_median, b.frame_ms_p90, b.wall_ms_median, b.passes, r.frame_ms_median - b.frame_ms_median, r.frame_ms_median / b.frame_ms_median).context("write")?;
+        }
     }
     Ok(())
 }

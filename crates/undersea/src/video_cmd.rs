@@ -9,7 +9,7 @@ use std::process::Command;
 
 use anyhow::Context;
 use clap::Args;
-use undersea_render::renderer::Renderer;
+use undersea_render::renderer::RenderSession;
 use undersea_render::GpuContext;
 
 use crate::cli::CliError;
@@ -41,13 +41,16 @@ pub fn ffmpeg_available() -> bool {
 fn render_frames(args: &VideoArgs, dir: &Path, frames: u32) -> Result<(), CliError> {
     let scene = args.scene.load()?;
     let ctx = GpuContext::new_headless().map_err(gpu_error)?;
-    let renderer = Renderer::new(ctx);
+    // One session: the passes and tables are built once, and the temporal
+    // history carries from frame to frame (clamped where the waves moved).
+    let mut session = RenderSession::new(ctx, &scene).map_err(gpu_error)?;
     let bar = indicatif::ProgressBar::new(frames as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
     for i in 0..frames {
         let mut s = scene.clone();
         s.render.time_s = scene.render.time_s + i as f64 / args.fps as f64;
-        let img = renderer.render(&s).map_err(gpu_error)?;
+        session.set_scene(&s).map_err(gpu_error)?;
+        let img = session.render().map_err(gpu_error)?;
         write_png(&dir.join(format!("frame_{i:05}.png")), &img, s.render.exposure_ev)?;
         bar.inc(1);
     }
