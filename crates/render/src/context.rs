@@ -31,10 +31,22 @@ impl GpuContext {
     /// A device without a window. Requests timestamp queries when offered.
     pub fn new_headless() -> Result<Arc<Self>, GpuError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle().with_env());
+        Self::from_instance(&instance, None)
+    }
+
+    /// A device that can present to `target` (a window), and the surface.
+    pub fn with_surface(target: impl Into<wgpu::SurfaceTarget<'static>>) -> Result<(Arc<Self>, wgpu::Surface<'static>), GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle().with_env());
+        let surface = instance.create_surface(target).map_err(|e| GpuError::NoAdapter(format!("cannot create a window surface: {e}")))?;
+        let ctx = Self::from_instance(&instance, Some(&surface))?;
+        Ok((ctx, surface))
+    }
+
+    fn from_instance(instance: &wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Result<Arc<Self>, GpuError> {
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,
-            compatible_surface: None,
+            compatible_surface: surface,
             ..Default::default()
         }))
         .map_err(|e| GpuError::NoAdapter(e.to_string()))?;

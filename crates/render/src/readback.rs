@@ -22,6 +22,12 @@ pub fn read_rgba32f_texture(ctx: &GpuContext, texture: &wgpu::Texture) -> Result
     Ok(bytes.chunks_exact(16).map(|c| std::array::from_fn(|k| f32::from_le_bytes([c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]]))).collect())
 }
 
+/// Reads a 2-D `Rgba8Unorm`/`Bgra8Unorm`-sized (4-byte) texture as rows of texels.
+pub fn read_rgba8_texture(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<[u8; 4]>, GpuError> {
+    let bytes = read_texel_rows(ctx, texture, 0, 0, 4)?;
+    Ok(bytes.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect())
+}
+
 /// IEEE 754 half → f32.
 pub fn f16_to_f32(h: u16) -> f32 {
     let sign = ((h >> 15) & 1) as u32;

@@ -317,6 +317,17 @@ impl RenderSession {
         timer.read(&ctx)
     }
 
+    /// One frame of a running view (history `render.temporal_frames`), left on
+    /// the GPU in [`Self::output`]; returns the pass timings.
+    pub fn advance(&mut self) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        self.encode_frame(self.scene.render.temporal_frames)
+    }
+
+    /// The newest accumulated XYZ image (`Rgba32Float`, render.width × render.height).
+    pub fn output(&self) -> &wgpu::Texture {
+        self.temporal.output()
+    }
+
     /// One frame of a running view (history `render.temporal_frames`) and its XYZ image.
     pub fn render(&mut self) -> Result<RenderOutput, GpuError> {
         let pass_ms = self.encode_frame(self.scene.render.temporal_frames)?;

@@ -238,3 +238,32 @@ fn gpu_sky_equals_the_cpu_preetham_reference() {
         }
     }
 }
+
+#[test]
+fn a_lens_on_the_waterline_splits_the_image_per_pixel() {
+    let Some(r) = renderer() else { return };
+    // A camera with its pinhole exactly on a flat water surface, looking level:
+    // the lens (near plane) is half above and half below the water, so the
+    // upper rows are the view from just above and the lower rows the view from
+    // just below — no mirror seam between them.
+    let at = |y: f64| {
+        r.render(&scene(&[
+            &format!("camera.position_m=[0,{y},0]"), "camera.pitch_deg=0", "camera.vfov_deg=40", "water.surface.wind_mps=0",
+            "terrain.kind=flat", "terrain.depth_m=20", "render.width=16", "render.height=18", "caustics.volume=false",
+        ]))
+        .unwrap()
+    };
+    let (split, above, below) = (at(0.0), at(0.004), at(-0.004));
+    let mut worst = 0.0f64;
+    for y in 0..18u32 {
+        let reference = if y < 9 { &above } else { &below };
+        for x in 0..16u32 {
+            let (a, b) = (luminance(&split, x, y), luminance(reference, x, y));
+            worst = worst.max((a / b - 1.0).abs());
+        }
+    }
+    let (sky_row, water_row) = (luminance(&split, 8, 8), luminance(&split, 8, 9));
+    eprintln!("waterline split: rows 0–8 as from above, 9–17 as from below, worst deviation {worst:.4}; luminance either side of the line {sky_row:.1} / {water_row:.1} cd/m²");
+    assert!(worst < 0.02, "{worst}");
+    assert!(sky_row > 3.0 * water_row, "the upper half must see the sky, the lower half the water");
+}

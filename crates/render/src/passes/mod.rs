@@ -1,6 +1,7 @@
 //! Render and compute passes, one module each.
 pub mod caustics;
 pub mod caustics_denoise;
+pub mod display;
 pub mod layout;
 pub mod ocean_fft;
 pub mod surface_mesh;

@@ -452,6 +452,9 @@ fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32
 }
 
 // A uniform number in [0, 1) per pixel (integer hash, Jarzynski & Olano 2020 "pcg").
+// Distance of the lens (near plane) from the pinhole [m], as the surface mesh's near plane.
+const NEAR_M: f32 = 0.05;
+
 fn pixel_hash(p: vec2<u32>) -> f32 {
     var v = p.x * 1664525u + p.y * 1013904223u + 374761393u;
     v = v * 747796405u + 2891336453u;
@@ -483,7 +486,10 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ndc = vec2<f32>((f32(gid.x) + 0.5) / f32(w) * 2.0 - 1.0, 1.0 - (f32(gid.y) + 0.5) / f32(h) * 2.0);
     let tan_half = frame.camera_pos.w;
     let d = normalize(frame.camera_fwd.xyz + ndc.x * tan_half * aspect * frame.camera_right.xyz + ndc.y * tan_half * frame.camera_up.xyz);
-    let o = frame.camera_pos.xyz;
+    // Each pixel's ray starts on the lens (the near plane, NEAR_M ahead of the
+    // pinhole), and is above or below the water by where it starts there: a
+    // camera whose lens the waterline crosses sees the split per pixel.
+    let o = frame.camera_pos.xyz + d * (NEAR_M / dot(d, frame.camera_fwd.xyz));
     var radiance: array<f32, MAX_BANDS>;
     let under = o.y < surface_height(o.xz);
     // The primary ray meets the surface where the rasterised mesh says; where the
@@ -492,8 +498,8 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     let g = textureLoad(surface_position, vec2<i32>(i32(gid.x), i32(gid.y)), 0);
     var ts = INF;
     var mesh_normal = vec3<f32>(0.0);
-    if (frame.tables.w > 0.0 && g.w > 0.5) {
-        ts = max(dot(g.xyz - o, d), 0.0);
+    if (frame.tables.w > 0.0 && g.w > 0.5 && dot(g.xyz - o, d) > 0.0) {
+        ts = dot(g.xyz - o, d);
         mesh_normal = textureLoad(surface_normal_tex, vec2<i32>(i32(gid.x), i32(gid.y)), 0).xyz;
     } else {
         ts = intersect_surface(o, d);

@@ -1,0 +1,57 @@
+//! The GPU tone mapping of the viewer against its CPU reference (tonemap.rs).
+
+mod common;
+use common::context;
+use undersea_render::passes::display::DisplayPass;
+
+#[test]
+fn gpu_tone_mapping_equals_the_cpu_reference() {
+    let Some(ctx) = context() else { return };
+    let (w, h) = (33u32, 17u32);
+    // XYZ over five decades around the exposure's mid-grey, and negative/zero values.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let xyz: Vec<[f32; 4]> = (0..w * h)
+        .map(|i| {
+            if i == 0 {
+                return [0.0, 0.0, 0.0, 1.0];
+            }
+            let y = 10f64.powf(-3.0 + 5.0 * next());
+            [(y * (0.5 + next())) as f32, y as f32, (y * (0.3 + 1.5 * next())) as f32, 1.0]
+        })
+        .collect();
+    let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("xyz"),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba32Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    ctx.queue.write_texture(
+        wgpu::TexelCopyTextureInfo { texture: &tex, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        bytemuck::cast_slice(&xyz),
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 16), rows_per_image: Some(h) },
+        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+    );
+    let pass = DisplayPass::new(&ctx, w, h).unwrap();
+    for ev in [10.0, 12.5, 15.0] {
+        pass.prepare(&ctx, ev);
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        pass.encode(&ctx, &mut enc, &tex, None);
+        ctx.queue.submit([enc.finish()]);
+        let gpu = pass.read(&ctx).unwrap();
+        let cpu = undersea_render::tonemap::xyz_to_srgb8(&xyz.iter().map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>(), ev);
+        let worst = gpu.iter().zip(&cpu).flat_map(|(g, c)| (0..3).map(move |k| (g[k] as i32 - c[k] as i32).abs())).max().unwrap();
+        eprintln!("EV {ev}: worst GPU–CPU difference {worst} of 255");
+        assert!(worst <= 1, "EV {ev}: {worst}");
+        assert!(gpu.iter().all(|p| p[3] == 255));
+    }
+}
