@@ -65,6 +65,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("render.time_s", "time of the waves [s]"),
     ("render.temporal_frames", "history length of the temporal accumulation in the viewer and videos (1-256; 1 = off)"),
     ("render.still_frames", "frames a still image accumulates, jittered view-ray march (1-256)"),
+    ("render.viewer_scale", "internal resolution of the interactive viewer relative to its image area (0.1-1)"),
 ];
 
 /// The default scene as TOML with a comment above every key.

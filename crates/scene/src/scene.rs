@@ -144,6 +144,8 @@ pub struct Render {
     pub temporal_frames: u32,
     /// Frames a still (`undersea render`) accumulates at a fixed camera and time.
     pub still_frames: u32,
+    /// Internal resolution of the interactive viewer relative to its image area (0.1–1).
+    pub viewer_scale: f64,
 }
 
 impl Default for Scene {
@@ -199,7 +201,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1 }
+        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0 }
     }
 }
 
@@ -237,6 +239,7 @@ pub const PHOTON_GRID: Limit = Limit::closed(8.0, 2048.0, "photons per side");
 pub const MAP_RESOLUTION: Limit = Limit::closed(16.0, 4096.0, "texels per side");
 pub const MAX_COMPRESSION: Limit = Limit::closed(1.0, 10000.0, "");
 pub const VOLUME_TESSELLATION: Limit = Limit::closed(1.0, 8.0, "subdivisions per side");
+pub const VIEWER_SCALE: Limit = Limit::closed(0.1, 1.0, "");
 pub const TEMPORAL_FRAMES: Limit = Limit::closed(1.0, 256.0, "frames");
 pub const DENOISE_RADIUS_PX: Limit = Limit::closed(0.0, 8.0, "pixels");
 pub const VOLUME_SLICES: Limit = Limit::closed(1.0, 64.0, "slices");
@@ -294,6 +297,7 @@ impl Scene {
         TIME_S.check("render.time_s", r.time_s)?;
         TEMPORAL_FRAMES.check("render.temporal_frames", r.temporal_frames as f64)?;
         TEMPORAL_FRAMES.check("render.still_frames", r.still_frames as f64)?;
+        VIEWER_SCALE.check("render.viewer_scale", r.viewer_scale)?;
         Ok(())
     }
 

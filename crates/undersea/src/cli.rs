@@ -26,6 +26,8 @@ pub enum Command {
     Render(crate::render_cmd::RenderArgs),
     /// Render the animated scene offline to a video (ffmpeg) or to PNG frames.
     Video(crate::video_cmd::VideoArgs),
+    /// Open the interactive viewer: FPS camera, every setting live, profiler, screenshots.
+    View(crate::view::ViewArgs),
     /// Print the default scene (`--print-default`) or the effective scene after --set.
     Scene(crate::render_cmd::SceneCmdArgs),
     /// Time parts of Undersea.
@@ -105,6 +107,7 @@ where
         Command::Render(args) => crate::render_cmd::run_render(&args, out),
         Command::Scene(args) => crate::render_cmd::run_scene(&args, out),
         Command::Video(args) => crate::video_cmd::run(&args, out),
+        Command::View(args) => crate::view::run(&args, out),
     };
     match result {
         Ok(()) => 0,

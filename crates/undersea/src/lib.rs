@@ -12,4 +12,5 @@ pub mod output;
 pub mod plot;
 pub mod render_cmd;
 pub mod video_cmd;
+pub mod view;
 pub mod wavelengths;

@@ -1,0 +1,475 @@
+//! `undersea view`: the interactive viewer — a winit 0.30 window with egui 0.37
+//! on the renderer's own wgpu device. The scene renders through one
+//! [`RenderSession`] (camera and time change in place, temporal accumulation
+//! carries over), tone mapped on the GPU ([`DisplayPass`]) into a texture that
+//! egui shows in its central panel beside the settings and the profiler.
+//!
+//! Controls: W A S D move, Space / C up / down, Shift faster, right mouse
+//! button held: look; F12 screenshot (PNG + the scene file beside it); P
+//! pauses the waves. `--frames N [--screenshot out.png]` renders N frames in
+//! the real window, saves the window (scene + GUI) and exits.
+
+pub mod camera;
+pub mod plots;
+pub mod profiler;
+pub mod settings;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use clap::Args;
+use undersea_render::passes::display::DisplayPass;
+use undersea_render::renderer::RenderSession;
+use undersea_render::GpuContext;
+use undersea_scene::Scene;
+use winit::application::ApplicationHandler;
+use winit::event::{DeviceEvent, DeviceId, ElementState, MouseButton, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+use crate::cli::CliError;
+use crate::render_cmd::{gpu_error, SceneArgs};
+
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// The scene; --width/--height are the window's size [pixels] (default 1280×720).
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Internal resolution relative to the image area (0.1–1; overrides render.viewer_scale).
+    #[arg(long)]
+    pub render_scale: Option<f64>,
+    /// Render this many frames in the window, then exit (for automation and tests).
+    #[arg(long)]
+    pub frames: Option<u32>,
+    /// With --frames: save the window (scene and GUI) as this PNG before exiting, the scene file beside it.
+    #[arg(long, value_name = "FILE.png")]
+    pub screenshot: Option<PathBuf>,
+}
+
+pub fn run(args: &ViewArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    if let Some(n) = args.frames {
+        if !(1..=1_000_000).contains(&n) {
+            return Err(CliError::Usage(format!("--frames: {n} is outside the allowed range 1 to 1000000")));
+        }
+    }
+    if let Some(p) = &args.screenshot {
+        if args.frames.is_none() {
+            return Err(CliError::Usage("--screenshot: needs --frames N (in a running viewer press F12)".into()));
+        }
+        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+            return Err(CliError::Usage(format!("--screenshot: '{}' must end in .png", p.display())));
+        }
+    }
+    let mut scene = args.scene.load()?;
+    if let Some(s) = args.render_scale {
+        scene.render.viewer_scale = s;
+        scene.validate().map_err(|e| CliError::Usage(format!("--render-scale: {}", e.to_string().trim_start_matches("render.viewer_scale: "))))?;
+    }
+    let window_size = (args.scene.width.unwrap_or(1280), args.scene.height.unwrap_or(720));
+    let event_loop = EventLoop::new().map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot open a window (no display? under CI use xvfb-run): {e}")))?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let mut app = App { scene, window_size, frames: args.frames, screenshot: args.screenshot.clone(), running: None, result: Ok(()), frames_done: 0, log: Vec::new() };
+    event_loop.run_app(&mut app).map_err(|e| CliError::Runtime(anyhow::anyhow!("the window's event loop failed: {e}")))?;
+    for line in &app.log {
+        writeln!(out, "{line}").context("write")?;
+    }
+    app.result
+}
+
+struct App {
+    scene: Scene,
+    window_size: (u32, u32),
+    frames: Option<u32>,
+    screenshot: Option<PathBuf>,
+    running: Option<Running>,
+    result: Result<(), CliError>,
+    frames_done: u32,
+    log: Vec<String>,
+}
+
+/// The window and everything on its device.
+struct Running {
+    window: Arc<Window>,
+    ctx: Arc<GpuContext>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    egui_ctx: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    session: Option<RenderSession>,
+    display: Option<(DisplayPass, egui::TextureId)>,
+    keys: camera::MoveKeys,
+    looking: bool,
+    profiler: profiler::Profiler,
+    settings_error: Option<String>,
+    status: String,
+    scene_path: String,
+    paused: bool,
+    start: Instant,
+    last_frame: Instant,
+    minimised: bool,
+    screenshot_requested: bool,
+}
+
+fn runtime(message: String) -> CliError {
+    CliError::Runtime(anyhow::anyhow!(message))
+}
+
+impl App {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: CliError) {
+        self.result = Err(e);
+        event_loop.exit();
+    }
+
+    fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Running, CliError> {
+        let attrs = Window::default_attributes().with_title("Undersea").with_inner_size(winit::dpi::PhysicalSize::new(self.window_size.0, self.window_size.1));
+        let window = Arc::new(event_loop.create_window(attrs).map_err(|e| runtime(format!("cannot create the window: {e}")))?);
+        let (ctx, surface) = GpuContext::with_surface(window.clone()).map_err(gpu_error)?;
+        let size = window.inner_size();
+        let caps = surface.get_capabilities(&ctx.adapter);
+        // egui draws in gamma space: prefer a non-sRGB 8-bit format.
+        let format = caps.formats.iter().copied().find(|f| matches!(f, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm)).or_else(|| caps.formats.first().copied()).ok_or_else(|| runtime("the window surface offers no format this device can render to".into()))?;
+        let mut config = surface.get_default_config(&ctx.adapter, size.width.max(1), size.height.max(1)).ok_or_else(|| runtime("the window surface is not supported by this adapter".into()))?;
+        config.format = format;
+        config.present_mode = wgpu::PresentMode::AutoVsync;
+        surface.configure(&ctx.device, &config);
+        let egui_ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(egui_ctx.clone(), egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, Some(ctx.device.limits().max_texture_dimension_2d as usize));
+        let egui_renderer = egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+        let now = Instant::now();
+        Ok(Running {
+            window,
+            ctx,
+            surface,
+            config,
+            egui_ctx,
+            egui_state,
+            egui_renderer,
+            session: None,
+            display: None,
+            keys: Default::default(),
+            looking: false,
+            profiler: Default::default(),
+            settings_error: None,
+            status: "W A S D / Space / C move (Shift faster), right mouse button: look, F12: screenshot, P: pause the waves".into(),
+            scene_path: "scene.toml".into(),
+            paused: false,
+            start: now,
+            last_frame: now,
+            minimised: size.width == 0 || size.height == 0,
+            screenshot_requested: false,
+        })
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.running.is_some() {
+            return;
+        }
+        match self.start(event_loop) {
+            Ok(r) => {
+                r.window.request_redraw();
+                self.running = Some(r);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn device_event(&mut self, _: &ActiveEventLoop, _: DeviceId, event: DeviceEvent) {
+        if let (Some(r), DeviceEvent::MouseMotion { delta }) = (&mut self.running, event) {
+            if r.looking {
+                camera::look(&mut self.scene.camera, delta.0, delta.1);
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        let Some(r) = &mut self.running else { return };
+        let consumed = r.egui_state.on_window_event(&r.window, &event).consumed;
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                r.minimised = size.width == 0 || size.height == 0;
+                if !r.minimised {
+                    r.config.width = size.width;
+                    r.config.height = size.height;
+                    r.surface.configure(&r.ctx.device, &r.config);
+                }
+            }
+            WindowEvent::MouseInput { state, button: MouseButton::Right, .. } => r.looking = state == ElementState::Pressed,
+            WindowEvent::KeyboardInput { event, .. } if !consumed || !r.egui_ctx.egui_wants_keyboard_input() => {
+                let down = event.state == ElementState::Pressed;
+                if let PhysicalKey::Code(code) = event.physical_key {
+                    let k = &mut r.keys;
+                    match code {
+                        KeyCode::KeyW => k.forward = down,
+                        KeyCode::KeyS => k.back = down,
+                        KeyCode::KeyA => k.left = down,
+                        KeyCode::KeyD => k.right = down,
+                        KeyCode::Space => k.up = down,
+                        KeyCode::KeyC => k.down = down,
+                        KeyCode::ShiftLeft | KeyCode::ShiftRight => k.fast = down,
+                        KeyCode::F12 if down => r.screenshot_requested = true,
+                        KeyCode::KeyP if down && !event.repeat => r.paused = !r.paused,
+                        _ => {}
+                    }
+                }
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame(event_loop) {
+                    self.fail(event_loop, e);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _: &ActiveEventLoop) {
+        if let Some(r) = &self.running {
+            r.window.request_redraw();
+        }
+    }
+}
+
+/// Size of the internal image for an image area of `area` pixels at `scale`.
+pub fn internal_size(area: (f32, f32), scale: f64) -> (u32, u32) {
+    let s = |v: f32| ((v as f64 * scale).round() as u32).clamp(8, 8192);
+    (s(area.0), s(area.1))
+}
+
+impl App {
+    fn frame(&mut self, event_loop: &ActiveEventLoop) -> Result<(), CliError> {
+        let Some(r) = &mut self.running else { return Ok(()) };
+        let now = Instant::now();
+        let dt = now.duration_since(r.last_frame).as_secs_f64().min(0.25);
+        r.last_frame = now;
+        if r.minimised {
+            // Nothing to draw into; keep the event loop (and the scene) alive.
+            std::thread::sleep(std::time::Duration::from_millis(30));
+            return Ok(());
+        }
+        camera::fly(&mut self.scene.camera, &r.keys, dt);
+        if !r.paused {
+            self.scene.render.time_s += dt;
+        }
+
+        // The GUI first: it decides the image area and may change the scene.
+        let input = r.egui_state.take_egui_input(&r.window);
+        let mut edited: Option<Scene> = None;
+        let mut area = (0.0f32, 0.0f32);
+        let image = r.display.as_ref().map(|(d, id)| (*id, d.output().width(), d.output().height()));
+        let timestamps = r.ctx.timestamps;
+        let scene = &self.scene;
+        let (profiler, settings_error, status, scene_path, paused) = (&r.profiler, &mut r.settings_error, &mut r.status, &mut r.scene_path, &mut r.paused);
+        let mut load: Option<PathBuf> = None;
+        let mut save: Option<PathBuf> = None;
+        let full = r.egui_ctx.run_ui(input, |ui| {
+            egui::Panel::left("settings").resizable(true).default_size(270.0).show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    ui.heading("Scene");
+                    ui.horizontal(|ui| {
+                        ui.add(egui::TextEdit::singleline(scene_path).desired_width(140.0));
+                        if ui.button("Load").clicked() {
+                            load = Some(PathBuf::from(scene_path.as_str()));
+                        }
+                        if ui.button("Save").clicked() {
+                            save = Some(PathBuf::from(scene_path.as_str()));
+                        }
+                    });
+                    ui.horizontal(|ui| {
+                        if ui.button("Reset to default").clicked() {
+                            edited = Some(Scene::default());
+                        }
+                        ui.checkbox(paused, "pause waves");
+                    });
+                    if let Some(e) = settings_error.as_ref() {
+                        ui.colored_label(egui::Color32::from_rgb(255, 110, 110), e);
+                    }
+                    if let Some(s) = settings::edit(ui, scene, settings_error) {
+                        edited = Some(s);
+                    }
+                    ui.separator();
+                    egui::CollapsingHeader::new("water column").default_open(true).show(ui, |ui| plots::water_column(ui, scene));
+                });
+            });
+            egui::Panel::right("profiler").resizable(true).default_size(210.0).show(ui, |ui| {
+                ui.heading("Profiler");
+                profiler.ui(ui, timestamps);
+            });
+            egui::Panel::bottom("status").show(ui, |ui| {
+                ui.label(status.as_str());
+            });
+            egui::CentralPanel::no_frame().show(ui, |ui| {
+                let avail = ui.available_size();
+                area = (avail.x * ui.pixels_per_point(), avail.y * ui.pixels_per_point());
+                if let Some((id, _, _)) = image {
+                    ui.add(egui::Image::new(egui::load::SizedTexture::new(id, avail)));
+                }
+            });
+        });
+        if let Some(p) = load {
+            match undersea_scene::load_scene(Some(&p), &[]) {
+                Ok(s) => {
+                    edited = Some(s);
+                    r.status = format!("loaded {}", p.display());
+                }
+                Err(e) => r.status = format!("cannot load {}: {e}", p.display()),
+            }
+        }
+        if let Some(p) = save {
+            r.status = match crate::output::write_atomically(&p, |w| Ok(w.write_all(self.scene.to_toml().as_bytes())?)) {
+                Ok(()) => format!("saved {}", p.display()),
+                Err(e) => format!("cannot save {}: {e}", p.display()),
+            };
+        }
+        if let Some(s) = edited {
+            // Keep the live camera and time unless the edit changed them.
+            self.scene = s;
+        }
+
+        // The scene at the image area's internal resolution.
+        let (w, h) = internal_size(area, self.scene.render.viewer_scale);
+        self.scene.render.width = w;
+        self.scene.render.height = h;
+        let t0 = Instant::now();
+        let rebuilt = match &mut r.session {
+            Some(s) if s.scene().render.width == w && s.scene().render.height == h => {
+                s.set_scene(&self.scene).map_err(gpu_error)?;
+                false
+            }
+            _ => {
+                r.session = Some(RenderSession::new(r.ctx.clone(), &self.scene).map_err(gpu_error)?);
+                true
+            }
+        };
+        let session = r.session.as_mut().expect("created above");
+        let passes = session.advance().map_err(gpu_error)?;
+        if rebuilt || r.display.as_ref().is_none_or(|(d, _)| d.output().width() != w || d.output().height() != h) {
+            if let Some((_, id)) = r.display.take() {
+                r.egui_renderer.free_texture(&id);
+            }
+            let d = DisplayPass::new(&r.ctx, w, h).map_err(gpu_error)?;
+            let view = d.output().create_view(&Default::default());
+            let id = r.egui_renderer.register_native_texture(&r.ctx.device, &view, wgpu::FilterMode::Linear);
+            r.display = Some((d, id));
+        }
+        let (display, _) = r.display.as_ref().expect("created above");
+        display.prepare(&r.ctx, self.scene.render.exposure_ev);
+
+        // Tone map, then the GUI into the window.
+        let ppp = full.pixels_per_point;
+        let jobs = r.egui_ctx.tessellate(full.shapes, ppp);
+        for (id, deltas) in &full.textures_delta.set {
+            for delta in deltas {
+                r.egui_renderer.update_texture(&r.ctx.device, &r.ctx.queue, *id, delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: [r.config.width, r.config.height], pixels_per_point: ppp };
+        let frame = match r.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(()),
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                r.surface.configure(&r.ctx.device, &r.config);
+                return Ok(());
+            }
+            other => return Err(runtime(format!("the window surface was lost ({other:?}); stopping"))),
+        };
+        let target = frame.texture.create_view(&Default::default());
+        let want_shot = r.screenshot_requested || (self.frames.is_some_and(|n| self.frames_done + 1 >= n) && self.screenshot.is_some());
+        let shot = want_shot.then(|| offscreen(&r.ctx, r.config.format, r.config.width, r.config.height));
+        let mut enc = r.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("viewer") });
+        display.encode(&r.ctx, &mut enc, session.output(), None);
+        let mut cmds = r.egui_renderer.update_buffers(&r.ctx.device, &r.ctx.queue, &mut enc, &jobs, &screen);
+        let targets: Vec<&wgpu::TextureView> = std::iter::once(&target).chain(shot.as_ref().map(|s| &s.1)).collect();
+        for view in targets {
+            let pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.02, g: 0.05, b: 0.08, a: 1.0 }), store: wgpu::StoreOp::Store } })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            r.egui_renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
+        }
+        cmds.push(enc.finish());
+        r.ctx.queue.submit(cmds);
+        r.window.pre_present_notify();
+        r.ctx.queue.present(frame);
+        for id in &full.textures_delta.free {
+            r.egui_renderer.free_texture(id);
+        }
+        r.egui_state.handle_platform_output(&r.window, full.platform_output);
+        let cpu_ms = t0.elapsed().as_secs_f64() * 1e3;
+        r.profiler.record(r.start.elapsed().as_secs_f64(), cpu_ms, &passes);
+
+        if let Some((texture, _)) = shot {
+            let path = if r.screenshot_requested { PathBuf::from(format!("undersea_{}.png", chrono_stamp(r.start.elapsed().as_secs_f64()))) } else { self.screenshot.clone().expect("checked") };
+            r.screenshot_requested = false;
+            let bgra = matches!(r.config.format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb);
+            save_screenshot(&r.ctx, &texture, bgra, &path, &self.scene)?;
+            r.status = format!("saved {} and {}", path.display(), path.with_extension("toml").display());
+            self.log.push(r.status.clone());
+        }
+        self.frames_done += 1;
+        if self.frames.is_some_and(|n| self.frames_done >= n) {
+            self.log.push(format!("{} frames in the window at {}×{} internal resolution on {}", self.frames_done, w, h, r.ctx.describe()));
+            event_loop.exit();
+        }
+        Ok(())
+    }
+}
+
+/// Seconds since start as a file-name stamp.
+fn chrono_stamp(t: f64) -> String {
+    format!("{:010.3}", t).replace('.', "_")
+}
+
+/// A texture like the window's, readable: the screenshot target.
+fn offscreen(ctx: &GpuContext, format: wgpu::TextureFormat, w: u32, h: u32) -> (wgpu::Texture, wgpu::TextureView) {
+    let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("screenshot"),
+        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let v = t.create_view(&Default::default());
+    (t, v)
+}
+
+/// Writes the window image as PNG and the scene as TOML beside it, each whole or not at all.
+fn save_screenshot(ctx: &GpuContext, texture: &wgpu::Texture, bgra: bool, path: &Path, scene: &Scene) -> Result<(), CliError> {
+    let texels = undersea_render::readback::read_rgba8_texture(ctx, texture).map_err(gpu_error)?;
+    let (w, h) = (texture.width(), texture.height());
+    let mut img = image::RgbImage::new(w, h);
+    for (i, p) in texels.iter().enumerate() {
+        let rgb = if bgra { [p[2], p[1], p[0]] } else { [p[0], p[1], p[2]] };
+        img.put_pixel(i as u32 % w, i as u32 / w, image::Rgb(rgb));
+    }
+    crate::output::write_atomically(path, |out| {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
+        Ok(out.write_all(buf.get_ref())?)
+    })?;
+    crate::output::write_atomically(&path.with_extension("toml"), |out| Ok(out.write_all(scene.to_toml().as_bytes())?))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn internal_size_follows_the_scale_and_stays_in_range() {
+        assert_eq!(super::internal_size((1280.0, 720.0), 0.5), (640, 360));
+        assert_eq!(super::internal_size((0.0, 0.0), 1.0), (8, 8));
+        assert_eq!(super::internal_size((1e6, 10.0), 1.0), (8192, 10));
+    }
+}
