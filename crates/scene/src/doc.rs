@@ -9,6 +9,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("camera.yaw_deg", "heading: 0 looks along +x, 90 along +z"),
     ("camera.pitch_deg", "+ looks up, 90 straight up, -90 straight down"),
     ("camera.vfov_deg", "vertical field of view"),
+    ("camera.path", "optional [[camera.path]] keys (time_s, position_m, yaw_deg, pitch_deg) that undersea video follows"),
     ("sun.zenith_deg", "solar zenith angle above the surface (0 = overhead, up to 89)"),
     ("sun.azimuth_deg", "direction toward the sun: 0 = +x, 90 = +z"),
     ("sun.irradiance", "sky.model = \"uniform\" only: beam-normal sun irradiance above the surface (relative units)"),

@@ -66,6 +66,49 @@ pub struct Camera {
     pub yaw_deg: f64,
     pub pitch_deg: f64,
     pub vfov_deg: f64,
+    /// Optional camera path for `undersea video`: keys at wave times `time_s`
+    /// (`[[camera.path]]` tables), Catmull–Rom in position, shortest-way linear in yaw, linear in pitch.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub path: Vec<CameraKey>,
+}
+
+/// One key of a camera path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraKey {
+    /// Wave time at which the camera is here [s] (strictly increasing along the path).
+    pub time_s: f64,
+    pub position_m: [f64; 3],
+    pub yaw_deg: f64,
+    pub pitch_deg: f64,
+}
+
+impl Camera {
+    /// The camera at wave time `t_s`: on its path when it has one (held at the
+    /// ends), itself otherwise.
+    pub fn at(&self, t_s: f64) -> Camera {
+        let p = &self.path;
+        let Some(first) = p.first() else { return self.clone() };
+        let last = &p[p.len() - 1];
+        let key = |k: &CameraKey| Camera { position_m: k.position_m, yaw_deg: k.yaw_deg, pitch_deg: k.pitch_deg, ..self.clone() };
+        if p.len() == 1 || t_s <= first.time_s {
+            return key(first);
+        }
+        if t_s >= last.time_s {
+            return key(last);
+        }
+        let i = p.windows(2).position(|w| t_s < w[1].time_s).unwrap_or(p.len() - 2);
+        let (a, b) = (&p[i], &p[i + 1]);
+        let u = (t_s - a.time_s) / (b.time_s - a.time_s);
+        // Catmull–Rom through the neighbours (the end keys are repeated).
+        let p0 = if i > 0 { p[i - 1].position_m } else { a.position_m };
+        let p3 = if i + 2 < p.len() { p[i + 2].position_m } else { b.position_m };
+        let (p1, p2) = (a.position_m, b.position_m);
+        let (u2, u3) = (u * u, u * u * u);
+        let position_m = std::array::from_fn(|k| 0.5 * (2.0 * p1[k] + (p2[k] - p0[k]) * u + (2.0 * p0[k] - 5.0 * p1[k] + 4.0 * p2[k] - p3[k]) * u2 + (3.0 * p1[k] - p0[k] - 3.0 * p2[k] + p3[k]) * u3));
+        let dyaw = (b.yaw_deg - a.yaw_deg + 180.0).rem_euclid(360.0) - 180.0;
+        Camera { position_m, yaw_deg: (a.yaw_deg + u * dyaw).rem_euclid(360.0), pitch_deg: a.pitch_deg + u * (b.pitch_deg - a.pitch_deg), ..self.clone() }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -167,7 +210,7 @@ impl Default for Camera {
     fn default() -> Self {
         // Under water at 10 m, looking toward the sun (azimuth 0 = +x), 25° up, wide lens:
         // Snell's window at the top, the reef floor at the bottom.
-        Self { position_m: [0.0, -10.0, 0.0], yaw_deg: 0.0, pitch_deg: 25.0, vfov_deg: 90.0 }
+        Self { position_m: [0.0, -10.0, 0.0], yaw_deg: 0.0, pitch_deg: 25.0, vfov_deg: 90.0, path: Vec::new() }
     }
 }
 
@@ -262,6 +305,17 @@ impl Scene {
         ANGLE_DEG.check("camera.yaw_deg", c.yaw_deg)?;
         PITCH_DEG.check("camera.pitch_deg", c.pitch_deg)?;
         VFOV_DEG.check("camera.vfov_deg", c.vfov_deg)?;
+        for (i, k) in c.path.iter().enumerate() {
+            TIME_S.check(&format!("camera.path[{i}].time_s"), k.time_s)?;
+            if i > 0 && k.time_s <= c.path[i - 1].time_s {
+                return Err(ValidationError::Invalid { field: format!("camera.path[{i}].time_s"), message: format!("{} s must be later than the previous key's {} s", k.time_s, c.path[i - 1].time_s) }.into());
+            }
+            for (j, v) in k.position_m.iter().enumerate() {
+                CAMERA_POSITION_M.check(&format!("camera.path[{i}].position_m[{j}]"), *v)?;
+            }
+            ANGLE_DEG.check(&format!("camera.path[{i}].yaw_deg"), k.yaw_deg)?;
+            PITCH_DEG.check(&format!("camera.path[{i}].pitch_deg"), k.pitch_deg)?;
+        }
         SUN_ZENITH_DEG.check("sun.zenith_deg", self.sun.zenith_deg)?;
         ANGLE_DEG.check("sun.azimuth_deg", self.sun.azimuth_deg)?;
         RELATIVE.check("sun.irradiance", self.sun.irradiance)?;
@@ -413,5 +467,50 @@ mod tests {
         assert!(err(&["terrain.albedo=mud"]).contains("terrain.albedo"));
         let missing = load_scene(Some(Path::new("/nonexistent/scene.toml")), &[]).unwrap_err().to_string();
         assert!(missing.contains("/nonexistent/scene.toml"));
+    }
+}
+
+#[cfg(test)]
+mod camera_path_tests {
+    use super::*;
+
+    fn key(t: f64, p: [f64; 3], yaw: f64, pitch: f64) -> CameraKey {
+        CameraKey { time_s: t, position_m: p, yaw_deg: yaw, pitch_deg: pitch }
+    }
+
+    #[test]
+    fn the_path_passes_through_its_keys_and_holds_at_the_ends() {
+        let cam = Camera { path: vec![key(0.0, [0.0, 3.0, 0.0], 350.0, -10.0), key(2.0, [4.0, -1.0, 0.0], 10.0, -30.0), key(5.0, [8.0, -12.0, 2.0], 20.0, -60.0)], ..Camera::default() };
+        for k in &cam.path {
+            let c = cam.at(k.time_s);
+            assert!(c.position_m.iter().zip(&k.position_m).all(|(a, b)| (a - b).abs() < 1e-12), "{:?}", c.position_m);
+            assert!((c.pitch_deg - k.pitch_deg).abs() < 1e-12);
+        }
+        assert_eq!(cam.at(-3.0).position_m, [0.0, 3.0, 0.0]);
+        assert_eq!(cam.at(99.0).position_m, [8.0, -12.0, 2.0]);
+        // Yaw takes the short way through 0: 350 → 10 passes 0 at the midpoint.
+        assert!(cam.at(1.0).yaw_deg.min(360.0 - cam.at(1.0).yaw_deg) < 1e-9, "{}", cam.at(1.0).yaw_deg);
+        // Positions are continuous across a key.
+        let (a, b) = (cam.at(2.0 - 1e-6), cam.at(2.0 + 1e-6));
+        assert!((0..3).all(|k| (a.position_m[k] - b.position_m[k]).abs() < 1e-4));
+        // The field of view is the camera's own.
+        assert_eq!(cam.at(1.0).vfov_deg, cam.vfov_deg);
+    }
+
+    #[test]
+    fn a_scene_file_path_round_trips_and_bad_keys_name_the_field() {
+        let text = "[camera]\nyaw_deg = 0.0\n[[camera.path]]\ntime_s = 0.0\nposition_m = [0.0, 2.0, 0.0]\nyaw_deg = 0.0\npitch_deg = -20.0\n[[camera.path]]\ntime_s = 4.0\nposition_m = [0.0, -8.0, 0.0]\nyaw_deg = 0.0\npitch_deg = -40.0\n";
+        let dir = std::env::temp_dir().join(format!("undersea-path-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("p.toml");
+        std::fs::write(&f, text).unwrap();
+        let s = load_scene(Some(&f), &[]).unwrap();
+        assert_eq!(s.camera.path.len(), 2);
+        let again: Scene = toml::from_str(&s.to_toml()).unwrap();
+        assert_eq!(again, s);
+        std::fs::write(&f, text.replace("time_s = 4.0", "time_s = 0.0")).unwrap();
+        let e = load_scene(Some(&f), &[]).unwrap_err().to_string();
+        assert!(e.contains("camera.path[1].time_s"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

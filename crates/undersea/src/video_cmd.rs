@@ -49,6 +49,8 @@ fn render_frames(args: &VideoArgs, dir: &Path, frames: u32) -> Result<(), CliErr
     for i in 0..frames {
         let mut s = scene.clone();
         s.render.time_s = scene.render.time_s + i as f64 / args.fps as f64;
+        // A camera path in the scene file moves the camera with the wave time.
+        s.camera = scene.camera.at(s.render.time_s);
         session.set_scene(&s).map_err(gpu_error)?;
         let img = session.render().map_err(gpu_error)?;
         write_png(&dir.join(format!("frame_{i:05}.png")), &img, s.render.exposure_ev)?;

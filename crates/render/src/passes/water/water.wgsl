@@ -491,7 +491,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     // camera whose lens the waterline crosses sees the split per pixel.
     let o = frame.camera_pos.xyz + d * (NEAR_M / dot(d, frame.camera_fwd.xyz));
     var radiance: array<f32, MAX_BANDS>;
-    let under = o.y < surface_height(o.xz);
+    var under = o.y < surface_height(o.xz);
     // The primary ray meets the surface where the rasterised mesh says; where the
     // mesh left no fragment (beyond it, or a crack between levels of detail)
     // the height-field intersection takes over.
@@ -501,6 +501,11 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (frame.tables.w > 0.0 && g.w > 0.5 && dot(g.xyz - o, d) > 0.0) {
         ts = dot(g.xyz - o, d);
         mesh_normal = textureLoad(surface_normal_tex, vec2<i32>(i32(gid.x), i32(gid.y)), 0).xyz;
+        // The first surface crossing decides the side exactly: a ray that meets
+        // the surface moving along its (upward) normal is leaving the water.
+        // (The height look-up above is approximate within millimetres of the
+        // surface, which matters when the lens is on the waterline.)
+        under = dot(d, mesh_normal) > 0.0;
     } else {
         ts = intersect_surface(o, d);
     }
