@@ -26,6 +26,8 @@ pub enum Command {
     Render(crate::render_cmd::RenderArgs),
     /// Render the animated scene offline to a video (ffmpeg) or to PNG frames.
     Video(crate::video_cmd::VideoArgs),
+    /// Compare two XYZ images (.npy): ΔE2000, luminance error, 8×8 block RMSE, per region; false-colour difference.
+    Compare(crate::compare_cmd::CompareArgs),
     /// Open the interactive viewer: FPS camera, every setting live, profiler, screenshots.
     View(crate::view::ViewArgs),
     /// Print the default scene (`--print-default`) or the effective scene after --set.
@@ -108,6 +110,7 @@ where
         Command::Scene(args) => crate::render_cmd::run_scene(&args, out),
         Command::Video(args) => crate::video_cmd::run(&args, out),
         Command::View(args) => crate::view::run(&args, out),
+        Command::Compare(args) => crate::compare_cmd::run(&args, out),
     };
     match result {
         Ok(()) => 0,

@@ -259,6 +259,7 @@ impl App {
         }
 
         // The GUI first: it decides the image area and may change the scene.
+        let t_gui = Instant::now();
         let input = r.egui_state.take_egui_input(&r.window);
         let mut edited: Option<Scene> = None;
         let mut area = (0.0f32, 0.0f32);
@@ -336,7 +337,8 @@ impl App {
         let (w, h) = internal_size(area, self.scene.render.viewer_scale);
         self.scene.render.width = w;
         self.scene.render.height = h;
-        let t0 = Instant::now();
+        let gui_ms = t_gui.elapsed().as_secs_f64() * 1e3;
+        let t_update = Instant::now();
         let rebuilt = match &mut r.session {
             Some(s) if s.scene().render.width == w && s.scene().render.height == h => {
                 s.set_scene(&self.scene).map_err(gpu_error)?;
@@ -348,7 +350,11 @@ impl App {
             }
         };
         let session = r.session.as_mut().expect("created above");
+        let update_ms = t_update.elapsed().as_secs_f64() * 1e3;
+        let t_render = Instant::now();
         let passes = session.advance().map_err(gpu_error)?;
+        let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
+        let t_present = Instant::now();
         if rebuilt || r.display.as_ref().is_none_or(|(d, _)| d.output().width() != w || d.output().height() != h) {
             if let Some((_, id)) = r.display.take() {
                 r.egui_renderer.free_texture(&id);
@@ -405,8 +411,9 @@ impl App {
             r.egui_renderer.free_texture(id);
         }
         r.egui_state.handle_platform_output(&r.window, full.platform_output);
-        let cpu_ms = t0.elapsed().as_secs_f64() * 1e3;
-        r.profiler.record(r.start.elapsed().as_secs_f64(), cpu_ms, &passes);
+        let present_ms = t_present.elapsed().as_secs_f64() * 1e3;
+        let cpu = [("gui", gui_ms), ("scene update", update_ms), ("render + GPU wait", render_ms), ("display + egui + present", present_ms)];
+        r.profiler.record(r.start.elapsed().as_secs_f64(), &cpu, &passes);
 
         if let Some((texture, _)) = shot {
             let path = if r.screenshot_requested { PathBuf::from(format!("undersea_{}.png", chrono_stamp(r.start.elapsed().as_secs_f64()))) } else { self.screenshot.clone().expect("checked") };
@@ -418,7 +425,7 @@ impl App {
         }
         self.frames_done += 1;
         if self.frames.is_some_and(|n| self.frames_done >= n) {
-            self.log.push(format!("{} frames in the window at {}×{} internal resolution on {}", self.frames_done, w, h, r.ctx.describe()));
+            self.log.push(format!("{} frames in the window at {}×{} internal resolution on {}: {:.2} fps over the last {:.0} s (window opened {:.1} s ago)", self.frames_done, w, h, r.ctx.describe(), r.profiler.fps(), profiler::HISTORY_S, r.start.elapsed().as_secs_f64()));
             event_loop.exit();
         }
         Ok(())

@@ -12,10 +12,14 @@ pub struct Profiler {
     /// (time since start [s], CPU frame time [ms], summed GPU time [ms])
     frames: VecDeque<(f64, f64, f64)>,
     last_passes: Vec<(&'static str, f64)>,
+    last_cpu: Vec<(&'static str, f64)>,
 }
 
 impl Profiler {
-    pub fn record(&mut self, now_s: f64, cpu_ms: f64, passes: &[(&'static str, f64)]) {
+    /// One frame: CPU stages [ms] (their sum is the CPU frame time) and GPU passes [ms].
+    pub fn record(&mut self, now_s: f64, cpu: &[(&'static str, f64)], passes: &[(&'static str, f64)]) {
+        let cpu_ms: f64 = cpu.iter().map(|c| c.1).sum();
+        self.last_cpu = cpu.to_vec();
         let gpu: f64 = passes.iter().map(|p| p.1).sum();
         self.frames.push_back((now_s, cpu_ms, gpu));
         while self.frames.front().is_some_and(|f| now_s - f.0 > HISTORY_S) {
@@ -38,13 +42,8 @@ impl Profiler {
         if !timestamps {
             ui.label("this adapter has no timestamp queries: GPU pass times unavailable");
         }
-        egui::Grid::new("passes").striped(true).show(ui, |ui| {
-            for (name, ms) in &self.last_passes {
-                ui.label(*name);
-                ui.label(format!("{ms:8.2} ms"));
-                ui.end_row();
-            }
-        });
+        timing_table(ui, "GPU passes (timestamps)", &self.last_passes);
+        timing_table(ui, "CPU stages", &self.last_cpu);
         let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width().min(300.0), 80.0), egui::Sense::hover());
         let painter = ui.painter_at(rect);
         painter.rect_stroke(rect, 0.0, egui::Stroke::new(1.0, egui::Color32::GRAY), egui::StrokeKind::Inside);
@@ -64,16 +63,29 @@ impl Profiler {
     }
 }
 
+/// A titled two-column table of (name, milliseconds).
+fn timing_table(ui: &mut egui::Ui, title: &str, rows: &[(&'static str, f64)]) {
+    ui.label(title);
+    egui::Grid::new(title).striped(true).show(ui, |ui| {
+        for (name, ms) in rows {
+            ui.label(*name);
+            ui.label(format!("{ms:8.2} ms"));
+            ui.end_row();
+        }
+    });
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
     fn history_keeps_the_last_seconds_and_counts_fps() {
         let mut p = super::Profiler::default();
         for i in 0..100 {
-            p.record(i as f64 * 0.1, 10.0, &[("water", 5.0)]);
+            p.record(i as f64 * 0.1, &[("gui", 4.0), ("render", 6.0)], &[("water", 5.0)]);
         }
         // 10 s at 10 fps: only the last 5 s remain.
         assert!(p.frames.len() <= 51 && p.frames.len() >= 50, "{}", p.frames.len());
         assert!((p.fps() - 10.0).abs() < 1e-9);
+        assert_eq!(p.frames.back().unwrap().1, 10.0, "the CPU frame time is the sum of the stages");
     }
 }

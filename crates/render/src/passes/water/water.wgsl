@@ -501,11 +501,14 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (frame.tables.w > 0.0 && g.w > 0.5 && dot(g.xyz - o, d) > 0.0) {
         ts = dot(g.xyz - o, d);
         mesh_normal = textureLoad(surface_normal_tex, vec2<i32>(i32(gid.x), i32(gid.y)), 0).xyz;
-        // The first surface crossing decides the side exactly: a ray that meets
-        // the surface moving along its (upward) normal is leaving the water.
-        // (The height look-up above is approximate within millimetres of the
-        // surface, which matters when the lens is on the waterline.)
-        under = dot(d, mesh_normal) > 0.0;
+        // Near the waterline the first surface crossing decides the side: a ray
+        // that meets the surface moving along its (upward) normal is leaving the
+        // water. (The height look-up above is approximate within millimetres of
+        // the surface, which matters when the lens is on the waterline; far
+        // away, interpolated normals at grazing angles would not be reliable.)
+        if (ts < 0.5) {
+            under = dot(d, mesh_normal) > 0.0;
+        }
     } else {
         ts = intersect_surface(o, d);
     }
