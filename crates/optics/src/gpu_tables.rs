@@ -265,6 +265,20 @@ impl OpticsTables {
         (-tau).exp()
     }
 
+    /// The band's IOPs at `depth_m`, linear between the table's depth samples
+    /// (what the shaders read); clamped to the first and last sample.
+    pub fn iop_at(&self, band: usize, depth_m: f64) -> GpuBandIop {
+        let (a, b, t) = self.depth_lerp(band, depth_m, |k| self.iops[k]);
+        let l = |x: f32, y: f32| (x as f64 + t * (y as f64 - x as f64)) as f32;
+        GpuBandIop { sigma_a_per_m: l(a.sigma_a_per_m, b.sigma_a_per_m), sigma_s_per_m: l(a.sigma_s_per_m, b.sigma_s_per_m), sigma_t_per_m: l(a.sigma_t_per_m, b.sigma_t_per_m), water_scattering_fraction: l(a.water_scattering_fraction, b.water_scattering_fraction) }
+    }
+
+    /// The largest σ_t of the band over all depths [1/m] (a majorant for delta tracking).
+    pub fn max_sigma_t(&self, band: usize) -> f64 {
+        let nb = self.header.band_count as usize;
+        self.iops.iter().skip(band).step_by(nb).map(|i| i.sigma_t_per_m as f64).fold(0.0, f64::max)
+    }
+
     pub fn iop(&self, band: usize, depth_index: usize) -> &GpuBandIop {
         &self.iops[depth_index * self.header.band_count as usize + band]
     }

@@ -1,0 +1,32 @@
+//! # undersea-reference
+//!
+//! Ground truth for the real-time renderer: a spectral Monte Carlo path tracer
+//! on the CPU (rayon) of the *same* scene description, built from the same
+//! frame data ([`undersea_render::frame::Frame`]: bands, optics tables, sun and
+//! sky per band) — no GPU is used.
+//!
+//! Light transport, per spectral band (each sample traces one band, the bands
+//! stratified over the samples):
+//! - the water: depth-varying σ_s, σ_t from the optics tables, free flights by
+//!   delta tracking against the band's majorant (unbiased), scattering by the
+//!   phase mixture f_w p_w + (1 − f_w) p_p sampled exactly (Einstein–Smoluchowski
+//!   and Petzold by its inverse CDF, or Henyey–Greenstein), multiple scattering
+//!   to any order with Russian roulette;
+//! - the surface: flat, or the first FFT cascade at `render.time_s` (the patch
+//!   the renderer draws) as a height field, exact unpolarised Fresnel chosen
+//!   stochastically (reflect with probability R), refraction, total internal
+//!   reflection, radiance scaled by n² across the interface;
+//! - the floor: Lambertian with the band albedo (flat terrain);
+//! - the sky: uniform or Preetham, reached by the paths; the sun: a disk of
+//!   0.2666° with its band radiance, plus next-event estimation of the refracted
+//!   sun at every underwater vertex when the surface is flat (its refracted
+//!   direction is then unique and the estimate exact); over waves the sun is
+//!   reached by the paths alone (unbiased, noisier).
+//!
+//! Deterministic: pixel (x, y), sample s and the seed fix every random number.
+
+pub mod medium;
+pub mod surface;
+pub mod tracer;
+
+pub use tracer::{Reference, ReferenceError};

@@ -1,0 +1,78 @@
+//! The sea surface as the path tracer sees it: the plane y = 0, or the first
+//! FFT cascade at the scene's time as a height field (the patch the renderer
+//! draws), intersected by marching with bisection.
+
+use undersea_ocean::cascade::OceanState;
+
+pub enum Surface {
+    Flat,
+    Waves(OceanState),
+}
+
+impl Surface {
+    /// Height y of the surface above world (x, z) [m].
+    pub fn height(&self, x: f64, z: f64) -> f64 {
+        match self {
+            Self::Flat => 0.0,
+            Self::Waves(s) => s.sample_world(x, z).displacement_m[1],
+        }
+    }
+
+    /// Unit normal (upward) at world (x, z).
+    pub fn normal(&self, x: f64, z: f64) -> [f64; 3] {
+        match self {
+            Self::Flat => [0.0, 1.0, 0.0],
+            Self::Waves(s) => s.sample_world(x, z).normal,
+        }
+    }
+
+    /// Whether the point is below the surface.
+    pub fn below(&self, p: [f64; 3]) -> bool {
+        p[1] < self.height(p[0], p[2])
+    }
+
+    /// First crossing of the surface along o + t d for t in (0, t_max].
+    pub fn intersect(&self, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<f64> {
+        match self {
+            Self::Flat => {
+                if d[1].abs() < 1e-12 || o[1] * d[1] >= 0.0 {
+                    return None;
+                }
+                let t = -o[1] / d[1];
+                (t > 0.0 && t <= t_max).then_some(t)
+            }
+            Self::Waves(_) => {
+                let f = |t: f64| {
+                    let p = [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
+                    p[1] - self.height(p[0], p[2])
+                };
+                let (mut t0, mut f0) = (1e-6, f(1e-6));
+                let mut i = 0;
+                while t0 < t_max && i < 4000 {
+                    i += 1;
+                    let step = (f0.abs() / d[1].abs().max(0.15) * 0.5).clamp(0.01, 4.0);
+                    let t1 = (t0 + step).min(t_max);
+                    let f1 = f(t1);
+                    if f0 * f1 <= 0.0 {
+                        let (mut lo, mut hi) = (t0, t1);
+                        for _ in 0..40 {
+                            let mid = 0.5 * (lo + hi);
+                            if f(mid) * f0 <= 0.0 {
+                                hi = mid;
+                            } else {
+                                lo = mid;
+                            }
+                        }
+                        return Some(0.5 * (lo + hi));
+                    }
+                    if t1 >= t_max {
+                        return None;
+                    }
+                    t0 = t1;
+                    f0 = f1;
+                }
+                None
+            }
+        }
+    }
+}

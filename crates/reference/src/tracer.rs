@@ -1,0 +1,307 @@
+//! The path tracer: the world (surface, water per band, floor, sky, sun), one
+//! path per sample and band, the image.
+
+use rayon::prelude::*;
+use undersea_ocean::rng::Rng;
+use undersea_optics::colour::SpectralBands;
+use undersea_optics::fresnel;
+use undersea_optics::phase::ParticlePhase;
+use undersea_optics::sky::{DaylightBands, PreethamSky};
+use undersea_render::frame::{camera_basis, sky_band_radiance, Frame};
+use undersea_scene::scene::{SkySpectrum, TerrainKind};
+use undersea_scene::Scene;
+
+use crate::medium::{uniform, Flight, Medium};
+use crate::surface::Surface;
+
+#[derive(Debug)]
+pub enum ReferenceError {
+    /// A setting the reference cannot render (names the field).
+    Unsupported { field: String, message: String },
+}
+
+impl std::error::Error for ReferenceError {}
+
+impl std::fmt::Display for ReferenceError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Unsupported { field, message } => write!(f, "{field}: {message}"),
+        }
+    }
+}
+
+/// Distance of the lens (near plane) from the pinhole [m], as the real-time renderer.
+pub const NEAR_M: f64 = 0.05;
+/// Paths longer than this many interactions stop (Russian roulette ends almost all far earlier).
+pub const MAX_BOUNCES: u32 = 512;
+
+fn add(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
+    [a[0] + b[0] * t, a[1] + b[1] * t, a[2] + b[2] * t]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn normalize(v: [f64; 3]) -> [f64; 3] {
+    let l = dot(v, v).sqrt();
+    [v[0] / l, v[1] / l, v[2] / l]
+}
+
+/// A unit vector with cosine `cos_t` to `axis` at azimuth `phi`.
+fn around(axis: [f64; 3], cos_t: f64, phi: f64) -> [f64; 3] {
+    let s = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let helper = if axis[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+    let u = normalize([axis[1] * helper[2] - axis[2] * helper[1], axis[2] * helper[0] - axis[0] * helper[2], axis[0] * helper[1] - axis[1] * helper[0]]);
+    let v = [axis[1] * u[2] - axis[2] * u[1], axis[2] * u[0] - axis[0] * u[2], axis[0] * u[1] - axis[1] * u[0]];
+    std::array::from_fn(|k| s * phi.cos() * u[k] + s * phi.sin() * v[k] + cos_t * axis[k])
+}
+
+/// Everything a path meets, for all bands.
+pub struct World<'a> {
+    pub surface: Surface,
+    pub ior: f64,
+    /// Depth of the flat floor [m].
+    pub floor_depth_m: f64,
+    /// Per band.
+    pub albedo: Vec<f64>,
+    pub media: Vec<Medium<'a>>,
+    /// Sky band radiance in a world direction (upper hemisphere), per band.
+    pub sky: Box<dyn Fn(usize, [f64; 3]) -> f64 + Sync + 'a>,
+    /// Unit vector toward the sun, cos of its angular radius, its radiance per band.
+    pub sun_dir: [f64; 3],
+    pub sun_cos_radius: f64,
+    pub sun_radiance: Vec<f64>,
+    /// Next-event estimation of the refracted sun under a flat surface: its
+    /// propagation direction in water and its beam-normal irradiance just below, per band.
+    pub sun_nee: Option<([f64; 3], Vec<f64>)>,
+}
+
+impl World<'_> {
+    fn sun_in(&self, d: [f64; 3], band: usize) -> f64 {
+        if dot(d, self.sun_dir) >= self.sun_cos_radius {
+            self.sun_radiance[band]
+        } else {
+            0.0
+        }
+    }
+
+    /// The refracted sun's contribution at an underwater point for a
+    /// direction-dependent factor `f(l)` (phase function or ρ/π cos).
+    fn sun_nee(&self, band: usize, p: [f64; 3], f: impl Fn([f64; 3]) -> f64, rng: &mut Rng) -> f64 {
+        let Some((w, e)) = &self.sun_nee else { return 0.0 };
+        let l = [-w[0], -w[1], -w[2]];
+        let k = f(l);
+        if k <= 0.0 {
+            return 0.0;
+        }
+        // Straight up to the flat surface (the floor is below, nothing occludes).
+        let t = (-p[1]).max(0.0) / l[1];
+        k * e[band] * self.media[band].transmittance(p, l, t, rng)
+    }
+
+    /// Radiance [band units] arriving at `o` from direction −`d` (`d` the ray direction).
+    pub fn radiance(&self, band: usize, o: [f64; 3], d: [f64; 3], rng: &mut Rng) -> f64 {
+        let (mut p, mut d) = (o, d);
+        let mut beta = 1.0;
+        let mut l = 0.0;
+        let mut in_water = self.surface.below(p);
+        let mut specular_only = true;
+        let medium = &self.media[band];
+        for bounce in 0..MAX_BOUNCES {
+            let t_surf = self.surface.intersect(p, d, 1e5);
+            if !in_water {
+                match t_surf {
+                    Some(t) => {
+                        p = add(p, d, t);
+                        self.interface(&mut p, &mut d, &mut in_water, &mut beta, rng);
+                    }
+                    None => {
+                        if d[1] > 0.0 {
+                            let sun = if specular_only || self.sun_nee.is_none() { self.sun_in(d, band) } else { 0.0 };
+                            l += beta * ((self.sky)(band, d) + sun);
+                        }
+                        break;
+                    }
+                }
+            } else {
+                let t_floor = if d[1] < 0.0 { (-self.floor_depth_m - p[1]) / d[1] } else { f64::INFINITY };
+                let t_max = t_surf.unwrap_or(f64::INFINITY).min(t_floor).min(1e5);
+                match medium.fly(p, d, t_max, rng) {
+                    Flight::Collision(t) => {
+                        p = add(p, d, t);
+                        let c = medium.at(-p[1]);
+                        beta *= c.sigma_s_per_m / c.sigma_t_per_m;
+                        let phase = medium.phase(-p[1]);
+                        let dd = d;
+                        l += beta * self.sun_nee(band, p, |s| phase.eval(dot(dd, s)), rng);
+                        let cos_t = phase.sample(uniform(rng), uniform(rng));
+                        d = around(d, cos_t, std::f64::consts::TAU * uniform(rng));
+                        specular_only = false;
+                    }
+                    Flight::Through if t_max == t_floor => {
+                        p = add(p, d, t_floor);
+                        let rho = self.albedo[band];
+                        l += beta * self.sun_nee(band, p, |s| rho / std::f64::consts::PI * s[1].max(0.0), rng);
+                        // Cosine-weighted bounce: the estimator's weight is the albedo.
+                        beta *= rho;
+                        let u = uniform(rng);
+                        d = around([0.0, 1.0, 0.0], u.sqrt(), std::f64::consts::TAU * uniform(rng));
+                        p[1] += 1e-7;
+                        specular_only = false;
+                    }
+                    Flight::Through if t_surf.is_some_and(|t| t == t_max) => {
+                        p = add(p, d, t_max);
+                        self.interface(&mut p, &mut d, &mut in_water, &mut beta, rng);
+                    }
+                    Flight::Through => break,
+                }
+            }
+            if beta <= 0.0 {
+                break;
+            }
+            if bounce >= 3 {
+                let q = beta.min(0.95);
+                if uniform(rng) >= q {
+                    break;
+                }
+                beta /= q;
+            }
+        }
+        l
+    }
+
+    /// At a surface point: reflect with probability R (exact Fresnel, 1 under
+    /// total internal reflection), else refract; radiance scales by (n₁/n₂)²
+    /// for the camera-side index n₁.
+    fn interface(&self, p: &mut [f64; 3], d: &mut [f64; 3], in_water: &mut bool, beta: &mut f64, rng: &mut Rng) {
+        let n_up = self.surface.normal(p[0], p[2]);
+        let (n1, n2) = if *in_water { (self.ior, 1.0) } else { (1.0, self.ior) };
+        // Normal on the incident side.
+        let mut n = if *in_water { [-n_up[0], -n_up[1], -n_up[2]] } else { n_up };
+        let mut cos_i = -dot(*d, n);
+        if cos_i < 0.0 {
+            n = [-n[0], -n[1], -n[2]];
+            cos_i = -cos_i;
+        }
+        let r = fresnel::reflectance(cos_i, n1, n2);
+        if uniform(rng) < r {
+            *d = normalize(add(*d, n, 2.0 * cos_i));
+            *p = add(*p, n, 1e-6);
+        } else {
+            let eta = n1 / n2;
+            let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+            let cos_t = k.max(0.0).sqrt();
+            *d = normalize(std::array::from_fn(|c| eta * d[c] + (eta * cos_i - cos_t) * n[c]));
+            *p = add(*p, n, -1e-6);
+            *in_water = !*in_water;
+            *beta *= (n1 / n2).powi(2);
+        }
+    }
+}
+
+/// Camera ray of pixel (x, y) at sub-pixel offset (jx, jy) ∈ [0, 1)²: origin on the lens, direction.
+pub fn camera_ray(scene: &Scene, x: u32, y: u32, jx: f64, jy: f64) -> ([f64; 3], [f64; 3]) {
+    let c = &scene.camera;
+    let (w, h) = (scene.render.width as f64, scene.render.height as f64);
+    let [fwd, right, up] = camera_basis(c.yaw_deg, c.pitch_deg);
+    let t = (c.vfov_deg.to_radians() / 2.0).tan();
+    let ndc = [(x as f64 + jx) / w * 2.0 - 1.0, 1.0 - (y as f64 + jy) / h * 2.0];
+    let d = normalize(std::array::from_fn(|k| fwd[k] + ndc[0] * t * (w / h) * right[k] + ndc[1] * t * up[k]));
+    (add(c.position_m, d, NEAR_M / dot(d, fwd)), d)
+}
+
+/// The reference image: XYZ per pixel (row-major) and the sample count.
+pub struct ReferenceImage {
+    pub width: u32,
+    pub height: u32,
+    pub xyz: Vec<[f32; 3]>,
+    pub spp: u32,
+}
+
+/// Renders `scene` with `spp` samples per pixel (the bands stratified over
+/// them) and `seed`; `progress(rows_done)` is called as rows finish.
+pub struct Reference;
+
+impl Reference {
+    pub fn check(scene: &Scene) -> Result<(), ReferenceError> {
+        if scene.terrain.kind != TerrainKind::Flat {
+            return Err(ReferenceError::Unsupported { field: "terrain.kind".into(), message: "the reference renders \"flat\" terrain only so far (the SDF terrain is not ported yet)".into() });
+        }
+        Ok(())
+    }
+
+    pub fn render(scene: &Scene, spp: u32, seed: u64, progress: &(dyn Fn(u32) + Sync)) -> Result<ReferenceImage, ReferenceError> {
+        Self::check(scene)?;
+        let frame = Frame::new(scene, u32::MAX).map_err(|e| ReferenceError::Unsupported { field: "scene".into(), message: e.to_string() })?;
+        let optics = &scene.water.optics;
+        let particle: ParticlePhase = optics.particle_phase().map_err(|e| ReferenceError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
+        let bands: &SpectralBands = &frame.bands;
+        let nb = bands.count();
+        let daylight = DaylightBands::new(bands);
+        let sky = PreethamSky::new(scene.sky.turbidity, scene.sun.zenith_deg.to_radians());
+        let shape: Vec<f64> = (0..nb)
+            .map(|b| match scene.sky.spectrum {
+                SkySpectrum::Flat => 1.0,
+                SkySpectrum::D65 => bands.band_average(b, undersea_optics::colour::cie_d65) / 100.0,
+            })
+            .collect();
+        let surface = if scene.water.surface.wind_mps > 0.0 {
+            let ocean = scene.water.surface.ocean().map_err(|e| ReferenceError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() })?;
+            let mut state = ocean.update(scene.render.time_s);
+            state.fields.truncate(1);
+            Surface::Waves(state)
+        } else {
+            Surface::Flat
+        };
+        let sun_dir = undersea_render::frame::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
+        let p = &frame.params;
+        let sun_w = [p.sun_dir_water[0] as f64, p.sun_dir_water[1] as f64, p.sun_dir_water[2] as f64];
+        let cos_w = p.sun_dir_water[3] as f64;
+        let flat = matches!(surface, Surface::Flat);
+        let world = World {
+            surface,
+            ior: scene.water.ior,
+            floor_depth_m: scene.terrain.depth_m,
+            albedo: frame.band_consts.iter().map(|c| c.albedo as f64).collect(),
+            media: (0..nb).map(|b| Medium::from_tables(&frame.tables, b, particle)).collect(),
+            sky: Box::new(move |b, d| sky_band_radiance(scene, &daylight, &sky, &shape, d)[b]),
+            sun_dir,
+            sun_cos_radius: p.sun_dir[3] as f64,
+            sun_radiance: frame.band_consts.iter().map(|c| c.sun_radiance as f64).collect(),
+            sun_nee: flat.then(|| (sun_w, frame.band_consts.iter().map(|c| c.ed_sun_below as f64 / cos_w).collect())),
+        };
+        Ok(render_world(&world, scene, bands, spp, seed, progress))
+    }
+}
+
+/// Renders `world` as seen by `scene.camera` (the image loop; also used by the tests).
+pub fn render_world(world: &World, scene: &Scene, bands: &SpectralBands, spp: u32, seed: u64, progress: &(dyn Fn(u32) + Sync)) -> ReferenceImage {
+    let (w, h) = (scene.render.width, scene.render.height);
+    let nb = bands.count() as u32;
+    let weights = bands.xyz_weights();
+    let done = std::sync::atomic::AtomicU32::new(0);
+    let rows: Vec<Vec<[f32; 3]>> = (0..h)
+        .into_par_iter()
+        .map(|y| {
+            let row = (0..w)
+                .map(|x| {
+                    let mut xyz = [0.0f64; 3];
+                    let mut rng = Rng::new(seed ^ ((y as u64) << 32 | x as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+                    let offset = (rng.next_u64() % nb as u64) as u32;
+                    for s in 0..spp {
+                        // Band stratified over the samples (each band gets spp/nb of them).
+                        let b = ((s + offset) % nb) as usize;
+                        let (o, d) = camera_ray(scene, x, y, uniform(&mut rng), uniform(&mut rng));
+                        let l = world.radiance(b, o, d, &mut rng) * nb as f64 / spp as f64;
+                        for k in 0..3 {
+                            xyz[k] += l * weights[b][k];
+                        }
+                    }
+                    [xyz[0] as f32, xyz[1] as f32, xyz[2] as f32]
+                })
+                .collect();
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+            row
+        })
+        .collect();
+    ReferenceImage { width: w, height: h, xyz: rows.into_iter().flatten().collect(), spp }
+}

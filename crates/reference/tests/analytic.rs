@@ -1,0 +1,133 @@
+//! The path tracer against cases with analytic answers: the white furnace
+//! (energy conservation), Fresnel transmittance and the critical angle, an
+//! absorbing slab over a Lambertian floor (with the floor–surface
+//! interreflections as a geometric series), transmittance through the
+//! stratified profile against the τ tables; determinism of the full scene.
+
+use undersea_ocean::rng::Rng;
+use undersea_optics::fresnel;
+use undersea_optics::phase::ParticlePhase;
+use undersea_reference::medium::{Coefficients, Medium};
+use undersea_reference::surface::Surface;
+use undersea_reference::tracer::World;
+
+fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'static> {
+    World {
+        surface: Surface::Flat,
+        ior: 1.34,
+        floor_depth_m,
+        albedo: vec![albedo],
+        media: vec![Medium::Uniform { c, particle: ParticlePhase::HenyeyGreenstein { g: 0.9 } }],
+        sky: Box::new(move |_, _| sky),
+        sun_dir: [0.0, 1.0, 0.0],
+        sun_cos_radius: 1.0,
+        sun_radiance: vec![0.0],
+        sun_nee: None,
+    }
+}
+
+/// Mean and standard error of `n` radiance samples.
+fn estimate(w: &World, o: [f64; 3], d: [f64; 3], n: usize, seed: u64) -> (f64, f64) {
+    let mut rng = Rng::new(seed);
+    let v: Vec<f64> = (0..n).map(|_| w.radiance(0, o, d, &mut rng)).collect();
+    let m = v.iter().sum::<f64>() / n as f64;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (m, (var / n as f64).sqrt())
+}
+
+fn dir(theta_deg: f64, up: bool) -> [f64; 3] {
+    let t = theta_deg.to_radians();
+    [t.sin(), if up { t.cos() } else { -t.cos() }, 0.0]
+}
+
+#[test]
+fn white_furnace_conserves_energy() {
+    // No absorption, a white floor, a uniform sky: in equilibrium the radiance
+    // is the sky's in air and n² times it in water, in every direction.
+    let w = world(Coefficients { sigma_s_per_m: 0.3, sigma_t_per_m: 0.3, water_fraction: 0.3 }, 4.0, 1.0, 1.0);
+    let n2 = 1.34f64 * 1.34;
+    for (o, d, expected, label) in [
+        ([0.0, 2.0, 0.0], dir(30.0, false), 1.0, "above, looking down 30°"),
+        ([0.0, 2.0, 0.0], dir(80.0, false), 1.0, "above, grazing"),
+        ([0.0, -2.0, 0.0], dir(0.0, false), n2, "under, down"),
+        ([0.0, -2.0, 0.0], dir(20.0, true), n2, "under, up inside the window"),
+        ([0.0, -2.0, 0.0], dir(70.0, true), n2, "under, up outside the window"),
+    ] {
+        let (m, se) = estimate(&w, o, d, 20_000, 11);
+        eprintln!("{label}: {m:.4} ± {se:.4} (expected {expected:.4})");
+        assert!((m - expected).abs() < 4.0 * se + 0.01 * expected, "{label}: {m} ± {se} vs {expected}");
+    }
+}
+
+#[test]
+fn fresnel_transmittance_and_the_critical_angle() {
+    // Clear water, black floor, uniform sky 1: looking up from 1 m the radiance
+    // is (1 − R(θ)) n² inside Snell's window and 0 beyond the critical angle.
+    let w = world(Coefficients { sigma_s_per_m: 0.0, sigma_t_per_m: 0.0, water_fraction: 1.0 }, 10.0, 0.0, 1.0);
+    let n = 1.34f64;
+    let critical = (1.0 / n).asin().to_degrees();
+    for theta in [0.0, 30.0, 45.0, critical - 0.3, critical + 0.3, 60.0] {
+        let expected = (1.0 - fresnel::reflectance(theta.to_radians().cos(), n, 1.0)) * n * n;
+        let (m, se) = estimate(&w, [0.0, -1.0, 0.0], dir(theta, true), 8_000, 5);
+        eprintln!("θ = {theta:.2}°: {m:.4} ± {se:.4} vs (1 − R) n² = {expected:.4}");
+        assert!((m - expected).abs() < 4.0 * se + 1e-9, "θ = {theta}: {m} vs {expected}");
+    }
+}
+
+#[test]
+fn absorbing_slab_over_a_lambertian_floor() {
+    // σ_s = 0, σ_a = 0.1/m, floor ρ = 0.6 at 5 m, uniform sky 1; the camera at 1 m looks down.
+    let (sigma, depth, rho, n) = (0.1f64, 5.0f64, 0.6f64, 1.34f64);
+    let w = world(Coefficients { sigma_s_per_m: 0.0, sigma_t_per_m: sigma, water_fraction: 1.0 }, depth, rho, 1.0);
+    // Quadrature over the water-side polar angle θ.
+    let quad = |f: &dyn Fn(f64) -> f64, a: f64, b: f64| {
+        let k = 20_000;
+        (0..k).map(|i| a + (i as f64 + 0.5) * (b - a) / k as f64).map(f).sum::<f64>() * (b - a) / k as f64
+    };
+    let critical = (1.0 / n).asin();
+    let r_w = |t: f64| fresnel::reflectance(t.cos(), n, 1.0);
+    let e0 = quad(&|t| 2.0 * std::f64::consts::PI * (1.0 - r_w(t)) * n * n * (-sigma * depth / t.cos()).exp() * t.cos() * t.sin(), 0.0, critical);
+    let back = quad(&|t| r_w(t) * (-2.0 * sigma * depth / t.cos()).exp() * 2.0 * t.cos() * t.sin(), 0.0, std::f64::consts::FRAC_PI_2);
+    let e = e0 / (1.0 - rho * back);
+    let expected = rho / std::f64::consts::PI * e * (-sigma * (depth - 1.0)).exp();
+    let (m, se) = estimate(&w, [0.0, -1.0, 0.0], dir(0.0, false), 40_000, 9);
+    eprintln!("floor radiance seen from 1 m: {m:.5} ± {se:.5}, analytic {expected:.5} (direct {:.5}, interreflection ×{:.4})", rho / std::f64::consts::PI * e0 * (-sigma * 4.0f64).exp(), 1.0 / (1.0 - rho * back));
+    assert!((m - expected).abs() < 4.0 * se + 1e-3 * expected, "{m} vs {expected}");
+}
+
+#[test]
+fn transmittance_through_the_stratified_profile_equals_the_tau_tables() {
+    use undersea_optics::settings::WaterOpticsSettings;
+    let s = WaterOpticsSettings { preset: Some("deep-chlorophyll-maximum".into()), ..Default::default() };
+    let water = s.water().unwrap();
+    let bands = s.bands().unwrap();
+    let cfg = undersea_optics::gpu_tables::TableConfig { max_depth_m: 60.0, ..Default::default() };
+    let tables = undersea_optics::gpu_tables::OpticsTables::build(&water, &bands, ParticlePhase::Petzold, &cfg).unwrap();
+    for band in [0usize, 7, 15] {
+        let m = Medium::from_tables(&tables, band, ParticlePhase::Petzold);
+        let mut rng = Rng::new(band as u64);
+        let n = 20_000;
+        let (o, d, len) = ([0.0, -2.0, 0.0], [0.0, -1.0, 0.0], 12.0);
+        let ratio: f64 = (0..n).map(|_| m.transmittance(o, d, len, &mut rng)).sum::<f64>() / n as f64;
+        let escaped = (0..n).filter(|_| matches!(m.fly(o, d, len, &mut rng), undersea_reference::medium::Flight::Through)).count() as f64 / n as f64;
+        let expected = (-(tables.optical_depth(band, 14.0) - tables.optical_depth(band, 2.0))).exp();
+        let se = (expected * (1.0 - expected) / n as f64).sqrt();
+        eprintln!("band {band}: 2 → 14 m, ratio tracking {ratio:.5}, delta-tracking escape {escaped:.5}, tables {expected:.5}");
+        assert!((ratio - expected).abs() < 4.0 * se + 2e-3 * expected, "ratio tracking {ratio} vs {expected}");
+        assert!((escaped - expected).abs() < 4.0 * se + 2e-3 * expected, "delta tracking {escaped} vs {expected}");
+    }
+}
+
+#[test]
+fn the_scene_renders_deterministically_with_a_seed() {
+    let scene = undersea_scene::load_scene(None, &["terrain.kind=flat".into(), "render.width=6".into(), "render.height=4".into(), "water.surface.resolution=32".into()]).unwrap();
+    let a = undersea_reference::Reference::render(&scene, 16, 1, &|_| {}).unwrap();
+    let b = undersea_reference::Reference::render(&scene, 16, 1, &|_| {}).unwrap();
+    let c = undersea_reference::Reference::render(&scene, 16, 2, &|_| {}).unwrap();
+    assert_eq!(a.xyz, b.xyz, "same seed, same image");
+    assert_ne!(a.xyz, c.xyz, "another seed, other samples");
+    assert!(a.xyz.iter().all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0)));
+    let sdf = undersea_scene::load_scene(None, &["terrain.kind=sdf".into()]).unwrap();
+    let e = undersea_reference::Reference::render(&sdf, 1, 1, &|_| {}).err().unwrap().to_string();
+    assert!(e.starts_with("terrain.kind"), "{e}");
+}
