@@ -6,15 +6,27 @@ use undersea_ocean::cascade::OceanState;
 
 pub enum Surface {
     Flat,
-    Waves(OceanState),
+    /// The height field and the band [y_min, y_max] its heights lie in.
+    Waves { state: OceanState, y_range_m: [f64; 2] },
 }
 
 impl Surface {
+    /// The waves of `state` (its height range found from its grid, with a margin).
+    pub fn waves(state: OceanState) -> Self {
+        let (mut lo, mut hi) = (0.0f64, 0.0f64);
+        for f in &state.fields {
+            let (a, b) = f.height_m.iter().fold((f64::MAX, f64::MIN), |(a, b), h| (a.min(*h as f64), b.max(*h as f64)));
+            lo += a;
+            hi += b;
+        }
+        Self::Waves { state, y_range_m: [lo - 0.01, hi + 0.01] }
+    }
+
     /// Height y of the surface above world (x, z) [m].
     pub fn height(&self, x: f64, z: f64) -> f64 {
         match self {
             Self::Flat => 0.0,
-            Self::Waves(s) => s.sample_world(x, z).displacement_m[1],
+            Self::Waves { state, .. } => state.sample_world(x, z).displacement_m[1],
         }
     }
 
@@ -22,7 +34,7 @@ impl Surface {
     pub fn normal(&self, x: f64, z: f64) -> [f64; 3] {
         match self {
             Self::Flat => [0.0, 1.0, 0.0],
-            Self::Waves(s) => s.sample_world(x, z).normal,
+            Self::Waves { state, .. } => state.sample_world(x, z).normal,
         }
     }
 
@@ -41,12 +53,27 @@ impl Surface {
                 let t = -o[1] / d[1];
                 (t > 0.0 && t <= t_max).then_some(t)
             }
-            Self::Waves(_) => {
+            Self::Waves { y_range_m: [y0, y1], .. } => {
+                // Only the part of the ray inside the band of heights can cross.
+                let (ta, tb) = if d[1].abs() < 1e-12 {
+                    if o[1] < *y0 || o[1] > *y1 {
+                        return None;
+                    }
+                    (0.0, t_max)
+                } else {
+                    let (a, b) = ((y0 - o[1]) / d[1], (y1 - o[1]) / d[1]);
+                    (a.min(b).max(0.0), a.max(b).min(t_max))
+                };
+                if ta >= tb {
+                    return None;
+                }
+                let t_max = tb;
                 let f = |t: f64| {
                     let p = [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
                     p[1] - self.height(p[0], p[2])
                 };
-                let (mut t0, mut f0) = (1e-6, f(1e-6));
+                let start = ta.max(1e-6);
+                let (mut t0, mut f0) = (start, f(start));
                 let mut i = 0;
                 while t0 < t_max && i < 4000 {
                     i += 1;

@@ -248,7 +248,7 @@ impl Reference {
             let ocean = scene.water.surface.ocean().map_err(|e| ReferenceError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() })?;
             let mut state = ocean.update(scene.render.time_s);
             state.fields.truncate(1);
-            Surface::Waves(state)
+            Surface::waves(state)
         } else {
             Surface::Flat
         };

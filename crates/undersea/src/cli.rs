@@ -26,6 +26,8 @@ pub enum Command {
     Render(crate::render_cmd::RenderArgs),
     /// Render the animated scene offline to a video (ffmpeg) or to PNG frames.
     Video(crate::video_cmd::VideoArgs),
+    /// Render the ground truth: a spectral Monte Carlo path tracer of the same scene on the CPU.
+    Reference(crate::reference_cmd::ReferenceArgs),
     /// Compare two XYZ images (.npy): ΔE2000, luminance error, 8×8 block RMSE, per region; false-colour difference.
     Compare(crate::compare_cmd::CompareArgs),
     /// Open the interactive viewer: FPS camera, every setting live, profiler, screenshots.
@@ -111,6 +113,7 @@ where
         Command::Video(args) => crate::video_cmd::run(&args, out),
         Command::View(args) => crate::view::run(&args, out),
         Command::Compare(args) => crate::compare_cmd::run(&args, out),
+        Command::Reference(args) => crate::reference_cmd::run(&args, out),
     };
     match result {
         Ok(()) => 0,

@@ -11,6 +11,7 @@ pub mod ocean_cmd;
 pub mod optics_cmd;
 pub mod output;
 pub mod plot;
+pub mod reference_cmd;
 pub mod render_cmd;
 pub mod video_cmd;
 pub mod view;

@@ -1,0 +1,57 @@
+//! `undersea reference`: the ground-truth path tracer (undersea-reference) on
+//! the CPU for the same scene flags as `undersea render`.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use undersea_render::renderer::RenderOutput;
+
+use crate::cli::CliError;
+use crate::render_cmd::{write_png, SceneArgs};
+
+#[derive(Debug, Args)]
+pub struct ReferenceArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Samples per pixel (the spectral bands are stratified over them).
+    #[arg(long)]
+    pub spp: u32,
+    /// The linear CIE XYZ image as float32 .npy [H, W, 3] (W/(m²·sr)).
+    #[arg(long, value_name = "FILE.npy")]
+    pub xyz: PathBuf,
+    /// Also a PNG (the scene's exposure and tone mapping, as `undersea render`).
+    #[arg(long, value_name = "FILE.png")]
+    pub out: Option<PathBuf>,
+    /// Seed of the random numbers (same seed, same image).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    if !(1..=1_000_000).contains(&args.spp) {
+        return Err(CliError::Usage(format!("--spp: {} is outside the allowed range 1 to 1000000", args.spp)));
+    }
+    for (flag, path, ext) in [("--xyz", Some(&args.xyz), "npy"), ("--out", args.out.as_ref(), "png")] {
+        if let Some(p) = path {
+            if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
+                return Err(CliError::Usage(format!("{flag}: '{}' must end in .{ext}", p.display())));
+            }
+        }
+    }
+    let scene = args.scene.load()?;
+    undersea_reference::Reference::check(&scene).map_err(|e| CliError::Usage(e.to_string()))?;
+    let t0 = std::time::Instant::now();
+    let bar = indicatif::ProgressBar::new(scene.render.height as u64);
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+    let img = undersea_reference::Reference::render(&scene, args.spp, args.seed, &|rows| bar.set_position(rows as u64)).map_err(|e| CliError::Usage(e.to_string()))?;
+    bar.finish_and_clear();
+    let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
+    crate::output::write_atomically(&args.xyz, |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
+    if let Some(p) = &args.out {
+        write_png(p, &RenderOutput { width: img.width, height: img.height, xyz: img.xyz.clone(), pass_ms: Vec::new() }, scene.render.exposure_ev)?;
+    }
+    writeln!(out, "reference {}x{} at {} spp (seed {}) on {} CPU threads in {:.1} s -> {}", img.width, img.height, img.spp, args.seed, rayon::current_num_threads(), t0.elapsed().as_secs_f64(), args.xyz.display()).context("write")?;
+    Ok(())
+}
