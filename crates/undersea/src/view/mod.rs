@@ -426,6 +426,7 @@ impl App {
         self.frames_done += 1;
         if self.frames.is_some_and(|n| self.frames_done >= n) {
             self.log.push(format!("{} frames in the window at {}×{} internal resolution on {}: {:.2} fps over the last {:.0} s (window opened {:.1} s ago)", self.frames_done, w, h, r.ctx.describe(), r.profiler.fps(), profiler::HISTORY_S, r.start.elapsed().as_secs_f64()));
+            self.log.push(format!("last frame: {}", r.profiler.summary()));
             event_loop.exit();
         }
         Ok(())

@@ -28,6 +28,12 @@ impl Profiler {
         self.last_passes = passes.to_vec();
     }
 
+    /// The last frame's CPU stages and GPU passes, as one line.
+    pub fn summary(&self) -> String {
+        let f = |v: &[(&'static str, f64)]| v.iter().map(|(n, ms)| format!("{n} {ms:.1} ms")).collect::<Vec<_>>().join(", ");
+        format!("CPU: {}; GPU: {}", f(&self.last_cpu), f(&self.last_passes))
+    }
+
     /// Frames per second over the history.
     pub fn fps(&self) -> f64 {
         match (self.frames.front(), self.frames.back()) {
