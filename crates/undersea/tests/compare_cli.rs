@@ -4,15 +4,16 @@
 mod common;
 use common::run;
 
-fn dir() -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("undersea-compare-{}", std::process::id()));
+/// A folder of this test's own (the tests run in parallel and each removes its folder).
+fn dir(test: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("undersea-compare-{}-{test}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
 #[test]
 fn renders_compare_and_the_diff_image_is_written() {
-    let d = dir();
+    let d = dir("renders");
     let render = |name: &str, chl: &str| {
         let xyz = d.join(format!("{name}.npy"));
         let png = d.join(format!("{name}.png"));
@@ -42,7 +43,7 @@ fn renders_compare_and_the_diff_image_is_written() {
 
 #[test]
 fn bad_inputs_exit_2_naming_the_file() {
-    let d = dir();
+    let d = dir("bad");
     let write = |name: &str, shape: &[usize], data: &[f32]| {
         let p = d.join(name);
         let mut buf = Vec::new();
