@@ -269,7 +269,7 @@ impl App {
         let (profiler, settings_error, status, scene_path, paused) = (&r.profiler, &mut r.settings_error, &mut r.status, &mut r.scene_path, &mut r.paused);
         let mut load: Option<PathBuf> = None;
         let mut save: Option<PathBuf> = None;
-        let full = r.egui_ctx.run_ui(input, |ui| {
+        let mut full = r.egui_ctx.run_ui(input, |ui| {
             egui::Panel::left("settings").resizable(true).default_size(270.0).show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     ui.heading("Scene");
@@ -313,6 +313,16 @@ impl App {
                 }
             });
         });
+        // Texture changes are applied at once, before anything can fail (egui requires every delta handled,
+        // even on a frame that is then skipped); frees after presenting.
+        let mut textures = std::mem::take(&mut full.textures_delta);
+        for (id, deltas) in &textures.set {
+            for delta in deltas {
+                r.egui_renderer.update_texture(&r.ctx.device, &r.ctx.queue, *id, delta);
+            }
+        }
+        let to_free = std::mem::take(&mut textures.free);
+        textures.clear();
         if let Some(p) = load {
             match undersea_scene::load_scene(Some(&p), &[]) {
                 Ok(s) => {
@@ -370,20 +380,22 @@ impl App {
         // Tone map, then the GUI into the window.
         let ppp = full.pixels_per_point;
         let jobs = r.egui_ctx.tessellate(full.shapes, ppp);
-        for (id, deltas) in &full.textures_delta.set {
-            for delta in deltas {
-                r.egui_renderer.update_texture(&r.ctx.device, &r.ctx.queue, *id, delta);
-            }
-        }
         let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: [r.config.width, r.config.height], pixels_per_point: ppp };
         let frame = match r.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(()),
-            wgpu::CurrentSurfaceTexture::Outdated => {
-                r.surface.configure(&r.ctx.device, &r.config);
-                return Ok(());
+            skipped => {
+                for id in &to_free {
+                    r.egui_renderer.free_texture(id);
+                }
+                match skipped {
+                    wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(()),
+                    wgpu::CurrentSurfaceTexture::Outdated => {
+                        r.surface.configure(&r.ctx.device, &r.config);
+                        return Ok(());
+                    }
+                    other => return Err(runtime(format!("the window surface was lost ({other:?}); stopping"))),
+                }
             }
-            other => return Err(runtime(format!("the window surface was lost ({other:?}); stopping"))),
         };
         let target = frame.texture.create_view(&Default::default());
         let want_shot = r.screenshot_requested || (self.frames.is_some_and(|n| self.frames_done + 1 >= n) && self.screenshot.is_some());
@@ -407,7 +419,7 @@ impl App {
         r.ctx.queue.submit(cmds);
         r.window.pre_present_notify();
         r.ctx.queue.present(frame);
-        for id in &full.textures_delta.free {
+        for id in &to_free {
             r.egui_renderer.free_texture(id);
         }
         r.egui_state.handle_platform_output(&r.window, full.platform_output);
