@@ -96,3 +96,18 @@ fn bad_viewer_arguments_exit_2_naming_the_flag() {
         assert!(err.contains(flag), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_still_view_stops_re_rendering_once_converged() {
+    let Some(xvfb) = xvfb_run() else { return };
+    // Waves paused, camera still: after render.temporal_frames frames the image
+    // is converged and later frames only redraw the GUI.
+    let out = Command::new(xvfb)
+        .args(["-a", "-s", "-screen 0 1024x768x24", env!("CARGO_BIN_EXE_undersea"), "view", "--width", "480", "--height", "270", "--render-scale", "0.25", "--frames", "6", "--paused", "--set", "render.temporal_frames=2"])
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("converged: the image was not re-rendered"), "{stdout}");
+}

@@ -48,6 +48,9 @@ pub struct ViewArgs {
     /// With --frames: save the window (scene and GUI) as this PNG before exiting, the scene file beside it.
     #[arg(long, value_name = "FILE.png")]
     pub screenshot: Option<PathBuf>,
+    /// Start with the waves paused (P toggles).
+    #[arg(long)]
+    pub paused: bool,
 }
 
 pub fn run(args: &ViewArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -72,7 +75,7 @@ pub fn run(args: &ViewArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let window_size = (args.scene.width.unwrap_or(1280), args.scene.height.unwrap_or(720));
     let event_loop = EventLoop::new().map_err(|e| CliError::Runtime(anyhow::anyhow!("cannot open a window (no display? under CI use xvfb-run): {e}")))?;
     event_loop.set_control_flow(ControlFlow::Poll);
-    let mut app = App { scene, window_size, frames: args.frames, screenshot: args.screenshot.clone(), running: None, result: Ok(()), frames_done: 0, log: Vec::new() };
+    let mut app = App { scene, window_size, frames: args.frames, screenshot: args.screenshot.clone(), start_paused: args.paused, running: None, result: Ok(()), frames_done: 0, log: Vec::new() };
     event_loop.run_app(&mut app).map_err(|e| CliError::Runtime(anyhow::anyhow!("the window's event loop failed: {e}")))?;
     for line in &app.log {
         writeln!(out, "{line}").context("write")?;
@@ -85,6 +88,7 @@ struct App {
     window_size: (u32, u32),
     frames: Option<u32>,
     screenshot: Option<PathBuf>,
+    start_paused: bool,
     running: Option<Running>,
     result: Result<(), CliError>,
     frames_done: u32,
@@ -113,6 +117,9 @@ struct Running {
     last_frame: Instant,
     minimised: bool,
     screenshot_requested: bool,
+    /// Frames rendered since the scene last changed: at `render.temporal_frames`
+    /// the image has converged and the viewer stops re-rendering it (the GUI stays live).
+    still: u32,
 }
 
 fn runtime(message: String) -> CliError {
@@ -157,11 +164,12 @@ impl App {
             settings_error: None,
             status: "W A S D / Space / C move (Shift faster), right mouse button: look, F12: screenshot, P: pause the waves".into(),
             scene_path: "scene.toml".into(),
-            paused: false,
+            paused: self.start_paused,
             start: now,
             last_frame: now,
             minimised: size.width == 0 || size.height == 0,
             screenshot_requested: false,
+            still: 0,
         })
     }
 }
@@ -349,6 +357,7 @@ impl App {
         self.scene.render.height = h;
         let gui_ms = t_gui.elapsed().as_secs_f64() * 1e3;
         let t_update = Instant::now();
+        let unchanged = r.session.as_ref().is_some_and(|s| s.scene() == &self.scene);
         let rebuilt = match &mut r.session {
             Some(s) if s.scene().render.width == w && s.scene().render.height == h => {
                 s.set_scene(&self.scene).map_err(gpu_error)?;
@@ -362,7 +371,16 @@ impl App {
         let session = r.session.as_mut().expect("created above");
         let update_ms = t_update.elapsed().as_secs_f64() * 1e3;
         let t_render = Instant::now();
-        let passes = session.advance().map_err(gpu_error)?;
+        if !unchanged || rebuilt {
+            r.still = 0;
+        }
+        let converged = r.still >= self.scene.render.temporal_frames.max(1) && r.display.is_some();
+        let passes = if converged {
+            Vec::new()
+        } else {
+            r.still += 1;
+            session.advance().map_err(gpu_error)?
+        };
         let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
         let t_present = Instant::now();
         if rebuilt || r.display.as_ref().is_none_or(|(d, _)| d.output().width() != w || d.output().height() != h) {
@@ -401,7 +419,9 @@ impl App {
         let want_shot = r.screenshot_requested || (self.frames.is_some_and(|n| self.frames_done + 1 >= n) && self.screenshot.is_some());
         let shot = want_shot.then(|| offscreen(&r.ctx, r.config.format, r.config.width, r.config.height));
         let mut enc = r.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("viewer") });
-        display.encode(&r.ctx, &mut enc, session.output(), None);
+        if !converged {
+            display.encode(&r.ctx, &mut enc, session.output(), None);
+        }
         let mut cmds = r.egui_renderer.update_buffers(&r.ctx.device, &r.ctx.queue, &mut enc, &jobs, &screen);
         let targets: Vec<&wgpu::TextureView> = std::iter::once(&target).chain(shot.as_ref().map(|s| &s.1)).collect();
         for view in targets {
@@ -438,7 +458,7 @@ impl App {
         self.frames_done += 1;
         if self.frames.is_some_and(|n| self.frames_done >= n) {
             self.log.push(format!("{} frames in the window at {}×{} internal resolution on {}: {:.2} fps over the last {:.0} s (window opened {:.1} s ago)", self.frames_done, w, h, r.ctx.describe(), r.profiler.fps(), profiler::HISTORY_S, r.start.elapsed().as_secs_f64()));
-            self.log.push(format!("last frame: {}", r.profiler.summary()));
+            self.log.push(format!("last frame: {}{}", r.profiler.summary(), if converged { " (converged: the image was not re-rendered)" } else { "" }));
             event_loop.exit();
         }
         Ok(())

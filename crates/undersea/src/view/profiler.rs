@@ -44,7 +44,11 @@ impl Profiler {
 
     pub fn ui(&self, ui: &mut egui::Ui, timestamps: bool) {
         let last = self.frames.back().copied().unwrap_or_default();
-        ui.label(format!("{:.1} fps, CPU frame {:.1} ms, GPU {:.1} ms", self.fps(), last.1, last.2));
+        if self.last_passes.is_empty() {
+            ui.label(format!("{:.1} fps, CPU frame {:.1} ms, GPU idle (the image has converged)", self.fps(), last.1));
+        } else {
+            ui.label(format!("{:.1} fps, CPU frame {:.1} ms, GPU {:.1} ms", self.fps(), last.1, last.2));
+        }
         if !timestamps {
             ui.label("this adapter has no timestamp queries: GPU pass times unavailable");
         }
