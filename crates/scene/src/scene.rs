@@ -189,6 +189,8 @@ pub struct Render {
     pub still_frames: u32,
     /// Internal resolution of the interactive viewer relative to its image area (0.1–1).
     pub viewer_scale: f64,
+    /// On a device too slow for the full frame, the viewer shows a cheaper preview while the view changes.
+    pub viewer_preview: bool,
 }
 
 impl Default for Scene {
@@ -244,7 +246,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0 }
+        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true }
     }
 }
 

@@ -104,8 +104,14 @@ struct Running {
     egui_ctx: egui::Context,
     egui_state: egui_winit::State,
     egui_renderer: egui_wgpu::Renderer,
-    session: Option<RenderSession>,
-    display: Option<(DisplayPass, egui::TextureId)>,
+    /// The scene at full quality, and the cheap preview shown while the view changes on a slow device.
+    full: Option<View>,
+    preview: Option<View>,
+    /// The texture the central panel shows (the last one rendered).
+    shown: Option<(egui::TextureId, u32, u32)>,
+    /// The scene of the previous frame (whether the view is changing) and the last full frame's render time.
+    last_scene: Option<Scene>,
+    last_full_ms: f64,
     keys: camera::MoveKeys,
     looking: bool,
     profiler: profiler::Profiler,
@@ -156,8 +162,11 @@ impl App {
             egui_ctx,
             egui_state,
             egui_renderer,
-            session: None,
-            display: None,
+            full: None,
+            preview: None,
+            shown: None,
+            last_scene: None,
+            last_full_ms: 0.0,
             keys: Default::default(),
             looking: false,
             profiler: Default::default(),
@@ -271,7 +280,7 @@ impl App {
         let input = r.egui_state.take_egui_input(&r.window);
         let mut edited: Option<Scene> = None;
         let mut area = (0.0f32, 0.0f32);
-        let image = r.display.as_ref().map(|(d, id)| (*id, d.output().width(), d.output().height()));
+        let image = r.shown;
         let timestamps = r.ctx.timestamps;
         let scene = &self.scene;
         let (profiler, settings_error, status, scene_path, paused) = (&r.profiler, &mut r.settings_error, &mut r.status, &mut r.scene_path, &mut r.paused);
@@ -357,43 +366,36 @@ impl App {
         self.scene.render.height = h;
         let gui_ms = t_gui.elapsed().as_secs_f64() * 1e3;
         let t_update = Instant::now();
-        let unchanged = r.session.as_ref().is_some_and(|s| s.scene() == &self.scene);
-        let rebuilt = match &mut r.session {
-            Some(s) if s.scene().render.width == w && s.scene().render.height == h => {
-                s.set_scene(&self.scene).map_err(gpu_error)?;
-                false
-            }
-            _ => {
-                r.session = Some(RenderSession::new(r.ctx.clone(), &self.scene).map_err(gpu_error)?);
-                true
-            }
-        };
-        let session = r.session.as_mut().expect("created above");
+        let moving = r.last_scene.as_ref() != Some(&self.scene);
+        r.last_scene = Some(self.scene.clone());
+        // On a device too slow for the full frame, a changing view shows the preview.
+        let use_preview = self.scene.render.viewer_preview && moving && r.last_full_ms > PREVIEW_BUDGET_MS;
+        let (view_slot, target_scene) = if use_preview { (&mut r.preview, preview_scene(&self.scene)) } else { (&mut r.full, self.scene.clone()) };
+        let unchanged = view_slot.as_ref().is_some_and(|v| v.session.scene() == &target_scene);
+        let rebuilt = View::ensure(view_slot, &r.ctx, &mut r.egui_renderer, &target_scene)?;
+        let view = view_slot.as_mut().expect("ensured above");
         let update_ms = t_update.elapsed().as_secs_f64() * 1e3;
         let t_render = Instant::now();
-        if !unchanged || rebuilt {
+        if !use_preview && (!unchanged || rebuilt) {
             r.still = 0;
         }
-        let converged = r.still >= self.scene.render.temporal_frames.max(1) && r.display.is_some();
+        let converged = !use_preview && r.still >= self.scene.render.temporal_frames.max(1);
         let passes = if converged {
             Vec::new()
         } else {
-            r.still += 1;
-            session.advance().map_err(gpu_error)?
+            if !use_preview {
+                r.still += 1;
+            }
+            view.session.advance().map_err(gpu_error)?
         };
         let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
-        let t_present = Instant::now();
-        if rebuilt || r.display.as_ref().is_none_or(|(d, _)| d.output().width() != w || d.output().height() != h) {
-            if let Some((_, id)) = r.display.take() {
-                r.egui_renderer.free_texture(&id);
-            }
-            let d = DisplayPass::new(&r.ctx, w, h).map_err(gpu_error)?;
-            let view = d.output().create_view(&Default::default());
-            let id = r.egui_renderer.register_native_texture(&r.ctx.device, &view, wgpu::FilterMode::Linear);
-            r.display = Some((d, id));
+        if !use_preview && !converged {
+            r.last_full_ms = render_ms;
         }
-        let (display, _) = r.display.as_ref().expect("created above");
-        display.prepare(&r.ctx, self.scene.render.exposure_ev);
+        let t_present = Instant::now();
+        view.display.prepare(&r.ctx, self.scene.render.exposure_ev);
+        r.shown = Some((view.id, view.display.output().width(), view.display.output().height()));
+        let (display, session) = (&view.display, &view.session);
 
         // Tone map, then the GUI into the window.
         let ppp = full.pixels_per_point;
@@ -458,10 +460,59 @@ impl App {
         self.frames_done += 1;
         if self.frames.is_some_and(|n| self.frames_done >= n) {
             self.log.push(format!("{} frames in the window at {}×{} internal resolution on {}: {:.2} fps over the last {:.0} s (window opened {:.1} s ago)", self.frames_done, w, h, r.ctx.describe(), r.profiler.fps(), profiler::HISTORY_S, r.start.elapsed().as_secs_f64()));
-            self.log.push(format!("last frame: {}{}", r.profiler.summary(), if converged { " (converged: the image was not re-rendered)" } else { "" }));
+            self.log.push(format!("last frame: {}{}{}", r.profiler.summary(), if converged { " (converged: the image was not re-rendered)" } else { "" }, if use_preview { " (preview while the view changes)" } else { "" }));
             event_loop.exit();
         }
         Ok(())
+    }
+}
+
+/// A full frame slower than this [ms] makes a changing view show the preview.
+pub const PREVIEW_BUDGET_MS: f64 = 100.0;
+
+/// The cheap version of `scene` shown while the view changes on a slow device:
+/// half the internal resolution, at most 8 bands and 12 march steps, no volume
+/// caustics, a photon grid of at most 128². Everything else (waves, water,
+/// floor caustics, camera, time) is the scene's.
+pub fn preview_scene(scene: &Scene) -> Scene {
+    let mut p = scene.clone();
+    p.render.width = (scene.render.width / 2).max(8);
+    p.render.height = (scene.render.height / 2).max(8);
+    p.water.optics.band_count = scene.water.optics.band_count.min(8);
+    p.render.march_steps = scene.render.march_steps.min(12);
+    p.caustics.volume = false;
+    p.caustics.photon_grid = scene.caustics.photon_grid.min(128);
+    p
+}
+
+/// A session with its display pass and the egui texture that shows it.
+struct View {
+    session: RenderSession,
+    display: DisplayPass,
+    id: egui::TextureId,
+}
+
+impl View {
+    /// Makes `slot` render `scene`: in place when the size is the same, else anew. Returns whether it was rebuilt.
+    fn ensure(slot: &mut Option<View>, ctx: &Arc<GpuContext>, egui: &mut egui_wgpu::Renderer, scene: &Scene) -> Result<bool, CliError> {
+        let (w, h) = (scene.render.width, scene.render.height);
+        if let Some(v) = slot {
+            if v.session.scene().render.width == w && v.session.scene().render.height == h {
+                let before = v.session.history_frames();
+                v.session.set_scene(scene).map_err(gpu_error)?;
+                // A structural change rebuilds the session inside set_scene.
+                return Ok(v.session.history_frames() < before);
+            }
+        }
+        if let Some(old) = slot.take() {
+            egui.free_texture(&old.id);
+        }
+        let session = RenderSession::new(ctx.clone(), scene).map_err(gpu_error)?;
+        let display = DisplayPass::new(ctx, w, h).map_err(gpu_error)?;
+        let view = display.output().create_view(&Default::default());
+        let id = egui.register_native_texture(&ctx.device, &view, wgpu::FilterMode::Linear);
+        *slot = Some(View { session, display, id });
+        Ok(true)
     }
 }
 
@@ -506,6 +557,16 @@ fn save_screenshot(ctx: &GpuContext, texture: &wgpu::Texture, bgra: bool, path: 
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_preview_is_cheaper_and_keeps_the_view() {
+        let s = undersea_scene::Scene::default();
+        let p = super::preview_scene(&s);
+        assert!(p.validate().is_ok());
+        assert_eq!((p.render.width, p.render.height), (640, 360));
+        assert!(p.water.optics.band_count <= 8 && p.render.march_steps <= 12 && !p.caustics.volume && p.caustics.photon_grid <= 128);
+        assert_eq!((p.camera.clone(), p.render.time_s, p.water.surface.clone()), (s.camera.clone(), s.render.time_s, s.water.surface.clone()));
+    }
+
     #[test]
     fn internal_size_follows_the_scale_and_stays_in_range() {
         assert_eq!(super::internal_size((1280.0, 720.0), 0.5), (640, 360));
