@@ -8,11 +8,12 @@ use undersea_optics::fresnel;
 use undersea_optics::phase::ParticlePhase;
 use undersea_optics::sky::{DaylightBands, PreethamSky};
 use undersea_render::frame::{camera_basis, sky_band_radiance, Frame};
-use undersea_scene::scene::{SkySpectrum, TerrainKind};
+use undersea_scene::scene::SkySpectrum;
 use undersea_scene::Scene;
 
 use crate::medium::{uniform, Flight, Medium};
 use crate::surface::Surface;
+use undersea_render::terrain::Floor;
 
 #[derive(Debug)]
 pub enum ReferenceError {
@@ -59,8 +60,8 @@ fn around(axis: [f64; 3], cos_t: f64, phi: f64) -> [f64; 3] {
 pub struct World<'a> {
     pub surface: Surface,
     pub ior: f64,
-    /// Depth of the flat floor [m].
-    pub floor_depth_m: f64,
+    /// The floor (flat or the SDF reef, the shader's function on the CPU).
+    pub floor: Floor,
     /// Per band.
     pub albedo: Vec<f64>,
     pub media: Vec<Medium<'a>>,
@@ -93,8 +94,11 @@ impl World<'_> {
         if k <= 0.0 {
             return 0.0;
         }
-        // Straight up to the flat surface (the floor is below, nothing occludes).
+        // Straight up to the flat surface; the reef may shadow it.
         let t = (-p[1]).max(0.0) / l[1];
+        if self.floor.sdf && self.floor.intersect(add(p, l, 2e-3), l, t).is_some() {
+            return 0.0;
+        }
         k * e[band] * self.media[band].transmittance(p, l, t, rng)
     }
 
@@ -123,7 +127,7 @@ impl World<'_> {
                     }
                 }
             } else {
-                let t_floor = if d[1] < 0.0 { (-self.floor_depth_m - p[1]) / d[1] } else { f64::INFINITY };
+                let t_floor = self.floor.intersect(p, d, 1e5).unwrap_or(f64::INFINITY);
                 let t_max = t_surf.unwrap_or(f64::INFINITY).min(t_floor).min(1e5);
                 match medium.fly(p, d, t_max, rng) {
                     Flight::Collision(t) => {
@@ -139,13 +143,16 @@ impl World<'_> {
                     }
                     Flight::Through if t_max == t_floor => {
                         p = add(p, d, t_floor);
-                        let rho = self.albedo[band];
-                        l += beta * self.sun_nee(band, p, |s| rho / std::f64::consts::PI * s[1].max(0.0), rng);
+                        let n = if self.floor.sdf { self.floor.normal(p) } else { [0.0, 1.0, 0.0] };
+                        // Rocks are 0.45× the albedo, as in the renderer.
+                        let rock = self.floor.surface(p[0], p[2]).1;
+                        let rho = self.albedo[band] * (1.0 + (0.45 - 1.0) * rock);
+                        l += beta * self.sun_nee(band, p, |s| rho / std::f64::consts::PI * dot(n, s).max(0.0), rng);
                         // Cosine-weighted bounce: the estimator's weight is the albedo.
                         beta *= rho;
                         let u = uniform(rng);
-                        d = around([0.0, 1.0, 0.0], u.sqrt(), std::f64::consts::TAU * uniform(rng));
-                        p[1] += 1e-7;
+                        d = around(n, u.sqrt(), std::f64::consts::TAU * uniform(rng));
+                        p = add(p, n, 2e-3);
                         specular_only = false;
                     }
                     Flight::Through if t_surf.is_some_and(|t| t == t_max) => {
@@ -222,10 +229,8 @@ pub struct ReferenceImage {
 pub struct Reference;
 
 impl Reference {
-    pub fn check(scene: &Scene) -> Result<(), ReferenceError> {
-        if scene.terrain.kind != TerrainKind::Flat {
-            return Err(ReferenceError::Unsupported { field: "terrain.kind".into(), message: "the reference renders \"flat\" terrain only so far (the SDF terrain is not ported yet)".into() });
-        }
+    /// Settings the reference cannot render yet (none at present; kept for the CLI's early check).
+    pub fn check(_scene: &Scene) -> Result<(), ReferenceError> {
         Ok(())
     }
 
@@ -260,7 +265,7 @@ impl Reference {
         let world = World {
             surface,
             ior: scene.water.ior,
-            floor_depth_m: scene.terrain.depth_m,
+            floor: Floor::new(&scene.terrain),
             albedo: frame.band_consts.iter().map(|c| c.albedo as f64).collect(),
             media: (0..nb).map(|b| Medium::from_tables(&frame.tables, b, particle)).collect(),
             sky: Box::new(move |b, d| sky_band_radiance(scene, &daylight, &sky, &shape, d)[b]),

@@ -12,10 +12,11 @@ use undersea_reference::surface::Surface;
 use undersea_reference::tracer::World;
 
 fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'static> {
+    let terrain = undersea_scene::scene::Terrain { kind: undersea_scene::scene::TerrainKind::Flat, depth_m: floor_depth_m, ..Default::default() };
     World {
         surface: Surface::Flat,
         ior: 1.34,
-        floor_depth_m,
+        floor: undersea_render::terrain::Floor::new(&terrain),
         albedo: vec![albedo],
         media: vec![Medium::Uniform { c, particle: ParticlePhase::HenyeyGreenstein { g: 0.9 } }],
         sky: Box::new(move |_, _| sky),
@@ -127,7 +128,8 @@ fn the_scene_renders_deterministically_with_a_seed() {
     assert_eq!(a.xyz, b.xyz, "same seed, same image");
     assert_ne!(a.xyz, c.xyz, "another seed, other samples");
     assert!(a.xyz.iter().all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0)));
-    let sdf = undersea_scene::load_scene(None, &["terrain.kind=sdf".into()]).unwrap();
-    let e = undersea_reference::Reference::render(&sdf, 1, 1, &|_| {}).err().unwrap().to_string();
-    assert!(e.starts_with("terrain.kind"), "{e}");
+    // The SDF reef renders too (the shader's floor function on the CPU, tested against the GPU's hits).
+    let sdf = undersea_scene::load_scene(None, &["terrain.kind=sdf".into(), "water.surface.wind_mps=0".into(), "render.width=6".into(), "render.height=4".into()]).unwrap();
+    let img = undersea_reference::Reference::render(&sdf, 8, 1, &|_| {}).unwrap();
+    assert!(img.xyz.iter().all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0)));
 }

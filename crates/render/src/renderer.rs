@@ -323,6 +323,11 @@ impl RenderSession {
         self.encode_frame(self.scene.render.temporal_frames)
     }
 
+    /// The world point each pixel saw first in the last frame (w = 1) or its view direction (w = 0).
+    pub fn read_world_points(&self) -> Result<Vec<[f32; 4]>, GpuError> {
+        crate::readback::read_rgba32f_texture(&self.ctx, &self.water.reproject)
+    }
+
     /// The newest accumulated XYZ image (`Rgba32Float`, render.width × render.height).
     pub fn output(&self) -> &wgpu::Texture {
         self.temporal.output()

@@ -267,3 +267,32 @@ fn a_lens_on_the_waterline_splits_the_image_per_pixel() {
     assert!(worst < 0.02, "{worst}");
     assert!(sky_row > 3.0 * water_row, "the upper half must see the sky, the lower half the water");
 }
+
+#[test]
+fn the_cpu_floor_is_the_shaders_floor() {
+    let Some(r) = common::context() else { return };
+    // Looking down at the SDF reef from 3 m under a flat sea: every floor point
+    // the GPU's sphere tracing found lies on the CPU floor (terrain.rs) within
+    // the shader's hit tolerance.
+    let s = scene(&[
+        "camera.position_m=[3,-3,-2]", "camera.pitch_deg=-60", "camera.vfov_deg=70", "water.surface.wind_mps=0", "terrain.kind=sdf",
+        "terrain.depth_m=10", "terrain.rock_density=0.6", "render.width=48", "render.height=32", "caustics.volume=false",
+    ]);
+    let mut session = undersea_render::renderer::RenderSession::new(r.clone(), &s).unwrap();
+    session.render().unwrap();
+    let points = session.read_world_points().unwrap();
+    let floor = undersea_render::terrain::Floor::new(&s.terrain);
+    let cam = s.camera.position_m;
+    let (mut worst, mut n, mut rocks) = (0.0f64, 0, 0);
+    for p in points.iter().filter(|p| p[3] > 0.5 && p[1] < -4.0) {
+        let (h, w) = floor.surface(p[0] as f64, p[2] as f64);
+        let t = ((p[0] as f64 - cam[0]).powi(2) + (p[1] as f64 - cam[1]).powi(2) + (p[2] as f64 - cam[2]).powi(2)).sqrt();
+        worst = worst.max((p[1] as f64 - h).abs() / (1.0 + t));
+        n += 1;
+        rocks += (w > 0.5) as usize;
+    }
+    eprintln!("{n} floor points ({rocks} on rocks): worst |y_gpu − y_cpu| / (1 + t) = {worst:.2e} m");
+    assert!(n > 1000 && rocks > 10, "the view must see the floor and rocks: {n}, {rocks}");
+    // The shader stops at a bound-scaled distance of 2e-3 (1 + t); the bound here is √(1 + g²) ≈ 1.7.
+    assert!(worst < 5e-3, "{worst}");
+}

@@ -28,7 +28,7 @@ fn bad_reference_arguments_exit_2_naming_the_field() {
     for (args, needle) in [
         (vec!["reference", "--spp", "0", "--xyz", "a.npy"], "--spp"),
         (vec!["reference", "--spp", "4", "--xyz", "a.png"], "--xyz"),
-        (vec!["reference", "--spp", "4", "--xyz", "a.npy", "--set", "terrain.kind=sdf"], "terrain.kind"),
+        (vec!["reference", "--spp", "4", "--xyz", "a.npy", "--set", "terrain.kind=reef"], "terrain.kind"),
         (vec!["reference", "--spp", "4", "--xyz", "a.npy", "--set", "water.ior=-1"], "water.ior"),
     ] {
         let (code, _, err) = run(&args);

@@ -1,0 +1,144 @@
+//! The sea floor on the CPU: the same function as `shaders/lib/terrain.wgsl`
+//! (flat, or base depth + 4-octave fBM value noise + smooth rock mounds), for
+//! the reference path tracer and tests. The hash and noise are evaluated in
+//! f32 with the shader's operations so both sides see the same floor.
+
+use undersea_scene::scene::{Terrain, TerrainKind};
+
+/// The floor of a scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Floor {
+    pub depth_m: f32,
+    pub relief_m: f32,
+    pub feature_m: f32,
+    pub rock_density: f32,
+    pub rock_radius_m: f32,
+    pub seed: f32,
+    pub sdf: bool,
+}
+
+fn fract(x: f32) -> f32 {
+    x - x.floor()
+}
+
+fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
+    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+impl Floor {
+    pub fn new(t: &Terrain) -> Self {
+        Self { depth_m: t.depth_m as f32, relief_m: t.relief_m as f32, feature_m: t.feature_size_m as f32, rock_density: t.rock_density as f32, rock_radius_m: t.rock_radius_m as f32, seed: t.seed as f32, sdf: t.kind == TerrainKind::Sdf }
+    }
+
+    fn hash2(&self, p: [f32; 2]) -> f32 {
+        let q = [fract(p[0] * 0.1031 + self.seed * 0.0137), fract(p[1] * 0.1030 + self.seed * 0.0137)];
+        let d = q[0] * (q[1] + 33.33) + q[1] * (q[0] + 33.33);
+        let r = [q[0] + d, q[1] + d];
+        fract((r[0] + r[1]) * r[0])
+    }
+
+    fn value_noise(&self, p: [f32; 2]) -> f32 {
+        let i = [p[0].floor(), p[1].floor()];
+        let f = [p[0] - i[0], p[1] - i[1]];
+        let u = [f[0] * f[0] * (3.0 - 2.0 * f[0]), f[1] * f[1] * (3.0 - 2.0 * f[1])];
+        let a = self.hash2(i);
+        let b = self.hash2([i[0] + 1.0, i[1]]);
+        let c = self.hash2([i[0], i[1] + 1.0]);
+        let e = self.hash2([i[0] + 1.0, i[1] + 1.0]);
+        let mix = |x: f32, y: f32, t: f32| x + (y - x) * t;
+        mix(mix(a, b, u[0]), mix(c, e, u[0]), u[1])
+    }
+
+    /// Floor height y(x, z) [m] without the rocks.
+    pub fn height(&self, x: f32, z: f32) -> f32 {
+        if !self.sdf {
+            return -self.depth_m;
+        }
+        let mut p = [x / self.feature_m, z / self.feature_m];
+        let (mut amp, mut h) = (0.5f32, 0.0f32);
+        for _ in 0..4 {
+            h += amp * (2.0 * self.value_noise(p) - 1.0);
+            p = [p[0] * 2.03 + 17.1, p[1] * 2.03 + 3.7];
+            amp *= 0.5;
+        }
+        -self.depth_m + self.relief_m * h / 0.9375
+    }
+
+    /// (mound height [m], rock weight 0..1) at (x, z).
+    pub fn rock(&self, x: f32, z: f32) -> (f32, f32) {
+        if !self.sdf || self.rock_density <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let r = self.rock_radius_m;
+        let cell = 4.0 * r;
+        let c = [(x / cell).floor(), (z / cell).floor()];
+        if self.hash2([c[0] * 1.7 + 0.3, c[1] * 1.7 + 0.3]) >= self.rock_density {
+            return (0.0, 0.0);
+        }
+        let jitter = [self.hash2([c[0] + 11.0, c[1] + 11.0]) - 0.5, self.hash2([c[0] + 23.0, c[1] + 23.0]) - 0.5];
+        let centre = [(c[0] + 0.5 + 0.3 * jitter[0]) * cell, (c[1] + 0.5 + 0.3 * jitter[1]) * cell];
+        let radius = r * (0.6 + 0.7 * self.hash2([c[0] + 5.0, c[1] + 5.0]));
+        let s = ((x - centre[0]).powi(2) + (z - centre[1]).powi(2)).sqrt() / radius;
+        if s >= 1.0 {
+            return (0.0, 0.0);
+        }
+        let k = 1.0 - s * s;
+        (0.8 * radius * k * k, smoothstep(0.0, 0.35, k))
+    }
+
+    /// Height of the floor including the rocks, and the rock weight.
+    pub fn surface(&self, x: f64, z: f64) -> (f64, f64) {
+        let (m, w) = self.rock(x as f32, z as f32);
+        ((self.height(x as f32, z as f32) + m) as f64, w as f64)
+    }
+
+    /// Lipschitz bound of the height field (the shader's).
+    fn grad_bound(&self) -> f64 {
+        let mut g = (self.relief_m * 2.6 / self.feature_m) as f64;
+        if self.sdf && self.rock_density > 0.0 {
+            g += 1.23;
+        }
+        g
+    }
+
+    /// Signed-distance bound of the point to the floor (positive above).
+    pub fn sdf(&self, p: [f64; 3]) -> f64 {
+        let g = self.grad_bound();
+        (p[1] - self.surface(p[0], p[2]).0) / (1.0 + g * g).sqrt()
+    }
+
+    /// First hit along o + t d for t ≤ t_max (sphere tracing, then bisection to 0.1 mm).
+    pub fn intersect(&self, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<f64> {
+        if !self.sdf {
+            let y = -(self.depth_m as f64);
+            if d[1] >= 0.0 || o[1] <= y {
+                return None;
+            }
+            let t = (y - o[1]) / d[1];
+            return (t <= t_max).then_some(t);
+        }
+        let at = |t: f64| [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
+        let mut t = 0.0;
+        for _ in 0..512 {
+            let s = self.sdf(at(t));
+            if s < 1e-4 {
+                return Some(t);
+            }
+            t += s.max(1e-4);
+            if t > t_max {
+                return None;
+            }
+        }
+        None
+    }
+
+    /// Unit normal (central differences of the height, as the shader's 2 cm step).
+    pub fn normal(&self, p: [f64; 3]) -> [f64; 3] {
+        let e = 0.02;
+        let f = |dx: f64, dy: f64, dz: f64| self.sdf([p[0] + dx, p[1] + dy, p[2] + dz]);
+        let n = [f(e, 0.0, 0.0) - f(-e, 0.0, 0.0), f(0.0, e, 0.0) - f(0.0, -e, 0.0), f(0.0, 0.0, e) - f(0.0, 0.0, -e)];
+        let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        [n[0] / l, n[1] / l, n[2] / l]
+    }
+}
