@@ -118,8 +118,24 @@ impl Floor {
             let t = (y - o[1]) / d[1];
             return (t <= t_max).then_some(t);
         }
+        // The reef lies in the band [y0, y1] (relief and the tallest mound, 0.8 · 1.3 r):
+        // trace only the part of the ray inside it.
+        let y1 = (-self.depth_m + self.relief_m + 0.8 * 1.3 * self.rock_radius_m) as f64 + 1e-3;
+        let y0 = (-self.depth_m - self.relief_m) as f64 - 1e-3;
+        let mut t_max = t_max;
+        let mut t0 = 0.0;
+        if d[1].abs() > 1e-12 {
+            let (a, b) = ((y0 - o[1]) / d[1], (y1 - o[1]) / d[1]);
+            t0 = a.min(b).max(0.0);
+            t_max = t_max.min(a.max(b));
+        } else if o[1] > y1 || o[1] < y0 {
+            return None;
+        }
+        if t0 > t_max {
+            return None;
+        }
         let at = |t: f64| [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
-        let mut t = 0.0;
+        let mut t = t0;
         for _ in 0..512 {
             let s = self.sdf(at(t));
             if s < 1e-4 {
@@ -140,5 +156,31 @@ impl Floor {
         let n = [f(e, 0.0, 0.0) - f(-e, 0.0, 0.0), f(0.0, e, 0.0) - f(0.0, -e, 0.0), f(0.0, 0.0, e) - f(0.0, 0.0, -e)];
         let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         [n[0] / l, n[1] / l, n[2] / l]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Floor;
+
+    #[test]
+    fn sphere_tracing_lands_on_the_reef_and_misses_upward() {
+        let t = undersea_scene::scene::Terrain { kind: undersea_scene::scene::TerrainKind::Sdf, rock_density: 0.5, ..Default::default() };
+        let f = Floor::new(&t);
+        let mut hits = 0;
+        for i in 0..200 {
+            let a = i as f64 * 0.37;
+            let d = [a.cos() * 0.6, -0.6, a.sin() * 0.6];
+            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = [d[0] / l, d[1] / l, d[2] / l];
+            let o = [i as f64 * 0.9, -2.0, -(i as f64) * 0.4];
+            if let Some(t) = f.intersect(o, d, 500.0) {
+                let p = [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
+                assert!((p[1] - f.surface(p[0], p[2]).0).abs() < 1e-3, "the hit is on the floor");
+                hits += 1;
+            }
+            assert!(f.intersect(o, [0.0, 1.0, 0.0], 500.0).is_none(), "an upward ray from above the reef misses it");
+        }
+        assert_eq!(hits, 200, "downward rays all reach the floor");
     }
 }
