@@ -8,7 +8,6 @@ use undersea_optics::fresnel;
 use undersea_optics::phase::ParticlePhase;
 use undersea_optics::sky::{DaylightBands, PreethamSky};
 use undersea_render::frame::{camera_basis, sky_band_radiance, Frame};
-use undersea_scene::scene::SkySpectrum;
 use undersea_scene::Scene;
 
 use crate::medium::{uniform, Flight, Medium};
@@ -229,13 +228,7 @@ pub struct ReferenceImage {
 pub struct Reference;
 
 impl Reference {
-    /// Settings the reference cannot render yet (none at present; kept for the CLI's early check).
-    pub fn check(_scene: &Scene) -> Result<(), ReferenceError> {
-        Ok(())
-    }
-
     pub fn render(scene: &Scene, spp: u32, seed: u64, progress: &(dyn Fn(u32) + Sync)) -> Result<ReferenceImage, ReferenceError> {
-        Self::check(scene)?;
         let frame = Frame::new(scene, u32::MAX).map_err(|e| ReferenceError::Unsupported { field: "scene".into(), message: e.to_string() })?;
         let optics = &scene.water.optics;
         let particle: ParticlePhase = optics.particle_phase().map_err(|e| ReferenceError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
@@ -243,12 +236,7 @@ impl Reference {
         let nb = bands.count();
         let daylight = DaylightBands::new(bands);
         let sky = PreethamSky::new(scene.sky.turbidity, scene.sun.zenith_deg.to_radians());
-        let shape: Vec<f64> = (0..nb)
-            .map(|b| match scene.sky.spectrum {
-                SkySpectrum::Flat => 1.0,
-                SkySpectrum::D65 => bands.band_average(b, undersea_optics::colour::cie_d65) / 100.0,
-            })
-            .collect();
+        let shape = undersea_render::frame::sky_shape(scene, bands);
         let surface = if scene.water.surface.wind_mps > 0.0 {
             let ocean = scene.water.surface.ocean().map_err(|e| ReferenceError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() })?;
             let mut state = ocean.update(scene.render.time_s);

@@ -118,6 +118,16 @@ pub fn camera_basis(yaw_deg: f64, pitch_deg: f64) -> [[f64; 3]; 3] {
     [fwd, right, up]
 }
 
+/// Band-averaged spectral shape of the uniform sky and sun (`sky.spectrum`), and of the Preetham sky's scale.
+pub fn sky_shape(scene: &Scene, bands: &SpectralBands) -> Vec<f64> {
+    (0..bands.count())
+        .map(|b| match scene.sky.spectrum {
+            SkySpectrum::Flat => 1.0,
+            SkySpectrum::D65 => bands.band_average(b, undersea_optics::colour::cie_d65) / 100.0,
+        })
+        .collect()
+}
+
 /// The sky's band radiance in a world direction (CPU reference of the shader's `sky_radiance`).
 pub fn sky_band_radiance(scene: &Scene, daylight: &DaylightBands, sky: &PreethamSky, shape: &[f64], dir: [f64; 3]) -> Vec<f64> {
     match scene.sky.model {
@@ -164,12 +174,7 @@ impl Frame {
 
         let daylight = DaylightBands::new(&bands);
         let sky = PreethamSky::new(scene.sky.turbidity, scene.sun.zenith_deg.to_radians());
-        let shape: Vec<f64> = (0..nb)
-            .map(|b| match scene.sky.spectrum {
-                SkySpectrum::Flat => 1.0,
-                SkySpectrum::D65 => bands.band_average(b, undersea_optics::colour::cie_d65) / 100.0,
-            })
-            .collect();
+        let shape = sky_shape(scene, &bands);
         let sun_beam: Vec<f64> = match scene.sky.model {
             SkyModel::Preetham => (0..nb).map(|b| bands.band_average(b, |l| sun_irradiance_w_m2_nm(l, scene.sky.turbidity, scene.sun.zenith_deg.to_radians()))).collect(),
             SkyModel::Uniform => shape.iter().map(|s| s * scene.sun.irradiance).collect(),

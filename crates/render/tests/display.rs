@@ -25,22 +25,7 @@ fn gpu_tone_mapping_equals_the_cpu_reference() {
             [(y * (0.5 + next())) as f32, y as f32, (y * (0.3 + 1.5 * next())) as f32, 1.0]
         })
         .collect();
-    let tex = ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("xyz"),
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    ctx.queue.write_texture(
-        wgpu::TexelCopyTextureInfo { texture: &tex, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-        bytemuck::cast_slice(&xyz),
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 16), rows_per_image: Some(h) },
-        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-    );
+    let tex = undersea_render::passes::layout::upload_rgba32f(&ctx.queue, &ctx.device, "xyz", w, h, &xyz);
     let pass = DisplayPass::new(&ctx, w, h).unwrap();
     for ev in [10.0, 12.5, 15.0] {
         pass.prepare(&ctx, ev);

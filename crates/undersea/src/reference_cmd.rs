@@ -41,7 +41,6 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
         }
     }
     let scene = args.scene.load()?;
-    undersea_reference::Reference::check(&scene).map_err(|e| CliError::Usage(e.to_string()))?;
     let t0 = std::time::Instant::now();
     let bar = indicatif::ProgressBar::new(scene.render.height as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));

@@ -523,16 +523,7 @@ fn chrono_stamp(t: f64) -> String {
 
 /// A texture like the window's, readable: the screenshot target.
 fn offscreen(ctx: &GpuContext, format: wgpu::TextureFormat, w: u32, h: u32) -> (wgpu::Texture, wgpu::TextureView) {
-    let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("screenshot"),
-        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let t = undersea_render::passes::layout::image_2d(&ctx.device, "screenshot", w, h, format, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
     let v = t.create_view(&Default::default());
     (t, v)
 }

@@ -30,20 +30,6 @@ struct VolumeParams {
     camera: vec4<f32>,
 }
 
-struct Photon {
-    surface: vec4<f32>,
-    dir: vec4<f32>,
-}
-
-// A caustic triangle in its slice's period: corners (x, z) [m], caustic factor.
-struct BeamTri {
-    a: vec2<f32>,
-    b: vec2<f32>,
-    c: vec2<f32>,
-    factor: f32,
-    _pad: f32,
-}
-
 struct DrawArgs {
     vertex_count: u32,
     instance_count: u32,

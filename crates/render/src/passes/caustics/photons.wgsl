@@ -9,19 +9,12 @@
 struct PhotonParams {
     // toward the sun (w: water ior)
     sun_dir: vec4<f32>,
-    // origin x, origin z (with this frame's sub-cell jitter), period L [m], photon grid G
+    // origin x, origin z, period L [m], photon grid G
     grid: vec4<f32>,
     // ocean texture N, flat surface (1) or not (0), unused, unused
     ocean: vec4<f32>,
     terrain_a: vec4<f32>,
     terrain_b: vec4<f32>,
-}
-
-struct Photon {
-    // displaced surface point, Fresnel transmittance
-    surface: vec4<f32>,
-    // refracted direction in water
-    dir: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> params: PhotonParams;

@@ -15,11 +15,6 @@ struct SplatParams {
     limits: vec4<f32>,
 }
 
-struct Photon {
-    surface: vec4<f32>,
-    dir: vec4<f32>,
-}
-
 @group(0) @binding(0) var<uniform> params: SplatParams;
 @group(0) @binding(1) var<storage, read> photons: array<Photon>;
 // (x, z, valid, _) per photon on the floor (photons.wgsl)

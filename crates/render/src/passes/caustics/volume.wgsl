@@ -8,14 +8,6 @@ struct SliceParams {
     map: vec4<f32>,
 }
 
-struct BeamTri {
-    a: vec2<f32>,
-    b: vec2<f32>,
-    c: vec2<f32>,
-    factor: f32,
-    _pad: f32,
-}
-
 @group(0) @binding(0) var<uniform> params: SliceParams;
 @group(0) @binding(1) var<storage, read> tris: array<BeamTri>;
 

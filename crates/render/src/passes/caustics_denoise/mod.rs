@@ -51,19 +51,9 @@ impl DenoisePass {
                 label: Some("caustics denoise"),
                 entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::texture(3, c, d2), layout::storage_texture_rgba32f(4)],
             });
-            let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics denoise"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("caustics denoise"), layout: Some(&pl), module: &module, entry_point: Some("denoise"), compilation_options: Default::default(), cache: None });
+            let pipeline = layout::compute_pipeline(d, "caustics denoise", &module, "denoise", &layout);
             let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("denoise params"), size: std::mem::size_of::<DenoiseParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let output = d.create_texture(&wgpu::TextureDescriptor {
-                label: Some("denoised xyz"),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let output = layout::image_2d(d, "denoised xyz", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
             Self { pipeline, layout, params, output }
         })
     }
@@ -87,28 +77,7 @@ impl DenoisePass {
     /// the GPU side of the test against [`reference`].
     pub fn filter(&self, ctx: &GpuContext, params: &DenoiseParams, inputs: [&[[f32; 4]]; 3]) -> Result<Vec<[f32; 4]>, GpuError> {
         let (w, h) = (self.output.width(), self.output.height());
-        let textures: Vec<wgpu::Texture> = inputs
-            .iter()
-            .map(|data| {
-                let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("denoise input"),
-                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba32Float,
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                    view_formats: &[],
-                });
-                ctx.queue.write_texture(
-                    wgpu::TexelCopyTextureInfo { texture: &t, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-                    bytemuck::cast_slice(data),
-                    wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 16), rows_per_image: Some(h) },
-                    wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                );
-                t
-            })
-            .collect();
+        let textures: Vec<wgpu::Texture> = inputs.iter().map(|data| layout::upload_rgba32f(&ctx.queue, &ctx.device, "denoise input", w, h, data)).collect();
         ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
         ctx.checked("caustics denoise", || {
             let mut enc = ctx.device.create_command_encoder(&Default::default());
@@ -121,17 +90,8 @@ impl DenoisePass {
     fn encode_textures(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, inputs: [&wgpu::Texture; 3], timer: Option<&mut GpuTimer>) {
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let (a, b, c, o) = (view(inputs[0]), view(inputs[1]), view(inputs[2]), view(&self.output));
-        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("caustics denoise"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&a) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&b) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&c) },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&o) },
-            ],
-        });
+        let tv = wgpu::BindingResource::TextureView;
+        let bind = layout::bind_in_order(&ctx.device, "caustics denoise", &self.layout, &[self.params.as_entire_binding(), tv(&a), tv(&b), tv(&c), tv(&o)]);
         let timestamp_writes = timer.and_then(|t| t.compute_scope("caustics_denoise"));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics denoise"), timestamp_writes });
         pass.set_pipeline(&self.pipeline);

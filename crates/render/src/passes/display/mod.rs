@@ -40,19 +40,9 @@ impl DisplayPass {
                 label: Some("display"),
                 entries: &[layout::uniform(0, c), layout::texture(1, c, wgpu::TextureViewDimension::D2), layout::storage_texture(2, DISPLAY_FORMAT, wgpu::TextureViewDimension::D2)],
             });
-            let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("display"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("display"), layout: Some(&pl), module: &module, entry_point: Some("display"), compilation_options: Default::default(), cache: None });
+            let pipeline = layout::compute_pipeline(d, "display", &module, "display", &layout);
             let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("display params"), size: std::mem::size_of::<DisplayParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let output = d.create_texture(&wgpu::TextureDescriptor {
-                label: Some("display"),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: DISPLAY_FORMAT,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let output = layout::image_2d(d, "display", width, height, DISPLAY_FORMAT, layout::STORAGE_IMAGE);
             Self { pipeline, layout, params, output }
         })
     }
@@ -73,15 +63,7 @@ impl DisplayPass {
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, xyz: &wgpu::Texture, timer: Option<&mut GpuTimer>) {
         let a = xyz.create_view(&Default::default());
         let o = self.output.create_view(&Default::default());
-        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("display"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&a) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&o) },
-            ],
-        });
+        let bind = layout::bind_in_order(&ctx.device, "display", &self.layout, &[self.params.as_entire_binding(), wgpu::BindingResource::TextureView(&a), wgpu::BindingResource::TextureView(&o)]);
         let timestamp_writes = timer.and_then(|t| t.compute_scope("display"));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("display"), timestamp_writes });
         pass.set_pipeline(&self.pipeline);

@@ -116,18 +116,7 @@ impl OceanFftPass {
                 })
                 .collect();
             ctx.queue.write_buffer(&twiddle, 0, bytemuck::cast_slice(&tw));
-            let tex = |label: &str| {
-                d.create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: wgpu::Extent3d { width: n as u32, height: n as u32, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba32Float,
-                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                })
-            };
+            let tex = |label: &str| layout::image_2d(d, label, n as u32, n as u32, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
             let textures = OceanTextures { displacement: tex("ocean displacement"), slopes: tex("ocean slopes"), normal: tex("ocean normal") };
             let views: Vec<wgpu::TextureView> = [&textures.displacement, &textures.slopes, &textures.normal].iter().map(|t| t.create_view(&Default::default())).collect();
             let bind = |params: &wgpu::Buffer, label: &str| {

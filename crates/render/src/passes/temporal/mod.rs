@@ -47,21 +47,9 @@ impl TemporalPass {
             let module = crate::shader::create_module(d, "temporal.wgsl", src);
             let (c, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::TextureViewDimension::D2);
             let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("temporal"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::texture(3, c, d2), layout::storage_texture_rgba32f(4)] });
-            let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("temporal"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("temporal"), layout: Some(&pl), module: &module, entry_point: Some("temporal"), compilation_options: Default::default(), cache: None });
+            let pipeline = layout::compute_pipeline(d, "temporal", &module, "temporal", &layout);
             let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("temporal params"), size: std::mem::size_of::<TemporalParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let image = || {
-                d.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("temporal history"),
-                    size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba32Float,
-                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
-                    view_formats: &[],
-                })
-            };
+            let image = || layout::image_2d(d, "temporal history", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE | wgpu::TextureUsages::COPY_DST);
             Self { pipeline, layout, params, images: [image(), image()], latest: 0 }
         })
     }
@@ -82,42 +70,10 @@ impl TemporalPass {
     /// into it with weight `alpha` and the previous camera, and reads the result.
     pub fn run(&mut self, ctx: &GpuContext, alpha: f64, prev_clip_from_world: [[f32; 4]; 4], history: &[[f32; 4]], current: &[[f32; 4]], reproject: &[[f32; 4]]) -> Result<Vec<[f32; 4]>, GpuError> {
         let (w, h) = (self.images[0].width(), self.images[0].height());
-        let upload = |texture: &wgpu::Texture, data: &[[f32; 4]]| {
-            ctx.queue.write_texture(
-                wgpu::TexelCopyTextureInfo { texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-                bytemuck::cast_slice(data),
-                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 16), rows_per_image: Some(h) },
-                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            )
-        };
-        let input = |label: &str| {
-            ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            })
-        };
-        let (cur, rep) = (input("temporal current"), input("temporal reprojection"));
+        let (cur, rep) = (layout::upload_rgba32f(&ctx.queue, &ctx.device, "temporal current", w, h, current), layout::upload_rgba32f(&ctx.queue, &ctx.device, "temporal reprojection", w, h, reproject));
+        // The history textures are storage outputs; the test history is copied in.
+        let staging = layout::upload_rgba32f(&ctx.queue, &ctx.device, "temporal history in", w, h, history);
         ctx.checked("temporal", || {
-            // The history textures are storage outputs; copy the test history in through a staging texture.
-            let staging = ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("temporal history in"),
-                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            });
-            upload(&staging, history);
-            upload(&cur, current);
-            upload(&rep, reproject);
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             enc.copy_texture_to_texture(staging.as_image_copy(), self.images[self.latest].as_image_copy(), wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 });
             ctx.queue.submit([enc.finish()]);
@@ -136,17 +92,8 @@ impl TemporalPass {
         let next = 1 - self.latest;
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let (a, b, c, o) = (view(current), view(&self.images[self.latest]), view(reproject), view(&self.images[next]));
-        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("temporal"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&a) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&b) },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&c) },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&o) },
-            ],
-        });
+        let tv = wgpu::BindingResource::TextureView;
+        let bind = layout::bind_in_order(&ctx.device, "temporal", &self.layout, &[self.params.as_entire_binding(), tv(&a), tv(&b), tv(&c), tv(&o)]);
         {
             let timestamp_writes = timer.and_then(|t| t.compute_scope("temporal"));
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("temporal"), timestamp_writes });

@@ -106,18 +106,7 @@ impl WaterPass {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let image = |label: &str| {
-                d.create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba32Float,
-                    usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                })
-            };
+            let image = |label: &str| layout::image_2d(d, label, width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
             Self { pipeline, probe_pipeline, layout, params, output: image("water xyz"), floor_sun: image("floor sun"), floor_geometry: image("floor geometry"), reproject: image("reprojection points"), width, height }
         })
     }

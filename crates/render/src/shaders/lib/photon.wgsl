@@ -5,6 +5,22 @@
 #include "lib/optics.wgsl"
 #include "lib/ocean.wgsl"
 
+// A photon as the photon buffers store it: displaced surface point and
+// Fresnel transmittance (w); refracted direction in water.
+struct Photon {
+    surface: vec4<f32>,
+    dir: vec4<f32>,
+}
+
+// A caustic triangle in its slice's period: corners (x, z) [m], caustic factor.
+struct BeamTri {
+    a: vec2<f32>,
+    b: vec2<f32>,
+    c: vec2<f32>,
+    factor: f32,
+    _pad: f32,
+}
+
 struct SurfacePhoton {
     // displaced surface point [m]
     p: vec3<f32>,
