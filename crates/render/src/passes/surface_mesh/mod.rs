@@ -113,18 +113,7 @@ impl SurfaceMeshPass {
                 ctx.queue.write_buffer(&b, 0, bytemuck::cast_slice(&idx));
                 (b, idx.len() as u32)
             };
-            let tex = |label: &str, format| {
-                d.create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                })
-            };
+            let tex = |label: &str, format| layout::image_2d(d, label, width, height, format, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC);
             let params = (0..2)
                 .map(|_| d.create_buffer(&wgpu::BufferDescriptor { label: Some("mesh params"), size: std::mem::size_of::<MeshParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false }))
                 .collect();
