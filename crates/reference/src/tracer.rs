@@ -70,9 +70,16 @@ pub struct World<'a> {
     pub sun_dir: [f64; 3],
     pub sun_cos_radius: f64,
     pub sun_radiance: Vec<f64>,
-    /// Next-event estimation of the refracted sun under a flat surface: its
-    /// propagation direction in water and its beam-normal irradiance just below, per band.
-    pub sun_nee: Option<([f64; 3], Vec<f64>)>,
+    /// Next-event estimation of the refracted sun disk, possible under a flat
+    /// surface only (each direction in the disk then refracts to one direction in
+    /// water); combined with the paths that reach the disk by multiple importance
+    /// sampling (balance heuristic).
+    pub sun_nee: bool,
+}
+
+/// Solid angle of a cone of half-angle acos(`cos_radius`) [sr].
+fn cone_solid_angle(cos_radius: f64) -> f64 {
+    std::f64::consts::TAU * (1.0 - cos_radius)
 }
 
 impl World<'_> {
@@ -84,11 +91,33 @@ impl World<'_> {
         }
     }
 
-    /// The refracted sun's contribution at an underwater point for a
-    /// direction-dependent factor `f(l)` (phase function or ρ/π cos).
-    fn sun_nee(&self, band: usize, p: [f64; 3], f: impl Fn([f64; 3]) -> f64, rng: &mut Rng) -> f64 {
-        let Some((w, e)) = &self.sun_nee else { return 0.0 };
-        let l = [-w[0], -w[1], -w[2]];
+    /// Density [1/sr, water solid angle] with which the sun NEE picks the water
+    /// direction whose vertical cosine is `cos_w`, refracted from the air
+    /// direction with vertical cosine `cos_a`: uniform over the disk in air, times
+    /// dω_a/dω_w = n² cos_w / cos_a (Snell's law in solid angle).
+    fn sun_nee_pdf(&self, cos_w: f64, cos_a: f64) -> f64 {
+        self.ior * self.ior * cos_w / (cone_solid_angle(self.sun_cos_radius) * cos_a)
+    }
+
+    /// The refracted sun's contribution at an underwater point `p` for a
+    /// direction-dependent factor `f(l)` (phase function or ρ/π cos) whose
+    /// sampling density is `pdf(l)`, MIS-weighted against that sampling. A
+    /// direction in the disk is picked uniformly in air and refracted:
+    /// ∫ f L_w dω_w = ∫ f T L_a (cos_a / cos_w) dω_a (L_w = n² T L_a).
+    fn sun_nee(&self, band: usize, p: [f64; 3], f: impl Fn([f64; 3]) -> f64, pdf: impl Fn([f64; 3]) -> f64, rng: &mut Rng) -> f64 {
+        if !self.sun_nee {
+            return 0.0;
+        }
+        let a = around(self.sun_dir, 1.0 - uniform(rng) * (1.0 - self.sun_cos_radius), std::f64::consts::TAU * uniform(rng));
+        let cos_a = a[1];
+        if cos_a <= 0.0 {
+            return 0.0;
+        }
+        // Toward the light in water: refracted, same azimuth (unit vector).
+        let sin_w = (1.0 - cos_a * cos_a).max(0.0).sqrt() / self.ior;
+        let cos_w = (1.0 - sin_w * sin_w).sqrt();
+        let h = (a[0] * a[0] + a[2] * a[2]).sqrt();
+        let l = if h > 1e-12 { [a[0] / h * sin_w, cos_w, a[2] / h * sin_w] } else { [0.0, 1.0, 0.0] };
         let k = f(l);
         if k <= 0.0 {
             return 0.0;
@@ -98,7 +127,11 @@ impl World<'_> {
         if self.floor.sdf && self.floor.intersect(add(p, l, 2e-3), l, t).is_some() {
             return 0.0;
         }
-        k * e[band] * self.media[band].transmittance(p, l, t, rng)
+        let p_nee = self.sun_nee_pdf(cos_w, cos_a);
+        let weight = p_nee / (p_nee + pdf(l));
+        let t_fresnel = 1.0 - fresnel::reflectance(cos_a, 1.0, self.ior);
+        // L_w / p_nee with L_w = n² T L_a.
+        weight * k * self.ior * self.ior * t_fresnel * self.sun_radiance[band] / p_nee * self.media[band].transmittance(p, l, t, rng)
     }
 
     /// Radiance [band units] arriving at `o` from direction −`d` (`d` the ray direction).
@@ -108,6 +141,9 @@ impl World<'_> {
         let mut l = 0.0;
         let mut in_water = self.surface.below(p);
         let mut specular_only = true;
+        // Density [1/sr] of the last sampled (non-specular) direction, and the
+        // vertical cosine of the path in water where it last left the water.
+        let (mut last_pdf, mut exit_cos_w) = (0.0, 1.0);
         let medium = &self.media[band];
         for bounce in 0..MAX_BOUNCES {
             let t_surf = self.surface.intersect(p, d, 1e5);
@@ -119,7 +155,12 @@ impl World<'_> {
                     }
                     None => {
                         if d[1] > 0.0 {
-                            let sun = if specular_only || self.sun_nee.is_none() { self.sun_in(d, band) } else { 0.0 };
+                            let mut sun = self.sun_in(d, band);
+                            if sun > 0.0 && !specular_only && self.sun_nee {
+                                // MIS: the NEE would have picked this direction with p_nee.
+                                let p_nee = self.sun_nee_pdf(exit_cos_w, d[1]);
+                                sun *= last_pdf / (last_pdf + p_nee);
+                            }
                             l += beta * ((self.sky)(band, d) + sun);
                         }
                         break;
@@ -135,9 +176,11 @@ impl World<'_> {
                         beta *= c.sigma_s_per_m / c.sigma_t_per_m;
                         let phase = medium.phase(-p[1]);
                         let dd = d;
-                        l += beta * self.sun_nee(band, p, |s| phase.eval(dot(dd, s)), rng);
+                        let eval = |s: [f64; 3]| phase.eval(dot(dd, s));
+                        l += beta * self.sun_nee(band, p, eval, eval, rng);
                         let cos_t = phase.sample(uniform(rng), uniform(rng));
                         d = around(d, cos_t, std::f64::consts::TAU * uniform(rng));
+                        last_pdf = phase.eval(cos_t);
                         specular_only = false;
                     }
                     Flight::Through if t_max == t_floor => {
@@ -146,16 +189,19 @@ impl World<'_> {
                         // Rocks are 0.45× the albedo, as in the renderer.
                         let rock = self.floor.surface(p[0], p[2]).1;
                         let rho = self.albedo[band] * (1.0 + (0.45 - 1.0) * rock);
-                        l += beta * self.sun_nee(band, p, |s| rho / std::f64::consts::PI * dot(n, s).max(0.0), rng);
+                        let cosine = |s: [f64; 3]| dot(n, s).max(0.0) / std::f64::consts::PI;
+                        l += beta * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng);
                         // Cosine-weighted bounce: the estimator's weight is the albedo.
                         beta *= rho;
                         let u = uniform(rng);
                         d = around(n, u.sqrt(), std::f64::consts::TAU * uniform(rng));
+                        last_pdf = u.sqrt() / std::f64::consts::PI;
                         p = add(p, n, 2e-3);
                         specular_only = false;
                     }
                     Flight::Through if t_surf.is_some_and(|t| t == t_max) => {
                         p = add(p, d, t_max);
+                        exit_cos_w = d[1].abs();
                         self.interface(&mut p, &mut d, &mut in_water, &mut beta, rng);
                     }
                     Flight::Through => break,
@@ -247,8 +293,6 @@ impl Reference {
         };
         let sun_dir = undersea_render::frame::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
         let p = &frame.params;
-        let sun_w = [p.sun_dir_water[0] as f64, p.sun_dir_water[1] as f64, p.sun_dir_water[2] as f64];
-        let cos_w = p.sun_dir_water[3] as f64;
         let flat = matches!(surface, Surface::Flat);
         let world = World {
             surface,
@@ -260,7 +304,7 @@ impl Reference {
             sun_dir,
             sun_cos_radius: p.sun_dir[3] as f64,
             sun_radiance: frame.band_consts.iter().map(|c| c.sun_radiance as f64).collect(),
-            sun_nee: flat.then(|| (sun_w, frame.band_consts.iter().map(|c| c.ed_sun_below as f64 / cos_w).collect())),
+            sun_nee: flat,
         };
         Ok(render_world(&world, scene, bands, spp, seed, progress))
     }

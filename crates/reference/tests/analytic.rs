@@ -23,7 +23,7 @@ fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'s
         sun_dir: [0.0, 1.0, 0.0],
         sun_cos_radius: 1.0,
         sun_radiance: vec![0.0],
-        sun_nee: None,
+        sun_nee: false,
     }
 }
 
@@ -132,4 +132,92 @@ fn the_scene_renders_deterministically_with_a_seed() {
     let sdf = undersea_scene::load_scene(None, &["terrain.kind=sdf".into(), "water.surface.wind_mps=0".into(), "render.width=6".into(), "render.height=4".into()]).unwrap();
     let img = undersea_reference::Reference::render(&sdf, 8, 1, &|_| {}).unwrap();
     assert!(img.xyz.iter().all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0)));
+}
+
+/// A world lit by a sun disk of half-angle `radius_deg` at zenith `zenith_deg`, black sky.
+fn sunlit(c: Coefficients, floor_depth_m: f64, albedo: f64, zenith_deg: f64, radius_deg: f64, nee: bool) -> World<'static> {
+    let mut w = world(c, floor_depth_m, albedo, 0.0);
+    let z = zenith_deg.to_radians();
+    w.sun_dir = [z.sin(), z.cos(), 0.0];
+    w.sun_cos_radius = radius_deg.to_radians().cos();
+    w.sun_radiance = vec![1.0 / (std::f64::consts::TAU * (1.0 - w.sun_cos_radius))];
+    w.sun_nee = nee;
+    w
+}
+
+#[test]
+fn sun_nee_with_mis_equals_paths_alone() {
+    // Both estimators are unbiased: NEE of the refracted disk weighted by MIS
+    // against phase / cosine sampling must give what paths that happen to hit
+    // the disk give (a 6° disk so that they do often enough), in the water and
+    // off the floor, for Henyey–Greenstein g = 0.9 (a strong forward peak).
+    let c = Coefficients { sigma_s_per_m: 0.25, sigma_t_per_m: 0.35, water_fraction: 0.2 };
+    for (o, d, label) in [
+        ([0.0, -3.0, 0.0], dir(60.0, false), "scattered light, looking down 60°"),
+        ([0.0, -3.0, 0.0], dir(35.0, true), "toward the sun's side, up 35°"),
+        ([0.0, -1.0, 0.0], dir(0.0, false), "the floor 2 m below"),
+    ] {
+        let (a, sa) = estimate(&sunlit(c, 3.0, 0.5, 30.0, 6.0, true), o, d, 200_000, 5);
+        let (b, sb) = estimate(&sunlit(c, 3.0, 0.5, 30.0, 6.0, false), o, d, 1_000_000, 6);
+        let se = (sa * sa + sb * sb).sqrt();
+        eprintln!("{label}: NEE+MIS {a:.5} ± {sa:.5}, paths {b:.5} ± {sb:.5}");
+        assert!((a - b).abs() < 4.0 * se, "{label}: {a} vs {b} (σ {se})");
+        assert!(sa < sb, "{label}: NEE must reduce the variance ({sa} vs {sb})");
+    }
+}
+
+#[test]
+fn sunlit_floor_under_a_flat_surface_is_analytic() {
+    // No water in the way (σ = 0), white floor at 5 m, sun at 40°, black sky: the
+    // floor's radiance is ρ/π · E_d with E_d = (1 − R(40°)) E cos 40°, plus its
+    // interreflection with the underside of the surface. Seen from 1 m straight
+    // down, the camera radiance (in water) is that times... nothing: radiance
+    // is measured in water. Interreflection: the floor's up-going light
+    // returns with the surface's hemispherical reflectance r_w (internal, with
+    // TIR), a geometric series 1 / (1 − ρ r_w).
+    let c = Coefficients { sigma_s_per_m: 0.0, sigma_t_per_m: 0.0, water_fraction: 1.0 };
+    let rho = 0.5;
+    let w = sunlit(c, 5.0, rho, 40.0, 0.2666, true);
+    let z = 40f64.to_radians();
+    let e_d = (1.0 - fresnel::reflectance(z.cos(), 1.0, 1.34)) * z.cos();
+    // Hemispherical reflectance of the underside for cosine-distributed light.
+    let steps = 20_000;
+    let r_w: f64 = (0..steps)
+        .map(|i| {
+            let mu = (i as f64 + 0.5) / steps as f64;
+            fresnel::reflectance(mu, 1.34, 1.0) * 2.0 * mu / steps as f64
+        })
+        .sum();
+    let expected = rho / std::f64::consts::PI * e_d / (1.0 - rho * r_w);
+    let (m, se) = estimate(&w, [0.0, -1.0, 0.0], dir(0.0, false), 20_000, 3);
+    eprintln!("floor radiance {m:.5} ± {se:.5}, expected {expected:.5} (r_w {r_w:.4})");
+    assert!((m - expected).abs() < 4.0 * se + 2e-3 * expected, "{m} ± {se} vs {expected}");
+}
+
+#[test]
+fn a_closed_white_box_of_water_returns_all_the_light_it_receives() {
+    // No absorption, a white floor (the slab is closed sideways by symmetry),
+    // a black sky, a 6° sun at 30°: every watt that enters through or reflects
+    // off the surface must leave it upward. The up-going irradiance just above
+    // the surface, E_up = π · mean L over cosine-distributed downward
+    // directions, equals the incoming E_in = ∫_disk L cos θ dω
+    // = cos 30° · (1 + cos 6°)/2 (the disk's mean direction), per band.
+    let c = Coefficients { sigma_s_per_m: 0.3, sigma_t_per_m: 0.3, water_fraction: 0.3 };
+    let w = sunlit(c, 4.0, 1.0, 30.0, 6.0, true);
+    let e_in = 30f64.to_radians().cos() * (1.0 + 6f64.to_radians().cos()) / 2.0;
+    let mut rng = Rng::new(17);
+    let n = 200_000;
+    let v: Vec<f64> = (0..n)
+        .map(|_| {
+            let (u1, u2) = (undersea_reference::medium::uniform(&mut rng), undersea_reference::medium::uniform(&mut rng));
+            let (r, phi) = (u1.sqrt(), std::f64::consts::TAU * u2);
+            let d = [r * phi.cos(), -(1.0 - u1).sqrt(), r * phi.sin()];
+            std::f64::consts::PI * w.radiance(0, [0.0, 0.5, 0.0], d, &mut rng)
+        })
+        .collect();
+    let m = v.iter().sum::<f64>() / n as f64;
+    let se = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64 / n as f64).sqrt();
+    eprintln!("E_up {m:.4} ± {se:.4}, E_in {e_in:.4}");
+    assert!((m - e_in).abs() < 4.0 * se, "E_up {m} ± {se} vs E_in {e_in}");
+    assert!(se < 0.02 * e_in, "too noisy to tell: {se}");
 }
