@@ -25,6 +25,7 @@
 //!
 //! Deterministic: pixel (x, y), sample s and the seed fix every random number.
 
+pub mod caustics;
 pub mod medium;
 pub mod surface;
 pub mod tracer;

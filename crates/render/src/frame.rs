@@ -305,7 +305,7 @@ impl Frame {
                 .collect();
             Some(CausticsSetup {
                 photon_params: photon_params(c.photon_grid),
-                splat_params: SplatParams { sun_dir: [sun4[0], sun4[1], sun4[2], t_flat], grid: grid(c.photon_grid), limits: [c.max_compression as f32, map_origin[0] as f32, map_origin[1] as f32, 0.0] },
+                splat_params: SplatParams { sun_dir: [sun4[0], sun4[1], sun4[2], t_flat], grid: grid(c.photon_grid), limits: [c.max_compression as f32, map_origin[0] as f32, map_origin[1] as f32, (l / c.map_resolution as f64) as f32] },
                 beam_params: photon_params(c.volume_photon_grid * c.volume_tessellation),
                 volume_params,
                 map_origin_xz: map_origin,

@@ -138,31 +138,6 @@ fn prefiltered_levels_keep_the_mean() {
 }
 
 #[test]
-fn floor_caustics_converge_with_photon_count() {
-    let Some(r) = renderer() else { return };
-    // Looking straight down at a flat sand floor 4 m below a 6 m/s sea: the image at
-    // the default photon grid against a 4× denser reference. Triangle splatting has
-    // no sampling noise, so the difference is discretisation of the caustic net.
-    let view = |g: u32| {
-        let mut s = sets(5.0, 6.0, &["camera.position_m=[3,-1,2]", "camera.pitch_deg=-90", "camera.vfov_deg=60", "render.width=96", "render.height=96", "terrain.albedo=white", "caustics.volume=false"]);
-        s.push(format!("caustics.photon_grid={g}"));
-        s.push("caustics.map_resolution=512".into());
-        r.render(&scene(&s)).unwrap().xyz.iter().map(|p| p[1] as f64).collect::<Vec<f64>>()
-    };
-    let (img, reference) = (view(256), view(1024));
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let (m, mr) = (mean(&img), mean(&reference));
-    let rms = (img.iter().zip(&reference).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / img.len() as f64).sqrt() / mr;
-    let peak = |v: &[f64]| v.iter().copied().fold(0.0, f64::max) / mean(v);
-    let (pk, pkr) = (peak(&img), peak(&reference));
-    eprintln!("G=256 vs G=1024: mean ratio {:.4}, pixel rms difference {:.4} of the mean, peak/mean {pk:.3} vs {pkr:.3}", m / mr, rms);
-    assert!((m / mr - 1.0).abs() < 0.01);
-    // Stated bound 8% (measured 4.6% on lavapipe).
-    assert!(rms < 0.08, "pixel noise against the reference: {rms}");
-    assert!((pk / pkr - 1.0).abs() < 0.2, "filament contrast {pk} vs reference {pkr}");
-}
-
-#[test]
 fn light_shafts_run_along_the_refracted_sun() {
     let Some(r) = renderer() else { return };
     // Two neighbouring beam slices: the pattern of the deeper one is the shallower

@@ -77,8 +77,14 @@ fn beam_tri(p: VolumeParams, a: Crossing, b: Crossing, c: Crossing, a_grid: f32)
     let a_caustic = area2(a.q.xy, b.q.xy, c.q.xy);
     let t = (a.surface.w + b.surface.w + c.surface.w) / 3.0;
     let landed = a.q.z * b.q.z * c.q.z;
-    let factor = beam_factor(t, a_perp, a_grid, a_caustic, p.sun_dir.w, s.y, p.tess.y) * landed;
+    let flux = beam_flux(t, a_perp, a_grid, p.sun_dir.w, s.y);
+    let snap = snapped(flux, a_grid, a_caustic, p.tess.w);
+    let factor = beam_factor(flux, a_grid, a_caustic, snap, p.tess.w, p.tess.y) * landed;
     let shift = period_shift(min(a.q.xy, min(b.q.xy, c.q.xy)), p.map.xy, p.grid.z);
+    if (snap) {
+        let centroid = (a.q.xy + b.q.xy + c.q.xy) / 3.0 + shift;
+        return BeamTri(snap_corner(centroid, 0u, p.map.xy, p.tess.w), snap_corner(centroid, 1u, p.map.xy, p.tess.w), snap_corner(centroid, 2u, p.map.xy, p.tess.w), factor, 0.0);
+    }
     return BeamTri(a.q.xy + shift, b.q.xy + shift, c.q.xy + shift, factor, 0.0);
 }
 

@@ -11,7 +11,7 @@ struct SplatParams {
     sun_dir: vec4<f32>,
     // origin x, origin z, period L [m], photon grid G
     grid: vec4<f32>,
-    // max compression (clamp), map origin x, map origin z, unused
+    // max compression (clamp), map origin x, map origin z, map texel [m]
     limits: vec4<f32>,
 }
 
@@ -63,10 +63,17 @@ fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> Verte
     let t = (a.surface.w + b.surface.w + c.surface.w) / 3.0;
     let landed = qa.z * qb.z * qc.z;
     var out: VertexOut;
-    out.factor = beam_factor(t, a_perp, a_grid, a_caustic, params.sun_dir.w, s.y, params.limits.x) * landed;
+    let texel = params.limits.w;
+    let flux = beam_flux(t, a_perp, a_grid, params.sun_dir.w, s.y);
+    let snap = snapped(flux, a_grid, a_caustic, texel);
+    out.factor = beam_factor(flux, a_grid, a_caustic, snap, texel, params.limits.x) * landed;
     // Periodic map: the triangle moved into the period, drawn at 4 offsets.
-    let shift = period_shift(min(qa.xy, min(qb.xy, qc.xy)), params.limits.yz, l) + wrap_offset(ii, l);
-    let uv = (me.xy + shift - params.limits.yz) / l;
+    let shift = period_shift(min(qa.xy, min(qb.xy, qc.xy)), params.limits.yz, l);
+    var pos = me.xy + shift;
+    if (snap) {
+        pos = snap_corner((qa.xy + qb.xy + qc.xy) / 3.0 + shift, corner % 3u, params.limits.yz, texel);
+    }
+    let uv = (pos + wrap_offset(ii, l) - params.limits.yz) / l;
     out.clip = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
     if (landed < 0.5) {
         out.clip = vec4<f32>(-2.0, -2.0, 0.0, 1.0);

@@ -63,11 +63,36 @@ fn wrap_offset(ii: u32, period_m: f32) -> vec2<f32> {
     return -vec2<f32>(f32(ii & 1u), f32(ii >> 1u)) * period_m;
 }
 
-// Caustic factor of one beam triangle (step 3): flux relative to a flat
-// surface (Fresnel transmittance t, projected specular area a_perp of a
-// triangle of horizontal grid area a_grid; flat transmittance t_flat for the
-// sun at cos_s) over its cross-section's horizontal area a_caustic, clamped.
-fn beam_factor(t: f32, a_perp: f32, a_grid: f32, a_caustic: f32, t_flat: f32, cos_s: f32, max_compression: f32) -> f32 {
-    let flux = t * a_perp / (t_flat * cos_s * a_grid);
-    return min(flux * a_grid / max(a_caustic, 1e-12), max_compression);
+// Flux through one beam triangle relative to a flat surface (Fresnel
+// transmittance t, projected specular area a_perp of a triangle of horizontal
+// grid area a_grid; flat transmittance t_flat for the sun at cos_s), over its
+// horizontal grid area: the caustic factor is this times a_grid / a_caustic.
+fn beam_flux(t: f32, a_perp: f32, a_grid: f32, t_flat: f32, cos_s: f32) -> f32 {
+    return t * a_perp / (t_flat * cos_s * a_grid);
+}
+
+// Whether a caustic triangle is snapped to one texel (`snap_corner`): smaller
+// than a texel (`texel_m` per side) and focused (factor above 2). Rasterised as
+// it is, such a sliver of a caustic line puts its high factor into 0, 1 or 2
+// whole texels — right on average, far too contrasty (the floor map's contrast
+// was 1.4× the light-traced reference's, docs/caustics.md). Unfocused sub-texel
+// triangles tile the plane, and rasterising a tiling samples it without noise.
+fn snapped(flux: f32, a_grid: f32, a_caustic: f32, texel_m: f32) -> bool {
+    return a_caustic < texel_m * texel_m && flux * a_grid > 2.0 * a_caustic;
+}
+
+// Caustic factor of one beam triangle (step 3): its flux over its cross-section's
+// horizontal area a_caustic — one texel when snapped — clamped.
+fn beam_factor(flux: f32, a_grid: f32, a_caustic: f32, snap: bool, texel_m: f32, max_compression: f32) -> f32 {
+    return min(flux * a_grid / max(select(a_caustic, texel_m * texel_m, snap), 1e-12), max_compression);
+}
+
+// Corner k (0–2) of the triangle that replaces a snapped caustic triangle
+// with centroid `centroid`: it covers exactly the centre of the texel holding
+// the centroid (map origin `origin`, texel `texel_m`) and no other, so the
+// triangle's flux lands in that one texel.
+fn snap_corner(centroid: vec2<f32>, k: u32, origin: vec2<f32>, texel_m: f32) -> vec2<f32> {
+    let centre = origin + (floor((centroid - origin) / texel_m) + 0.5) * texel_m;
+    var offsets = array<vec2<f32>, 3>(vec2<f32>(-0.4, -0.4), vec2<f32>(0.8, -0.4), vec2<f32>(-0.4, 0.8));
+    return centre + offsets[k] * texel_m;
 }
