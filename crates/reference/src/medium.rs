@@ -5,7 +5,7 @@
 
 use undersea_ocean::rng::Rng;
 use undersea_optics::gpu_tables::OpticsTables;
-use undersea_optics::phase::{MixturePhase, ParticlePhase};
+use undersea_optics::phase::{einstein_smoluchowski, sample_einstein_smoluchowski, ParticlePhase, PetzoldPhase};
 
 /// The medium's coefficients at one depth.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,10 +15,63 @@ pub struct Coefficients {
     pub water_fraction: f64,
 }
 
+/// δ-truncation of the particle phase function's forward peak (the idea of
+/// Wiscombe's δ-M method, J. Atmos. Sci. 34, 1977): light scattered by less
+/// than the cut angle is treated as not scattered — σ_s and σ_t lose σ_p F
+/// (F = P(Θ ≤ cut), σ_p the particle scattering) and the particle phase function
+/// is the rest, p_p / (1 − F) beyond the cut. Radiance changes only within the
+/// cut angle of a direction; the sun's forward aureole seen through two or more
+/// near-forward scatterings (Petzold reaches 10⁴ sr⁻¹ below 0.1°) no longer
+/// makes fireflies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForwardCut {
+    pub cos_cut: f64,
+    /// F: the particle scattering within the cut.
+    pub fraction: f64,
+}
+
+impl ForwardCut {
+    /// The cut of `particle` at `angle_rad` (Petzold only: Henyey–Greenstein is left whole).
+    pub fn new(particle: ParticlePhase, angle_rad: f64) -> Option<Self> {
+        matches!(particle, ParticlePhase::Petzold).then(|| Self { cos_cut: angle_rad.cos(), fraction: PetzoldPhase::get().cdf_angle(angle_rad) })
+    }
+}
+
+/// The (truncated) phase mixture f_w p_w + (1 − f_w) p_p' at one depth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Phase {
+    pub water_fraction: f64,
+    pub particle: ParticlePhase,
+    pub cut: Option<ForwardCut>,
+}
+
+impl Phase {
+    /// p(θ) [1/sr] (0 inside the cut for the particle part).
+    pub fn eval(&self, cos_theta: f64) -> f64 {
+        let f = self.water_fraction.clamp(0.0, 1.0);
+        let particle = match self.cut {
+            Some(c) if cos_theta > c.cos_cut => 0.0,
+            Some(c) => self.particle.eval(cos_theta) / (1.0 - c.fraction),
+            None => self.particle.eval(cos_theta),
+        };
+        f * einstein_smoluchowski(cos_theta) + (1.0 - f) * particle
+    }
+
+    /// Samples cos θ: `u_select` picks the component, `u` samples it.
+    pub fn sample(&self, u_select: f64, u: f64) -> f64 {
+        if u_select < self.water_fraction {
+            sample_einstein_smoluchowski(u)
+        } else {
+            let f = self.cut.map_or(0.0, |c| c.fraction);
+            self.particle.sample(f + u * (1.0 - f)).min(self.cut.map_or(1.0, |c| c.cos_cut))
+        }
+    }
+}
+
 /// One band of the water column.
 pub enum Medium<'a> {
-    /// The renderer's tables (linear in depth between samples).
-    Tables { tables: &'a OpticsTables, band: usize, majorant_per_m: f64, particle: ParticlePhase },
+    /// The renderer's tables (linear in depth between samples), with the forward cut.
+    Tables { tables: &'a OpticsTables, band: usize, majorant_per_m: f64, particle: ParticlePhase, cut: Option<ForwardCut> },
     /// Uniform coefficients (tests).
     Uniform { c: Coefficients, particle: ParticlePhase },
 }
@@ -33,15 +86,19 @@ pub enum Flight {
 }
 
 impl<'a> Medium<'a> {
-    pub fn from_tables(tables: &'a OpticsTables, band: usize, particle: ParticlePhase) -> Self {
-        Self::Tables { tables, band, majorant_per_m: tables.max_sigma_t(band).max(1e-9) * 1.0001, particle }
+    /// The band of `tables`, the particle phase truncated at `cut` (none: the whole function).
+    pub fn from_tables(tables: &'a OpticsTables, band: usize, particle: ParticlePhase, cut: Option<ForwardCut>) -> Self {
+        Self::Tables { tables, band, majorant_per_m: tables.max_sigma_t(band).max(1e-9) * 1.0001, particle, cut }
     }
 
     pub fn at(&self, depth_m: f64) -> Coefficients {
         match self {
-            Self::Tables { tables, band, .. } => {
+            Self::Tables { tables, band, cut, .. } => {
                 let i = tables.iop_at(*band, depth_m.max(0.0));
-                Coefficients { sigma_s_per_m: i.sigma_s_per_m as f64, sigma_t_per_m: i.sigma_t_per_m as f64, water_fraction: i.water_scattering_fraction as f64 }
+                let (s, t, fw) = (i.sigma_s_per_m as f64, i.sigma_t_per_m as f64, i.water_scattering_fraction as f64);
+                let removed = s * (1.0 - fw) * cut.map_or(0.0, |c| c.fraction);
+                let s_cut = s - removed;
+                Coefficients { sigma_s_per_m: s_cut, sigma_t_per_m: t - removed, water_fraction: if s_cut > 0.0 { s * fw / s_cut } else { 1.0 } }
             }
             Self::Uniform { c, .. } => *c,
         }
@@ -55,11 +112,12 @@ impl<'a> Medium<'a> {
     }
 
     /// The phase mixture at `depth_m`.
-    pub fn phase(&self, depth_m: f64) -> MixturePhase {
-        let particle = match self {
-            Self::Tables { particle, .. } | Self::Uniform { particle, .. } => *particle,
+    pub fn phase(&self, depth_m: f64) -> Phase {
+        let (particle, cut) = match self {
+            Self::Tables { particle, cut, .. } => (*particle, *cut),
+            Self::Uniform { particle, .. } => (*particle, None),
         };
-        MixturePhase { water_fraction: self.at(depth_m).water_fraction, particle }
+        Phase { water_fraction: self.at(depth_m).water_fraction, particle, cut }
     }
 
     /// Delta tracking from `o` along `d` up to `t_max` (y up, depth = −y).

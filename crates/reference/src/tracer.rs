@@ -10,7 +10,7 @@ use undersea_optics::sky::{DaylightBands, PreethamSky};
 use undersea_render::frame::{camera_basis, sky_band_radiance, Frame};
 use undersea_scene::Scene;
 
-use crate::medium::{uniform, Flight, Medium};
+use crate::medium::{uniform, Flight, ForwardCut, Medium};
 use crate::surface::Surface;
 use undersea_render::terrain::Floor;
 
@@ -32,6 +32,10 @@ impl std::fmt::Display for ReferenceError {
 
 /// Distance of the lens (near plane) from the pinhole [m], as the real-time renderer.
 pub const NEAR_M: f64 = 0.05;
+/// The particle phase function's forward peak below this angle is treated as
+/// unscattered light ([`ForwardCut`]); well below the evaluation images' pixels
+/// (0.4–0.6°).
+pub const FORWARD_CUT_DEG: f64 = 3.0;
 /// Paths longer than this many interactions stop (Russian roulette ends almost all far earlier).
 pub const MAX_BOUNCES: u32 = 512;
 
@@ -75,6 +79,8 @@ pub struct World<'a> {
     /// water); combined with the paths that reach the disk by multiple importance
     /// sampling (balance heuristic).
     pub sun_nee: bool,
+    /// Most scattering or floor events per path ([`MAX_BOUNCES`]; 1 = single scattering).
+    pub max_events: u32,
 }
 
 /// Solid angle of a cone of half-angle acos(`cos_radius`) [sr].
@@ -144,6 +150,7 @@ impl World<'_> {
         // Density [1/sr] of the last sampled (non-specular) direction, and the
         // vertical cosine of the path in water where it last left the water.
         let (mut last_pdf, mut exit_cos_w) = (0.0, 1.0);
+        let mut events = 0;
         let medium = &self.media[band];
         for bounce in 0..MAX_BOUNCES {
             let t_surf = self.surface.intersect(p, d, 1e5);
@@ -178,6 +185,10 @@ impl World<'_> {
                         let dd = d;
                         let eval = |s: [f64; 3]| phase.eval(dot(dd, s));
                         l += beta * self.sun_nee(band, p, eval, eval, rng);
+                        events += 1;
+                        if events >= self.max_events {
+                            break;
+                        }
                         let cos_t = phase.sample(uniform(rng), uniform(rng));
                         d = around(d, cos_t, std::f64::consts::TAU * uniform(rng));
                         last_pdf = phase.eval(cos_t);
@@ -191,6 +202,10 @@ impl World<'_> {
                         let rho = self.albedo[band] * (1.0 + (0.45 - 1.0) * rock);
                         let cosine = |s: [f64; 3]| dot(n, s).max(0.0) / std::f64::consts::PI;
                         l += beta * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng);
+                        events += 1;
+                        if events >= self.max_events {
+                            break;
+                        }
                         // Cosine-weighted bounce: the estimator's weight is the albedo.
                         beta *= rho;
                         let u = uniform(rng);
@@ -276,6 +291,12 @@ pub struct Reference;
 impl Reference {
     pub fn render(scene: &Scene, spp: u32, seed: u64, progress: &(dyn Fn(u32) + Sync)) -> Result<ReferenceImage, ReferenceError> {
         let frame = Frame::new(scene, u32::MAX).map_err(|e| ReferenceError::Unsupported { field: "scene".into(), message: e.to_string() })?;
+        let world = Self::world(scene, &frame)?;
+        Ok(render_world(&world, scene, &frame.bands, spp, seed, progress))
+    }
+
+    /// The world of `scene` from its frame data (`frame = Frame::new(scene, …)`).
+    pub fn world<'a>(scene: &'a Scene, frame: &'a Frame) -> Result<World<'a>, ReferenceError> {
         let optics = &scene.water.optics;
         let particle: ParticlePhase = optics.particle_phase().map_err(|e| ReferenceError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
         let bands: &SpectralBands = &frame.bands;
@@ -299,14 +320,15 @@ impl Reference {
             ior: scene.water.ior,
             floor: Floor::new(&scene.terrain),
             albedo: frame.band_consts.iter().map(|c| c.albedo as f64).collect(),
-            media: (0..nb).map(|b| Medium::from_tables(&frame.tables, b, particle)).collect(),
+            media: (0..nb).map(|b| Medium::from_tables(&frame.tables, b, particle, ForwardCut::new(particle, FORWARD_CUT_DEG.to_radians()))).collect(),
             sky: Box::new(move |b, d| sky_band_radiance(scene, &daylight, &sky, &shape, d)[b]),
             sun_dir,
             sun_cos_radius: p.sun_dir[3] as f64,
             sun_radiance: frame.band_consts.iter().map(|c| c.sun_radiance as f64).collect(),
             sun_nee: flat,
+            max_events: MAX_BOUNCES,
         };
-        Ok(render_world(&world, scene, bands, spp, seed, progress))
+        Ok(world)
     }
 }
 

@@ -24,6 +24,7 @@ fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'s
         sun_cos_radius: 1.0,
         sun_radiance: vec![0.0],
         sun_nee: false,
+        max_events: undersea_reference::tracer::MAX_BOUNCES,
     }
 }
 
@@ -105,7 +106,7 @@ fn transmittance_through_the_stratified_profile_equals_the_tau_tables() {
     let cfg = undersea_optics::gpu_tables::TableConfig { max_depth_m: 60.0, ..Default::default() };
     let tables = undersea_optics::gpu_tables::OpticsTables::build(&water, &bands, ParticlePhase::Petzold, &cfg).unwrap();
     for band in [0usize, 7, 15] {
-        let m = Medium::from_tables(&tables, band, ParticlePhase::Petzold);
+        let m = Medium::from_tables(&tables, band, ParticlePhase::Petzold, None);
         let mut rng = Rng::new(band as u64);
         let n = 20_000;
         let (o, d, len) = ([0.0, -2.0, 0.0], [0.0, -1.0, 0.0], 12.0);
