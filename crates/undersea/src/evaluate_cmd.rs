@@ -1,0 +1,295 @@
+//! `undersea evaluate`: the real-time renderer against the reference path
+//! tracer on scenes that isolate one effect each, and the caustics pass against
+//! CPU light tracing; writes the pictures and docs/EVALUATION.md.
+//!
+//! Image cases (flat sea, so that the reference is exact; the default renderer
+//! settings): the water-column colour looking horizontally at 5 m for three
+//! chlorophyll concentrations, Snell's window looking up from 4 m, a sand floor
+//! at 5, 10 and 20 m looking down from 1 m. Figures per case (undersea compare's
+//! normalisation, white = mean Y of the reference / 0.18): ΔE2000 of the mean
+//! colours, mean per-pixel ΔE2000, relative error of the mean luminance.
+//! Caustics: the floor map and two volume slices against `undersea_reference::caustics`.
+//! Headline: the reference's time to reach the real-time image's error, over
+//! the real-time frame time, on this machine.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use undersea_reference::caustics::{compare_maps, downsample, trace, MapComparison, PhotonSetup};
+use undersea_render::frame::Frame;
+use undersea_render::renderer::Renderer;
+use undersea_render::GpuContext;
+use undersea_scene::{load_scene, Scene};
+
+use crate::cli::CliError;
+use crate::compare_cmd::{compare, delta_e_map, false_colour, XyzImage};
+use crate::render_cmd::gpu_error;
+
+#[derive(Debug, Args)]
+pub struct EvaluateArgs {
+    /// Folder for the pictures (created).
+    #[arg(long, default_value = "docs/evaluation")]
+    pub out_dir: PathBuf,
+    /// The report (Markdown).
+    #[arg(long, default_value = "docs/EVALUATION.md")]
+    pub report: PathBuf,
+    /// Image size of the cases.
+    #[arg(long, default_value_t = 96)]
+    pub width: u32,
+    #[arg(long, default_value_t = 54)]
+    pub height: u32,
+    /// Reference samples per pixel.
+    #[arg(long, default_value_t = 1024)]
+    pub spp: u32,
+    /// Light-traced photons per side for the caustics reference.
+    #[arg(long, default_value_t = 2048)]
+    pub photons: usize,
+}
+
+/// One image case: name, what it isolates, the scene's --set list.
+struct Case {
+    name: &'static str,
+    effect: &'static str,
+    sets: Vec<String>,
+    /// Whether the bar is on colour (water) or on luminance (floor).
+    floor: bool,
+}
+
+fn flat_sea() -> Vec<String> {
+    ["water.surface.wind_mps=0", "terrain.kind=flat"].iter().map(|s| s.to_string()).collect()
+}
+
+fn cases() -> Vec<Case> {
+    let mut v = Vec::new();
+    for chl in ["0.05", "0.5", "5"] {
+        let mut sets = flat_sea();
+        sets.extend(["terrain.depth_m=150".to_string(), format!("water.optics.chl_mg_m3={chl}"), "water.optics.chl_peak_mg_m2=0".into(), "camera.position_m=[0,-5,0]".into(), "camera.pitch_deg=0".into(), "camera.vfov_deg=40".into()]);
+        v.push(Case { name: leak(format!("water_chl_{chl}")), effect: leak(format!("water colour, chlorophyll {chl} mg/m³, horizontal view at 5 m")), sets, floor: false });
+    }
+    let mut sets = flat_sea();
+    sets.extend(["terrain.depth_m=150", "camera.position_m=[0,-4,0]", "camera.pitch_deg=90", "camera.vfov_deg=100"].iter().map(|s| s.to_string()));
+    v.push(Case { name: "snell_window", effect: "Snell's window, looking up from 4 m (default water)", sets, floor: false });
+    for depth in ["5", "10", "20"] {
+        let mut sets = flat_sea();
+        sets.extend([format!("terrain.depth_m={depth}"), "terrain.albedo=sand".into(), "camera.position_m=[0,-1,0]".into(), "camera.pitch_deg=-90".into(), "camera.vfov_deg=60".into()]);
+        v.push(Case { name: leak(format!("floor_{depth}m")), effect: leak(format!("sand floor at {depth} m seen from 1 m (default water)")), sets, floor: true });
+    }
+    v
+}
+
+fn leak(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
+
+struct CaseResult {
+    name: &'static str,
+    effect: &'static str,
+    floor: bool,
+    mean_colour_de: f64,
+    pixel_de: f64,
+    luminance_err: f64,
+    rt_ms: f64,
+    ref_s: f64,
+}
+
+fn image(w: u32, h: u32, xyz: &[[f32; 3]]) -> XyzImage {
+    XyzImage { width: w as usize, height: h as usize, xyz: xyz.iter().map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]).collect() }
+}
+
+fn mean(img: &XyzImage) -> [f64; 3] {
+    let n = img.xyz.len() as f64;
+    std::array::from_fn(|k| img.xyz.iter().map(|p| p[k]).sum::<f64>() / n)
+}
+
+/// ΔE2000 between the mean colours of two images (white: mean Y of `reference` / 0.18).
+pub fn mean_colour_delta_e(reference: &XyzImage, image: &XyzImage) -> f64 {
+    let (a, b) = (mean(reference), mean(image));
+    let one = |c: [f64; 3]| XyzImage { width: 1, height: 1, xyz: vec![c] };
+    delta_e_map(&one(a), &one(b), (a[1] / 0.18).max(1e-30))[0]
+}
+
+/// rt | reference | ΔE false colour, each scaled ×2, as one PNG.
+fn write_triptych(path: &Path, rt: &XyzImage, reference: &XyzImage, exposure_ev: f64) -> Result<(), CliError> {
+    let (w, h) = (rt.width, rt.height);
+    let tone = |img: &XyzImage| undersea_render::tonemap::xyz_to_srgb8(&img.xyz.iter().map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect::<Vec<_>>(), exposure_ev);
+    let (a, b) = (tone(rt), tone(reference));
+    let (_, de) = compare(reference, rt);
+    let mut out = image::RgbImage::new((3 * w * 2) as u32, (h * 2) as u32);
+    for y in 0..h * 2 {
+        for x in 0..w * 2 {
+            let i = (y / 2) * w + x / 2;
+            out.put_pixel(x as u32, y as u32, image::Rgb(a[i]));
+            out.put_pixel((x + 2 * w) as u32, y as u32, image::Rgb(b[i]));
+            out.put_pixel((x + 4 * w) as u32, y as u32, image::Rgb(false_colour(de[i])));
+        }
+    }
+    crate::output::write_atomically(path, |wr| {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        out.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
+        Ok(wr.write_all(buf.get_ref())?)
+    })?;
+    Ok(())
+}
+
+fn reference(scene: &Scene, spp: u32, seed: u64) -> Result<(XyzImage, f64), CliError> {
+    let t = Instant::now();
+    let r = undersea_reference::Reference::render(scene, spp, seed, &|_| {}).map_err(|e| CliError::Usage(e.to_string()))?;
+    Ok((image(r.width, r.height, &r.xyz), t.elapsed().as_secs_f64()))
+}
+
+/// The real-time still and its frame time (the second of two renders) [ms].
+fn realtime(r: &Renderer, scene: &Scene) -> Result<(XyzImage, f64), CliError> {
+    r.render(scene).map_err(gpu_error)?;
+    let t = Instant::now();
+    let out = r.render(scene).map_err(gpu_error)?;
+    Ok((image(out.width, out.height, &out.xyz), t.elapsed().as_secs_f64() * 1e3))
+}
+
+struct Headline {
+    rt_error: f64,
+    steps: Vec<(u32, f64, f64)>,
+    spp_needed: f64,
+    ref_s_needed: f64,
+    rt_ms: f64,
+}
+
+pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    undersea_validate::Limit::closed(8.0, 1024.0, "pixels").check("--width", args.width as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(8.0, 1024.0, "pixels").check("--height", args.height as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--spp", args.spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(64.0, 16384.0, "photons").check("--photons", args.photons as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    std::fs::create_dir_all(&args.out_dir).with_context(|| format!("create {}", args.out_dir.display()))?;
+    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let device = ctx.describe();
+    let renderer = Renderer::new(ctx);
+    let size = [format!("render.width={}", args.width), format!("render.height={}", args.height)];
+    let mut results = Vec::new();
+    let mut headline = None;
+    for case in cases() {
+        let mut sets = case.sets.clone();
+        sets.extend(size.iter().cloned());
+        let scene = load_scene(None, &sets).map_err(|e| CliError::Usage(e.to_string()))?;
+        let (rt, rt_ms) = realtime(&renderer, &scene)?;
+        let (rf, ref_s) = reference(&scene, args.spp, 1)?;
+        let (report, _) = compare(&rf, &rt);
+        let r = CaseResult { name: case.name, effect: case.effect, floor: case.floor, mean_colour_de: mean_colour_delta_e(&rf, &rt), pixel_de: report.image.delta_e_mean, luminance_err: report.image.luminance_rel_error, rt_ms, ref_s };
+        writeln!(out, "{:<16} ΔE(mean colour) {:5.2}  ΔE(pixels) {:5.2}  luminance {:+6.1}%  real-time {:7.1} ms  reference {:6.1} s", r.name, r.mean_colour_de, r.pixel_de, 100.0 * r.luminance_err, r.rt_ms, r.ref_s).context("write")?;
+        write_triptych(&args.out_dir.join(format!("{}.png", case.name)), &rt, &rf, scene.render.exposure_ev)?;
+        if case.name == "floor_10m" {
+            // Time to the real-time error: independent low-spp references against this one.
+            let mut steps = Vec::new();
+            for spp in [4u32, 16, 64] {
+                let (lo, s) = reference(&scene, spp, 99)?;
+                steps.push((spp, compare(&rf, &lo).0.image.delta_e_mean, s));
+            }
+            // Monte Carlo error ∝ spp^(−1/2): the spp at which the reference's error equals the real-time one's.
+            let (s0, e0, t0) = steps[steps.len() - 1];
+            let rt_error = r.pixel_de;
+            let spp_needed = s0 as f64 * (e0 / rt_error).powi(2);
+            headline = Some(Headline { rt_error, spp_needed, ref_s_needed: t0 * spp_needed / s0 as f64, rt_ms, steps });
+        }
+        results.push(r);
+    }
+    let caustics = caustics_cases(&renderer, args.photons)?;
+    for (label, m) in &caustics {
+        writeln!(out, "{label:<26} correlation {:.3}  contrast {:.3} vs {:.3}  rms {:.1}%  mean {:.4} vs {:.4}", m.correlation, m.std_rt, m.std_ref, 100.0 * m.rms_rel, m.mean_rt, m.mean_ref).context("write")?;
+    }
+    let report = markdown(args, &device, &results, &caustics, headline.as_ref());
+    crate::output::write_atomically(&args.report, |w| Ok(w.write_all(report.as_bytes())?))?;
+    writeln!(out, "wrote {} and {}", args.report.display(), args.out_dir.display()).context("write")?;
+    Ok(())
+}
+
+/// The floor map at 8 m and volume slices at 4 and 12 m of the default sea, default and finer beam grids.
+fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapComparison)>, CliError> {
+    let mut out = Vec::new();
+    for grid in [64u32, 128] {
+        let sets: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=8", "render.width=8", "render.height=8", "caustics.volume_slices=4", "caustics.volume_depth_m=16", "caustics.volume_map_resolution=256"].iter().map(|s| s.to_string()).chain([format!("caustics.volume_photon_grid={grid}")]).collect();
+        let scene = load_scene(None, &sets).map_err(|e| CliError::Usage(e.to_string()))?;
+        let frame = Frame::new(&scene, u32::MAX).map_err(gpu_error)?;
+        let setup = frame.caustics.clone().ok_or_else(|| CliError::Usage("caustics are off in the evaluation scene".into()))?;
+        let mut state = scene.water.surface.ocean().map_err(|e| CliError::Usage(e.to_string()))?.update(scene.render.time_s);
+        state.fields.truncate(1);
+        let sun = undersea_render::frame::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
+        let cpu = |depth_m: f64, origin_xz: [f64; 2], res: usize| {
+            let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: res, photons_per_side: photons, seed: 5 });
+            downsample(&m.factor, res, 64)
+        };
+        let gpu = |m: Vec<f32>, res: usize| downsample(&m.iter().map(|v| *v as f64).collect::<Vec<_>>(), res, 64);
+        if grid == 64 {
+            let res = scene.caustics.map_resolution as usize;
+            out.push(("floor map, 8 m".to_string(), compare_maps(&gpu(r.caustics_map(&scene).map_err(gpu_error)?.unwrap_or_default(), res), &cpu(8.0, setup.map_origin_xz, res))));
+        }
+        for layer in [0u32, 2] {
+            let v = &setup.volume_params[layer as usize];
+            let map = r.caustics_volume_slice(&scene, layer).map_err(gpu_error)?.unwrap_or_default();
+            out.push((format!("slice {} m, beam grid {grid}", v.tess[2]), compare_maps(&gpu(map, 256), &cpu(v.tess[2] as f64, [v.map[0] as f64, v.map[1] as f64], 256))));
+        }
+    }
+    Ok(out)
+}
+
+fn markdown(args: &EvaluateArgs, device: &str, results: &[CaseResult], caustics: &[(String, MapComparison)], headline: Option<&Headline>) -> String {
+    let mut s = String::new();
+    let date = std::process::Command::new("date").arg("+%Y-%m-%d").output().ok().and_then(|o| String::from_utf8(o.stdout).ok()).unwrap_or_default();
+    s += "# Evaluation: the real-time renderer against ground truth\n\n";
+    s += &format!("Regenerated by `undersea evaluate` (this page and `{}/`) on {} with {} CPU threads and {device}; {}×{} pixels, reference {} spp, caustics reference {}² photons.\n\n", args.out_dir.display(), date.trim(), rayon::current_num_threads(), args.width, args.height, args.spp, args.photons);
+    s += "Every case renders the same scene description twice: `undersea render` (default settings) and `undersea reference` (the spectral path tracer, docs/reference.md). The sea is flat in the image cases, where the reference is exact (refracted-sun NEE with MIS); the wavy sea is evaluated through the caustics maps, against CPU light tracing through the same surface. Colour figures use `undersea compare`'s normalisation (white = mean Y of the reference / 0.18).\n\n";
+    s += "Bars (issue 7): water-column colour ΔE2000 ≤ 3, floor luminance within 10%.\n\n";
+    s += "| case | what it isolates | ΔE2000 of the mean colour | mean per-pixel ΔE2000 | luminance error | bar | real-time frame | reference |\n|---|---|---|---|---|---|---|---|\n";
+    for r in results {
+        let pass = if r.floor { r.luminance_err.abs() <= 0.10 } else { r.mean_colour_de <= 3.0 };
+        s += &format!("| {} | {} | {:.2} | {:.2} | {:+.1}% | {} | {:.0} ms | {:.1} s |\n", r.name, r.effect, r.mean_colour_de, r.pixel_de, 100.0 * r.luminance_err, if pass { "met" } else { "**not met**" }, r.rt_ms, r.ref_s);
+    }
+    s += "\nPictures (`docs/evaluation/<case>.png`): real-time | reference | per-pixel ΔE2000 (black 0, blue 1, green 3, yellow 6, red ≥ 10).\n\n";
+    for r in results {
+        s += &format!("![{}](evaluation/{}.png)\n", r.name, r.name);
+    }
+    s += "\n## Caustics and god rays: the maps against light tracing\n\n";
+    s += "The relative irradiance C(x, z) of the default sea (4 m/s) on a floor at 8 m and in the volume slices, GPU triangle splatting against a photon histogram through the same surface on the CPU (`undersea_reference::caustics`), compared at 64² bins of the period.\n\n| map | correlation | contrast (std) real-time / reference | rms difference | mean real-time / reference |\n|---|---|---|---|---|\n";
+    for (label, m) in caustics {
+        s += &format!("| {label} | {:.3} | {:.3} / {:.3} | {:.1}% | {:.4} / {:.4} |\n", m.correlation, m.std_rt, m.std_ref, 100.0 * m.rms_rel, m.mean_rt, m.mean_ref);
+    }
+    if let Some(h) = headline {
+        s += "\n## Headline: time to the real-time renderer's error\n\n";
+        s += &format!("On floor_10m the real-time image is {:.2} mean ΔE2000 from the {}-spp reference. Independent reference renders reach (mean ΔE2000 against the same reference, seconds): ", h.rt_error, args.spp);
+        s += &h.steps.iter().map(|(spp, e, t)| format!("{spp} spp {e:.2} in {t:.2} s")).collect::<Vec<_>>().join(", ");
+        s += &format!(". With the Monte Carlo error falling as spp^(−1/2), the reference matches the real-time error at {:.1} spp, in {:.2} s: **{:.0}× the real-time frame ({:.0} ms on {device})**. ", h.spp_needed, h.ref_s_needed, h.ref_s_needed * 1e3 / h.rt_ms, h.rt_ms);
+        s += "Both are CPU figures on this machine (the real-time renderer on the software Vulkan device); on a GPU the real-time frame is two to three orders of magnitude faster (BENCHMARKS.md), the reference is not.\n";
+    }
+    s += ANALYSIS;
+    s
+}
+
+/// What the numbers mean (measured while building this page; the figures above are regenerated).
+const ANALYSIS: &str = r#"
+## What the real-time approximation gets wrong, and why
+
+Measured with diagnostics of the reference (`World::max_events = 1` gives its single scattering alone) on the water-colour cases:
+
+1. **Single scattering is too dark by 27–35%** (clear water, sun only: real-time single scattering 0.275 against the reference's 0.375 in Y). The real-time view ray attenuates everything by the beam attenuation c = a + b. Light scattered by a few degrees stays in (nearly) the same pixel, so for smooth light fields the effective attenuation is c − F·b_p, F the particle phase function's share below a few degrees (Petzold: most of b_p). The reference has it (and, δ-truncated at 3°, treats that share as unscattered: its image changes by under 1% between cuts of 0.25° and 5°). **Fix (ours)**: attenuate the in-scattered and floor light along the view by c − F(θ_pixel)·b_p, with θ_pixel a few pixels — the Jaffe–McGlamery forward-scatter term of issue 8 in its extended-source form.
+2. **Multiple scattering is too bright by about 2.7×** in clear water (real-time 0.77 against 0.29 in Y), so the total is too bright in clear water (+40–55%) and too dark in turbid water, where the missing forward return of point 1 dominates. The thesis's term scatters the diffuse irradiance E_d e^{−∫K_d} − E_beam isotropically, σ_s E / (4π): for particles (98% forward) that sends far too much light sideways. A model with an anisotropic diffuse field (Henyey–Greenstein lobes with the field's mean cosine from Gershun's law, a·φ = K_d·E, convolved with the phase function) and the up-welling light (Maritorena et al. 1994 shallow-water reflectance) was tried and measured: clear water +41% (from +45%), turbid −30% (from −16%) — it does not fix it on its own because point 1 and point 2 interact; it was not kept. **Fix**: tabulate, per band and depth, the in-scattered diffuse radiance as a function of view elevation and relative sun azimuth from the reference's own light field (a 2-D table per depth sample, built offline by the reference tracer or a discrete-ordinates solver) and look it up in the march instead of the isotropic term.
+3. The floor: its irradiance E_d = E_d(0⁻) e^{−∫K_d} agrees with the reference's light field within 5% (test `downwelling_irradiance_follows_the_kd_tables`), so the floor's luminance error is the view path (point 1: the floor's light loses b_p·r to forward scattering that in truth stays in the pixel) plus the missing up-welling in-scatter.
+4. Snell's window: the edge sits where the reference has it (per-pixel ΔE inside the window ≈ 3); the mean luminance is dominated by the sun's refracted image, one pixel at this resolution (the red pixel of the ΔE map), which the two renderers put into pixels differently; outside the window (total internal reflection of the water below) the real-time image is lighter, points 1–2.
+5. Caustics: the floor map agrees with light tracing (correlation ≈ 0.99, contrast within a few %) since focused sub-texel caustic triangles are snapped to one texel; before, point-sampled slivers made the map's contrast 1.4× too high (correlation 0.73). The volume slices at the default beam grid (64) lose fine shafts near the surface (contrast 10–15% low); grid 128 brings them within 5%.
+
+What is not evaluated yet: full images under waves (the reference has no sun estimator through a wavy surface; the caustic maps are compared instead), and the SDF reef (the reference supports it; its sun NEE is exact under a flat sea).
+"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_colour_delta_e_is_zero_for_equal_means_and_grows_with_a_tint() {
+        let img = |c: [f64; 3]| XyzImage { width: 2, height: 1, xyz: vec![c, [c[0] * 0.5, c[1] * 0.5, c[2] * 0.5]] };
+        let a = img([0.3, 0.3, 0.4]);
+        assert!(mean_colour_delta_e(&a, &a) < 1e-9);
+        let small = mean_colour_delta_e(&a, &img([0.31, 0.3, 0.4]));
+        let large = mean_colour_delta_e(&a, &img([0.36, 0.3, 0.4]));
+        assert!(small > 0.1 && large > 2.0 * small, "{small} {large}");
+    }
+}
