@@ -174,11 +174,7 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> Result<(), CliError> {
         for (i, d) in de.iter().enumerate() {
             img.put_pixel((i % a.width) as u32, (i / a.width) as u32, image::Rgb(false_colour(*d)));
         }
-        crate::output::write_atomically(p, |w| {
-            let mut buf = std::io::Cursor::new(Vec::new());
-            img.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
-            Ok(w.write_all(buf.get_ref())?)
-        })?;
+        crate::output::write_png(p, &img)?;
     }
     if args.json {
         serde_json::to_writer(&mut *out, &report).context("write JSON")?;

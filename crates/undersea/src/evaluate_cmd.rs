@@ -126,11 +126,7 @@ fn write_triptych(path: &Path, rt: &XyzImage, reference: &XyzImage, exposure_ev:
             out.put_pixel((x + 4 * w) as u32, y as u32, image::Rgb(false_colour(de[i])));
         }
     }
-    crate::output::write_atomically(path, |wr| {
-        let mut buf = std::io::Cursor::new(Vec::new());
-        out.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
-        Ok(wr.write_all(buf.get_ref())?)
-    })?;
+    crate::output::write_png(path, &out)?;
     Ok(())
 }
 

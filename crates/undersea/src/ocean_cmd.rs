@@ -135,11 +135,7 @@ pub fn run(args: &OceanArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     if let Some(path) = &args.preview {
         let img = crate::plot::ocean_preview(&f);
-        crate::output::write_atomically(path, |w| {
-            let mut buf = std::io::Cursor::new(Vec::new());
-            img.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
-            Ok(w.write_all(buf.get_ref())?)
-        })?;
+        crate::output::write_png(path, &img)?;
     }
     if args.stats {
         serde_json::to_writer(&mut *out, &surface_stats(&f)).context("write JSON")?;

@@ -214,12 +214,7 @@ pub fn run(args: &OpticsArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     if let Some(path) = &args.plot {
         let img = crate::plot::optics_figure(&report, &water);
-        crate::output::write_atomically(path, |w| {
-            let mut buf = std::io::Cursor::new(Vec::new());
-            img.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
-            w.write_all(buf.get_ref()).context("write PNG")?;
-            Ok(())
-        })?;
+        crate::output::write_png(path, &img)?;
         if !args.json {
             writeln!(out, "plot written to {}", path.display()).context("write to stdout")?;
         }

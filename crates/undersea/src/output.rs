@@ -50,3 +50,13 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
+
+/// Writes an RGB image as a PNG, atomically.
+pub fn write_png(path: &Path, img: &image::RgbImage) -> anyhow::Result<()> {
+    write_atomically(path, |w| {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
+        w.write_all(buf.get_ref()).context("write PNG")?;
+        Ok(())
+    })
+}

@@ -93,11 +93,7 @@ pub fn write_png(path: &std::path::Path, out: &RenderOutput, exposure_ev: f64) -
     for (i, p) in pixels.iter().enumerate() {
         img.put_pixel(i as u32 % out.width, i as u32 / out.width, image::Rgb(*p));
     }
-    crate::output::write_atomically(path, |w| {
-        let mut buf = std::io::Cursor::new(Vec::new());
-        img.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
-        Ok(w.write_all(buf.get_ref())?)
-    })?;
+    crate::output::write_png(path, &img)?;
     Ok(())
 }
 

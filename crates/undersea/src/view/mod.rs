@@ -537,11 +537,7 @@ fn save_screenshot(ctx: &GpuContext, texture: &wgpu::Texture, bgra: bool, path: 
         let rgb = if bgra { [p[2], p[1], p[0]] } else { [p[0], p[1], p[2]] };
         img.put_pixel(i as u32 % w, i as u32 / w, image::Rgb(rgb));
     }
-    crate::output::write_atomically(path, |out| {
-        let mut buf = std::io::Cursor::new(Vec::new());
-        img.write_to(&mut buf, image::ImageFormat::Png).context("encode PNG")?;
-        Ok(out.write_all(buf.get_ref())?)
-    })?;
+    crate::output::write_png(path, &img)?;
     crate::output::write_atomically(&path.with_extension("toml"), |out| Ok(out.write_all(scene.to_toml().as_bytes())?))?;
     Ok(())
 }
