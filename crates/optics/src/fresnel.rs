@@ -17,6 +17,20 @@ pub fn reflectance(cos_i: f64, n1: f64, n2: f64) -> f64 {
 }
 
 /// Cosine of the refracted angle, or `None` under total internal reflection.
+/// Reflectance of a flat surface for cosine-distributed (Lambertian) light
+/// arriving from the medium of index `n1` at one of `n2`: 2 ∫₀¹ R(μ) μ dμ.
+/// From water (1.34) into air ≈ 0.48, most of it total internal reflection
+/// beyond the critical angle (Mobley, *Light and Water*, 1994, §4.3: 0.485).
+pub fn diffuse_reflectance(n1: f64, n2: f64) -> f64 {
+    let steps = 4096;
+    (0..steps)
+        .map(|i| {
+            let mu = (i as f64 + 0.5) / steps as f64;
+            2.0 * reflectance(mu, n1, n2) * mu / steps as f64
+        })
+        .sum()
+}
+
 pub fn refracted_cos(cos_i: f64, n1: f64, n2: f64) -> Option<f64> {
     let sin_t = n1 / n2 * (1.0 - cos_i * cos_i).max(0.0).sqrt();
     (sin_t < 1.0).then(|| (1.0 - sin_t * sin_t).sqrt())
@@ -34,6 +48,17 @@ pub const SEAWATER_IOR: f64 = 1.34;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn diffuse_reflectance_of_the_water_surface() {
+        // From below: total internal reflection beyond 48.3° alone gives
+        // 1 − 1/n² = 0.443; Fresnel inside the window adds the rest.
+        let r = diffuse_reflectance(1.34, 1.0);
+        assert!(r > 1.0 - 1.0 / (1.34 * 1.34) && (r - 0.48).abs() < 0.01, "{r}");
+        // From above a few per cent (Mobley: 0.066).
+        let above = diffuse_reflectance(1.0, 1.34);
+        assert!((above - 0.066).abs() < 0.005, "{above}");
+    }
 
     #[test]
     fn normal_incidence_critical_angle_and_reciprocity() {

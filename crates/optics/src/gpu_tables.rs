@@ -24,7 +24,7 @@ use crate::colour::SpectralBands;
 use crate::error::Result;
 use crate::limits::{self, Limit};
 use crate::model::{Case1Water, Iops};
-use crate::phase::{einstein_smoluchowski, sample_einstein_smoluchowski, ParticlePhase, PetzoldPhase};
+use crate::phase::{einstein_smoluchowski, ParticlePhase};
 
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -43,7 +43,9 @@ pub struct GpuDepthIntegral {
     /// ∫₀^z K_d dz′ (dimensionless).
     pub kd_integral: f32,
     pub kd_per_m: f32,
-    pub bb_per_m: f32,
+    /// ∫₀^z b_p dz′, the particles' scattering optical depth (dimensionless): the
+    /// renderer's view attenuation is τ − F ∫ b_p (`render.forward_scatter_deg`).
+    pub particle_scattering_depth: f32,
 }
 
 #[repr(C)]
@@ -51,8 +53,69 @@ pub struct GpuDepthIntegral {
 pub struct GpuPhaseEntry {
     pub particle_per_sr: f32,
     pub water_per_sr: f32,
-    pub particle_inverse_cdf_rad: f32,
-    pub water_inverse_cdf_cos: f32,
+    /// The phase functions averaged over the refracted sky ([`SkyCone`]) at the
+    /// angle θ between its mean propagation (straight down) and the scattered
+    /// direction, per unit of the sky's planar irradiance below the surface [1/sr].
+    pub sky_particle_per_sr: f32,
+    pub sky_water_per_sr: f32,
+}
+
+/// A uniform sky seen from under a flat surface: radiance n² T(θ_a) L inside
+/// the cone θ < θ_c = asin(1/n) about the zenith. Its planar irradiance is
+/// E = ∫_cone n² T L cos θ dω; `mean_cosine` = ∫ T cos² / ∫ T cos (the
+/// attenuation of its unscattered light with depth is e^{−τ/μ̄}).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SkyCone {
+    pub ior: f64,
+    pub mean_cosine: f64,
+}
+
+impl SkyCone {
+    /// Quadrature nodes of the cone: (direction of propagation, weight n² T dω).
+    fn nodes(ior: f64) -> Vec<([f64; 3], f64)> {
+        let (nt, np) = (48usize, 48usize);
+        let theta_c = (1.0 / ior).asin();
+        let mut v = Vec::with_capacity(nt * np);
+        for i in 0..nt {
+            let t = (i as f64 + 0.5) / nt as f64 * theta_c;
+            let sin_a = (ior * t.sin()).min(1.0);
+            let trans = 1.0 - crate::fresnel::reflectance((1.0 - sin_a * sin_a).sqrt(), 1.0, ior);
+            let w = ior * ior * trans * t.sin() * theta_c / nt as f64 * std::f64::consts::TAU / np as f64;
+            for j in 0..np {
+                let phi = (j as f64 + 0.5) / np as f64 * std::f64::consts::TAU;
+                v.push(([t.sin() * phi.cos(), -t.cos(), t.sin() * phi.sin()], w));
+            }
+        }
+        v
+    }
+
+    pub fn new(ior: f64) -> Self {
+        let nodes = Self::nodes(ior);
+        let e: f64 = nodes.iter().map(|(d, w)| w * -d[1]).sum();
+        let e2: f64 = nodes.iter().map(|(d, w)| w * d[1] * d[1]).sum();
+        Self { ior, mean_cosine: e2 / e }
+    }
+
+    /// For each angle θ_k: ∫_cone n² T p(cos γ) dω / ∫_cone n² T cos θ dω, γ the angle
+    /// between a cone direction and the direction at θ_k from straight down, for the
+    /// particle and the water phase functions.
+    pub fn averaged_phase(&self, particle: ParticlePhase, thetas: &[f64]) -> Vec<[f64; 2]> {
+        let nodes = Self::nodes(self.ior);
+        let e: f64 = nodes.iter().map(|(d, w)| w * -d[1]).sum();
+        thetas
+            .iter()
+            .map(|&th| {
+                let out = [th.sin(), -th.cos(), 0.0];
+                let (mut p, mut q) = (0.0, 0.0);
+                for (d, w) in &nodes {
+                    let c = (d[0] * out[0] + d[1] * out[1] + d[2] * out[2]).clamp(-1.0, 1.0);
+                    p += w * particle.eval(c);
+                    q += w * einstein_smoluchowski(c);
+                }
+                [p / e, q / e]
+            })
+            .collect()
+    }
 }
 
 #[repr(C)]
@@ -81,11 +144,13 @@ pub struct TableConfig {
     pub max_depth_m: f64,
     pub sun_zenith_deg: f64,
     pub phase_count: usize,
+    /// Refractive index of the water (the refracted sky's cone).
+    pub water_ior: f64,
 }
 
 impl Default for TableConfig {
     fn default() -> Self {
-        Self { depth_step_m: 0.5, max_depth_m: 200.0, sun_zenith_deg: 30.0, phase_count: 256 }
+        Self { depth_step_m: 0.5, max_depth_m: 200.0, sun_zenith_deg: 30.0, phase_count: 256, water_ior: 1.34 }
     }
 }
 
@@ -106,6 +171,12 @@ pub struct OpticsTables {
     pub iops: Vec<GpuBandIop>,
     pub integrals: Vec<GpuDepthIntegral>,
     pub phase: Vec<GpuPhaseEntry>,
+}
+
+/// σ_t − F σ_p: the attenuation of light whose scattering within the forward
+/// share F of the particles' phase function stays on its ray.
+fn view_sigma_t(i: &GpuBandIop, forward: f64) -> f64 {
+    i.sigma_t_per_m as f64 - forward * i.sigma_s_per_m as f64 * (1.0 - i.water_scattering_fraction as f64)
 }
 
 /// Band-averaged IOPs (a, b, b_b, b_w) at one chlorophyll concentration.
@@ -149,12 +220,14 @@ impl OpticsTables {
         let mut integrals = Vec::with_capacity(depth_count * nb);
         let mut tau = vec![0.0f64; nb];
         let mut kdi = vec![0.0f64; nb];
+        let mut bpi = vec![0.0f64; nb];
         for d in 0..depth_count {
             for b in 0..nb {
                 if d > 0 {
                     let (v0, vm, v1) = (&half[2 * d - 2][b], &half[2 * d - 1][b], &half[2 * d][b]);
                     tau[b] += dz / 6.0 * ((v0[0] + v0[1]) + 4.0 * (vm[0] + vm[1]) + (v1[0] + v1[1]));
                     kdi[b] += dz / 6.0 * (kd_of(v0) + 4.0 * kd_of(vm) + kd_of(v1));
+                    bpi[b] += dz / 6.0 * ((v0[1] - v0[3]) + 4.0 * (vm[1] - vm[3]) + (v1[1] - v1[3]));
                 }
                 let v = &half[2 * d][b];
                 let sigma_t = v[0] + v[1];
@@ -168,27 +241,22 @@ impl OpticsTables {
                     optical_depth: tau[b] as f32,
                     kd_integral: kdi[b] as f32,
                     kd_per_m: kd_of(v) as f32,
-                    bb_per_m: v[2] as f32,
+                    particle_scattering_depth: bpi[b] as f32,
                 });
             }
         }
 
         let n = cfg.phase_count;
-        let petzold = PetzoldPhase::get();
-        let phase = (0..n)
-            .map(|i| {
-                let u = i as f64 / (n - 1) as f64;
-                let theta = std::f64::consts::PI * u * u;
-                let particle_inverse_cdf_rad = match particle {
-                    ParticlePhase::Petzold => petzold.sample_angle(u),
-                    ParticlePhase::HenyeyGreenstein { .. } => particle.sample(u).clamp(-1.0, 1.0).acos(),
-                };
-                GpuPhaseEntry {
-                    particle_per_sr: particle.eval(theta.cos()) as f32,
-                    water_per_sr: einstein_smoluchowski(theta.cos()) as f32,
-                    particle_inverse_cdf_rad: particle_inverse_cdf_rad as f32,
-                    water_inverse_cdf_cos: sample_einstein_smoluchowski(u) as f32,
-                }
+        let thetas: Vec<f64> = (0..n).map(|i| std::f64::consts::PI * (i as f64 / (n - 1) as f64).powi(2)).collect();
+        let sky = SkyCone::new(cfg.water_ior).averaged_phase(particle, &thetas);
+        let phase = thetas
+            .iter()
+            .zip(&sky)
+            .map(|(theta, sky)| GpuPhaseEntry {
+                particle_per_sr: particle.eval(theta.cos()) as f32,
+                water_per_sr: einstein_smoluchowski(theta.cos()) as f32,
+                sky_particle_per_sr: sky[0] as f32,
+                sky_water_per_sr: sky[1] as f32,
             })
             .collect();
 
@@ -228,7 +296,13 @@ impl OpticsTables {
     /// τ(z) for `band` (linear between samples; linear continuation below the
     /// deepest sample with its σ_t; 0 above the surface).
     pub fn optical_depth(&self, band: usize, depth_m: f64) -> f64 {
-        self.integral_at(band, depth_m, |g| g.optical_depth as f64, |i| i.sigma_t_per_m as f64)
+        self.view_optical_depth(band, depth_m, 0.0)
+    }
+
+    /// The renderer's view optical depth τ − F ∫ b_p for the particles' forward
+    /// share `forward` (F of `render.forward_scatter_deg`; 0 gives τ).
+    pub fn view_optical_depth(&self, band: usize, depth_m: f64, forward: f64) -> f64 {
+        self.integral_at(band, depth_m, |g| g.optical_depth as f64 - forward * g.particle_scattering_depth as f64, |i| view_sigma_t(i, forward))
     }
 
     /// ∫₀^z K_d dz′ for `band` (same interpolation as [`Self::optical_depth`]).
@@ -255,11 +329,16 @@ impl OpticsTables {
     /// to `z2_m` of length `length_m` (SPEC correction 6: |Δτ|/|cos θ|, with
     /// σ_t(z)·length for near-horizontal segments).
     pub fn segment_transmittance(&self, band: usize, z1_m: f64, z2_m: f64, length_m: f64) -> f64 {
+        self.view_segment_transmittance(band, z1_m, z2_m, length_m, 0.0)
+    }
+
+    /// [`Self::segment_transmittance`] with the view's attenuation c − F b_p.
+    pub fn view_segment_transmittance(&self, band: usize, z1_m: f64, z2_m: f64, length_m: f64, forward: f64) -> f64 {
         let dz = (z2_m - z1_m).abs();
         let tau = if dz > 1e-4 * length_m.max(1e-9) {
-            (self.optical_depth(band, z2_m) - self.optical_depth(band, z1_m)).abs() * length_m / dz
+            (self.view_optical_depth(band, z2_m, forward) - self.view_optical_depth(band, z1_m, forward)).abs() * length_m / dz
         } else {
-            let (a, b, t) = self.depth_lerp(band, 0.5 * (z1_m + z2_m), |k| self.iops[k].sigma_t_per_m as f64);
+            let (a, b, t) = self.depth_lerp(band, 0.5 * (z1_m + z2_m), |k| view_sigma_t(&self.iops[k], forward));
             (a + t * (b - a)) * length_m
         };
         (-tau).exp()
@@ -372,13 +451,32 @@ mod tests {
     }
 
     #[test]
+    fn the_sky_cone_phase_integrates_to_one_over_its_mean_cosine() {
+        // ∫ G dω over all directions = ∫_cone n² T dω / ∫_cone n² T cos dω, and an
+        // isotropic function gives G = 1/(4π μ̄) everywhere.
+        let cone = SkyCone::new(1.34);
+        assert!(cone.mean_cosine > 0.8 && cone.mean_cosine < 0.9, "{}", cone.mean_cosine);
+        let thetas: Vec<f64> = (0..400).map(|i| (i as f64 + 0.5) / 400.0 * std::f64::consts::PI).collect();
+        for particle in [ParticlePhase::HenyeyGreenstein { g: 0.0 }, ParticlePhase::HenyeyGreenstein { g: 0.7 }] {
+            let g = cone.averaged_phase(particle, &thetas);
+            let total: f64 = thetas.iter().zip(&g).map(|(t, v)| std::f64::consts::TAU * t.sin() * v[0] * std::f64::consts::PI / 400.0).sum();
+            let nodes = SkyCone::nodes(1.34);
+            let ratio = nodes.iter().map(|(_, w)| w).sum::<f64>() / nodes.iter().map(|(d, w)| w * -d[1]).sum::<f64>();
+            assert!((total / ratio - 1.0).abs() < 2e-3, "{particle:?}: {total} vs {ratio}");
+            if let ParticlePhase::HenyeyGreenstein { g: 0.0 } = particle {
+                assert!(g.iter().all(|v| (v[0] * 4.0 * std::f64::consts::PI * cone.mean_cosine - cone.mean_cosine * ratio).abs() < 1e-6));
+            }
+        }
+        // Forward-peaked particles send the sky's light down, not sideways.
+        let g = cone.averaged_phase(ParticlePhase::Petzold, &[0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI]);
+        assert!(g[0][0] > 20.0 * g[1][0] && g[1][0] > g[2][0], "{g:?}");
+    }
+
+    #[test]
     fn phase_table_matches_the_functions() {
+        use crate::phase::PetzoldPhase;
         let (_, _, t) = tables(ChlorophyllProfile::uniform(0.2).unwrap());
         let n = t.phase.len();
-        assert_eq!(t.phase[0].particle_inverse_cdf_rad, 0.0);
-        assert!((t.phase[n - 1].particle_inverse_cdf_rad as f64 - std::f64::consts::PI).abs() < 1e-3);
-        assert!((t.phase[n - 1].water_inverse_cdf_cos - 1.0).abs() < 1e-6);
-        assert!((t.phase[0].water_inverse_cdf_cos + 1.0).abs() < 1e-6);
         let mid = &t.phase[n / 2];
         let u = (n / 2) as f64 / (n - 1) as f64;
         let theta = std::f64::consts::PI * u * u;

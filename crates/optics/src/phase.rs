@@ -297,6 +297,20 @@ impl ParticlePhase {
             Self::HenyeyGreenstein { g } => sample_henyey_greenstein(g, u),
         }
     }
+    /// P(Θ ≤ θ): the share of the scattering within `theta_rad` of the forward direction.
+    pub fn cdf_angle(&self, theta_rad: f64) -> f64 {
+        match *self {
+            Self::Petzold => PetzoldPhase::get().cdf_angle(theta_rad),
+            Self::HenyeyGreenstein { g } => {
+                if g.abs() < 1e-9 {
+                    return 0.5 * (1.0 - theta_rad.cos());
+                }
+                // 2π ∫_θ^π p sin θ' dθ' in closed form, subtracted from 1.
+                let c = theta_rad.clamp(0.0, PI).cos();
+                1.0 - (1.0 - g * g) / (2.0 * g) * (1.0 / (1.0 + g * g - 2.0 * g * c).sqrt() - 1.0 / (1.0 + g))
+            }
+        }
+    }
     /// ⟨cos θ⟩.
     pub fn mean_cosine(&self) -> f64 {
         match *self {
@@ -389,6 +403,17 @@ mod tests {
         for row in PETZOLD_AVERAGE_PARTICLE.iter() {
             let v = p.eval_angle(row[0].to_radians()) / p.scale;
             assert!((v / row[1] - 1.0).abs() < 1e-9, "{} deg", row[0]);
+        }
+    }
+
+    #[test]
+    fn forward_shares_integrate_the_phase_functions() {
+        for p in [ParticlePhase::Petzold, ParticlePhase::HenyeyGreenstein { g: 0.8 }, ParticlePhase::HenyeyGreenstein { g: 0.0 }] {
+            for deg in [1.0f64, 3.0, 10.0, 60.0, 180.0] {
+                let cut = deg.to_radians();
+                let numeric = integrate_over_sphere(|t| if t <= cut { p.eval(t.cos()) } else { 0.0 }, 20_000);
+                assert!((p.cdf_angle(cut) - numeric).abs() < 2e-3, "{p:?} at {deg}°: {} vs {numeric}", p.cdf_angle(cut));
+            }
         }
     }
 

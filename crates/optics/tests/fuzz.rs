@@ -94,7 +94,7 @@ fn settings_and_tables_never_panic() {
             band_count: (rng.next() % 40) as usize,
             ..Default::default()
         };
-        let cfg = TableConfig { depth_step_m: 1.0 + rng.value(2.0).abs().min(5.0), max_depth_m: rng.value(60.0), sun_zenith_deg: rng.value(90.0), phase_count: 16 + (rng.next() % 64) as usize };
+        let cfg = TableConfig { depth_step_m: 1.0 + rng.value(2.0).abs().min(5.0), max_depth_m: rng.value(60.0), sun_zenith_deg: rng.value(90.0), phase_count: 16 + (rng.next() % 64) as usize, ..Default::default() };
         let r = catch_unwind(AssertUnwindSafe(|| {
             if s.validate().is_ok() {
                 let (w, b) = (s.water().unwrap(), s.bands().unwrap());

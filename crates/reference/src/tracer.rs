@@ -290,8 +290,14 @@ pub struct Reference;
 
 impl Reference {
     pub fn render(scene: &Scene, spp: u32, seed: u64, progress: &(dyn Fn(u32) + Sync)) -> Result<ReferenceImage, ReferenceError> {
+        Self::render_with(scene, spp, seed, MAX_BOUNCES, progress)
+    }
+
+    /// [`Reference::render`] with at most `max_events` scattering or floor events per path (1 = single scattering).
+    pub fn render_with(scene: &Scene, spp: u32, seed: u64, max_events: u32, progress: &(dyn Fn(u32) + Sync)) -> Result<ReferenceImage, ReferenceError> {
         let frame = Frame::new(scene, u32::MAX).map_err(|e| ReferenceError::Unsupported { field: "scene".into(), message: e.to_string() })?;
-        let world = Self::world(scene, &frame)?;
+        let mut world = Self::world(scene, &frame)?;
+        world.max_events = max_events;
         Ok(render_world(&world, scene, &frame.bands, spp, seed, progress))
     }
 

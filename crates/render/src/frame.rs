@@ -21,7 +21,8 @@ pub const MAX_BANDS: usize = 32;
 pub struct FrameParams {
     /// Camera position [m] and tan(vfov/2).
     pub camera_pos: [f32; 4],
-    /// Camera forward, right, up (w unused).
+    /// Camera forward (w: the multiple-scattering term on, 1, or off, 0), right
+    /// (w: the surface's diffuse reflectance from below, `fresnel::diffuse_reflectance`), up (w unused).
     pub camera_fwd: [f32; 4],
     pub camera_right: [f32; 4],
     pub camera_up: [f32; 4],
@@ -45,7 +46,9 @@ pub struct FrameParams {
     pub perez_yc: [[f32; 4]; 2],
     /// zenith Y, x, y, and F(0, θs) for Y
     pub zenith: [f32; 4],
-    /// F(0, θs) for x, y; resolution of the surface textures; unused
+    /// F(0, θs) for x, y; resolution of the surface textures; the particle
+    /// phase function's share within `render.forward_scatter_deg` (the view's
+    /// attenuation is c − w·b_p)
     pub zenith2: [f32; 4],
     /// Caustics map: floor origin x, z [m], period [m], enabled (1) or not (0).
     pub caustics: [f32; 4],
@@ -76,7 +79,8 @@ pub struct BandConst {
     pub basis0: f32,
     pub basis1: f32,
     pub basis2: f32,
-    pub _pad: f32,
+    /// Mean cosine of the refracted sky's unscattered light (same in every band, `SkyCone`).
+    pub sky_mean_cos: f32,
 }
 
 /// CPU-side frame description with the tables it uploads.
@@ -159,10 +163,11 @@ impl Frame {
         let particle = optics.particle_phase().map_err(invalid)?;
         let t = &scene.terrain;
         let max_depth_m = (t.depth_m + t.relief_m + 10.0).max(60.0).max(-scene.camera.position_m[1] + 20.0);
-        let cfg = TableConfig { depth_step_m: 0.25, max_depth_m, sun_zenith_deg: scene.sun.zenith_deg, phase_count: 512 };
+        let cfg = TableConfig { depth_step_m: 0.25, max_depth_m, sun_zenith_deg: scene.sun.zenith_deg, phase_count: 512, water_ior: scene.water.ior };
         let tables = OpticsTables::build(&water, &bands, particle, &cfg).map_err(invalid)?;
 
         let nb = bands.count();
+        let sky_cone = undersea_optics::gpu_tables::SkyCone::new(scene.water.ior);
         let n_w = scene.water.ior;
         let sun = sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
         let cos_s = sun[1];
@@ -224,7 +229,7 @@ impl Frame {
             perez_x: pz(&sky.coeffs[1]),
             perez_yc: pz(&sky.coeffs[2]),
             zenith: [sky.zenith[0] as f32, sky.zenith[1] as f32, sky.zenith[2] as f32, f0(&sky.coeffs[0]) as f32],
-            zenith2: [f0(&sky.coeffs[1]) as f32, f0(&sky.coeffs[2]) as f32, surface.resolution as f32, 0.0],
+            zenith2: [f0(&sky.coeffs[1]) as f32, f0(&sky.coeffs[2]) as f32, surface.resolution as f32, particle.cdf_angle(scene.render.forward_scatter_deg.to_radians()) as f32],
             caustics: [0.0, 0.0, surface.patch_m as f32, 0.0],
             caustics_volume: [0.0; 4],
             jitter: [0.0; 4],
@@ -242,7 +247,7 @@ impl Frame {
                 basis0: basis0[b] as f32,
                 basis1: basis1[b] as f32,
                 basis2: basis2[b] as f32,
-                _pad: 0.0,
+                sky_mean_cos: sky_cone.mean_cosine as f32,
             })
             .collect();
         let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun };
@@ -258,8 +263,8 @@ impl Frame {
         let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
         let params = &mut self.params;
         params.camera_pos = v4(cam.position_m, (cam.vfov_deg.to_radians() / 2.0).tan());
-        params.camera_fwd = v4(fwd, 0.0);
-        params.camera_right = v4(right, 0.0);
+        params.camera_fwd = v4(fwd, if scene.render.multiple_scattering { 1.0 } else { 0.0 });
+        params.camera_right = v4(right, undersea_optics::fresnel::diffuse_reflectance(scene.water.ior, 1.0));
         params.camera_up = v4(up, 0.0);
         let (sun, sun_w, r_sun) = (self.sun, self.sun_w, self.r_sun);
         let cos_w = -sun_w[1];

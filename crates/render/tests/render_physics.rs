@@ -87,12 +87,16 @@ fn floor_darkens_as_the_optics_crate_predicts() {
         let img = r.render(&s).unwrap();
         let y_img = img.xyz[4 * 8 + 4][1] as f64;
         // Prediction from the CPU tables: (ρ/π)(E_sun + E_sky)(0⁻) e^{−∫K_d} down, e^{−τ} up 1 m.
+        // With the surface interreflection 1 / (1 − ρ r e^{−2∫K_d}) (ρ = 1, r the
+        // underside's diffuse reflectance) and the view's attenuation τ − F ∫b_p.
         let t = &frame.tables;
+        let (forward, r_under) = (frame.params.zenith2[3] as f64, undersea_optics::fresnel::diffuse_reflectance(1.34, 1.0));
         let y_pred: f64 = (0..frame.bands.count())
             .map(|b| {
                 let bc = &frame.band_consts[b];
-                let e = (bc.ed_sun_below + bc.ed_sky_below) as f64 * (-t.kd_integral(b, depth)).exp();
-                let up = (-(t.optical_depth(b, depth) - t.optical_depth(b, depth - 1.0))).exp();
+                let kd = t.kd_integral(b, depth);
+                let e = (bc.ed_sun_below + bc.ed_sky_below) as f64 * (-kd).exp() / (1.0 - r_under * (-2.0 * kd).exp());
+                let up = (-(t.view_optical_depth(b, depth, forward) - t.view_optical_depth(b, depth - 1.0, forward))).exp();
                 bc.xyz_y as f64 / std::f64::consts::PI * e * up
             })
             .sum();
@@ -168,7 +172,13 @@ fn shader_lookups_equal_the_optics_tables() {
     for (p, o) in probes.iter().zip(&out) {
         let b = p.band as usize;
         let (a, z2, len) = (p.depth_a_m as f64, p.depth_b_m as f64, p.length_m as f64);
-        let cpu = [t.optical_depth(b, a), t.kd_integral(b, a), sigma_t(t, b, a), t.segment_transmittance(b, a, z2, len)];
+        let f = frame.params.zenith2[3] as f64;
+        let sigma_p = |d: f64| {
+            let i = t.iop_at(b, d);
+            i.sigma_s_per_m as f64 * (1.0 - i.water_scattering_fraction as f64)
+        };
+        // The shader's view quantities: τ − F ∫b_p, σ_t − F σ_p (F = 0 gives the plain tables).
+        let cpu = [t.view_optical_depth(b, a, f), t.kd_integral(b, a), sigma_t(t, b, a) - f * sigma_p(a), t.view_segment_transmittance(b, a, z2, len, f)];
         for k in 0..4 {
             let rel = (o[k] as f64 - cpu[k]).abs() / cpu[k].abs().max(1e-6);
             worst = worst.max(rel);

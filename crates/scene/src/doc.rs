@@ -67,6 +67,8 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("render.temporal_frames", "history length of the temporal accumulation in the viewer and videos (1-256; 1 = off)"),
     ("render.still_frames", "frames a still image accumulates, jittered view-ray march (1-256)"),
     ("render.viewer_scale", "internal resolution of the interactive viewer relative to its image area (0.1-1)"),
+    ("render.forward_scatter_deg", "particle scattering within this angle of a view ray stays on it: the view attenuates by c - F b_p (0 = beam attenuation c, the thesis; 0-20)"),
+    ("render.multiple_scattering", "the diffuse (multiple-scattering) term of the water; false = single scattering only, for validation"),
     ("render.viewer_preview", "viewer: while the view changes on a device too slow for the full frame (> 100 ms), show a cheaper preview (half resolution, 8 bands, 12 steps, no god rays)"),
 ];
 

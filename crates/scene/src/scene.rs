@@ -191,6 +191,13 @@ pub struct Render {
     pub viewer_scale: f64,
     /// On a device too slow for the full frame, the viewer shows a cheaper preview while the view changes.
     pub viewer_preview: bool,
+    /// Particle scattering within this angle of a view ray is taken to stay on
+    /// it (the view's attenuation is c − F·b_p, F the phase function's share
+    /// within the angle); 0 = the thesis's beam attenuation c (docs/EVALUATION.md).
+    pub forward_scatter_deg: f64,
+    /// The multiple-scattering (diffuse light) term of the view-ray march; off
+    /// leaves single scattering alone (for validation against the reference).
+    pub multiple_scattering: bool,
 }
 
 impl Default for Scene {
@@ -246,7 +253,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true }
+        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true }
     }
 }
 
@@ -285,6 +292,7 @@ pub const MAP_RESOLUTION: Limit = Limit::closed(16.0, 4096.0, "texels per side")
 pub const MAX_COMPRESSION: Limit = Limit::closed(1.0, 10000.0, "");
 pub const VOLUME_TESSELLATION: Limit = Limit::closed(1.0, 8.0, "subdivisions per side");
 pub const VIEWER_SCALE: Limit = Limit::closed(0.1, 1.0, "");
+pub const FORWARD_SCATTER_DEG: Limit = Limit::closed(0.0, 20.0, "deg");
 pub const TEMPORAL_FRAMES: Limit = Limit::closed(1.0, 256.0, "frames");
 pub const DENOISE_RADIUS_PX: Limit = Limit::closed(0.0, 8.0, "pixels");
 pub const VOLUME_SLICES: Limit = Limit::closed(1.0, 64.0, "slices");
@@ -354,6 +362,7 @@ impl Scene {
         TEMPORAL_FRAMES.check("render.temporal_frames", r.temporal_frames as f64)?;
         TEMPORAL_FRAMES.check("render.still_frames", r.still_frames as f64)?;
         VIEWER_SCALE.check("render.viewer_scale", r.viewer_scale)?;
+        FORWARD_SCATTER_DEG.check("render.forward_scatter_deg", r.forward_scatter_deg)?;
         Ok(())
     }
 

@@ -27,6 +27,9 @@ pub struct ReferenceArgs {
     /// Seed of the random numbers (same seed, same image).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Most scattering or floor events per path (1 = single scattering, for diagnosis; default: unlimited).
+    #[arg(long)]
+    pub max_events: Option<u32>,
 }
 
 pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -44,7 +47,12 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let t0 = std::time::Instant::now();
     let bar = indicatif::ProgressBar::new(scene.render.height as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
-    let img = undersea_reference::Reference::render(&scene, args.spp, args.seed, &|rows| bar.set_position(rows as u64)).map_err(|e| CliError::Usage(e.to_string()))?;
+    if let Some(n) = args.max_events {
+        if !(1..=undersea_reference::tracer::MAX_BOUNCES).contains(&n) {
+            return Err(CliError::Usage(format!("--max-events: {n} is outside the allowed range 1 to {}", undersea_reference::tracer::MAX_BOUNCES)));
+        }
+    }
+    let img = undersea_reference::Reference::render_with(&scene, args.spp, args.seed, args.max_events.unwrap_or(undersea_reference::tracer::MAX_BOUNCES), &|rows| bar.set_position(rows as u64)).map_err(|e| CliError::Usage(e.to_string()))?;
     bar.finish_and_clear();
     let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
     crate::output::write_atomically(&args.xyz, |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;

@@ -57,15 +57,17 @@ struct BandConst {
     basis0: f32,
     basis1: f32,
     basis2: f32,
-    _pad: f32,
+    // mean cosine of the refracted sky's unscattered light
+    sky_mean_cos: f32,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameParams;
 // (sigma_a, sigma_s, sigma_t, b_w/b) per [depth * band_count + band]
 @group(0) @binding(1) var<storage, read> iops: array<vec4<f32>>;
-// (tau, int K_d, K_d, b_b) per [depth * band_count + band]
+// (tau, int K_d, K_d, int b_p) per [depth * band_count + band]
 @group(0) @binding(2) var<storage, read> integrals: array<vec4<f32>>;
-// (p_particle, p_water, particle inverse CDF, water inverse CDF) at theta = pi u^2
+// (p_particle, p_water, the same averaged over the refracted sky's cone per unit
+// of its planar irradiance) at theta = pi u^2 (the sky's: from straight down)
 @group(0) @binding(3) var<storage, read> phase_table: array<vec4<f32>>;
 @group(0) @binding(4) var ocean_disp: texture_2d<f32>;
 @group(0) @binding(5) var ocean_normal: texture_2d<f32>;
@@ -152,13 +154,44 @@ fn iop_s(s: DepthSample, b: u32) -> vec4<f32> {
     return mix(iops[s.i0 * nb + b], iops[s.i1 * nb + b], s.f);
 }
 
-// tau and int K_d at a precomputed depth sample (depth within the table).
-fn integral_s(s: DepthSample, b: u32) -> vec2<f32> {
-    let nb = frame.image.z;
-    return mix(integrals[s.i0 * nb + b].xy, integrals[s.i1 * nb + b].xy, s.f);
+// Particle scattering within render.forward_scatter_deg stays on the ray: every
+// attenuation the march applies is by c − F b_p (F = frame.zenith2.w), the
+// optical depth τ − F ∫ b_p (docs/rendering.md, "forward scattering").
+fn sigma_t_view(io: vec4<f32>) -> f32 {
+    return io.z - frame.zenith2.w * io.y * (1.0 - io.w);
 }
 
-// tau(z) (x) and int_0^z K_d (y); linear continuation below the table.
+fn view_integral(g: vec4<f32>) -> vec2<f32> {
+    return vec2<f32>(g.x - frame.zenith2.w * g.w, g.y);
+}
+
+// Scalar irradiance of the up-welling light at depth z for the planar
+// down-welling `ed`: E_u = R E_d with the shallow-water reflectance
+// R = R_inf + (rho - R_inf) e^{-2 K_d (H - z)} (Maritorena et al. 1994, H the
+// floor's base depth), R_inf = 0.33 b_b / a (Gordon et al. 1975; b_b from the
+// particles' backscatter share 0.0183 (Petzold) and the water's 1/2), over
+// the up-welling mean cosine 1/2 (a Lambertian hemisphere).
+fn upwelling(ed: f32, z: f32, io: vec4<f32>, kd: f32, b: u32) -> f32 {
+    let bb = io.y * (0.5 * io.w + 0.0183 * (1.0 - io.w));
+    let r_inf = min(0.33 * bb / max(io.x, 1e-6), 0.5);
+    let h = max(frame.terrain.x - z, 0.0);
+    let r = r_inf + (bands[b].albedo - r_inf) * exp(-2.0 * kd * h);
+    return ed * r / 0.5;
+}
+
+// K_d at a precomputed depth sample.
+fn kd_s(s: DepthSample, b: u32) -> f32 {
+    let nb = frame.image.z;
+    return mix(integrals[s.i0 * nb + b].z, integrals[s.i1 * nb + b].z, s.f);
+}
+
+// The view's optical depth (above) and int K_d at a precomputed depth sample (depth within the table).
+fn integral_s(s: DepthSample, b: u32) -> vec2<f32> {
+    let nb = frame.image.z;
+    return mix(view_integral(integrals[s.i0 * nb + b]), view_integral(integrals[s.i1 * nb + b]), s.f);
+}
+
+// The view's tau(z) (x) and int_0^z K_d (y); linear continuation below the table.
 fn integral_at(depth_m: f32, b: u32) -> vec2<f32> {
     let nb = frame.image.z;
     let n = frame.counts.x;
@@ -166,22 +199,19 @@ fn integral_at(depth_m: f32, b: u32) -> vec2<f32> {
     if (depth_m > zmax) {
         let last = integrals[(n - 1u) * nb + b];
         let io = iops[(n - 1u) * nb + b];
-        return vec2<f32>(last.x + io.z * (depth_m - zmax), last.y + last.z * (depth_m - zmax));
+        return view_integral(last) + vec2<f32>(sigma_t_view(io), last.z) * (depth_m - zmax);
     }
     let s = depth_sample(depth_m);
-    let a = integrals[s.i0 * nb + b];
-    let c = integrals[s.i1 * nb + b];
-    return mix(a.xy, c.xy, s.f);
+    return mix(view_integral(integrals[s.i0 * nb + b]), view_integral(integrals[s.i1 * nb + b]), s.f);
 }
 
-fn phase_lookup(cos_theta: f32) -> vec2<f32> {
+fn phase_lookup(cos_theta: f32) -> vec4<f32> {
     let n = frame.counts.y;
     let theta = acos(clamp(cos_theta, -1.0, 1.0));
     let u = sqrt(theta / PI) * f32(n - 1u);
     let i0 = min(u32(floor(u)), n - 2u);
     let f = u - f32(i0);
-    let v = mix(phase_table[i0], phase_table[i0 + 1u], f);
-    return v.xy;
+    return mix(phase_table[i0], phase_table[i0 + 1u], f);
 }
 
 // ---- sky -----------------------------------------------------------------
@@ -348,6 +378,8 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     let dt = t_end / f32(steps);
     let cos_w = frame.sun_dir_water.w;
     let ph = phase_lookup(dot(frame.sun_dir_water.xyz, -d));
+    // The sky's unscattered light propagates down within Snell's cone.
+    let ph_sky = phase_lookup(d.y).zw;
     // tau and int K_d at the start of the current step, per band (carried along).
     var g_prev: array<vec2<f32>, MAX_BANDS>;
     let z_start = -o.y;
@@ -386,16 +418,28 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
                 g1 = integral_at(z1, b);
             }
             g_prev[b] = g1;
-            let dtau = step_optical_depth(g0.x, g1.x, io.z, z0, z1, h);
+            let dtau = step_optical_depth(g0.x, g1.x, sigma_t_view(io), z0, z1, h);
             let gm = 0.5 * (g0 + g1);
             let ed_sun = bands[b].ed_sun_below;
             let ed_sky = bands[b].ed_sky_below;
             // Unscattered refracted sun (beam-normal) and the diffuse light field.
             let beam_att = exp(-gm.x / cos_w);
             let beam = ed_sun / cos_w * beam_att * beam_c;
-            let diffuse = max(0.0, (ed_sun + ed_sky) * exp(-gm.y) - ed_sun * beam_att);
+            // The sky's unscattered light: planar irradiance, attenuated along its mean path.
+            let sky_direct = ed_sky * exp(-gm.x / bands[b].sky_mean_cos);
+            let ms = frame.camera_fwd.w;
+            let ed_total = ms * (ed_sun + ed_sky) * exp(-gm.y);
+            let diffuse = max(0.0, ed_total - ms * (ed_sun * beam_att + sky_direct));
             let p = io.w * ph.y + (1.0 - io.w) * ph.x;
-            let source = io.y * (p * beam + diffuse / (4.0 * PI));
+            let p_sky = io.w * ph_sky.y + (1.0 - io.w) * ph_sky.x;
+            // The diffuse light is what scattered by more than the forward angle, and
+            // it scatters again only by that share of sigma_s.
+            // Its scalar irradiance is the planar one over the field's mean cosine,
+            // a / K_d by Gershun's law (a phi = K_d E).
+            let sigma_s_wide = io.y - frame.zenith2.w * io.y * (1.0 - io.w);
+            let kd = kd_s(sm, b);
+            let mean_cos = clamp(io.x / kd, 0.5, 1.0);
+            let source = io.y * (p * beam + p_sky * sky_direct) + sigma_s_wide * (diffuse / mean_cos + upwelling(ed_total, zm, io, kd, b)) / (4.0 * PI);
             // Hillaire (2015), corrected (SPEC 5): L += T (S - S e^{-dtau}) / sigma_t.
             let e = exp(-dtau);
             var contrib = source * h;
@@ -427,10 +471,14 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         let l_sun = -frame.sun_dir_water.xyz;
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
-            let att = exp(-g.y);
+            let rho = bands[b].albedo * mix(1.0, 0.45, rock);
+            // Interreflection with the surface: the floor's up-welling light comes back
+            // with the underside's diffuse reflectance r (0.48, mostly total internal
+            // reflection) after a round trip e^{-2 int K_d}: E / (1 - rho r e^{-2 int K_d}).
+            let inter = 1.0 / (1.0 - rho * frame.camera_fwd.w * frame.camera_right.w * exp(-2.0 * g.y));
+            let att = exp(-g.y) * inter;
             let e_sun = bands[b].ed_sun_below / cos_w * att * max(0.0, dot(n, l_sun)) * vis;
             let e_sky = bands[b].ed_sky_below * att * 0.5 * (1.0 + n.y);
-            let rho = bands[b].albedo * mix(1.0, 0.45, rock);
             let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
             seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
             seg.radiance[b] += l_sun_floor * c + seg.transmittance[b] * rho / PI * e_sky;
@@ -645,7 +693,7 @@ struct Probe {
 @group(0) @binding(8) var<storage, read> probe_in: array<Probe>;
 @group(0) @binding(9) var<storage, read_write> probe_out: array<vec4<f32>>;
 
-// (tau(a), int K_d(a), sigma_t(a), transmittance of the segment a -> b)
+// (the view's tau(a), int K_d(a), the view's sigma_t(a), transmittance of the segment a -> b)
 @compute @workgroup_size(64, 1, 1)
 fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -657,6 +705,6 @@ fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
     let gb = integral_at(q.depth_b_m, q.band);
     let io_a = iop_at(q.depth_a_m, q.band);
     let io_m = iop_at(0.5 * (q.depth_a_m + q.depth_b_m), q.band);
-    let tau = step_optical_depth(ga.x, gb.x, io_m.z, q.depth_a_m, q.depth_b_m, q.length_m);
-    probe_out[i] = vec4<f32>(ga.x, ga.y, io_a.z, exp(-tau));
+    let tau = step_optical_depth(ga.x, gb.x, sigma_t_view(io_m), q.depth_a_m, q.depth_b_m, q.length_m);
+    probe_out[i] = vec4<f32>(ga.x, ga.y, sigma_t_view(io_a), exp(-tau));
 }
