@@ -22,7 +22,8 @@ pub struct FrameParams {
     /// Camera position [m] and tan(vfov/2).
     pub camera_pos: [f32; 4],
     /// Camera forward (w: the multiple-scattering term on, 1, or off, 0), right
-    /// (w: the surface's diffuse reflectance from below, `fresnel::diffuse_reflectance`), up (w unused).
+    /// (w: the surface's diffuse reflectance from below, `fresnel::diffuse_reflectance`), up
+    /// (w: the particle phase function's backscatter share B = P(Θ > 90°)).
     pub camera_fwd: [f32; 4],
     pub camera_right: [f32; 4],
     pub camera_up: [f32; 4],
@@ -96,6 +97,8 @@ pub struct Frame {
     sun_w: [f64; 3],
     /// Fresnel reflectance of a flat surface for the sun.
     r_sun: f64,
+    /// The particle phase function's backscatter share.
+    particle_backscatter: f64,
 }
 
 fn normalize(v: [f64; 3]) -> [f64; 3] {
@@ -250,7 +253,8 @@ impl Frame {
                 sky_mean_cos: sky_cone.mean_cosine as f32,
             })
             .collect();
-        let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun };
+        let particle_backscatter = 1.0 - particle.cdf_angle(std::f64::consts::FRAC_PI_2);
+        let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun, particle_backscatter };
         frame.set_view(scene);
         Ok(frame)
     }
@@ -265,7 +269,7 @@ impl Frame {
         params.camera_pos = v4(cam.position_m, (cam.vfov_deg.to_radians() / 2.0).tan());
         params.camera_fwd = v4(fwd, if scene.render.multiple_scattering { 1.0 } else { 0.0 });
         params.camera_right = v4(right, undersea_optics::fresnel::diffuse_reflectance(scene.water.ior, 1.0));
-        params.camera_up = v4(up, 0.0);
+        params.camera_up = v4(up, self.particle_backscatter);
         let (sun, sun_w, r_sun) = (self.sun, self.sun_w, self.r_sun);
         let cos_w = -sun_w[1];
         let n_w = scene.water.ior;

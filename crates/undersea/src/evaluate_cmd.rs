@@ -131,8 +131,12 @@ fn write_triptych(path: &Path, rt: &XyzImage, reference: &XyzImage, exposure_ev:
 }
 
 fn reference(scene: &Scene, spp: u32, seed: u64) -> Result<(XyzImage, f64), CliError> {
+    reference_with(scene, spp, seed, undersea_reference::tracer::MAX_BOUNCES)
+}
+
+fn reference_with(scene: &Scene, spp: u32, seed: u64, max_events: u32) -> Result<(XyzImage, f64), CliError> {
     let t = Instant::now();
-    let r = undersea_reference::Reference::render(scene, spp, seed, &|_| {}).map_err(|e| CliError::Usage(e.to_string()))?;
+    let r = undersea_reference::Reference::render_with(scene, spp, seed, max_events, &|_| {}).map_err(|e| CliError::Usage(e.to_string()))?;
     Ok((image(r.width, r.height, &r.xyz), t.elapsed().as_secs_f64()))
 }
 
@@ -164,6 +168,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let size = [format!("render.width={}", args.width), format!("render.height={}", args.height)];
     let mut results = Vec::new();
     let mut headline = None;
+    let mut diagnosis = Vec::new();
     for case in cases() {
         let mut sets = case.sets.clone();
         sets.extend(size.iter().cloned());
@@ -187,13 +192,23 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
             let spp_needed = s0 as f64 * (e0 / rt_error).powi(2);
             headline = Some(Headline { rt_error, spp_needed, ref_s_needed: t0 * spp_needed / s0 as f64, rt_ms, steps });
         }
+        if !case.floor && case.name.starts_with("water") {
+            // Single scattering alone in both: the real-time march without its
+            // diffuse term, the reference with one event per path.
+            let mut single = scene.clone();
+            single.render.multiple_scattering = false;
+            let (rt_s, _) = realtime(&renderer, &single)?;
+            let (rf_s, _) = reference_with(&scene, args.spp / 2, 3, 1)?;
+            let y = |i: &XyzImage| mean(i)[1];
+            diagnosis.push(Diagnosis { name: case.name, single_ratio: y(&rt_s) / y(&rf_s), multiple_ratio: (y(&rt) - y(&rt_s)) / (y(&rf) - y(&rf_s)), single_share: y(&rf_s) / y(&rf) });
+        }
         results.push(r);
     }
     let caustics = caustics_cases(&renderer, args.photons)?;
     for (label, m) in &caustics {
         writeln!(out, "{label:<26} correlation {:.3}  contrast {:.3} vs {:.3}  rms {:.1}%  mean {:.4} vs {:.4}", m.correlation, m.std_rt, m.std_ref, 100.0 * m.rms_rel, m.mean_rt, m.mean_ref).context("write")?;
     }
-    let report = markdown(args, &device, &results, &caustics, headline.as_ref());
+    let report = markdown(args, &device, &results, &diagnosis, &caustics, headline.as_ref());
     crate::output::write_atomically(&args.report, |w| Ok(w.write_all(report.as_bytes())?))?;
     writeln!(out, "wrote {} and {}", args.report.display(), args.out_dir.display()).context("write")?;
     Ok(())
@@ -228,7 +243,16 @@ fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapCompar
     Ok(out)
 }
 
-fn markdown(args: &EvaluateArgs, device: &str, results: &[CaseResult], caustics: &[(String, MapComparison)], headline: Option<&Headline>) -> String {
+/// Single and multiple scattering of the real-time renderer relative to the reference's (mean Y).
+struct Diagnosis {
+    name: &'static str,
+    single_ratio: f64,
+    multiple_ratio: f64,
+    /// The reference's single scattering as a share of its whole image.
+    single_share: f64,
+}
+
+fn markdown(args: &EvaluateArgs, device: &str, results: &[CaseResult], diagnosis: &[Diagnosis], caustics: &[(String, MapComparison)], headline: Option<&Headline>) -> String {
     let mut s = String::new();
     let date = std::process::Command::new("date").arg("+%Y-%m-%d").output().ok().and_then(|o| String::from_utf8(o.stdout).ok()).unwrap_or_default();
     s += "# Evaluation: the real-time renderer against ground truth\n\n";
@@ -243,6 +267,10 @@ fn markdown(args: &EvaluateArgs, device: &str, results: &[CaseResult], caustics:
     s += "\nPictures (`docs/evaluation/<case>.png`): real-time | reference | per-pixel ΔE2000 (black 0, blue 1, green 3, yellow 6, red ≥ 10).\n\n";
     for r in results {
         s += &format!("![{}](evaluation/{}.png)\n", r.name, r.name);
+    }
+    s += "\n## Single and multiple scattering, separately\n\nThe water cases again, the real-time march with `render.multiple_scattering = false` against the reference with one scattering event per path (`undersea reference --max-events 1`, δ-truncated: forward scattering within 3° does not count as an event); mean luminance ratios, real-time / reference:\n\n| case | single scattering | multiple scattering (the rest) | the reference's single-scattering share |\n|---|---|---|---|\n";
+    for d in diagnosis {
+        s += &format!("| {} | {:.3} | {:.3} | {:.0}% |\n", d.name, d.single_ratio, d.multiple_ratio, 100.0 * d.single_share);
     }
     s += "\n## Caustics and god rays: the maps against light tracing\n\n";
     s += "The relative irradiance C(x, z) of the default sea (4 m/s) on a floor at 8 m and in the volume slices, GPU triangle splatting against a photon histogram through the same surface on the CPU (`undersea_reference::caustics`), compared at 64² bins of the period.\n\n| map | correlation | contrast (std) real-time / reference | rms difference | mean real-time / reference |\n|---|---|---|---|---|\n";
@@ -262,17 +290,24 @@ fn markdown(args: &EvaluateArgs, device: &str, results: &[CaseResult], caustics:
 
 /// What the numbers mean (measured while building this page; the figures above are regenerated).
 const ANALYSIS: &str = r#"
-## What the real-time approximation gets wrong, and why
+## What the real-time approximation got wrong, what was changed, what is left
 
-Measured with diagnostics of the reference (`World::max_events = 1` gives its single scattering alone) on the water-colour cases:
+The first run of this evaluation (thesis model: beam attenuation c along the view, the diffuse light σ_s E/(4π) isotropic) measured water colour ΔE 12.4 / 6.2 / 4.5 (chlorophyll 0.05 / 0.5 / 5), floor luminance −21% / −25% / +15% (5 / 10 / 20 m). Split into single and multiple scattering (table above), with the sun alone, in clear water the real-time single scattering was 27–35% too dark and its multiple scattering 2.7× too bright; in turbid water (chlorophyll 5) the single scattering was 10× too dark. Four changes, each an approximation of ours, not the method's, each measured here:
 
-1. **Single scattering is too dark by 27–35%** (clear water, sun only: real-time single scattering 0.275 against the reference's 0.375 in Y). The real-time view ray attenuates everything by the beam attenuation c = a + b. Light scattered by a few degrees stays in (nearly) the same pixel, so for smooth light fields the effective attenuation is c − F·b_p, F the particle phase function's share below a few degrees (Petzold: most of b_p). The reference has it (and, δ-truncated at 3°, treats that share as unscattered: its image changes by under 1% between cuts of 0.25° and 5°). **Fix (ours)**: attenuate the in-scattered and floor light along the view by c − F(θ_pixel)·b_p, with θ_pixel a few pixels — the Jaffe–McGlamery forward-scatter term of issue 8 in its extended-source form.
-2. **Multiple scattering is too bright by about 2.7×** in clear water (real-time 0.77 against 0.29 in Y), so the total is too bright in clear water (+40–55%) and too dark in turbid water, where the missing forward return of point 1 dominates. The thesis's term scatters the diffuse irradiance E_d e^{−∫K_d} − E_beam isotropically, σ_s E / (4π): for particles (98% forward) that sends far too much light sideways. A model with an anisotropic diffuse field (Henyey–Greenstein lobes with the field's mean cosine from Gershun's law, a·φ = K_d·E, convolved with the phase function) and the up-welling light (Maritorena et al. 1994 shallow-water reflectance) was tried and measured: clear water +41% (from +45%), turbid −30% (from −16%) — it does not fix it on its own because point 1 and point 2 interact; it was not kept. **Fix**: tabulate, per band and depth, the in-scattered diffuse radiance as a function of view elevation and relative sun azimuth from the reference's own light field (a 2-D table per depth sample, built offline by the reference tracer or a discrete-ordinates solver) and look it up in the march instead of the isotropic term.
-3. The floor: its irradiance E_d = E_d(0⁻) e^{−∫K_d} agrees with the reference's light field within 5% (test `downwelling_irradiance_follows_the_kd_tables`), so the floor's luminance error is the view path (point 1: the floor's light loses b_p·r to forward scattering that in truth stays in the pixel) plus the missing up-welling in-scatter.
-4. Snell's window: the edge sits where the reference has it (per-pixel ΔE inside the window ≈ 3); the mean luminance is dominated by the sun's refracted image, one pixel at this resolution (the red pixel of the ΔE map), which the two renderers put into pixels differently; outside the window (total internal reflection of the water below) the real-time image is lighter, points 1–2.
-5. Caustics: the floor map agrees with light tracing (correlation ≈ 0.99, contrast within a few %) since focused sub-texel caustic triangles are snapped to one texel; before, point-sampled slivers made the map's contrast 1.4× too high (correlation 0.73). The volume slices at the default beam grid (64) lose fine shafts near the surface (contrast 10–15% low); grid 128 brings them within 5%.
+1. **Forward scattering stays on the ray** (`render.forward_scatter_deg`, 3°): light scattered by less than a few degrees continues, in effect, along its ray (the reference's δ-truncation of Petzold's peak is the same statement, and its image changes by < 1% between cuts of 0.25° and 5°). Every attenuation in the march — the view, the sun's beam, the sky's light — is by c − F·b_p, F the particle phase function's share within the angle (the tables carry ∫b_p dz). With the sun alone, single scattering went from 0.09–0.73 of the reference's (turbid to clear) to 0.91–0.98.
+2. **The sky's light is scattered with the phase function averaged over Snell's cone** (`SkyCone` in the optics tables: the refracted uniform sky, n² T(θ) inside the critical angle, its unscattered part attenuated along the cone's mean cosine 0.85), not isotropically: forward-peaked particles send the sky's light down, not sideways. A horizontal view under the sky alone (sun off, after changes 1 and 3) went from 3.2 / 2.6 / 1.7× the reference's luminance (chlorophyll 0.05 / 0.5 / 5) to 1.09 / 1.51 / 1.61×: turbid water under a sky alone is still too bright.
+3. **The diffuse light** is scattered again only by the wide share of σ_s (σ_s − F σ_p), at its scalar irradiance (planar over the mean cosine a/K_d, Gershun's law), plus the **up-welling** light E_u = R E_d with the shallow-water reflectance R = R_∞ + (ρ − R_∞) e^{−2K_d(H−z)} (Maritorena et al. 1994; R_∞ = 0.33 b_b/a, Gordon et al. 1975).
+4. **The floor's interreflection with the surface**: its up-welling light returns with the underside's diffuse reflectance 0.48 (mostly total internal reflection; `fresnel::diffuse_reflectance`): E/(1 − ρ r e^{−2∫K_d}). The floor at 5 m went from −13% to −5%.
 
-What is not evaluated yet: full images under waves (the reference has no sun estimator through a wavy surface; the caustic maps are compared instead), and the SDF reef (the reference supports it; its sun NEE is exact under a flat sea).
+Tried and not kept: Henyey–Greenstein lobes for the diffuse light with the field's mean cosine (clear water +41%, turbid −30%): with single scattering still wrong, the multiple-scattering model could not be judged.
+
+Left:
+- Under the Preetham sky the split above shows errors that partly cancel: the real-time single scattering is 8–29% high (the sky's cone average assumes a uniform sky; Preetham's is brighter toward the sun and the horizon — a per-scene table weighted by the actual sky radiance would fix it), the multiple scattering in clear water ≈ 30% low (the isotropic diffuse term).
+- The floor at 10 m stays about 10% dark; the round trip of the floor's light to the surface and back is attenuated with K_d of down-welling light, an approximation (Lambertian up-welling light travels longer paths).
+- Per-pixel ΔE in the water cases (6–14) is larger than the mean-colour ΔE: the reference's noise at 1024 spp (an independent 64-spp render is ≈ 11 from it) and the vertical gradient of the real-time image, which is flatter than the reference's (the diffuse term has no direction).
+- Snell's window: the edge sits where the reference has it (per-pixel ΔE ≈ 3 inside the window); the mean luminance is dominated by the sun's refracted image, one pixel at this resolution (the red pixel of the ΔE map), which the two renderers put into pixels differently.
+- Caustics: the floor map agrees with light tracing (correlation ≈ 0.98, contrast within a few %) since focused sub-texel caustic triangles snap to one texel; before, point-sampled slivers made the map's contrast 1.4× too high (correlation 0.73). The volume slices at the default beam grid (64) lose fine shafts (contrast 10–15% low); grid 128 brings them within 7%.
+- Not evaluated: full images under waves (the reference has no sun estimator through a wavy surface; the caustic maps are compared instead) and the SDF reef.
 "#;
 
 #[cfg(test)]

@@ -169,10 +169,10 @@ fn view_integral(g: vec4<f32>) -> vec2<f32> {
 // down-welling `ed`: E_u = R E_d with the shallow-water reflectance
 // R = R_inf + (rho - R_inf) e^{-2 K_d (H - z)} (Maritorena et al. 1994, H the
 // floor's base depth), R_inf = 0.33 b_b / a (Gordon et al. 1975; b_b from the
-// particles' backscatter share 0.0183 (Petzold) and the water's 1/2), over
-// the up-welling mean cosine 1/2 (a Lambertian hemisphere).
+// particles' backscatter share B (frame.camera_up.w; Petzold 0.018) and the
+// water's 1/2), over the up-welling mean cosine 1/2 (a Lambertian hemisphere).
 fn upwelling(ed: f32, z: f32, io: vec4<f32>, kd: f32, b: u32) -> f32 {
-    let bb = io.y * (0.5 * io.w + 0.0183 * (1.0 - io.w));
+    let bb = io.y * (0.5 * io.w + frame.camera_up.w * (1.0 - io.w));
     let r_inf = min(0.33 * bb / max(io.x, 1e-6), 0.5);
     let h = max(frame.terrain.x - z, 0.0);
     let r = r_inf + (bands[b].albedo - r_inf) * exp(-2.0 * kd * h);
