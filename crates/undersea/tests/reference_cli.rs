@@ -30,6 +30,7 @@ fn bad_reference_arguments_exit_2_naming_the_field() {
         (vec!["reference", "--spp", "4", "--xyz", "a.png"], "--xyz"),
         (vec!["reference", "--spp", "4", "--xyz", "a.npy", "--set", "terrain.kind=reef"], "terrain.kind"),
         (vec!["reference", "--spp", "4", "--xyz", "a.npy", "--set", "water.ior=-1"], "water.ior"),
+        (vec!["reference", "--spp", "4", "--xyz", "a.npy", "--max-events", "0"], "--max-events"),
     ] {
         let (code, _, err) = run(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
