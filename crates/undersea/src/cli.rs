@@ -30,6 +30,8 @@ pub enum Command {
     Reference(crate::reference_cmd::ReferenceArgs),
     /// Compare two XYZ images (.npy): ΔE2000, luminance error, 8×8 block RMSE, per region; false-colour difference.
     Compare(crate::compare_cmd::CompareArgs),
+    /// Render a parameter sweep into a dataset (PNG, XYZ .npy, scene, manifest); resumable, shardable.
+    Batch(crate::batch_cmd::BatchArgs),
     /// Real-time against the reference on scenes that isolate each effect; writes docs/EVALUATION.md.
     Evaluate(crate::evaluate_cmd::EvaluateArgs),
     /// Open the interactive viewer: FPS camera, every setting live, profiler, screenshots.
@@ -116,6 +118,7 @@ where
         Command::View(args) => crate::view::run(&args, out),
         Command::Compare(args) => crate::compare_cmd::run(&args, out),
         Command::Evaluate(args) => crate::evaluate_cmd::run(&args, out),
+        Command::Batch(args) => crate::batch_cmd::run(&args, out),
         Command::Reference(args) => crate::reference_cmd::run(&args, out),
     };
     match result {
