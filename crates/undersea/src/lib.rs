@@ -2,6 +2,7 @@
 //! [`cli::run`], so that tests drive the very same code path with their own
 //! argument vectors and output buffers.
 
+pub mod aov;
 pub mod batch_cmd;
 pub mod bench_cmd;
 pub mod cli;

@@ -60,6 +60,12 @@ pub struct RenderArgs {
     /// Also write the linear CIE XYZ image as float32 .npy [H, W, 3] (W/(m²·sr); ×683 = cd/m²).
     #[arg(long, value_name = "FILE.npy")]
     pub xyz: Option<PathBuf>,
+    /// Ground-truth channels to write beside the image: depth,range,normal,segmentation.
+    #[arg(long, value_name = "LIST")]
+    pub aov: Option<String>,
+    /// Folder for the channels (.npy each) and camera.json (intrinsics, extrinsics, the scene).
+    #[arg(long, value_name = "DIR")]
+    pub aov_dir: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -105,9 +111,24 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
             }
         }
     }
+    if args.aov.is_some() != args.aov_dir.is_some() {
+        return Err(CliError::Usage("--aov LIST and --aov-dir DIR go together (the channels and the folder they are written to)".into()));
+    }
+    let aovs = args.aov.as_deref().map(crate::aov::Aov::parse_list).transpose()?;
     let scene = args.scene.load()?;
     let t0 = std::time::Instant::now();
-    let (img, adapter) = render_scene(&scene)?;
+    let (img, adapter) = match (&aovs, &args.aov_dir) {
+        (Some(aovs), Some(dir)) => {
+            let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+            let name = ctx.describe();
+            let mut session = undersea_render::renderer::RenderSession::new(ctx, &scene).map_err(gpu_error)?;
+            let img = session.render_still().map_err(gpu_error)?;
+            let points = session.read_world_points().map_err(gpu_error)?;
+            crate::aov::write(dir, &scene, &crate::aov::geometry(&scene, &points)?, aovs)?;
+            (img, name)
+        }
+        _ => render_scene(&scene)?,
+    };
     write_png(&args.out, &img, scene.render.exposure_ev)?;
     if let Some(path) = &args.xyz {
         let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();

@@ -1,0 +1,193 @@
+//! Ground-truth channels beside a rendered image (`undersea render --aov …
+//! --aov-dir DIR`), float32 .npy per channel and a JSON sidecar with the
+//! camera intrinsics, extrinsics and the full scene (docs/robotics.md).
+//!
+//! The geometric channels come from the world point each pixel sees first
+//! (the water pass's reprojection output: the floor point under water, the
+//! surface point where the ray meets the sea first, or none) and the same
+//! surface and floor functions on the CPU:
+//! - `depth` [m]: (p − c) · forward, the camera-space z (0 where nothing is hit);
+//! - `range` [m]: |p − c| from the pinhole c (0 where nothing is hit);
+//! - `normal`: the world unit normal there [H, W, 3] (0 where nothing is hit);
+//! - `segmentation`: 0 open water (nothing within the ray's range), 1 sky,
+//!   2 sea surface, 3 sand floor, 4 rock (a floor point with rock weight > ½).
+//!
+//! The photometric channels of issue 8 (transmission, backscatter, clean) need
+//! outputs of the water pass that it does not write yet.
+
+use std::path::Path;
+
+use anyhow::Context;
+use serde::Serialize;
+use undersea_ocean::cascade::OceanState;
+use undersea_render::frame::camera_basis;
+use undersea_render::terrain::Floor;
+use undersea_scene::Scene;
+
+use crate::cli::CliError;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Aov {
+    Depth,
+    Range,
+    Normal,
+    Segmentation,
+}
+
+pub const SEGMENT_OPEN_WATER: f32 = 0.0;
+pub const SEGMENT_SKY: f32 = 1.0;
+pub const SEGMENT_SURFACE: f32 = 2.0;
+pub const SEGMENT_SAND: f32 = 3.0;
+pub const SEGMENT_ROCK: f32 = 4.0;
+
+impl Aov {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Depth => "depth",
+            Self::Range => "range",
+            Self::Normal => "normal",
+            Self::Segmentation => "segmentation",
+        }
+    }
+
+    /// Parses a comma-separated list (`--aov depth,range`).
+    pub fn parse_list(s: &str) -> Result<Vec<Aov>, CliError> {
+        let mut v = Vec::new();
+        for name in s.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+            let a = match name {
+                "depth" => Self::Depth,
+                "range" => Self::Range,
+                "normal" => Self::Normal,
+                "segmentation" => Self::Segmentation,
+                "transmission" | "backscatter" | "clean" => return Err(CliError::Usage(format!("--aov: '{name}' is not available yet (issue 8); available: depth, range, normal, segmentation"))),
+                other => return Err(CliError::Usage(format!("--aov: unknown channel '{other}'; available: depth, range, normal, segmentation"))),
+            };
+            if !v.contains(&a) {
+                v.push(a);
+            }
+        }
+        if v.is_empty() {
+            return Err(CliError::Usage("--aov: name at least one channel (depth, range, normal, segmentation)".into()));
+        }
+        Ok(v)
+    }
+}
+
+/// The geometric channels of one image, row-major.
+pub struct Geometry {
+    pub depth_m: Vec<f32>,
+    pub range_m: Vec<f32>,
+    pub normal: Vec<[f32; 3]>,
+    pub segment: Vec<f32>,
+}
+
+/// Channels from the first world points (`RenderSession::read_world_points`).
+pub fn geometry(scene: &Scene, points: &[[f32; 4]]) -> Result<Geometry, CliError> {
+    let c = scene.camera.position_m;
+    let [fwd, _, _] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
+    let floor = Floor::new(&scene.terrain);
+    let waves: Option<OceanState> = if scene.water.surface.wind_mps > 0.0 {
+        let mut s = scene.water.surface.ocean().map_err(|e| CliError::Usage(e.to_string()))?.update(scene.render.time_s);
+        s.fields.truncate(1);
+        Some(s)
+    } else {
+        None
+    };
+    let surface_at = |x: f64, z: f64| waves.as_ref().map_or((0.0, [0.0, 1.0, 0.0]), |w| {
+        let s = w.sample_world(x, z);
+        (s.displacement_m[1], s.normal)
+    });
+    let camera_under = c[1] < surface_at(c[0], c[2]).0;
+    let n = points.len();
+    let mut g = Geometry { depth_m: vec![0.0; n], range_m: vec![0.0; n], normal: vec![[0.0; 3]; n], segment: vec![SEGMENT_OPEN_WATER; n] };
+    for (i, q) in points.iter().enumerate() {
+        if q[3] < 0.5 {
+            // Nothing hit: q is the view direction.
+            g.segment[i] = if !camera_under && q[1] > 0.0 { SEGMENT_SKY } else { SEGMENT_OPEN_WATER };
+            continue;
+        }
+        let p = [q[0] as f64, q[1] as f64, q[2] as f64];
+        let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
+        g.range_m[i] = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() as f32;
+        g.depth_m[i] = (v[0] * fwd[0] + v[1] * fwd[1] + v[2] * fwd[2]) as f32;
+        // The floor or the surface: whichever the point lies closer to.
+        let (h, n_surface) = surface_at(p[0], p[2]);
+        let to_floor = floor.sdf(p).abs();
+        if to_floor < (p[1] - h).abs() {
+            g.normal[i] = floor.normal(p).map(|x| x as f32);
+            g.segment[i] = if floor.sdf && floor.surface(p[0], p[2]).1 > 0.5 { SEGMENT_ROCK } else { SEGMENT_SAND };
+        } else {
+            g.normal[i] = n_surface.map(|x| x as f32);
+            g.segment[i] = SEGMENT_SURFACE;
+        }
+    }
+    Ok(g)
+}
+
+#[derive(Serialize)]
+struct Sidecar<'a> {
+    width: u32,
+    height: u32,
+    /// Pinhole intrinsics in pixels (x right, y down, principal point at the centre).
+    fx_px: f64,
+    fy_px: f64,
+    cx_px: f64,
+    cy_px: f64,
+    vfov_deg: f64,
+    /// Camera centre [m] (world: y up, depth = −y) and the camera-to-world rotation,
+    /// columns right, down, forward (OpenCV camera axes).
+    position_m: [f64; 3],
+    rotation_camera_to_world: [[f64; 3]; 3],
+    /// Distance of the lens (near plane) from the pinhole [m]: rays start there.
+    near_m: f64,
+    channels: Vec<ChannelDoc>,
+    segmentation_ids: [(&'static str, f32); 5],
+    scene: &'a Scene,
+}
+
+#[derive(Serialize)]
+struct ChannelDoc {
+    name: &'static str,
+    file: String,
+    shape: Vec<usize>,
+    unit: &'static str,
+}
+
+/// Writes the requested channels and `camera.json` into `dir` (each file atomically).
+pub fn write(dir: &Path, scene: &Scene, g: &Geometry, aovs: &[Aov]) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
+    let (w, h) = (scene.render.width as usize, scene.render.height as usize);
+    let mut channels = Vec::new();
+    for a in aovs {
+        let (data, shape, unit): (Vec<f32>, Vec<usize>, &str) = match a {
+            Aov::Depth => (g.depth_m.clone(), vec![h, w], "m"),
+            Aov::Range => (g.range_m.clone(), vec![h, w], "m"),
+            Aov::Normal => (g.normal.iter().flatten().copied().collect(), vec![h, w, 3], "unit vector (world)"),
+            Aov::Segmentation => (g.segment.clone(), vec![h, w], "id"),
+        };
+        let file = format!("{}.npy", a.name());
+        crate::output::write_atomically(&dir.join(&file), |wr| Ok(crate::npy::write_f32(wr, &shape, &data)?))?;
+        channels.push(ChannelDoc { name: a.name(), file, shape, unit });
+    }
+    let [fwd, right, up] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
+    let f = (h as f64 / 2.0) / (scene.camera.vfov_deg.to_radians() / 2.0).tan();
+    let down = up.map(|v| -v);
+    let sidecar = Sidecar {
+        width: w as u32,
+        height: h as u32,
+        fx_px: f,
+        fy_px: f,
+        cx_px: w as f64 / 2.0,
+        cy_px: h as f64 / 2.0,
+        vfov_deg: scene.camera.vfov_deg,
+        position_m: scene.camera.position_m,
+        rotation_camera_to_world: std::array::from_fn(|r| [right[r], down[r], fwd[r]]),
+        near_m: 0.05,
+        channels,
+        segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK)],
+        scene,
+    };
+    let text = serde_json::to_string_pretty(&sidecar).context("camera.json")?;
+    crate::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(text.as_bytes())?))?;
+    Ok(())
+}

@@ -1,0 +1,96 @@
+//! `undersea render --aov … --aov-dir DIR`: metric depth and range exact on a
+//! flat floor against an analytic ray–plane trace from the sidecar's camera;
+//! segmentation and normals where the scene says; bad channel names exit 2.
+
+mod common;
+use common::run;
+use std::path::Path;
+
+fn npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
+    undersea::npy::read_f32(&std::fs::read(path).unwrap()).unwrap()
+}
+
+fn render(dir: &Path, sets: &[&str], size: (u32, u32)) -> serde_json::Value {
+    let mut args = vec!["render".to_string(), "--width".into(), size.0.to_string(), "--height".into(), size.1.to_string(), "--out".into(), dir.join("image.png").to_str().unwrap().into(), "--aov".into(), "depth,range,normal,segmentation".into(), "--aov-dir".into(), dir.to_str().unwrap().into()];
+    for s in sets {
+        args.push("--set".into());
+        args.push(s.to_string());
+    }
+    let refs: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let (code, _, err) = run(&refs);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&std::fs::read_to_string(dir.join("camera.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn depth_and_range_are_exact_on_a_flat_floor() {
+    let d = std::env::temp_dir().join(format!("undersea-aov-flat-{}", std::process::id()));
+    let cam = render(&d, &["terrain.kind=flat", "terrain.depth_m=9", "water.surface.wind_mps=0", "camera.position_m=[1,-2,3]", "camera.pitch_deg=-55", "camera.yaw_deg=30", "camera.vfov_deg=50"], (40, 24));
+    let (shape, depth) = npy(&d.join("depth.npy"));
+    let (_, range) = npy(&d.join("range.npy"));
+    assert_eq!(shape, vec![24, 40]);
+    let f = |k: &str| cam[k].as_f64().unwrap();
+    let r = |i: usize, j: usize| cam["rotation_camera_to_world"][i][j].as_f64().unwrap();
+    let c: Vec<f64> = (0..3).map(|k| cam["position_m"][k].as_f64().unwrap()).collect();
+    let mut worst = 0.0f64;
+    for y in 0..24 {
+        for x in 0..40 {
+            // The pixel's ray from the sidecar's intrinsics and extrinsics, to the plane y = −9.
+            let v = [(x as f64 + 0.5 - f("cx_px")) / f("fx_px"), (y as f64 + 0.5 - f("cy_px")) / f("fy_px"), 1.0];
+            let w: Vec<f64> = (0..3).map(|i| r(i, 0) * v[0] + r(i, 1) * v[1] + r(i, 2) * v[2]).collect();
+            let t = (-9.0 - c[1]) / w[1];
+            let (exp_depth, exp_range) = (t, t * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt());
+            let i = y * 40 + x;
+            worst = worst.max((depth[i] as f64 - exp_depth).abs()).max((range[i] as f64 - exp_range).abs());
+        }
+    }
+    eprintln!("worst depth/range error {:.2e} m", worst);
+    assert!(worst < 1e-3, "depth or range off by {worst} m");
+    let (_, normal) = npy(&d.join("normal.npy"));
+    assert!(normal.chunks(3).all(|n| (n[1] - 1.0).abs() < 1e-4 && n[0].abs() < 1e-4 && n[2].abs() < 1e-4));
+    let (_, seg) = npy(&d.join("segmentation.npy"));
+    assert!(seg.iter().all(|s| *s == 3.0), "all sand");
+    assert_eq!(cam["scene"]["terrain"]["depth_m"].as_f64(), Some(9.0), "the full scene in the sidecar");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn segmentation_separates_surface_floor_rock_sky_and_open_water() {
+    let d = std::env::temp_dir().join(format!("undersea-aov-seg-{}", std::process::id()));
+    // Under water looking level: the surface above (mirror), open water at the horizon, the reef below.
+    render(&d, &["camera.position_m=[0,-6,0]", "camera.pitch_deg=0", "camera.vfov_deg=70"], (48, 27));
+    let (_, seg) = npy(&d.join("segmentation.npy"));
+    let row = |y: usize| &seg[y * 48..(y + 1) * 48];
+    assert!(row(0).iter().all(|s| *s == 2.0), "top row: the surface {:?}", row(0));
+    assert!(row(26).iter().all(|s| *s == 3.0 || *s == 4.0), "bottom row: the floor {:?}", row(26));
+    assert!(seg.contains(&0.0), "open water at the horizon");
+    let (_, normal) = npy(&d.join("normal.npy"));
+    for (i, s) in seg.iter().enumerate() {
+        let n = &normal[3 * i..3 * i + 3];
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if *s >= 2.0 {
+            assert!((len - 1.0).abs() < 1e-3 && n[1] > 0.0, "pixel {i}: normal {n:?}");
+        } else {
+            assert_eq!(len, 0.0);
+        }
+    }
+    // Above the water looking at the horizon: sky above, sea below.
+    let d2 = d.join("above");
+    render(&d2, &["camera.position_m=[0,3,0]", "camera.pitch_deg=0", "camera.vfov_deg=40"], (32, 18));
+    let (_, seg) = npy(&d2.join("segmentation.npy"));
+    assert!(seg[..32].iter().all(|s| *s == 1.0) && seg[17 * 32..].iter().all(|s| *s == 2.0), "{seg:?}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bad_aov_requests_exit_2_naming_the_flag() {
+    for (args, needle) in [
+        (vec!["render", "--out", "a.png", "--aov", "transmission", "--aov-dir", "x"], "not available yet"),
+        (vec!["render", "--out", "a.png", "--aov", "depth,colour", "--aov-dir", "x"], "colour"),
+        (vec!["render", "--out", "a.png", "--aov", "depth"], "--aov-dir"),
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
