@@ -182,7 +182,7 @@ pub fn write(dir: &Path, scene: &Scene, g: &Geometry, aovs: &[Aov]) -> Result<()
         vfov_deg: scene.camera.vfov_deg,
         position_m: scene.camera.position_m,
         rotation_camera_to_world: std::array::from_fn(|r| [right[r], down[r], fwd[r]]),
-        near_m: 0.05,
+        near_m: undersea_reference::tracer::NEAR_M,
         channels,
         segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK)],
         scene,

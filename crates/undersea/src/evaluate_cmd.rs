@@ -51,8 +51,8 @@ pub struct EvaluateArgs {
 
 /// One image case: name, what it isolates, the scene's --set list.
 struct Case {
-    name: &'static str,
-    effect: &'static str,
+    name: String,
+    effect: String,
     sets: Vec<String>,
     /// Whether the bar is on colour (water) or on luminance (floor).
     floor: bool,
@@ -67,26 +67,22 @@ fn cases() -> Vec<Case> {
     for chl in ["0.05", "0.5", "5"] {
         let mut sets = flat_sea();
         sets.extend(["terrain.depth_m=150".to_string(), format!("water.optics.chl_mg_m3={chl}"), "water.optics.chl_peak_mg_m2=0".into(), "camera.position_m=[0,-5,0]".into(), "camera.pitch_deg=0".into(), "camera.vfov_deg=40".into()]);
-        v.push(Case { name: leak(format!("water_chl_{chl}")), effect: leak(format!("water colour, chlorophyll {chl} mg/m³, horizontal view at 5 m")), sets, floor: false });
+        v.push(Case { name: format!("water_chl_{chl}"), effect: format!("water colour, chlorophyll {chl} mg/m³, horizontal view at 5 m"), sets, floor: false });
     }
     let mut sets = flat_sea();
     sets.extend(["terrain.depth_m=150", "camera.position_m=[0,-4,0]", "camera.pitch_deg=90", "camera.vfov_deg=100"].iter().map(|s| s.to_string()));
-    v.push(Case { name: "snell_window", effect: "Snell's window, looking up from 4 m (default water)", sets, floor: false });
+    v.push(Case { name: "snell_window".into(), effect: "Snell's window, looking up from 4 m (default water)".into(), sets, floor: false });
     for depth in ["5", "10", "20"] {
         let mut sets = flat_sea();
         sets.extend([format!("terrain.depth_m={depth}"), "terrain.albedo=sand".into(), "camera.position_m=[0,-1,0]".into(), "camera.pitch_deg=-90".into(), "camera.vfov_deg=60".into()]);
-        v.push(Case { name: leak(format!("floor_{depth}m")), effect: leak(format!("sand floor at {depth} m seen from 1 m (default water)")), sets, floor: true });
+        v.push(Case { name: format!("floor_{depth}m"), effect: format!("sand floor at {depth} m seen from 1 m (default water)"), sets, floor: true });
     }
     v
 }
 
-fn leak(s: String) -> &'static str {
-    Box::leak(s.into_boxed_str())
-}
-
 struct CaseResult {
-    name: &'static str,
-    effect: &'static str,
+    name: String,
+    effect: String,
     floor: bool,
     mean_colour_de: f64,
     pixel_de: f64,
@@ -176,7 +172,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let (rt, rt_ms) = realtime(&renderer, &scene)?;
         let (rf, ref_s) = reference(&scene, args.spp, 1)?;
         let (report, _) = compare(&rf, &rt);
-        let r = CaseResult { name: case.name, effect: case.effect, floor: case.floor, mean_colour_de: mean_colour_delta_e(&rf, &rt), pixel_de: report.image.delta_e_mean, luminance_err: report.image.luminance_rel_error, rt_ms, ref_s };
+        let r = CaseResult { name: case.name.clone(), effect: case.effect.clone(), floor: case.floor, mean_colour_de: mean_colour_delta_e(&rf, &rt), pixel_de: report.image.delta_e_mean, luminance_err: report.image.luminance_rel_error, rt_ms, ref_s };
         writeln!(out, "{:<16} ΔE(mean colour) {:5.2}  ΔE(pixels) {:5.2}  luminance {:+6.1}%  real-time {:7.1} ms  reference {:6.1} s", r.name, r.mean_colour_de, r.pixel_de, 100.0 * r.luminance_err, r.rt_ms, r.ref_s).context("write")?;
         write_triptych(&args.out_dir.join(format!("{}.png", case.name)), &rt, &rf, scene.render.exposure_ev)?;
         if case.name == "floor_10m" {
@@ -200,7 +196,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
             let (rt_s, _) = realtime(&renderer, &single)?;
             let (rf_s, _) = reference_with(&scene, args.spp / 2, 3, 1)?;
             let y = |i: &XyzImage| mean(i)[1];
-            diagnosis.push(Diagnosis { name: case.name, single_ratio: y(&rt_s) / y(&rf_s), multiple_ratio: (y(&rt) - y(&rt_s)) / (y(&rf) - y(&rf_s)), single_share: y(&rf_s) / y(&rf) });
+            diagnosis.push(Diagnosis { name: case.name.clone(), single_ratio: y(&rt_s) / y(&rf_s), multiple_ratio: (y(&rt) - y(&rt_s)) / (y(&rf) - y(&rf_s)), single_share: y(&rf_s) / y(&rf) });
         }
         results.push(r);
     }
@@ -245,7 +241,7 @@ fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapCompar
 
 /// Single and multiple scattering of the real-time renderer relative to the reference's (mean Y).
 struct Diagnosis {
-    name: &'static str,
+    name: String,
     single_ratio: f64,
     multiple_ratio: f64,
     /// The reference's single scattering as a share of its whole image.
