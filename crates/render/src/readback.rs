@@ -17,6 +17,15 @@ pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, G
 }
 
 /// Reads a 2-D `Rgba32Float` texture as rows of texels.
+/// The bytes of a GPU-only (`COPY_SRC`) buffer, through a staging copy.
+pub fn read_device_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback staging"), size: buffer.size(), usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+    let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback copy") });
+    enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
+    ctx.queue.submit([enc.finish()]);
+    read_buffer(ctx, &staging)
+}
+
 pub fn read_rgba32f_texture(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<[f32; 4]>, GpuError> {
     let bytes = read_texel_rows(ctx, texture, 0, 0, 16)?;
     Ok(bytes.chunks_exact(16).map(|c| std::array::from_fn(|k| f32::from_le_bytes([c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]]))).collect())

@@ -328,6 +328,14 @@ impl RenderSession {
         crate::readback::read_rgba32f_texture(&self.ctx, &self.water.reproject)
     }
 
+    /// The image formation of the last frame's primary view segments, per pixel:
+    /// [transmission per XYZ channel, backscatter XYZ, object radiance XYZ] (w unused).
+    pub fn read_image_formation(&self) -> Result<Vec<[[f32; 4]; 3]>, GpuError> {
+        let bytes = crate::readback::read_device_buffer(&self.ctx, &self.water.formation)?;
+        let n = (self.scene.render.width * self.scene.render.height) as usize;
+        Ok(bytemuck::cast_slice::<u8, [[f32; 4]; 3]>(&bytes)[..n].to_vec())
+    }
+
     /// The newest accumulated XYZ image (`Rgba32Float`, render.width × render.height).
     pub fn output(&self) -> &wgpu::Texture {
         self.temporal.output()

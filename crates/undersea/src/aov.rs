@@ -12,8 +12,18 @@
 //! - `segmentation`: 0 open water (nothing within the ray's range), 1 sky,
 //!   2 sea surface, 3 sand floor, 4 rock (a floor point with rock weight > ½).
 //!
-//! The photometric channels of issue 8 (transmission, backscatter, clean) need
-//! outputs of the water pass that it does not write yet.
+//!
+//! The photometric channels are the water pass's image formation of the
+//! primary view segment, I = J·T + B (Akkaynak & Treibitz 2018), [H, W, 3]:
+//! - `transmission`: T per CIE XYZ channel: the band transmittances of the
+//!   path weighted by the object's radiance spectrum and the bands' X, Y, Z
+//!   weights — the revised model's point: the wide-band attenuation of the
+//!   direct signal depends on the object's spectrum (a flat spectrum's where J = 0);
+//! - `backscatter`: B, the light scattered into the path (XYZ, W/(m²·sr));
+//! - `clean`: J, the radiance leaving the first object toward the camera
+//!   (the floor's, or what the surface sends down: window and mirror) — the
+//!   scene with the water between camera and object removed (XYZ).
+//! In air (camera above the sea) T = 1, B = 0 and J is the image.
 
 use std::path::Path;
 
@@ -32,7 +42,12 @@ pub enum Aov {
     Range,
     Normal,
     Segmentation,
+    Transmission,
+    Backscatter,
+    Clean,
 }
+
+const AVAILABLE: &str = "depth, range, normal, segmentation, transmission, backscatter, clean";
 
 pub const SEGMENT_OPEN_WATER: f32 = 0.0;
 pub const SEGMENT_SKY: f32 = 1.0;
@@ -47,6 +62,9 @@ impl Aov {
             Self::Range => "range",
             Self::Normal => "normal",
             Self::Segmentation => "segmentation",
+            Self::Transmission => "transmission",
+            Self::Backscatter => "backscatter",
+            Self::Clean => "clean",
         }
     }
 
@@ -59,15 +77,17 @@ impl Aov {
                 "range" => Self::Range,
                 "normal" => Self::Normal,
                 "segmentation" => Self::Segmentation,
-                "transmission" | "backscatter" | "clean" => return Err(CliError::Usage(format!("--aov: '{name}' is not available yet (issue 8); available: depth, range, normal, segmentation"))),
-                other => return Err(CliError::Usage(format!("--aov: unknown channel '{other}'; available: depth, range, normal, segmentation"))),
+                "transmission" => Self::Transmission,
+                "backscatter" => Self::Backscatter,
+                "clean" => Self::Clean,
+                other => return Err(CliError::Usage(format!("--aov: unknown channel '{other}'; available: {AVAILABLE}"))),
             };
             if !v.contains(&a) {
                 v.push(a);
             }
         }
         if v.is_empty() {
-            return Err(CliError::Usage("--aov: name at least one channel (depth, range, normal, segmentation)".into()));
+            return Err(CliError::Usage(format!("--aov: name at least one channel ({AVAILABLE})")));
         }
         Ok(v)
     }
@@ -153,8 +173,9 @@ struct ChannelDoc {
     unit: &'static str,
 }
 
-/// Writes the requested channels and `camera.json` into `dir` (each file atomically).
-pub fn write(dir: &Path, scene: &Scene, g: &Geometry, aovs: &[Aov]) -> Result<(), CliError> {
+/// Writes the requested channels and `camera.json` into `dir` (each file
+/// atomically); `formation` is `RenderSession::read_image_formation`.
+pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: &[Aov]) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
     let (w, h) = (scene.render.width as usize, scene.render.height as usize);
     let mut channels = Vec::new();
@@ -164,6 +185,9 @@ pub fn write(dir: &Path, scene: &Scene, g: &Geometry, aovs: &[Aov]) -> Result<()
             Aov::Range => (g.range_m.clone(), vec![h, w], "m"),
             Aov::Normal => (g.normal.iter().flatten().copied().collect(), vec![h, w, 3], "unit vector (world)"),
             Aov::Segmentation => (g.segment.clone(), vec![h, w], "id"),
+            Aov::Transmission => (formation.iter().flat_map(|f| [f[0][0], f[0][1], f[0][2]]).collect(), vec![h, w, 3], "1 (per XYZ channel)"),
+            Aov::Backscatter => (formation.iter().flat_map(|f| [f[1][0], f[1][1], f[1][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
+            Aov::Clean => (formation.iter().flat_map(|f| [f[2][0], f[2][1], f[2][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
         };
         let file = format!("{}.npy", a.name());
         crate::output::write_atomically(&dir.join(&file), |wr| Ok(crate::npy::write_f32(wr, &shape, &data)?))?;

@@ -60,7 +60,7 @@ pub struct RenderArgs {
     /// Also write the linear CIE XYZ image as float32 .npy [H, W, 3] (W/(m²·sr); ×683 = cd/m²).
     #[arg(long, value_name = "FILE.npy")]
     pub xyz: Option<PathBuf>,
-    /// Ground-truth channels to write beside the image: depth,range,normal,segmentation.
+    /// Ground-truth channels to write beside the image: depth,range,normal,segmentation,transmission,backscatter,clean.
     #[arg(long, value_name = "LIST")]
     pub aov: Option<String>,
     /// Folder for the channels (.npy each) and camera.json (intrinsics, extrinsics, the scene).
@@ -124,7 +124,8 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
             let mut session = undersea_render::renderer::RenderSession::new(ctx, &scene).map_err(gpu_error)?;
             let img = session.render_still().map_err(gpu_error)?;
             let points = session.read_world_points().map_err(gpu_error)?;
-            crate::aov::write(dir, &scene, &crate::aov::geometry(&scene, &points)?, aovs)?;
+            let formation = session.read_image_formation().map_err(gpu_error)?;
+            crate::aov::write(dir, &scene, &crate::aov::geometry(&scene, &points)?, &formation, aovs)?;
             (img, name)
         }
         _ => render_scene(&scene)?,

@@ -11,7 +11,7 @@ fn npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
 }
 
 fn render(dir: &Path, sets: &[&str], size: (u32, u32)) -> serde_json::Value {
-    let mut args = vec!["render".to_string(), "--width".into(), size.0.to_string(), "--height".into(), size.1.to_string(), "--out".into(), dir.join("image.png").to_str().unwrap().into(), "--aov".into(), "depth,range,normal,segmentation".into(), "--aov-dir".into(), dir.to_str().unwrap().into()];
+    let mut args = vec!["render".to_string(), "--width".into(), size.0.to_string(), "--height".into(), size.1.to_string(), "--out".into(), dir.join("image.png").to_str().unwrap().into(), "--xyz".into(), dir.join("image.npy").to_str().unwrap().into(), "--aov".into(), "depth,range,normal,segmentation,transmission,backscatter,clean".into(), "--aov-dir".into(), dir.to_str().unwrap().into()];
     for s in sets {
         args.push("--set".into());
         args.push(s.to_string());
@@ -85,12 +85,60 @@ fn segmentation_separates_surface_floor_rock_sky_and_open_water() {
 #[test]
 fn bad_aov_requests_exit_2_naming_the_flag() {
     for (args, needle) in [
-        (vec!["render", "--out", "a.png", "--aov", "transmission", "--aov-dir", "x"], "not available yet"),
         (vec!["render", "--out", "a.png", "--aov", "depth,colour", "--aov-dir", "x"], "colour"),
         (vec!["render", "--out", "a.png", "--aov", "depth"], "--aov-dir"),
     ] {
         let (code, _, err) = run(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn the_image_is_clean_times_transmission_plus_backscatter() {
+    // Akkaynak & Treibitz (2018): I = J·T + B per channel, on scenes without
+    // lights and caustics (flat sea): looking down at a floor, looking level
+    // (floor, open water and the surface's mirror), looking up into the window.
+    for (k, sets) in [
+        vec!["terrain.kind=flat", "terrain.depth_m=12", "water.surface.wind_mps=0", "camera.position_m=[0,-3,0]", "camera.pitch_deg=-60"],
+        vec!["terrain.kind=flat", "terrain.depth_m=12", "water.surface.wind_mps=0", "camera.position_m=[0,-6,0]", "camera.pitch_deg=0", "camera.vfov_deg=80"],
+        vec!["terrain.kind=flat", "terrain.depth_m=30", "water.surface.wind_mps=0", "camera.position_m=[0,-5,0]", "camera.pitch_deg=70", "camera.vfov_deg=90"],
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let d = std::env::temp_dir().join(format!("undersea-aov-formation-{}-{k}", std::process::id()));
+        render(&d, &sets, (32, 18));
+        let (_, img) = npy(&d.join("image.npy"));
+        let (shape, t) = npy(&d.join("transmission.npy"));
+        let (_, b) = npy(&d.join("backscatter.npy"));
+        let (_, j) = npy(&d.join("clean.npy"));
+        assert_eq!(shape, vec![18, 32, 3]);
+        let (mut err, mut n) = (0.0f64, 0.0f64);
+        for i in 0..img.len() {
+            assert!((0.0..=1.0 + 1e-6).contains(&t[i]) && b[i] >= 0.0 && j[i] >= 0.0, "{k}: T {} B {} J {}", t[i], b[i], j[i]);
+            let model = (j[i] * t[i] + b[i]) as f64;
+            if img[i] > 0.0 {
+                err += (model / img[i] as f64 - 1.0).abs();
+                n += 1.0;
+            }
+        }
+        let mean = err / n;
+        eprintln!("view {k}: mean relative error of J·T + B against the image {mean:.2e}");
+        // T is weighted by J's spectrum per channel, so the identity holds to rounding
+        // (the bar: 3%); with a flat-spectrum T it was 13% looking down 9 m.
+        assert!(mean < 0.03, "view {k}: {mean}");
+        if k == 0 {
+            // Farther floor, less transmission: the nearest and farthest quarters of the pixels.
+            let (_, range) = npy(&d.join("range.npy"));
+            let mut by_range: Vec<(f32, f32)> = range.iter().zip(t.chunks(3)).map(|(r, t)| (*r, t[1])).collect();
+            by_range.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let q = by_range.len() / 4;
+            let (near, far) = (by_range[..q].iter().map(|p| p.1).sum::<f32>() / q as f32, by_range[3 * q..].iter().map(|p| p.1).sum::<f32>() / (by_range.len() - 3 * q) as f32);
+            assert!(far < near, "T_Y near {near} vs far {far}");
+        }
+        // The water does something: the floor seen through it is attenuated and veiled.
+        assert!(t.iter().any(|v| *v < 0.9) && b.iter().any(|v| *v > 0.0), "view {k}");
+        std::fs::remove_dir_all(&d).ok();
     }
 }

@@ -35,6 +35,9 @@ pub struct WaterPass {
     pub floor_geometry: wgpu::Texture,
     /// The world point seen first in each pixel (w = 1) or the view direction (w = 0).
     pub reproject: wgpu::Texture,
+    /// Per pixel 3 × vec4 (the primary segment's image formation I = J·T + B):
+    /// transmission T per XYZ channel, backscatter B (XYZ), object radiance J (XYZ).
+    pub formation: wgpu::Buffer,
     width: u32,
     height: u32,
 }
@@ -81,6 +84,7 @@ impl WaterPass {
                     layout::storage_texture_rgba32f(14),
                     layout::storage_texture_rgba32f(15),
                     layout::storage_texture_rgba32f(16),
+                    layout::storage(17, c, false),
                 ],
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -107,7 +111,13 @@ impl WaterPass {
                 mapped_at_creation: false,
             });
             let image = |label: &str| layout::image_2d(d, label, width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
-            Self { pipeline, probe_pipeline, layout, params, output: image("water xyz"), floor_sun: image("floor sun"), floor_geometry: image("floor geometry"), reproject: image("reprojection points"), width, height }
+            let formation = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("image formation"),
+                size: (width as u64 * height as u64 * 3 * 16).max(16),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            Self { pipeline, probe_pipeline, layout, params, output: image("water xyz"), floor_sun: image("floor sun"), floor_geometry: image("floor geometry"), reproject: image("reprojection points"), formation, width, height }
         })
     }
 
@@ -176,6 +186,7 @@ impl WaterPass {
                 wgpu::BindGroupEntry { binding: 14, resource: wgpu::BindingResource::TextureView(&sun_view) },
                 wgpu::BindGroupEntry { binding: 15, resource: wgpu::BindingResource::TextureView(&geo_view) },
                 wgpu::BindGroupEntry { binding: 16, resource: wgpu::BindingResource::TextureView(&reproject_view) },
+                wgpu::BindGroupEntry { binding: 17, resource: self.formation.as_entire_binding() },
             ],
         });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("water"));

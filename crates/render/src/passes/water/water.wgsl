@@ -78,6 +78,11 @@ struct BandConst {
 @group(0) @binding(15) var out_floor_geometry: texture_storage_2d<rgba32float, write>;
 // For the temporal pass: the world point seen first (w = 1) or the view direction (w = 0).
 @group(0) @binding(16) var out_reproject: texture_storage_2d<rgba32float, write>;
+// Per pixel (3 entries) the image formation of the primary view segment,
+// I = J T + B (Akkaynak & Treibitz 2018): T per XYZ channel (the band
+// transmittances weighted by J's spectrum and the bands' XYZ weights), B the backscatter (XYZ),
+// J the radiance leaving the first object toward the camera (XYZ).
+@group(0) @binding(17) var<storage, read_write> out_formation: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read> bands: array<BandConst>;
 // G-buffer of the rasterised surface mesh: world position (w = 1 where hit) and normal.
 @group(0) @binding(10) var surface_position: texture_2d<f32>;
@@ -358,6 +363,8 @@ struct Segment {
     floor_c: f32,
     floor_n: vec3<f32>,
     floor_t: f32,
+    // The floor's radiance toward o before the segment's transmittance (0: no floor).
+    floor_radiance: array<f32, MAX_BANDS>,
 }
 
 // The march has `steps` steps of dt = t_end / steps whose boundaries are
@@ -374,6 +381,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     for (var b = 0u; b < nb; b += 1u) {
         seg.radiance[b] = 0.0;
         seg.transmittance[b] = 1.0;
+        seg.floor_radiance[b] = 0.0;
     }
     let dt = t_end / f32(steps);
     let cos_w = frame.sun_dir_water.w;
@@ -481,7 +489,8 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             let e_sky = bands[b].ed_sky_below * att * 0.5 * (1.0 + n.y);
             let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
             seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
-            seg.radiance[b] += l_sun_floor * c + seg.transmittance[b] * rho / PI * e_sky;
+            seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky);
+            seg.radiance[b] += seg.transmittance[b] * seg.floor_radiance[b];
         }
     }
     return seg;
@@ -647,11 +656,31 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var aux_sun = vec4<f32>(0.0, 0.0, 0.0, 1.0);
     var aux_geo = vec4<f32>(0.0);
+    // Image formation of the primary segment (under water): T, B and J per band.
+    var form_t: array<f32, MAX_BANDS>;
+    var form_b: array<f32, MAX_BANDS>;
+    var form_j: array<f32, MAX_BANDS>;
+    for (var b = 0u; b < nb; b += 1u) {
+        form_t[b] = 1.0;
+        form_b[b] = 0.0;
+        form_j[b] = 0.0;
+    }
     for (var j = 0u; j < jobs; j += 1u) {
         let seg = water_ray(job_o[j], job_d[j], job_steps[j], job_limit[j], job_offset[j], march_u);
         if (j == 0u) {
             aux_sun = vec4<f32>(job_weight[0] * seg.floor_sun_xyz, seg.floor_c);
             aux_geo = vec4<f32>(seg.floor_n, seg.floor_t);
+            if (under) {
+                for (var b = 0u; b < nb; b += 1u) {
+                    form_t[b] = seg.transmittance[b];
+                    form_b[b] = seg.radiance[b] - seg.transmittance[b] * seg.floor_radiance[b];
+                    form_j[b] = seg.floor_radiance[b];
+                }
+            }
+        } else if (under) {
+            for (var b = 0u; b < nb; b += 1u) {
+                form_j[b] += job_weight[j] * seg.radiance[b];
+            }
         }
         for (var b = 0u; b < nb; b += 1u) {
             radiance[b] += job_weight[j] * through[b] * seg.radiance[b];
@@ -664,10 +693,36 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         let sky = sky_spectrum(sky_dir, true);
         for (var b = 0u; b < nb; b += 1u) {
             radiance[b] += sky_weight * through[b] * sky[b];
+            if (under) {
+                form_j[b] += sky_weight * sky[b];
+            }
         }
+    }
+    if (!under) {
+        // In air the first object is the sea surface, seen through nothing.
+        form_j = radiance;
     }
     let xyz = to_xyz(radiance);
     let pix = vec2<i32>(i32(gid.x), i32(gid.y));
+    // T per channel weighted by the object's own spectrum (the revised model's
+    // direct-signal attenuation depends on it), so that I = J T + B holds per
+    // channel; a spectrally flat object's where J is 0.
+    var tj = vec3<f32>(0.0);
+    var j_xyz = vec3<f32>(0.0);
+    var t_flat = vec3<f32>(0.0);
+    var w_xyz = vec3<f32>(0.0);
+    for (var b = 0u; b < nb; b += 1u) {
+        let wb = vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
+        tj += form_t[b] * form_j[b] * wb;
+        j_xyz += form_j[b] * wb;
+        t_flat += form_t[b] * wb;
+        w_xyz += wb;
+    }
+    let t_xyz = select(t_flat / max(w_xyz, vec3<f32>(1e-30)), tj / max(j_xyz, vec3<f32>(1e-30)), j_xyz > vec3<f32>(1e-20));
+    let fi = (gid.y * w + gid.x) * 3u;
+    out_formation[fi] = vec4<f32>(t_xyz, 0.0);
+    out_formation[fi + 1u] = vec4<f32>(to_xyz(form_b), 0.0);
+    out_formation[fi + 2u] = vec4<f32>(to_xyz(form_j), 0.0);
     textureStore(out_xyz, pix, vec4<f32>(xyz, 1.0));
     textureStore(out_floor_sun, pix, aux_sun);
     textureStore(out_floor_geometry, pix, aux_geo);
