@@ -6,6 +6,7 @@
 //! ```toml
 //! scene = "../scenes/default.toml"   # optional base scene, relative to this file
 //! set = ["render.width=160", "render.height=90"]   # fixed overrides
+//! aov = ["depth", "segmentation", "clean"]  # optional ground truth per item (DIR/item-…-aov/)
 //! [grid]                              # the Cartesian product of these values
 //! "water.optics.chl_mg_m3" = [0.1, 1.0]
 //! "camera.position_m" = [[0.0, -5.0, 0.0], [0.0, -12.0, 0.0]]
@@ -60,6 +61,9 @@ struct SweepFile {
     scene: Option<PathBuf>,
     #[serde(default)]
     set: Vec<String>,
+    /// Ground-truth channels per item (`undersea render --aov` names).
+    #[serde(default)]
+    aov: Vec<String>,
     #[serde(default)]
     grid: BTreeMap<String, Vec<toml::Value>>,
     random: Option<RandomSection>,
@@ -104,6 +108,9 @@ pub struct ManifestLine {
     pub png: String,
     pub xyz: String,
     pub scene: String,
+    /// The item's ground-truth folder (channels + camera.json), when the sweep asks for them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aov_dir: Option<String>,
     pub render_ms: f64,
 }
 
@@ -127,7 +134,15 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
 
 /// The items of a sweep (grid product, then random samples), validated in shape.
 pub fn items(sweep_text: &str, origin: &str) -> Result<(Vec<Item>, Option<PathBuf>, Vec<String>), CliError> {
-    let sweep: SweepFile = toml::from_str(sweep_text).map_err(|e| usage(format!("{origin}: {}", e.to_string().replace('\n', " "))))?;
+    let sweep = parse(sweep_text, origin)?;
+    Ok((expand(&sweep, origin)?, sweep.scene, sweep.set))
+}
+
+fn parse(sweep_text: &str, origin: &str) -> Result<SweepFile, CliError> {
+    toml::from_str(sweep_text).map_err(|e| usage(format!("{origin}: {}", e.to_string().replace('\n', " "))))
+}
+
+fn expand(sweep: &SweepFile, origin: &str) -> Result<Vec<Item>, CliError> {
     let mut items: Vec<BTreeMap<String, toml::Value>> = vec![BTreeMap::new()];
     for (key, values) in &sweep.grid {
         if values.is_empty() {
@@ -165,7 +180,7 @@ pub fn items(sweep_text: &str, origin: &str) -> Result<(Vec<Item>, Option<PathBu
             items.push(m);
         }
     }
-    Ok((items.into_iter().enumerate().map(|(index, params)| Item { index, params }).collect(), sweep.scene, sweep.set))
+    Ok(items.into_iter().enumerate().map(|(index, params)| Item { index, params }).collect())
 }
 
 /// The `KEY=VALUE` of one parameter (TOML syntax for the value).
@@ -216,7 +231,8 @@ fn finished(dir: &Path) -> Result<HashSet<String>, CliError> {
         for line in text.lines() {
             // A line cut by an interruption does not parse: its item renders again.
             if let Ok(m) = serde_json::from_str::<ManifestLine>(line) {
-                if [&m.png, &m.xyz, &m.scene].iter().all(|f| dir.join(f).is_file()) {
+                let aov_done = m.aov_dir.as_ref().is_none_or(|a| dir.join(a).join("camera.json").is_file());
+                if aov_done && [&m.png, &m.xyz, &m.scene].iter().all(|f| dir.join(f).is_file()) {
                     done.insert(m.id);
                 }
             }
@@ -231,7 +247,11 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         None => (1, 1),
     };
     let text = std::fs::read_to_string(&args.sweep).map_err(|e| usage(format!("{}: cannot read: {e}", args.sweep.display())))?;
-    let (all, base, fixed) = items(&text, &args.sweep.display().to_string())?;
+    let origin = args.sweep.display().to_string();
+    let sweep = parse(&text, &origin)?;
+    let all = expand(&sweep, &origin)?;
+    let (base, fixed) = (sweep.scene.clone(), sweep.set.clone());
+    let aovs = if sweep.aov.is_empty() { Vec::new() } else { crate::aov::Aov::parse_list(&sweep.aov.join(",")).map_err(|e| usage(format!("{origin}: aov: {e}")))? };
     let base = base.map(|p| args.sweep.parent().unwrap_or(Path::new(".")).join(p));
     // Build and validate every item's scene first.
     let mut scenes: Vec<(Item, Scene)> = Vec::new();
@@ -251,21 +271,33 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         writeln!(out, "batch: all {} items of this shard are done in {}", scenes.len(), args.out.display()).context("write")?;
         return Ok(());
     }
-    let renderer = Renderer::new(GpuContext::new_headless().map_err(gpu_error)?);
+    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let renderer = Renderer::new(ctx.clone());
     let mut manifest = std::fs::OpenOptions::new().create(true).append(true).open(args.out.join(&manifest_name)).with_context(|| format!("open {manifest_name}"))?;
     let bar = indicatif::ProgressBar::new(todo.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} items, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
     for (item, scene) in todo {
         let t0 = std::time::Instant::now();
-        let img = renderer.render(scene).map_err(gpu_error)?;
-        let render_ms = t0.elapsed().as_secs_f64() * 1e3;
         let id = item.id();
+        let aov_dir = (!aovs.is_empty()).then(|| format!("{id}-aov"));
+        let img = match &aov_dir {
+            None => renderer.render(scene).map_err(gpu_error)?,
+            Some(d) => {
+                let mut session = undersea_render::renderer::RenderSession::new(ctx.clone(), scene).map_err(gpu_error)?;
+                let img = session.render_still().map_err(gpu_error)?;
+                let points = session.read_world_points().map_err(gpu_error)?;
+                let formation = session.read_image_formation().map_err(gpu_error)?;
+                crate::aov::write(&args.out.join(d), scene, &crate::aov::geometry(scene, &points)?, &formation, &aovs)?;
+                img
+            }
+        };
+        let render_ms = t0.elapsed().as_secs_f64() * 1e3;
         let (png, xyz, toml_name) = (format!("{id}.png"), format!("{id}.npy"), format!("{id}.toml"));
         write_png(&args.out.join(&png), &img, scene.render.exposure_ev)?;
         let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
         crate::output::write_atomically(&args.out.join(&xyz), |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
         crate::output::write_atomically(&args.out.join(&toml_name), |w| Ok(w.write_all(scene.to_toml().as_bytes())?))?;
-        let line = ManifestLine { id, index: item.index, params: item.params.iter().map(|(k, v)| (k.clone(), json(v))).collect(), png, xyz, scene: toml_name, render_ms };
+        let line = ManifestLine { id, index: item.index, params: item.params.iter().map(|(k, v)| (k.clone(), json(v))).collect(), png, xyz, scene: toml_name, aov_dir, render_ms };
         let mut text = serde_json::to_string(&line).context("manifest line")?;
         text.push('\n');
         manifest.write_all(text.as_bytes()).context("append to the manifest")?;

@@ -114,3 +114,28 @@ fn bad_batch_input_exits_2_naming_the_problem() {
     assert!(!d.join("o").join("item-000000.png").exists());
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn a_sweep_can_ask_for_ground_truth_per_item() {
+    let d = std::env::temp_dir().join(format!("undersea-batch-aov-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let s = d.join("sweep.toml");
+    std::fs::write(&s, "aov = [\"depth\", \"segmentation\", \"clean\"]\nset = [\"render.width=16\", \"render.height=9\", \"water.surface.wind_mps=0\", \"terrain.kind=flat\", \"water.optics.band_count=3\"]\n[grid]\n\"camera.pitch_deg\" = [-30.0, 10.0]\n").unwrap();
+    let out = d.join("out");
+    let (code, _, err) = run(&["batch", s.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(out.join("manifest.jsonl")).unwrap();
+    assert_eq!(text.lines().count(), 2);
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let dir = out.join(v["aov_dir"].as_str().expect("aov_dir in the manifest"));
+        for f in ["depth.npy", "segmentation.npy", "clean.npy", "camera.json"] {
+            assert!(dir.join(f).is_file(), "{line}: {f}");
+        }
+    }
+    let bad = d.join("bad.toml");
+    std::fs::write(&bad, "aov = [\"colour\"]\n").unwrap();
+    let (code, _, err) = run(&["batch", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(code == 2 && err.contains("aov") && err.contains("colour"), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}
