@@ -93,6 +93,17 @@ impl Aov {
     }
 }
 
+/// Renders `scene` as a still and writes its channels `aovs` into `dir`: the image.
+pub fn render_with(ctx: std::sync::Arc<undersea_render::GpuContext>, scene: &Scene, dir: &Path, aovs: &[Aov]) -> Result<undersea_render::renderer::RenderOutput, CliError> {
+    let e = crate::render_cmd::gpu_error;
+    let mut session = undersea_render::renderer::RenderSession::new(ctx, scene).map_err(e)?;
+    let img = session.render_still().map_err(e)?;
+    let points = session.read_world_points().map_err(e)?;
+    let formation = session.read_image_formation().map_err(e)?;
+    write(dir, scene, &geometry(scene, &points)?, &formation, aovs)?;
+    Ok(img)
+}
+
 /// The geometric channels of one image, row-major.
 pub struct Geometry {
     pub depth_m: Vec<f32>,

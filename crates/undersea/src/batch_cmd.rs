@@ -282,14 +282,7 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let aov_dir = (!aovs.is_empty()).then(|| format!("{id}-aov"));
         let img = match &aov_dir {
             None => renderer.render(scene).map_err(gpu_error)?,
-            Some(d) => {
-                let mut session = undersea_render::renderer::RenderSession::new(ctx.clone(), scene).map_err(gpu_error)?;
-                let img = session.render_still().map_err(gpu_error)?;
-                let points = session.read_world_points().map_err(gpu_error)?;
-                let formation = session.read_image_formation().map_err(gpu_error)?;
-                crate::aov::write(&args.out.join(d), scene, &crate::aov::geometry(scene, &points)?, &formation, &aovs)?;
-                img
-            }
+            Some(d) => crate::aov::render_with(ctx.clone(), scene, &args.out.join(d), &aovs)?,
         };
         let render_ms = t0.elapsed().as_secs_f64() * 1e3;
         let (png, xyz, toml_name) = (format!("{id}.png"), format!("{id}.npy"), format!("{id}.toml"));

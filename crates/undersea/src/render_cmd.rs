@@ -121,12 +121,7 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
         (Some(aovs), Some(dir)) => {
             let ctx = GpuContext::new_headless().map_err(gpu_error)?;
             let name = ctx.describe();
-            let mut session = undersea_render::renderer::RenderSession::new(ctx, &scene).map_err(gpu_error)?;
-            let img = session.render_still().map_err(gpu_error)?;
-            let points = session.read_world_points().map_err(gpu_error)?;
-            let formation = session.read_image_formation().map_err(gpu_error)?;
-            crate::aov::write(dir, &scene, &crate::aov::geometry(&scene, &points)?, &formation, aovs)?;
-            (img, name)
+            (crate::aov::render_with(ctx, &scene, dir, aovs)?, name)
         }
         _ => render_scene(&scene)?,
     };
