@@ -22,6 +22,8 @@ const TABLES: &[(&str, &str)] = &[
     ("CIE_D65", "cie_d65_spd.csv"),
     ("MOREL_1988_KD", "morel_1988_kd_table2.csv"),
     ("JERLOV_1976_OCEANIC_KD", "jerlov_1976_oceanic_kd.csv"),
+    ("CIE_2018_LED", "cie_2018_led_illuminants.csv"),
+    ("JIANG_2013_CAMERAS", "jiang_2013_camera_sensitivities.csv"),
 ];
 
 /// Coefficient tables (not spectra): rows kept in file order, text columns

@@ -12,12 +12,14 @@
 //! user input validates it and returns [`OpticsError`] naming the field and
 //! its allowed range.
 
+pub mod camera;
 pub mod colour;
 pub mod error;
 pub mod fresnel;
 pub mod gpu_tables;
 pub mod interp;
 pub mod kd;
+pub mod lights;
 pub mod limits;
 pub mod model;
 pub mod phase;
