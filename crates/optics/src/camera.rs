@@ -25,6 +25,7 @@ pub enum Sensor {
     #[default]
     CieXyz,
     /// Canon EOS 5D Mark II (DSLR).
+    #[serde(rename = "canon-5d-mark-ii")]
     Canon5dMarkIi,
     /// Nikon D5100 (consumer DSLR).
     NikonD5100,

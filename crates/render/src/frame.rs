@@ -139,6 +139,7 @@ pub fn sky_shape(scene: &Scene, bands: &SpectralBands) -> Vec<f64> {
 pub fn sky_band_radiance(scene: &Scene, daylight: &DaylightBands, sky: &PreethamSky, shape: &[f64], dir: [f64; 3]) -> Vec<f64> {
     match scene.sky.model {
         SkyModel::Uniform => shape.iter().map(|s| s * scene.sky.radiance).collect(),
+        SkyModel::None => vec![0.0; shape.len()],
         SkyModel::Preetham => {
             let sun = sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
             let theta = dir[1].clamp(1e-3, 1.0).acos();
@@ -186,6 +187,7 @@ impl Frame {
         let sun_beam: Vec<f64> = match scene.sky.model {
             SkyModel::Preetham => (0..nb).map(|b| bands.band_average(b, |l| sun_irradiance_w_m2_nm(l, scene.sky.turbidity, scene.sun.zenith_deg.to_radians()))).collect(),
             SkyModel::Uniform => shape.iter().map(|s| s * scene.sun.irradiance).collect(),
+            SkyModel::None => vec![0.0; nb],
         };
         let sun_solid_angle = 2.0 * std::f64::consts::PI * (1.0 - SUN_ANGULAR_RADIUS_RAD.cos());
         let sun_radiance: Vec<f64> = sun_beam.iter().map(|e| e / sun_solid_angle).collect();
@@ -211,6 +213,7 @@ impl Frame {
         let (basis0, basis1, basis2): (Vec<f64>, Vec<f64>, Vec<f64>) = match scene.sky.model {
             SkyModel::Preetham => (daylight.basis.iter().map(|b| b[0]).collect(), daylight.basis.iter().map(|b| b[1]).collect(), daylight.basis.iter().map(|b| b[2]).collect()),
             SkyModel::Uniform => (shape.clone(), vec![0.0; nb], vec![0.0; nb]),
+            SkyModel::None => (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]),
         };
         let f0 = |c: &[f64; 5]| undersea_optics::sky::perez(c, 0.0, sky.sun_zenith_rad);
         let pz = |c: &[f64; 5]| [[c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32], [c[4] as f32, 0.0, 0.0, 0.0]];
@@ -224,7 +227,7 @@ impl Frame {
             sun_dir: v4(sun, SUN_ANGULAR_RADIUS_RAD.cos()),
             sun_dir_water: v4(sun_w, cos_w),
             image: [r.width, r.height, nb as u32, r.march_steps],
-            counts: [tables.header.depth_count, tables.header.phase_count, (t.kind == TerrainKind::Sdf) as u32, (scene.sky.model == SkyModel::Uniform) as u32],
+            counts: [tables.header.depth_count, tables.header.phase_count, (t.kind == TerrainKind::Sdf) as u32, (scene.sky.model != SkyModel::Preetham) as u32],
             tables: [tables.header.depth_step_m, tables.header.max_depth_m, n_w as f32, if surface.wind_mps > 0.0 { surface.patch_m as f32 } else { 0.0 }],
             terrain: [t.depth_m as f32, t.relief_m as f32, t.feature_size_m as f32, t.rock_density as f32],
             terrain2: [t.rock_radius_m as f32, t.seed as f32, scene.sky.radiance as f32, 400.0],

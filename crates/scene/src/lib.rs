@@ -6,6 +6,7 @@
 //! (`water.optics.chl_mg_m3`) and the allowed range.
 
 pub mod albedo;
+pub mod devices;
 pub mod doc;
 pub mod scene;
 

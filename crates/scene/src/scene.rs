@@ -8,6 +8,7 @@ use undersea_optics::settings::WaterOpticsSettings;
 use undersea_validate::{Limit, ValidationError};
 
 use crate::albedo::Albedo;
+use crate::devices::{Housing, Light, SensorSettings, MAX_LIGHTS};
 
 pub const SCHEMA_VERSION: u32 = 1;
 
@@ -22,6 +23,9 @@ pub struct Scene {
     pub terrain: Terrain,
     pub caustics: Caustics,
     pub render: Render,
+    /// Artificial lights (`[[lights]]` tables; none by default).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub lights: Vec<Light>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,6 +70,10 @@ pub struct Camera {
     pub yaw_deg: f64,
     pub pitch_deg: f64,
     pub vfov_deg: f64,
+    /// The housing's port in front of the lens.
+    pub housing: Housing,
+    /// Spectral response, vignetting and noise.
+    pub sensor: SensorSettings,
     /// Optional camera path for `undersea video`: keys at wave times `time_s`
     /// (`[[camera.path]]` tables), Catmull–Rom in position, shortest-way linear in yaw, linear in pitch.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -125,6 +133,8 @@ pub struct Sun {
 pub enum SkyModel {
     Preetham,
     Uniform,
+    /// No daylight at all (night, the deep sea): only artificial lights.
+    None,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -211,6 +221,7 @@ impl Default for Scene {
             terrain: Terrain::default(),
             caustics: Caustics::default(),
             render: Render::default(),
+            lights: Vec::new(),
         }
     }
 }
@@ -219,7 +230,7 @@ impl Default for Camera {
     fn default() -> Self {
         // Under water at 10 m, looking toward the sun (azimuth 0 = +x), 25° up, wide lens:
         // Snell's window at the top, the reef floor at the bottom.
-        Self { position_m: [0.0, -10.0, 0.0], yaw_deg: 0.0, pitch_deg: 25.0, vfov_deg: 90.0, path: Vec::new() }
+        Self { position_m: [0.0, -10.0, 0.0], yaw_deg: 0.0, pitch_deg: 25.0, vfov_deg: 90.0, housing: Housing::default(), sensor: SensorSettings::default(), path: Vec::new() }
     }
 }
 
@@ -315,6 +326,8 @@ impl Scene {
         ANGLE_DEG.check("camera.yaw_deg", c.yaw_deg)?;
         PITCH_DEG.check("camera.pitch_deg", c.pitch_deg)?;
         VFOV_DEG.check("camera.vfov_deg", c.vfov_deg)?;
+        c.housing.validate()?;
+        c.sensor.validate()?;
         for (i, k) in c.path.iter().enumerate() {
             TIME_S.check(&format!("camera.path[{i}].time_s"), k.time_s)?;
             if i > 0 && k.time_s <= c.path[i - 1].time_s {
@@ -363,6 +376,12 @@ impl Scene {
         TEMPORAL_FRAMES.check("render.still_frames", r.still_frames as f64)?;
         VIEWER_SCALE.check("render.viewer_scale", r.viewer_scale)?;
         FORWARD_SCATTER_DEG.check("render.forward_scatter_deg", r.forward_scatter_deg)?;
+        if self.lights.len() > MAX_LIGHTS {
+            return Err(ValidationError::Invalid { field: "lights".into(), message: format!("{} lights: the renderer carries at most {MAX_LIGHTS}", self.lights.len()) });
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            l.validate(&format!("lights[{i}]"))?;
+        }
         Ok(())
     }
 
@@ -389,12 +408,28 @@ pub fn apply_set(root: &mut toml::Table, assignment: &str) -> Result<(), SceneEr
         return Err(SceneError::Set(format!("'{assignment}': the key '{key}' is not a dotted path like sun.zenith_deg")));
     }
     let mut table = root;
-    for p in &parts[..parts.len() - 1] {
+    let mut k = 0;
+    while k < parts.len() - 1 {
+        let p = parts[k];
         let entry = table.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        // `lights.1.luminous_flux_lm`: a number after an array of tables picks one (from 0).
+        let entry = if entry.is_array() {
+            let items = entry.as_array_mut().expect("checked: an array");
+            let i: usize = parts[k + 1].parse().map_err(|_| SceneError::Set(format!("{key}: '{p}' is a list; follow it with an index, as {p}.0")))?;
+            if k + 2 >= parts.len() {
+                return Err(SceneError::Set(format!("{key}: name a key inside {p}.{i}")));
+            }
+            k += 1;
+            let n = items.len();
+            items.get_mut(i).ok_or_else(|| SceneError::Set(format!("{key}: {p} has {n} entries (indices 0 to {})", n.saturating_sub(1))))?
+        } else {
+            entry
+        };
         table = match entry {
             toml::Value::Table(t) => t,
             _ => return Err(SceneError::Set(format!("{key}: '{p}' is a value, not a section"))),
         };
+        k += 1;
     }
     let leaf = parts[parts.len() - 1];
     // A preset and explicit chlorophyll values are exclusive: the later --set wins.
