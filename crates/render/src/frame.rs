@@ -7,6 +7,7 @@ use undersea_optics::colour::SpectralBands;
 use undersea_optics::fresnel;
 use undersea_optics::gpu_tables::{OpticsTables, TableConfig};
 use undersea_optics::sky::{sun_irradiance_w_m2_nm, DaylightBands, PreethamSky, SUN_ANGULAR_RADIUS_RAD};
+use undersea_scene::devices::{LightMount, PortKind};
 use undersea_scene::scene::{SkyModel, SkySpectrum, TerrainKind};
 use undersea_scene::Scene;
 
@@ -58,6 +59,24 @@ pub struct FrameParams {
     /// View-ray march offset of this frame in [0, 1), per-pixel scramble (0 or 1),
     /// shaft fade for steps longer than the slice spacing (1 without temporal accumulation, else 0), unused.
     pub jitter: [f32; 4],
+    /// Port kind (0 none, 1 flat, 2 dome), number of lights, 0, 0.
+    pub devices: [u32; 4],
+    /// Flat port: pinhole-to-glass distance [m] (dome: inner radius); glass thickness [m]; glass ior; 0.
+    pub housing: [f32; 4],
+    /// Dome port: the dome's centre (world, m); 0.
+    pub dome_centre: [f32; 4],
+}
+
+/// One artificial light (WGSL `LightGpu`, a storage buffer of `lights.len()` entries, at least one).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct LightGpu {
+    /// World position [m]; w = cos of the outer cone half-angle (−1 for a point light).
+    pub position: [f32; 4],
+    /// World unit aim; w = cos of the inner cone half-angle.
+    pub axis: [f32; 4],
+    /// Axial radiant intensity per band [W/(sr·nm)] (4 bands per vec4).
+    pub intensity: [[f32; 4]; MAX_BANDS / 4],
 }
 
 /// Per-band constants (WGSL `BandConst`, a storage buffer indexed by band).
@@ -82,6 +101,8 @@ pub struct BandConst {
     pub basis2: f32,
     /// Mean cosine of the refracted sky's unscattered light (same in every band, `SkyCone`).
     pub sky_mean_cos: f32,
+    /// The CIE ȳ weight [nm] (the sky's luminance; xyz_* are the sensor's weights).
+    pub cie_y: f32,
 }
 
 /// CPU-side frame description with the tables it uploads.
@@ -99,6 +120,12 @@ pub struct Frame {
     r_sun: f64,
     /// The particle phase function's backscatter share.
     particle_backscatter: f64,
+    /// This view's lights in world space (uploaded per frame; one zeroed entry when there are none).
+    pub lights: Vec<LightGpu>,
+    /// Per light its band intensities [W/(sr·nm)] (fixed by the scene).
+    light_bands: Vec<Vec<f64>>,
+    /// The image's linear XYZ → the sensor's raw RGB (identity for CIE XYZ).
+    pub xyz_to_raw: [[f64; 3]; 3],
 }
 
 fn normalize(v: [f64; 3]) -> [f64; 3] {
@@ -209,7 +236,8 @@ impl Frame {
             }
         }
         let albedo: Vec<f64> = (0..nb).map(|b| bands.band_average(b, |l| t.albedo.at(l))).collect();
-        let weights = bands.xyz_weights();
+        let cie = bands.xyz_weights();
+        let (weights, xyz_to_raw) = scene.camera.sensor.response.band_weights(&bands);
         let (basis0, basis1, basis2): (Vec<f64>, Vec<f64>, Vec<f64>) = match scene.sky.model {
             SkyModel::Preetham => (daylight.basis.iter().map(|b| b[0]).collect(), daylight.basis.iter().map(|b| b[1]).collect(), daylight.basis.iter().map(|b| b[2]).collect()),
             SkyModel::Uniform => (shape.clone(), vec![0.0; nb], vec![0.0; nb]),
@@ -239,6 +267,9 @@ impl Frame {
             caustics: [0.0, 0.0, surface.patch_m as f32, 0.0],
             caustics_volume: [0.0; 4],
             jitter: [0.0; 4],
+            devices: [scene.camera.housing.port as u32, scene.lights.len() as u32, 0, 0],
+            housing: [0.0; 4],
+            dome_centre: [0.0; 4],
         };
         let band_consts = (0..nb)
             .map(|b| BandConst {
@@ -254,10 +285,12 @@ impl Frame {
                 basis1: basis1[b] as f32,
                 basis2: basis2[b] as f32,
                 sky_mean_cos: sky_cone.mean_cosine as f32,
+                cie_y: cie[b][1] as f32,
             })
             .collect();
         let particle_backscatter = 1.0 - particle.cdf_angle(std::f64::consts::FRAC_PI_2);
-        let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun, particle_backscatter };
+        let light_bands = scene.lights.iter().map(|l| l.emission().band_intensity_w_sr_nm(&bands, l.intensity_cd())).collect();
+        let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun, particle_backscatter, lights: Vec::new(), light_bands, xyz_to_raw };
         frame.set_view(scene);
         Ok(frame)
     }
@@ -273,6 +306,35 @@ impl Frame {
         params.camera_fwd = v4(fwd, if scene.render.multiple_scattering { 1.0 } else { 0.0 });
         params.camera_right = v4(right, undersea_optics::fresnel::diffuse_reflectance(scene.water.ior, 1.0));
         params.camera_up = v4(up, self.particle_backscatter);
+        let h = &cam.housing;
+        let rig = |v: [f64; 3]| -> [f64; 3] { std::array::from_fn(|k| right[k] * v[0] + up[k] * v[1] + fwd[k] * v[2]) };
+        params.housing = match h.port {
+            PortKind::Dome => [h.dome_radius_m as f32, h.glass_thickness_m as f32, h.glass_ior as f32, 0.0],
+            _ => [h.port_distance_m as f32, h.glass_thickness_m as f32, h.glass_ior as f32, 0.0],
+        };
+        let off = rig(h.dome_offset_m);
+        params.dome_centre = v4(std::array::from_fn(|k| cam.position_m[k] + off[k]), 0.0);
+        self.lights = scene.lights.iter().zip(&self.light_bands).map(|(l, ib)| {
+            let [aim, _, _] = camera_basis(l.yaw_deg, l.pitch_deg);
+            let (pos, axis) = match l.mount {
+                LightMount::World => (l.position_m, aim),
+                LightMount::Rig => {
+                    let p = rig(l.position_m);
+                    // The aim relative to the view: its yaw turns toward `right`, its pitch toward `up`.
+                    let (y, pt) = (l.yaw_deg.to_radians(), l.pitch_deg.to_radians());
+                    (std::array::from_fn(|k| cam.position_m[k] + p[k]), normalize(rig([pt.cos() * y.sin(), pt.sin(), pt.cos() * y.cos()])))
+                }
+            };
+            let (ci, co) = l.cone_cos();
+            let mut intensity = [[0.0f32; 4]; MAX_BANDS / 4];
+            for (b, v) in ib.iter().enumerate() {
+                intensity[b / 4][b % 4] = *v as f32;
+            }
+            LightGpu { position: v4(pos, co), axis: v4(axis, ci), intensity }
+        }).collect();
+        if self.lights.is_empty() {
+            self.lights.push(LightGpu::zeroed());
+        }
         let (sun, sun_w, r_sun) = (self.sun, self.sun_w, self.r_sun);
         let cos_w = -sun_w[1];
         let n_w = scene.water.ior;

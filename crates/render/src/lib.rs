@@ -12,6 +12,7 @@
 
 pub mod context;
 pub mod frame;
+pub mod housing;
 pub mod renderer;
 pub mod passes;
 pub mod readback;

@@ -110,6 +110,8 @@ pub struct FrameResources {
     integrals: wgpu::Buffer,
     phase: wgpu::Buffer,
     band_consts: wgpu::Buffer,
+    /// The view's lights (`Frame::lights`), rewritten when the camera moves (rig lights move with it).
+    lights: wgpu::Buffer,
     disp_view: wgpu::TextureView,
     normal_view: wgpu::TextureView,
     gpos: wgpu::TextureView,
@@ -138,6 +140,7 @@ impl FrameResources {
         let integrals = buffer_with(ctx, "optics integrals", bytemuck::cast_slice(&frame.tables.integrals));
         let phase = buffer_with(ctx, "optics phase", bytemuck::cast_slice(&frame.tables.phase));
         let band_consts = buffer_with(ctx, "band constants", bytemuck::cast_slice(&frame.band_consts));
+        let lights = buffer_with(ctx, "lights", bytemuck::cast_slice(&frame.lights));
         let disp_view = ocean_pass.textures.displacement.create_view(&Default::default());
         let normal_view = ocean_pass.textures.normal.create_view(&Default::default());
         let mesh = SurfaceMeshPass::new(ctx, patch.n as u32, w, h)?;
@@ -158,7 +161,7 @@ impl FrameResources {
             view_formats: &[],
         });
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
-        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m: patch.patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, disp_view, normal_view, gpos, gnrm, no_caustics, beam_view };
+        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m: patch.patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, no_caustics, beam_view };
         res.set_view(ctx, scene);
         Ok(res)
     }
@@ -166,6 +169,7 @@ impl FrameResources {
     /// Uploads what depends on the camera and the time only.
     fn set_view(&mut self, ctx: &GpuContext, scene: &Scene) {
         self.frame.set_view(scene);
+        ctx.queue.write_buffer(&self.lights, 0, bytemuck::cast_slice(&self.frame.lights));
         let surface = &scene.water.surface;
         self.ocean_pass.prepare(ctx, scene.render.time_s, surface.choppiness);
         let cam = &scene.camera;
@@ -182,7 +186,7 @@ impl FrameResources {
 
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
     fn inputs<'a>(&'a self, map: &'a wgpu::TextureView, volume: &'a wgpu::TextureView) -> WaterInputs<'a> {
-        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, band_consts: &self.band_consts, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume }
+        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume }
     }
 
     /// Views of the current caustics maps (the 1×1 placeholder when off).

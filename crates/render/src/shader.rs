@@ -9,6 +9,8 @@ const LIBRARY: &[(&str, &str)] = &[
     ("lib/ocean.wgsl", include_str!("shaders/lib/ocean.wgsl")),
     ("lib/caustics.wgsl", include_str!("shaders/lib/caustics.wgsl")),
     ("lib/photon.wgsl", include_str!("shaders/lib/photon.wgsl")),
+    ("lib/housing.wgsl", include_str!("shaders/lib/housing.wgsl")),
+    ("lib/lights.wgsl", include_str!("shaders/lib/lights.wgsl")),
 ];
 
 /// Expands the includes of `source`. Unknown includes are an error naming the file.

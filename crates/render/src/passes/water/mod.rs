@@ -50,6 +50,8 @@ pub struct WaterInputs<'a> {
     pub ocean_displacement: &'a wgpu::TextureView,
     pub ocean_normal: &'a wgpu::TextureView,
     pub band_consts: &'a wgpu::Buffer,
+    /// The lights (`Frame::lights`, at least one entry; `FrameParams::devices[1]` of them are used).
+    pub lights: &'a wgpu::Buffer,
     /// G-buffer of the surface mesh pass.
     pub surface_position: &'a wgpu::TextureView,
     pub surface_normal: &'a wgpu::TextureView,
@@ -85,6 +87,7 @@ impl WaterPass {
                     layout::storage_texture_rgba32f(15),
                     layout::storage_texture_rgba32f(16),
                     layout::storage(17, c, false),
+                    layout::storage(18, c, true),
                 ],
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -187,6 +190,7 @@ impl WaterPass {
                 wgpu::BindGroupEntry { binding: 15, resource: wgpu::BindingResource::TextureView(&geo_view) },
                 wgpu::BindGroupEntry { binding: 16, resource: wgpu::BindingResource::TextureView(&reproject_view) },
                 wgpu::BindGroupEntry { binding: 17, resource: self.formation.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 18, resource: inputs.lights.as_entire_binding() },
             ],
         });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("water"));

@@ -10,6 +10,8 @@
 #include "lib/terrain.wgsl"
 #include "lib/ocean.wgsl"
 #include "lib/caustics.wgsl"
+#include "lib/housing.wgsl"
+#include "lib/lights.wgsl"
 
 const MAX_BANDS: u32 = 32u;
 const PI: f32 = 3.141592653589793;
@@ -38,6 +40,21 @@ struct FrameParams {
     // march offset of this frame, per-pixel scramble (0 or 1), shaft fade for
     // long steps (1: a single frame; 0 under temporal accumulation), unused
     jitter: vec4<f32>,
+    // port kind (0 none, 1 flat, 2 dome), number of lights, 0, 0
+    devices: vec4<u32>,
+    // flat: pinhole-to-glass distance (dome: inner radius), glass thickness, glass ior, 0
+    housing: vec4<f32>,
+    // dome centre (world), 0
+    dome_centre: vec4<f32>,
+}
+
+// An artificial light (frame.rs LightGpu): position (w: cos of the outer
+// half-angle, -1 for a point light), unit aim (w: cos of the inner half-angle),
+// axial radiant intensity per band [W/(sr nm)].
+struct LightGpu {
+    position: vec4<f32>,
+    axis: vec4<f32>,
+    intensity: array<vec4<f32>, 8>,
 }
 
 // Per-band constants of the frame.
@@ -59,6 +76,8 @@ struct BandConst {
     basis2: f32,
     // mean cosine of the refracted sky's unscattered light
     sky_mean_cos: f32,
+    // the CIE y weight [nm] (xyz_* are the sensor's weights)
+    cie_y: f32,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameParams;
@@ -84,6 +103,7 @@ struct BandConst {
 // J the radiance leaving the first object toward the camera (XYZ).
 @group(0) @binding(17) var<storage, read_write> out_formation: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read> bands: array<BandConst>;
+@group(0) @binding(18) var<storage, read> lights: array<LightGpu>;
 // G-buffer of the rasterised surface mesh: world position (w = 1 where hit) and normal.
 @group(0) @binding(10) var surface_position: texture_2d<f32>;
 @group(0) @binding(11) var surface_normal_tex: texture_2d<f32>;
@@ -247,7 +267,7 @@ fn sky_spectrum(dir: vec3<f32>, with_sun: bool) -> array<f32, MAX_BANDS> {
         var norm = 0.0;
         for (var b = 0u; b < nb; b += 1u) {
             l[b] = max(bands[b].basis0 + m1 * bands[b].basis1 + m2 * bands[b].basis2, 0.0);
-            norm += l[b] * bands[b].xyz_y;
+            norm += l[b] * bands[b].cie_y;
         }
         let k = lum / max(683.0 * norm, 1e-20);
         for (var b = 0u; b < nb; b += 1u) {
@@ -349,6 +369,122 @@ fn step_optical_depth(tau0: f32, tau1: f32, sigma_t_mid: f32, z0: f32, z1: f32, 
         return abs(tau1 - tau0) * len / abs(z1 - z0);
     }
     return sigma_t_mid * len;
+}
+
+// ---- artificial lights (docs/rendering.md, "artificial lights") ---------------
+
+// Equiangular samples per light along a view segment.
+const LIGHT_STEPS: u32 = 16u;
+
+fn light_intensity(li: u32, b: u32) -> f32 {
+    return lights[li].intensity[b / 4u][b % 4u];
+}
+
+// 1 if nothing of the terrain lies between x and the light at p (distance r).
+fn light_visibility(x: vec3<f32>, p: vec3<f32>, r: f32) -> f32 {
+    if (terrain.kind == 0u || r < 0.06) {
+        return 1.0;
+    }
+    let t = intersect_terrain(x, (p - x) / r, r - 0.05);
+    return select(1.0, 0.0, t < INF);
+}
+
+// Whether the light is in the water (a rig light carried above the surface lights nothing).
+fn light_in_water(li: u32) -> bool {
+    let p = lights[li].position.xyz;
+    return p.y < surface_height(p.xz);
+}
+
+// Single scattering of light li along o + t d, t in [0, t_end], toward o:
+// ∫ σ_s p(θ) I S(ω) V / r² e^{-τ(o→x) - τ(light→x)} dt over the part inside
+// the cone, with the 1/r² taken exactly by the equiangular substitution and
+// the attenuations those of the view (c − F b_p) from the tables.
+fn light_scatter(o: vec3<f32>, d: vec3<f32>, t_end: f32, li: u32, u: f32) -> array<f32, MAX_BANDS> {
+    var l: array<f32, MAX_BANDS>;
+    let nb = frame.image.z;
+    for (var b = 0u; b < nb; b += 1u) {
+        l[b] = 0.0;
+    }
+    let light = lights[li];
+    let p = light.position.xyz;
+    if (!light_in_water(li)) {
+        return l;
+    }
+    let span = cone_interval(o, d, t_end, p, light.axis.xyz, light.position.w);
+    if (span.y <= span.x) {
+        return l;
+    }
+    let eq = equiangular(o, d, p, span.x, span.y);
+    let dth = (eq.w - eq.z) / f32(LIGHT_STEPS);
+    let z_o = -o.y;
+    let z_p = -p.y;
+    var g_o: array<f32, MAX_BANDS>;
+    var g_p: array<f32, MAX_BANDS>;
+    for (var b = 0u; b < nb; b += 1u) {
+        g_o[b] = integral_at(z_o, b).x;
+        g_p[b] = integral_at(z_p, b).x;
+    }
+    let shift = fract(u + 0.5);
+    for (var k = 0u; k < LIGHT_STEPS; k += 1u) {
+        let t = eq.x + eq.y * tan(eq.z + (f32(k) + shift) * dth);
+        let x = o + d * t;
+        let r = length(x - p);
+        let wl = (x - p) / max(r, 1e-6);
+        let w = spot_profile(dot(wl, light.axis.xyz), light.axis.w, light.position.w) * dth / eq.y;
+        if (w <= 0.0) {
+            continue;
+        }
+        let vis = light_visibility(x, p, r);
+        if (vis <= 0.0) {
+            continue;
+        }
+        let ph = phase_lookup(dot(wl, -d));
+        let z_x = -x.y;
+        for (var b = 0u; b < nb; b += 1u) {
+            let io = iop_at(z_x, b);
+            let g_x = integral_at(z_x, b).x;
+            let sig = sigma_t_view(io);
+            let tau = step_optical_depth(g_o[b], g_x, sig, z_o, z_x, t) + step_optical_depth(g_p[b], g_x, sig, z_p, z_x, r);
+            let phase = io.w * ph.y + (1.0 - io.w) * ph.x;
+            l[b] += w * vis * io.y * phase * light_intensity(li, b) * exp(-tau);
+        }
+    }
+    return l;
+}
+
+// Irradiance of the floor point q (normal n) from every light: I S cos / r² e^{-τ} V.
+fn light_irradiance(q: vec3<f32>, n: vec3<f32>) -> array<f32, MAX_BANDS> {
+    var e: array<f32, MAX_BANDS>;
+    let nb = frame.image.z;
+    for (var b = 0u; b < nb; b += 1u) {
+        e[b] = 0.0;
+    }
+    for (var li = 0u; li < frame.devices.y; li += 1u) {
+        let light = lights[li];
+        let p = light.position.xyz;
+        let v = p - q;
+        let r = length(v);
+        let l = v / max(r, 1e-6);
+        let cos_n = dot(n, l);
+        if (cos_n <= 0.0 || !light_in_water(li)) {
+            continue;
+        }
+        let w = spot_profile(dot(-l, light.axis.xyz), light.axis.w, light.position.w) * cos_n / max(r * r, 1e-6);
+        if (w <= 0.0) {
+            continue;
+        }
+        let vis = light_visibility(q + n * 0.02, p, r);
+        if (vis <= 0.0) {
+            continue;
+        }
+        let z_q = -q.y;
+        let z_p = -p.y;
+        for (var b = 0u; b < nb; b += 1u) {
+            let tau = step_optical_depth(integral_at(z_p, b).x, integral_at(z_q, b).x, sigma_t_view(iop_at(0.5 * (z_p + z_q), b)), z_p, z_q, r);
+            e[b] += w * vis * light_intensity(li, b) * exp(-tau);
+        }
+    }
+    return e;
 }
 
 // Radiance reaching o along -d from the water between o and distance t_end
@@ -458,6 +594,12 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             seg.transmittance[b] *= e;
         }
     }
+    for (var li = 0u; li < frame.devices.y; li += 1u) {
+        let ls = light_scatter(o, d, t_end, li, u);
+        for (var b = 0u; b < nb; b += 1u) {
+            seg.radiance[b] += ls[b];
+        }
+    }
     if (hit_floor) {
         let p = o + d * t_end;
         // Distance from the camera along the whole path (for the pixel footprint).
@@ -477,6 +619,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         seg.floor_t = footprint_t;
         let z = -p.y;
         let l_sun = -frame.sun_dir_water.xyz;
+        let e_lights = light_irradiance(p, n);
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
             let rho = bands[b].albedo * mix(1.0, 0.45, rock);
@@ -489,7 +632,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             let e_sky = bands[b].ed_sky_below * att * 0.5 * (1.0 + n.y);
             let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
             seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
-            seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky);
+            seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky + e_lights[b]);
             seg.radiance[b] += seg.transmittance[b] * seg.floor_radiance[b];
         }
     }
@@ -542,11 +685,38 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     let aspect = f32(w) / f32(h);
     let ndc = vec2<f32>((f32(gid.x) + 0.5) / f32(w) * 2.0 - 1.0, 1.0 - (f32(gid.y) + 0.5) / f32(h) * 2.0);
     let tan_half = frame.camera_pos.w;
-    let d = normalize(frame.camera_fwd.xyz + ndc.x * tan_half * aspect * frame.camera_right.xyz + ndc.y * tan_half * frame.camera_up.xyz);
+    var d = normalize(frame.camera_fwd.xyz + ndc.x * tan_half * aspect * frame.camera_right.xyz + ndc.y * tan_half * frame.camera_up.xyz);
     // Each pixel's ray starts on the lens (the near plane, NEAR_M ahead of the
     // pinhole), and is above or below the water by where it starts there: a
     // camera whose lens the waterline crosses sees the split per pixel.
-    let o = frame.camera_pos.xyz + d * (NEAR_M / dot(d, frame.camera_fwd.xyz));
+    var o = frame.camera_pos.xyz + d * (NEAR_M / dot(d, frame.camera_fwd.xyz));
+    // In a housing the ray leaves the pinhole in air and starts outside the port's glass.
+    let port = frame.devices.x;
+    let pix0 = vec2<i32>(i32(gid.x), i32(gid.y));
+    if (port != 0u) {
+        let c = frame.camera_pos.xyz;
+        let n_out = select(1.0, n_w, c.y < surface_height(c.xz));
+        var pr: PortRay;
+        if (port == 1u) {
+            pr = flat_port(c, d, frame.camera_fwd.xyz, frame.housing.x, frame.housing.y, frame.housing.z, n_out);
+        } else {
+            pr = dome_port(c, d, frame.dome_centre.xyz, frame.housing.x, frame.housing.y, frame.housing.z, n_out);
+        }
+        if (!pr.ok) {
+            // Totally reflected inside the glass: no light from outside reaches this pixel.
+            let fi0 = (gid.y * w + gid.x) * 3u;
+            out_formation[fi0] = vec4<f32>(0.0);
+            out_formation[fi0 + 1u] = vec4<f32>(0.0);
+            out_formation[fi0 + 2u] = vec4<f32>(0.0);
+            textureStore(out_xyz, pix0, vec4<f32>(0.0, 0.0, 0.0, 1.0));
+            textureStore(out_floor_sun, pix0, vec4<f32>(0.0, 0.0, 0.0, 1.0));
+            textureStore(out_floor_geometry, pix0, vec4<f32>(0.0));
+            textureStore(out_reproject, pix0, vec4<f32>(d, 0.0));
+            return;
+        }
+        o = pr.origin;
+        d = pr.dir;
+    }
     var radiance: array<f32, MAX_BANDS>;
     var under = o.y < surface_height(o.xz);
     // The primary ray meets the surface where the rasterised mesh says; where the
@@ -555,7 +725,8 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     let g = textureLoad(surface_position, vec2<i32>(i32(gid.x), i32(gid.y)), 0);
     var ts = INF;
     var mesh_normal = vec3<f32>(0.0);
-    if (frame.tables.w > 0.0 && g.w > 0.5 && dot(g.xyz - o, d) > 0.0) {
+    // (The mesh was rasterised from the pinhole: a port's rays do not use it.)
+    if (frame.tables.w > 0.0 && port == 0u && g.w > 0.5 && dot(g.xyz - o, d) > 0.0) {
         ts = dot(g.xyz - o, d);
         mesh_normal = textureLoad(surface_normal_tex, vec2<i32>(i32(gid.x), i32(gid.y)), 0).xyz;
         // Near the waterline the first surface crossing decides the side: a ray

@@ -1,0 +1,150 @@
+//! Artificial lights and camera housings on the software Vulkan device:
+//! a light's 1/r² · e^(−τ) on a flat floor against the analytic irradiance,
+//! backscatter growing with turbidity and with light–camera proximity, a
+//! spot's cone on the floor at its stated angle, and every pixel's ray through
+//! flat and dome ports against the CPU ray trace (undersea_render::housing).
+
+mod common;
+use common::context;
+use undersea_render::frame::Frame;
+use undersea_render::housing::camera_ray;
+use undersea_render::renderer::RenderSession;
+use undersea_scene::{load_scene, Scene};
+
+fn scene(sets: &[&str]) -> Scene {
+    load_scene(None, &sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
+}
+
+/// The world points seen first (w = 1 where a point was seen) and the image
+/// formation [T, B, J] per pixel of one still.
+fn render(s: &Scene) -> Option<(Vec<[f32; 4]>, Vec<[[f32; 4]; 3]>)> {
+    let ctx = context()?;
+    let mut session = RenderSession::new(ctx, s).unwrap();
+    session.render_still().unwrap();
+    Some((session.read_world_points().unwrap(), session.read_image_formation().unwrap()))
+}
+
+const DARK_FLAT: [&str; 6] = ["sky.model=none", "water.surface.wind_mps=0", "terrain.kind=flat", "caustics.surface=false", "caustics.volume=false", "terrain.albedo=0.5"];
+
+fn with(base: &[&str], more: &[&str]) -> Scene {
+    scene(&base.iter().chain(more).copied().collect::<Vec<_>>())
+}
+
+#[test]
+fn a_light_falls_off_as_inverse_square_times_transmittance_on_a_flat_floor() {
+    let s = with(&DARK_FLAT, &[
+        "terrain.depth_m=10", "camera.position_m=[0,-2,0]", "camera.pitch_deg=-90", "camera.vfov_deg=100",
+        "water.optics.chl_mg_m3=0.5", "render.width=24", "render.height=24",
+        "lights=[{kind=\"point\", mount=\"world\", position_m=[1.5,-5,0.5], luminous_flux_lm=2000, spectrum=\"blackbody\", temperature_k=4000}]",
+    ]);
+    let Some((points, formation)) = render(&s) else { return };
+    let frame = Frame::new(&s, 8192).unwrap();
+    let light = frame.lights[0];
+    let p = [light.position[0] as f64, light.position[1] as f64, light.position[2] as f64];
+    let forward = frame.params.zenith2[3] as f64;
+    let nb = frame.bands.count();
+    let (mut worst, mut sum, mut n, mut r_range) = (0.0f64, 0.0, 0, (f64::MAX, 0.0f64));
+    for (pt, f) in points.iter().zip(&formation) {
+        assert_eq!(pt[3], 1.0, "every pixel sees the floor");
+        let q = [pt[0] as f64, pt[1] as f64, pt[2] as f64];
+        assert!((q[1] + 10.0).abs() < 1e-3);
+        let v = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+        let r = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let cos = v[1] / r;
+        r_range = (r_range.0.min(r), r_range.1.max(r));
+        // Homogeneous water: the light's path attenuates by e^{−(c − F b_p) r}.
+        let mut y = 0.0;
+        for b in 0..nb {
+            let io = frame.tables.iop_at(b, 7.5);
+            let sigma = io.sigma_t_per_m as f64 - forward * io.sigma_s_per_m as f64 * (1.0 - io.water_scattering_fraction as f64);
+            let i_b = light.intensity[b / 4][b % 4] as f64;
+            let e = i_b * cos / (r * r) * (-sigma * r).exp();
+            y += frame.band_consts[b].albedo as f64 / std::f64::consts::PI * e * frame.band_consts[b].xyz_y as f64;
+        }
+        let got = f[2][1] as f64;
+        let rel = (got - y).abs() / y;
+        worst = worst.max(rel);
+        sum += rel;
+        n += 1;
+    }
+    eprintln!("floor radiance vs I cos/r^2 e^-tau rho/pi over r = {:.2}..{:.2} m: mean {:.2e}, worst {:.2e}", r_range.0, r_range.1, sum / n as f64, worst);
+    assert!(r_range.1 > 2.0 * r_range.0, "the test spans distances");
+    let mean = sum / n as f64;
+    assert!(mean < 0.01 && worst < 0.05, "mean {mean} worst {worst}");
+}
+
+fn mean_backscatter_y(extra: &[&str]) -> Option<f64> {
+    let s = with(&DARK_FLAT, &[&["terrain.depth_m=60", "camera.position_m=[0,-10,0]", "camera.pitch_deg=0", "camera.vfov_deg=60", "render.width=24", "render.height=16"], extra].concat());
+    let (_, formation) = render(&s)?;
+    Some(formation.iter().map(|f| f[1][1] as f64).sum::<f64>() / formation.len() as f64)
+}
+
+#[test]
+fn backscatter_grows_with_turbidity_and_with_light_camera_proximity() {
+    let spot = |x: f64| format!("lights=[{{kind=\"spot\", mount=\"rig\", position_m=[{x},0,0], inner_cone_deg=20, outer_cone_deg=30, luminous_flux_lm=3000, spectrum=\"led-b3\"}}]");
+    let Some(none) = mean_backscatter_y(&["water.optics.chl_mg_m3=0.5", "lights=[]"]) else { return };
+    assert_eq!(none, 0.0, "without daylight and lights the water is black");
+    let by_chl: Vec<f64> = [0.05, 0.5, 3.0].iter().map(|c| mean_backscatter_y(&[&format!("water.optics.chl_mg_m3={c}"), &spot(0.3)]).unwrap()).collect();
+    let by_offset: Vec<f64> = [0.1, 0.5, 1.5].iter().map(|x| mean_backscatter_y(&["water.optics.chl_mg_m3=0.5", &spot(*x)]).unwrap()).collect();
+    eprintln!("backscatter Y by chl 0.05/0.5/3: {by_chl:?}; by light offset 0.1/0.5/1.5 m: {by_offset:?}");
+    assert!(by_chl[0] > 0.0 && by_chl.windows(2).all(|w| w[1] > 1.3 * w[0]), "{by_chl:?}");
+    assert!(by_offset.windows(2).all(|w| w[1] < 0.9 * w[0]), "{by_offset:?}");
+}
+
+#[test]
+fn a_spot_lights_the_floor_within_its_cone() {
+    // Straight down from 3.5 m above the floor, a hard-edged spot (19.5°–20.5°).
+    let s = with(&DARK_FLAT, &[
+        "terrain.depth_m=6", "camera.position_m=[0,-2,0]", "camera.pitch_deg=-90", "camera.vfov_deg=70",
+        "water.optics.chl_mg_m3=0.2", "render.width=64", "render.height=64",
+        "lights=[{kind=\"spot\", mount=\"world\", position_m=[0.3,-2.5,0.2], pitch_deg=-90, inner_cone_deg=19.5, outer_cone_deg=20.5, luminous_flux_lm=2000}]",
+    ]);
+    let Some((points, formation)) = render(&s) else { return };
+    let p = [0.3f64, -2.5, 0.2];
+    let (mut lit_max, mut dark_min) = (0.0f64, 90.0f64);
+    let peak = formation.iter().map(|f| f[2][1]).fold(0.0f32, f32::max);
+    for (pt, f) in points.iter().zip(&formation) {
+        let v = [pt[0] as f64 - p[0], pt[1] as f64 - p[1], pt[2] as f64 - p[2]];
+        let angle = (-v[1] / (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).acos().to_degrees();
+        if f[2][1] > 1e-4 * peak {
+            lit_max = lit_max.max(angle);
+        } else {
+            dark_min = dark_min.min(angle);
+        }
+    }
+    eprintln!("floor lit up to {lit_max:.2} deg from the axis, dark from {dark_min:.2} deg (outer cone 20.5)");
+    assert!(lit_max <= 20.5 + 0.05 && lit_max > 19.5, "{lit_max}");
+    assert!(dark_min >= 20.5 - 0.6 && dark_min < 22.0, "{dark_min}");
+}
+
+fn port_points_match_the_cpu_ray_trace(housing: &[&str], label: &str) {
+    let base = ["sky.model=uniform", "water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=8", "camera.position_m=[0.2,-3,0.1]", "camera.pitch_deg=-70", "camera.yaw_deg=30", "camera.vfov_deg=80", "render.width=20", "render.height=14"];
+    let s = with(&base, housing);
+    let Some((points, _)) = render(&s) else { return };
+    let bare = with(&base, &[]);
+    let (w, h) = (s.render.width, s.render.height);
+    let (mut worst, mut moved) = (0.0f64, 0.0f64);
+    for y in 0..h {
+        for x in 0..w {
+            let got = points[(y * w + x) as usize];
+            let ray = camera_ray(&s, x as f64, y as f64, s.water.ior).expect("no total reflection here");
+            let t = (-8.0 - ray.origin_m[1]) / ray.dir[1];
+            let want: [f64; 3] = std::array::from_fn(|k| ray.origin_m[k] + ray.dir[k] * t);
+            let pin = camera_ray(&bare, x as f64, y as f64, 1.0).unwrap();
+            let tp = (-8.0 - pin.origin_m[1]) / pin.dir[1];
+            let err = (0..3).map(|k| (got[k] as f64 - want[k]).powi(2)).sum::<f64>().sqrt();
+            let shift = (0..3).map(|k| (pin.origin_m[k] + pin.dir[k] * tp - want[k]).powi(2)).sum::<f64>().sqrt();
+            worst = worst.max(err);
+            moved = moved.max(shift);
+        }
+    }
+    eprintln!("{label}: GPU floor points vs the CPU trace through the port: worst {worst:.2e} m; the port moves them up to {moved:.2} m from the bare pinhole's");
+    assert!(worst < 1e-3, "{label}: {worst}");
+    assert!(moved > 0.1, "{label}: the port must change the view ({moved})");
+}
+
+#[test]
+fn flat_and_dome_ports_refract_as_the_cpu_ray_trace() {
+    port_points_match_the_cpu_ray_trace(&["camera.housing.port=\"flat\"", "camera.housing.port_distance_m=0.03", "camera.housing.glass_thickness_m=0.012"], "flat port");
+    port_points_match_the_cpu_ray_trace(&["camera.housing.port=\"dome\"", "camera.housing.dome_radius_m=0.06", "camera.housing.glass_thickness_m=0.008", "camera.housing.dome_offset_m=[0.01,0,0.02]"], "decentred dome");
+}
