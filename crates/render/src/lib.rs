@@ -16,6 +16,7 @@ pub mod housing;
 pub mod renderer;
 pub mod passes;
 pub mod readback;
+pub mod sensor;
 pub mod shader;
 pub mod terrain;
 pub mod timing;

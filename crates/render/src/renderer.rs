@@ -218,7 +218,8 @@ pub struct RenderSession {
 /// `scene` without what [`RenderSession::set_scene`] updates in place.
 fn structure(scene: &Scene) -> Scene {
     let mut s = scene.clone();
-    s.camera = Default::default();
+    // The camera moves in place, but its sensor's spectral response is in the band constants.
+    s.camera = undersea_scene::scene::Camera { sensor: undersea_scene::devices::SensorSettings { response: scene.camera.sensor.response, ..Default::default() }, ..Default::default() };
     s.render.time_s = 0.0;
     s.render.exposure_ev = 0.0;
     s
@@ -365,6 +366,9 @@ impl RenderSession {
     fn read(&self, pass_ms: Vec<(&'static str, f64)>) -> Result<RenderOutput, GpuError> {
         let texels = crate::readback::read_rgba32f_texture(&self.ctx, self.temporal.output())?;
         let (w, h) = (self.scene.render.width, self.scene.render.height);
-        Ok(RenderOutput { width: w, height: h, xyz: texels.iter().map(|t| [t[0], t[1], t[2]]).collect(), pass_ms })
+        let mut xyz: Vec<[f32; 3]> = texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
+        // The sensor's vignetting and noise (camera.sensor; nothing by default).
+        crate::sensor::apply(&self.scene, &self.res.frame.xyz_to_raw, &mut xyz);
+        Ok(RenderOutput { width: w, height: h, xyz, pass_ms })
     }
 }

@@ -169,8 +169,16 @@ struct Sidecar<'a> {
     /// columns right, down, forward (OpenCV camera axes).
     position_m: [f64; 3],
     rotation_camera_to_world: [[f64; 3]; 3],
-    /// Distance of the lens (near plane) from the pinhole [m]: rays start there.
+    /// Distance of the lens (near plane) from the pinhole [m]: rays start there
+    /// (without a port; with `scene.camera.housing.port` "flat" or "dome" the
+    /// intrinsics are those of the pinhole in the housing's air, and each ray
+    /// refracts through the port's glass: `undersea_render::housing::camera_ray`).
     near_m: f64,
+    /// The camera's housing port ("none", "flat", "dome"; parameters in scene.camera.housing).
+    port: undersea_scene::devices::PortKind,
+    /// The matrix from the image's XYZ channels to the sensor's raw RGB
+    /// (identity for "cie-xyz"; scene.camera.sensor.response).
+    xyz_to_raw: [[f64; 3]; 3],
     channels: Vec<ChannelDoc>,
     segmentation_ids: [(&'static str, f32); 5],
     scene: &'a Scene,
@@ -218,6 +226,11 @@ pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]
         position_m: scene.camera.position_m,
         rotation_camera_to_world: std::array::from_fn(|r| [right[r], down[r], fwd[r]]),
         near_m: undersea_reference::tracer::NEAR_M,
+        port: scene.camera.housing.port,
+        xyz_to_raw: {
+            let bands = scene.water.optics.bands().map_err(|e| CliError::Usage(format!("water.optics.{}", e)))?;
+            scene.camera.sensor.response.band_weights(&bands).1
+        },
         channels,
         segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK)],
         scene,

@@ -11,7 +11,9 @@ use undersea_scene::Scene;
 fn choices(path: &str) -> Option<Vec<&'static str>> {
     match path {
         "water.optics.preset" => Some(undersea_optics::presets::PRESETS.iter().map(|p| p.name).collect()),
-        "sky.model" => Some(vec!["preetham", "uniform"]),
+        "sky.model" => Some(vec!["preetham", "uniform", "none"]),
+        "camera.housing.port" => Some(vec!["none", "flat", "dome"]),
+        "camera.sensor.response" => Some(vec!["cie-xyz", "canon-5d-mark-ii", "nikon-d5100", "point-grey-grasshopper2"]),
         "sky.spectrum" => Some(vec!["d65", "flat"]),
         "terrain.kind" => Some(vec!["flat", "sdf"]),
         "water.optics.phytoplankton" => Some(vec!["morel", "bricaud"]),
