@@ -20,6 +20,7 @@ use crate::context::{GpuContext, GpuError};
 use crate::frame::Frame;
 use crate::passes::caustics::{BeamView, CausticsPass};
 use crate::passes::caustics_denoise::DenoisePass;
+use crate::passes::forward_blur::{BlurSetup, ForwardBlurPass};
 use crate::passes::ocean_fft::OceanFftPass;
 use crate::passes::surface_mesh::{clip_from_world, SurfaceMeshPass};
 use crate::passes::temporal::{blend_weight, march_offset, TemporalPass};
@@ -210,9 +211,16 @@ pub struct RenderSession {
     water: WaterPass,
     denoise: DenoisePass,
     temporal: TemporalPass,
+    /// The forward-scatter blur and its constants (`render.forward_scatter_blur`).
+    blur: Option<(ForwardBlurPass, BlurSetup)>,
     /// Frames in the history, and the camera of the last one.
     frames: u32,
     prev_clip: [[f32; 4]; 4],
+}
+
+/// The angle of the central pixel [rad] (2 tan(vfov/2) / height).
+fn pixel_angle_rad(scene: &Scene) -> f64 {
+    2.0 * (scene.camera.vfov_deg.to_radians() / 2.0).tan() / scene.render.height as f64
 }
 
 /// `scene` without what [`RenderSession::set_scene`] updates in place.
@@ -232,7 +240,15 @@ impl RenderSession {
         let water = WaterPass::new(&ctx, w, h)?;
         let denoise = DenoisePass::new(&ctx, w, h)?;
         let temporal = TemporalPass::new(&ctx, w, h)?;
-        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, temporal, frames: 0, prev_clip: [[0.0; 4]; 4] })
+        let blur = if scene.render.forward_scatter_blur {
+            let particle = scene.water.optics.particle_phase().map_err(|e| GpuError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
+            let theta2 = crate::passes::forward_blur::forward_mean_square_angle(&particle, scene.render.forward_scatter_deg.to_radians());
+            let setup = BlurSetup { theta2_over_6: theta2 / 6.0, pixel_angle_rad: pixel_angle_rad(scene), max_radius_px: crate::passes::forward_blur::MAX_RADIUS_PX };
+            Some((ForwardBlurPass::new(&ctx, w, h)?, setup))
+        } else {
+            None
+        };
+        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, temporal, blur, frames: 0, prev_clip: [[0.0; 4]; 4] })
     }
 
     pub fn scene(&self) -> &Scene {
@@ -251,6 +267,9 @@ impl RenderSession {
             return Ok(());
         }
         self.res.set_view(&self.ctx, scene);
+        if let Some((_, s)) = &mut self.blur {
+            s.pixel_angle_rad = pixel_angle_rad(scene);
+        }
         self.scene = scene.clone();
         Ok(())
     }
@@ -302,6 +321,9 @@ impl RenderSession {
         self.water.prepare(&ctx, &res.frame);
         self.denoise.prepare(&ctx, &self.scene);
         self.temporal.prepare(&ctx, alpha, self.prev_clip);
+        if let Some((b, s)) = &self.blur {
+            b.prepare(&ctx, s);
+        }
         ctx.checked("frame", || {
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
             res.ocean_pass.encode(&mut enc, Some(&mut timer));
@@ -313,6 +335,9 @@ impl RenderSession {
             self.water.encode(&ctx, &mut enc, &res.inputs(&map, &volume), Some(&mut timer));
             self.denoise.encode(&ctx, &mut enc, &self.water, Some(&mut timer));
             self.temporal.encode(&ctx, &mut enc, self.denoise.output(), &self.water.reproject, Some(&mut timer));
+            if let Some((b, _)) = &self.blur {
+                b.encode(&ctx, &mut enc, self.temporal.output(), &self.water.formation, Some(&mut timer));
+            }
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
         })?;
@@ -343,7 +368,10 @@ impl RenderSession {
 
     /// The newest accumulated XYZ image (`Rgba32Float`, render.width × render.height).
     pub fn output(&self) -> &wgpu::Texture {
-        self.temporal.output()
+        match &self.blur {
+            Some((b, _)) => &b.output,
+            None => self.temporal.output(),
+        }
     }
 
     /// One frame of a running view (history `render.temporal_frames`) and its XYZ image.
@@ -364,7 +392,7 @@ impl RenderSession {
     }
 
     fn read(&self, pass_ms: Vec<(&'static str, f64)>) -> Result<RenderOutput, GpuError> {
-        let texels = crate::readback::read_rgba32f_texture(&self.ctx, self.temporal.output())?;
+        let texels = crate::readback::read_rgba32f_texture(&self.ctx, self.output())?;
         let (w, h) = (self.scene.render.width, self.scene.render.height);
         let mut xyz: Vec<[f32; 3]> = texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
         // The sensor's vignetting and noise (camera.sensor; nothing by default).

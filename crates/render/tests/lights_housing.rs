@@ -148,3 +148,65 @@ fn flat_and_dome_ports_refract_as_the_cpu_ray_trace() {
     port_points_match_the_cpu_ray_trace(&["camera.housing.port=\"flat\"", "camera.housing.port_distance_m=0.03", "camera.housing.glass_thickness_m=0.012"], "flat port");
     port_points_match_the_cpu_ray_trace(&["camera.housing.port=\"dome\"", "camera.housing.dome_radius_m=0.06", "camera.housing.glass_thickness_m=0.008", "camera.housing.dome_offset_m=[0.01,0,0.02]"], "decentred dome");
 }
+
+#[test]
+fn light_scattering_along_a_ray_matches_brute_force_quadrature() {
+    // The equiangular 16-sample integral of the water pass against a
+    // 400 000-step midpoint rule of the same single-scattering integral, with
+    // the optics crate's phase functions (not the GPU's table), in homogeneous
+    // water without daylight. A point light beside the camera and a spot that
+    // the view rays enter and leave.
+    use undersea_optics::phase::einstein_smoluchowski;
+    let lights = [
+        "lights=[{kind=\"point\", mount=\"rig\", position_m=[0.4,0.1,0.3], luminous_flux_lm=1000, spectrum=\"led-b2\"}]",
+        "lights=[{kind=\"spot\", mount=\"rig\", position_m=[-0.5,0.2,0], yaw_deg=25, pitch_deg=-5, inner_cone_deg=10, outer_cone_deg=15, luminous_flux_lm=1000, spectrum=\"led-b5\"}]",
+    ];
+    for light in lights {
+        let s = with(&DARK_FLAT, &["terrain.depth_m=60", "camera.position_m=[0,-10,0]", "camera.pitch_deg=0", "camera.vfov_deg=60", "water.optics.chl_mg_m3=1", "render.width=16", "render.height=9", light]);
+        let Some((_, formation)) = render(&s) else { return };
+        let frame = Frame::new(&s, 8192).unwrap();
+        let lg = frame.lights[0];
+        let p = [lg.position[0] as f64, lg.position[1] as f64, lg.position[2] as f64];
+        let axis = [lg.axis[0] as f64, lg.axis[1] as f64, lg.axis[2] as f64];
+        let (cos_inner, cos_outer) = (lg.axis[3] as f64, lg.position[3] as f64);
+        let particle = s.water.optics.particle_phase().unwrap();
+        let forward = frame.params.zenith2[3] as f64;
+        let nb = frame.bands.count();
+        let [fwd, _, _] = undersea_render::frame::camera_basis(0.0, 0.0);
+        let mut worst = 0.0f64;
+        for (x, y) in [(1u32, 4u32), (5, 2), (8, 4), (11, 6), (14, 4)] {
+            let d = undersea_render::housing::pinhole_dir(&s, x as f64, y as f64);
+            let lens = 0.05 / (d[0] * fwd[0] + d[1] * fwd[1] + d[2] * fwd[2]);
+            let o: [f64; 3] = std::array::from_fn(|k| s.camera.position_m[k] + d[k] * lens);
+            let io: Vec<_> = (0..nb).map(|b| frame.tables.iop_at(b, 10.0)).collect();
+            let (n, t_max) = (400_000usize, 400.0f64);
+            let h = t_max / n as f64;
+            let mut y_sum = 0.0;
+            for i in 0..n {
+                let t = (i as f64 + 0.5) * h;
+                let xw: [f64; 3] = std::array::from_fn(|k| o[k] + d[k] * t);
+                let v: [f64; 3] = std::array::from_fn(|k| xw[k] - p[k]);
+                let r = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                let wl = v.map(|c| c / r);
+                let prof = undersea_optics::lights::spot_profile(wl[0] * axis[0] + wl[1] * axis[1] + wl[2] * axis[2], cos_inner, cos_outer);
+                if prof <= 0.0 {
+                    continue;
+                }
+                let mu = -(wl[0] * d[0] + wl[1] * d[1] + wl[2] * d[2]);
+                let (pp, pw) = (particle.eval(mu), einstein_smoluchowski(mu));
+                for b in 0..nb {
+                    let (sa, ss, wf) = (io[b].sigma_a_per_m as f64, io[b].sigma_s_per_m as f64, io[b].water_scattering_fraction as f64);
+                    let sigma = sa + ss - forward * ss * (1.0 - wf);
+                    let phase = wf * pw + (1.0 - wf) * pp;
+                    let i_b = lg.intensity[b / 4][b % 4] as f64;
+                    y_sum += h * ss * phase * i_b * prof / (r * r) * (-sigma * (t + r)).exp() * frame.band_consts[b].xyz_y as f64;
+                }
+            }
+            let got = formation[(y * s.render.width + x) as usize][1][1] as f64;
+            let rel = (got - y_sum).abs() / y_sum.max(1e-30);
+            eprintln!("pixel ({x},{y}): GPU {got:.4e}, quadrature {y_sum:.4e}, {:+.2}%", 100.0 * (got - y_sum) / y_sum);
+            worst = worst.max(rel);
+        }
+        assert!(worst < 0.03, "{light}: worst {worst}");
+    }
+}

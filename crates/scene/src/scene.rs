@@ -208,6 +208,10 @@ pub struct Render {
     /// The multiple-scattering (diffuse light) term of the view-ray march; off
     /// leaves single scattering alone (for validation against the reference).
     pub multiple_scattering: bool,
+    /// Spread the forward-scattered share of each pixel's direct signal (the
+    /// particle scattering within `forward_scatter_deg`) by its small-angle
+    /// blur (Jaffe–McGlamery's forward component); off by default.
+    pub forward_scatter_blur: bool,
 }
 
 impl Default for Scene {
@@ -264,7 +268,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true }
+        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true, forward_scatter_blur: false }
     }
 }
 

@@ -2,6 +2,7 @@
 pub mod caustics;
 pub mod caustics_denoise;
 pub mod display;
+pub mod forward_blur;
 pub mod layout;
 pub mod ocean_fft;
 pub mod surface_mesh;

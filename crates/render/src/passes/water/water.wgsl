@@ -230,6 +230,19 @@ fn integral_at(depth_m: f32, b: u32) -> vec2<f32> {
     return mix(view_integral(integrals[s.i0 * nb + b]), view_integral(integrals[s.i1 * nb + b]), s.f);
 }
 
+// Particle scattering depth int_0^z b_p (the tables' w), linear continuation below the table.
+fn particle_integral_at(depth_m: f32, b: u32) -> f32 {
+    let nb = frame.image.z;
+    let n = frame.counts.x;
+    let zmax = frame.tables.y;
+    if (depth_m > zmax) {
+        let io = iops[(n - 1u) * nb + b];
+        return integrals[(n - 1u) * nb + b].w + io.y * (1.0 - io.w) * (depth_m - zmax);
+    }
+    let s = depth_sample(depth_m);
+    return mix(integrals[s.i0 * nb + b].w, integrals[s.i1 * nb + b].w, s.f);
+}
+
 fn phase_lookup(cos_theta: f32) -> vec4<f32> {
     let n = frame.counts.y;
     let theta = acos(clamp(cos_theta, -1.0, 1.0));
@@ -501,6 +514,8 @@ struct Segment {
     floor_t: f32,
     // The floor's radiance toward o before the segment's transmittance (0: no floor).
     floor_radiance: array<f32, MAX_BANDS>,
+    // Length of the segment [m].
+    length: f32,
 }
 
 // The march has `steps` steps of dt = t_end / steps whose boundaries are
@@ -513,6 +528,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     seg.floor_c = 1.0;
     seg.floor_n = vec3<f32>(0.0);
     seg.floor_t = 0.0;
+    seg.length = t_end;
     let nb = frame.image.z;
     for (var b = 0u; b < nb; b += 1u) {
         seg.radiance[b] = 0.0;
@@ -831,7 +847,10 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     var form_t: array<f32, MAX_BANDS>;
     var form_b: array<f32, MAX_BANDS>;
     var form_j: array<f32, MAX_BANDS>;
+    // Forward-scattering optical depth F int b_p of the primary segment (for the forward-scatter blur).
+    var form_fwd: array<f32, MAX_BANDS>;
     for (var b = 0u; b < nb; b += 1u) {
+        form_fwd[b] = 0.0;
         form_t[b] = 1.0;
         form_b[b] = 0.0;
         form_j[b] = 0.0;
@@ -842,7 +861,11 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
             aux_sun = vec4<f32>(job_weight[0] * seg.floor_sun_xyz, seg.floor_c);
             aux_geo = vec4<f32>(seg.floor_n, seg.floor_t);
             if (under) {
+                let z0 = -job_o[0].y;
+                let z1 = -(job_o[0].y + job_d[0].y * seg.length);
                 for (var b = 0u; b < nb; b += 1u) {
+                    let io_m = iop_at(0.5 * (z0 + z1), b);
+                    form_fwd[b] = frame.zenith2.w * step_optical_depth(particle_integral_at(z0, b), particle_integral_at(z1, b), io_m.y * (1.0 - io_m.w), z0, z1, seg.length);
                     form_t[b] = seg.transmittance[b];
                     form_b[b] = seg.radiance[b] - seg.transmittance[b] * seg.floor_radiance[b];
                     form_j[b] = seg.floor_radiance[b];
@@ -882,7 +905,13 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     var j_xyz = vec3<f32>(0.0);
     var t_flat = vec3<f32>(0.0);
     var w_xyz = vec3<f32>(0.0);
+    // The forward depth weighted by the direct signal's luminance J T.
+    var fwd_sum = 0.0;
+    var fwd_w = 0.0;
     for (var b = 0u; b < nb; b += 1u) {
+        let jt = form_t[b] * form_j[b] * bands[b].cie_y;
+        fwd_sum += form_fwd[b] * jt;
+        fwd_w += jt;
         let wb = vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
         tj += form_t[b] * form_j[b] * wb;
         j_xyz += form_j[b] * wb;
@@ -891,7 +920,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let t_xyz = select(t_flat / max(w_xyz, vec3<f32>(1e-30)), tj / max(j_xyz, vec3<f32>(1e-30)), j_xyz > vec3<f32>(1e-20));
     let fi = (gid.y * w + gid.x) * 3u;
-    out_formation[fi] = vec4<f32>(t_xyz, 0.0);
+    out_formation[fi] = vec4<f32>(t_xyz, select(0.0, fwd_sum / fwd_w, fwd_w > 0.0));
     out_formation[fi + 1u] = vec4<f32>(to_xyz(form_b), 0.0);
     out_formation[fi + 2u] = vec4<f32>(to_xyz(form_j), 0.0);
     textureStore(out_xyz, pix, vec4<f32>(xyz, 1.0));
