@@ -55,7 +55,7 @@ mod tests {
     use super::*;
 
     fn cam(yaw: f64, pitch: f64) -> Camera {
-        Camera { position_m: [0.0, -5.0, 0.0], yaw_deg: yaw, pitch_deg: pitch, vfov_deg: 60.0, path: Vec::new() }
+        Camera { position_m: [0.0, -5.0, 0.0], yaw_deg: yaw, pitch_deg: pitch, vfov_deg: 60.0, ..Camera::default() }
     }
 
     #[test]
