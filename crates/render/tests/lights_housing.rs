@@ -210,3 +210,58 @@ fn light_scattering_along_a_ray_matches_brute_force_quadrature() {
         assert!(worst < 0.03, "{light}: worst {worst}");
     }
 }
+
+#[test]
+fn a_spot_beam_is_visible_in_the_water_exactly_where_the_view_rays_cross_its_cone() {
+    // Seen from the side: a horizontal 15° spot. A pixel's backscatter is
+    // nonzero iff its ray crosses the cone (single scattering from the beam
+    // only), so the lit wedge in the image has the cone's angle.
+    let s = with(&DARK_FLAT, &[
+        "terrain.depth_m=60", "camera.position_m=[5,-10,-12]", "camera.yaw_deg=90", "camera.pitch_deg=0", "camera.vfov_deg=60",
+        "water.optics.chl_mg_m3=0.5", "render.width=64", "render.height=36",
+        "lights=[{kind=\"spot\", mount=\"world\", position_m=[0,-10,0], yaw_deg=0, pitch_deg=0, inner_cone_deg=14, outer_cone_deg=15, luminous_flux_lm=5000}]",
+    ]);
+    let Some((_, formation)) = render(&s) else { return };
+    let (p, axis, cos_outer) = ([0.0f64, -10.0, 0.0], [1.0f64, 0.0, 0.0], 15f64.to_radians().cos());
+    let [fwd, _, _] = undersea_render::frame::camera_basis(90.0, 0.0);
+    let (mut lit_in, mut dark_out, mut wrong) = (0, 0, Vec::new());
+    for y in 0..36u32 {
+        for x in 0..64u32 {
+            let d = undersea_render::housing::pinhole_dir(&s, x as f64, y as f64);
+            let lens = 0.05 / (d[0] * fwd[0] + d[1] * fwd[1] + d[2] * fwd[2]);
+            let o: [f64; 3] = std::array::from_fn(|k| s.camera.position_m[k] + d[k] * lens);
+            let t_end = if d[1] < 0.0 { (-60.0 - o[1]) / d[1] } else { 400.0 }.min(400.0);
+            // The ray's chord inside the cone (near: within 40 m of the light; anywhere).
+            let (mut near, mut any) = (0.0, false);
+            let h = 0.005;
+            let mut t = 0.0;
+            while t < t_end {
+                let w: [f64; 3] = std::array::from_fn(|k| o[k] + d[k] * t - p[k]);
+                let along = w[0] * axis[0] + w[1] * axis[1] + w[2] * axis[2];
+                let r2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+                if along > 0.0 && along * along >= cos_outer * cos_outer * r2 {
+                    any = true;
+                    if r2 < 1600.0 {
+                        near += h;
+                    }
+                }
+                t += if r2 < 3600.0 { h } else { 0.1 };
+            }
+            let b = formation[(y * 64 + x) as usize][1][1];
+            if near > 0.05 {
+                lit_in += 1;
+                if b <= 0.0 {
+                    wrong.push((x, y, "dark inside"));
+                }
+            } else if !any {
+                dark_out += 1;
+                if b != 0.0 {
+                    wrong.push((x, y, "lit outside"));
+                }
+            }
+        }
+    }
+    eprintln!("pixels crossing the cone: {lit_in}, missing it: {dark_out}, disagreeing: {wrong:?}");
+    assert!(lit_in > 100 && dark_out > 100, "both kinds of pixel in view");
+    assert!(wrong.is_empty(), "{wrong:?}");
+}
