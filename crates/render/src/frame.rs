@@ -59,7 +59,8 @@ pub struct FrameParams {
     /// View-ray march offset of this frame in [0, 1), per-pixel scramble (0 or 1),
     /// shaft fade for steps longer than the slice spacing (1 without temporal accumulation, else 0), unused.
     pub jitter: [f32; 4],
-    /// Port kind (0 none, 1 flat, 2 dome), number of lights, 0, 0.
+    /// Port kind (0 none, 1 flat, 2 dome), number of lights, forward-scatter blur on (1) — the
+    /// water pass then writes τ_f into the image formation — , 0.
     pub devices: [u32; 4],
     /// Flat port: pinhole-to-glass distance [m] (dome: inner radius); glass thickness [m]; glass ior; 0.
     pub housing: [f32; 4],
@@ -267,7 +268,7 @@ impl Frame {
             caustics: [0.0, 0.0, surface.patch_m as f32, 0.0],
             caustics_volume: [0.0; 4],
             jitter: [0.0; 4],
-            devices: [scene.camera.housing.port as u32, scene.lights.len() as u32, 0, 0],
+            devices: [scene.camera.housing.port as u32, scene.lights.len() as u32, scene.render.forward_scatter_blur as u32, 0],
             housing: [0.0; 4],
             dome_centre: [0.0; 4],
         };

@@ -40,7 +40,7 @@ struct FrameParams {
     // march offset of this frame, per-pixel scramble (0 or 1), shaft fade for
     // long steps (1: a single frame; 0 under temporal accumulation), unused
     jitter: vec4<f32>,
-    // port kind (0 none, 1 flat, 2 dome), number of lights, 0, 0
+    // port kind (0 none, 1 flat, 2 dome), number of lights, forward-scatter blur (1 on), 0
     devices: vec4<u32>,
     // flat: pinhole-to-glass distance (dome: inner radius), glass thickness, glass ior, 0
     housing: vec4<f32>,
@@ -635,7 +635,6 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         seg.floor_t = footprint_t;
         let z = -p.y;
         let l_sun = -frame.sun_dir_water.xyz;
-        let e_lights = light_irradiance(p, n);
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
             let rho = bands[b].albedo * mix(1.0, 0.45, rock);
@@ -648,8 +647,17 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             let e_sky = bands[b].ed_sky_below * att * 0.5 * (1.0 + n.y);
             let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
             seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
-            seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky + e_lights[b]);
+            seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky);
             seg.radiance[b] += seg.transmittance[b] * seg.floor_radiance[b];
+        }
+        // Artificial lights on the floor (only when there are any: the arrays cost on software devices).
+        if (frame.devices.y > 0u) {
+            let e_lights = light_irradiance(p, n);
+            for (var b = 0u; b < nb; b += 1u) {
+                let l_light = bands[b].albedo * mix(1.0, 0.45, rock) / PI * e_lights[b];
+                seg.floor_radiance[b] += l_light;
+                seg.radiance[b] += seg.transmittance[b] * l_light;
+            }
         }
     }
     return seg;
@@ -864,8 +872,10 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let z0 = -job_o[0].y;
                 let z1 = -(job_o[0].y + job_d[0].y * seg.length);
                 for (var b = 0u; b < nb; b += 1u) {
-                    let io_m = iop_at(0.5 * (z0 + z1), b);
-                    form_fwd[b] = frame.zenith2.w * step_optical_depth(particle_integral_at(z0, b), particle_integral_at(z1, b), io_m.y * (1.0 - io_m.w), z0, z1, seg.length);
+                    if (frame.devices.z != 0u) {
+                        let io_m = iop_at(0.5 * (z0 + z1), b);
+                        form_fwd[b] = frame.zenith2.w * step_optical_depth(particle_integral_at(z0, b), particle_integral_at(z1, b), io_m.y * (1.0 - io_m.w), z0, z1, seg.length);
+                    }
                     form_t[b] = seg.transmittance[b];
                     form_b[b] = seg.radiance[b] - seg.transmittance[b] * seg.floor_radiance[b];
                     form_j[b] = seg.floor_radiance[b];
