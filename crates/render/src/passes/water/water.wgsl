@@ -610,10 +610,12 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             seg.transmittance[b] *= e;
         }
     }
-    for (var li = 0u; li < frame.devices.y; li += 1u) {
-        let ls = light_scatter(o, d, t_end, li, u);
-        for (var b = 0u; b < nb; b += 1u) {
-            seg.radiance[b] += ls[b];
+    if (frame.devices.y > 0u) {
+        for (var li = 0u; li < frame.devices.y; li += 1u) {
+            let ls = light_scatter(o, d, t_end, li, u);
+            for (var b = 0u; b < nb; b += 1u) {
+                seg.radiance[b] += ls[b];
+            }
         }
     }
     if (hit_floor) {
