@@ -81,6 +81,19 @@ pub struct World<'a> {
     pub sun_nee: bool,
     /// Most scattering or floor events per path ([`MAX_BOUNCES`]; 1 = single scattering).
     pub max_events: u32,
+    /// Artificial point and spot lights (world space), each met by next-event
+    /// estimation only (a point light is a delta: no path reaches it by chance).
+    pub lights: Vec<RefLight>,
+}
+
+/// An artificial light in the reference (from `Frame::lights`).
+pub struct RefLight {
+    pub position_m: [f64; 3],
+    pub axis: [f64; 3],
+    pub cos_inner: f64,
+    pub cos_outer: f64,
+    /// Axial radiant intensity per band [W/(sr·nm)].
+    pub intensity: Vec<f64>,
 }
 
 /// Solid angle of a cone of half-angle acos(`cos_radius`) [sr].
@@ -140,6 +153,31 @@ impl World<'_> {
         weight * k * self.ior * self.ior * t_fresnel * self.sun_radiance[band] / p_nee * self.media[band].transmittance(p, l, t, rng)
     }
 
+    /// The lights' contribution at an underwater point `p` for a direction
+    /// factor `f(l)` (phase function or ρ/π cos): Σ f(l) I S / r² · T · V,
+    /// with T the medium's transmittance (ratio tracking) and V the floor's shadow.
+    fn lights_nee(&self, band: usize, p: [f64; 3], f: impl Fn([f64; 3]) -> f64, rng: &mut Rng) -> f64 {
+        let mut sum = 0.0;
+        for light in &self.lights {
+            let v: [f64; 3] = std::array::from_fn(|k| light.position_m[k] - p[k]);
+            let r = dot(v, v).sqrt();
+            if r < 1e-6 || !self.surface.below(light.position_m) {
+                continue;
+            }
+            let l = v.map(|c| c / r);
+            let s = undersea_optics::lights::spot_profile(-dot(l, light.axis), light.cos_inner, light.cos_outer);
+            let k = f(l);
+            if s <= 0.0 || k <= 0.0 {
+                continue;
+            }
+            if self.floor.intersect(add(p, l, 2e-3), l, r - 2e-3).is_some() {
+                continue;
+            }
+            sum += k * light.intensity[band] * s / (r * r) * self.media[band].transmittance(p, l, r, rng);
+        }
+        sum
+    }
+
     /// Radiance [band units] arriving at `o` from direction −`d` (`d` the ray direction).
     pub fn radiance(&self, band: usize, o: [f64; 3], d: [f64; 3], rng: &mut Rng) -> f64 {
         let (mut p, mut d) = (o, d);
@@ -184,7 +222,7 @@ impl World<'_> {
                         let phase = medium.phase(-p[1]);
                         let dd = d;
                         let eval = |s: [f64; 3]| phase.eval(dot(dd, s));
-                        l += beta * self.sun_nee(band, p, eval, eval, rng);
+                        l += beta * (self.sun_nee(band, p, eval, eval, rng) + self.lights_nee(band, p, eval, rng));
                         events += 1;
                         if events >= self.max_events {
                             break;
@@ -201,7 +239,7 @@ impl World<'_> {
                         let rock = self.floor.surface(p[0], p[2]).1;
                         let rho = self.albedo[band] * (1.0 + (0.45 - 1.0) * rock);
                         let cosine = |s: [f64; 3]| dot(n, s).max(0.0) / std::f64::consts::PI;
-                        l += beta * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng);
+                        l += beta * (self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) + self.lights_nee(band, p, |s| rho * cosine(s), rng));
                         events += 1;
                         if events >= self.max_events {
                             break;
@@ -265,7 +303,18 @@ impl World<'_> {
     }
 }
 
-/// Camera ray of pixel (x, y) at sub-pixel offset (jx, jy) ∈ [0, 1)²: origin on the lens, direction.
+/// Camera ray of pixel (x, y) at sub-pixel offset (jx, jy) ∈ [0, 1)²: origin on
+/// the lens, direction; through the housing's port when there is one
+/// (`undersea_render::housing`; `n_out` the outside medium's index). None where
+/// the port's glass reflects the ray totally.
+pub fn camera_ray_through(scene: &Scene, x: u32, y: u32, jx: f64, jy: f64, n_out: f64) -> Option<([f64; 3], [f64; 3])> {
+    if scene.camera.housing.port == undersea_scene::devices::PortKind::None {
+        return Some(camera_ray(scene, x, y, jx, jy));
+    }
+    undersea_render::housing::camera_ray_at(scene, x as f64 + jx, y as f64 + jy, n_out).map(|r| (r.origin_m, r.dir))
+}
+
+/// Camera ray of pixel (x, y) at sub-pixel offset (jx, jy) ∈ [0, 1)² of the bare pinhole: origin on the lens, direction.
 pub fn camera_ray(scene: &Scene, x: u32, y: u32, jx: f64, jy: f64) -> ([f64; 3], [f64; 3]) {
     let c = &scene.camera;
     let (w, h) = (scene.render.width as f64, scene.render.height as f64);
@@ -333,6 +382,13 @@ impl Reference {
             sun_radiance: frame.band_consts.iter().map(|c| c.sun_radiance as f64).collect(),
             sun_nee: flat,
             max_events: MAX_BOUNCES,
+            lights: frame.lights.iter().take(scene.lights.len()).map(|l| RefLight {
+                position_m: [l.position[0] as f64, l.position[1] as f64, l.position[2] as f64],
+                axis: [l.axis[0] as f64, l.axis[1] as f64, l.axis[2] as f64],
+                cos_inner: l.axis[3] as f64,
+                cos_outer: l.position[3] as f64,
+                intensity: (0..nb).map(|b| l.intensity[b / 4][b % 4] as f64).collect(),
+            }).collect(),
         };
         Ok(world)
     }
@@ -344,6 +400,8 @@ pub fn render_world(world: &World, scene: &Scene, bands: &SpectralBands, spp: u3
     let nb = bands.count() as u32;
     let weights = bands.xyz_weights();
     let done = std::sync::atomic::AtomicU32::new(0);
+    // The medium outside a housing's port: the water's when the pinhole is under the surface.
+    let n_out = if world.surface.below(scene.camera.position_m) { world.ior } else { 1.0 };
     let rows: Vec<Vec<[f32; 3]>> = (0..h)
         .into_par_iter()
         .map(|y| {
@@ -355,7 +413,8 @@ pub fn render_world(world: &World, scene: &Scene, bands: &SpectralBands, spp: u3
                     for s in 0..spp {
                         // Band stratified over the samples (each band gets spp/nb of them).
                         let b = ((s + offset) % nb) as usize;
-                        let (o, d) = camera_ray(scene, x, y, uniform(&mut rng), uniform(&mut rng));
+                        let (jx, jy) = (uniform(&mut rng), uniform(&mut rng));
+                        let Some((o, d)) = camera_ray_through(scene, x, y, jx, jy, n_out) else { continue };
                         let l = world.radiance(b, o, d, &mut rng) * nb as f64 / spp as f64;
                         for k in 0..3 {
                             xyz[k] += l * weights[b][k];

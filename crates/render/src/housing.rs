@@ -70,11 +70,16 @@ pub fn dome_port(c: V3, d: V3, s: V3, r: f64, thick: f64, n_glass: f64, n_out: f
 
 /// The pinhole direction of pixel (x, y) (centre of the pixel), as the water pass makes it.
 pub fn pinhole_dir(scene: &Scene, x: f64, y: f64) -> V3 {
+    pinhole_dir_at(scene, x + 0.5, y + 0.5)
+}
+
+/// The pinhole direction through image point (u, v) in pixels (0 … width, 0 … height from the top left).
+pub fn pinhole_dir_at(scene: &Scene, u: f64, v: f64) -> V3 {
     let cam = &scene.camera;
     let (w, h) = (scene.render.width as f64, scene.render.height as f64);
     let [fwd, right, up] = camera_basis(cam.yaw_deg, cam.pitch_deg);
     let tan_half = (cam.vfov_deg.to_radians() / 2.0).tan();
-    let ndc = [(x + 0.5) / w * 2.0 - 1.0, 1.0 - (y + 0.5) / h * 2.0];
+    let ndc = [u / w * 2.0 - 1.0, 1.0 - v / h * 2.0];
     normalize(std::array::from_fn(|k| fwd[k] + ndc[0] * tan_half * (w / h) * right[k] + ndc[1] * tan_half * up[k]))
 }
 
@@ -83,10 +88,15 @@ pub fn pinhole_dir(scene: &Scene, x: f64, y: f64) -> V3 {
 /// 1); None where the glass reflects it totally. Without a port: from the
 /// pinhole along the pinhole direction.
 pub fn camera_ray(scene: &Scene, x: f64, y: f64, n_out: f64) -> Option<CameraRay> {
+    camera_ray_at(scene, x + 0.5, y + 0.5, n_out)
+}
+
+/// [`camera_ray`] through image point (u, v) in pixels (0 … width, 0 … height).
+pub fn camera_ray_at(scene: &Scene, u: f64, v: f64, n_out: f64) -> Option<CameraRay> {
     let cam = &scene.camera;
     let hs = &cam.housing;
     let c = cam.position_m;
-    let d = pinhole_dir(scene, x, y);
+    let d = pinhole_dir_at(scene, u, v);
     let [fwd, right, up] = camera_basis(cam.yaw_deg, cam.pitch_deg);
     match hs.port {
         PortKind::None => Some(CameraRay { origin_m: c, dir: d }),
