@@ -50,16 +50,32 @@ fn a_rig_spot_lights_the_same_in_real_time_as_in_the_single_scattering_reference
 }
 
 #[test]
-fn a_flat_port_images_the_same_in_real_time_and_in_the_reference() {
+fn behind_a_flat_port_snells_window_fills_the_view_in_both_renderers() {
+    // Looking straight up: without a port the window's edge is at the critical
+    // angle (48.3° for n = 1.34); behind a flat port the edge ray leaves the
+    // glass into the housing's air at n sin 48.3° = 1, i.e. at 90°: the window
+    // fills the whole image.
     let Some(r) = renderer() else { return };
-    // Daylight through a flat surface onto a flat floor seen through a flat port, no lights.
-    let s = load_scene(None, &["sky.model=uniform", "sky.radiance=0.2", "sun.irradiance=1", "water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=12", "caustics.surface=false", "caustics.volume=false", "camera.position_m=[0,-4,0]", "camera.pitch_deg=-30", "camera.vfov_deg=80", "render.width=24", "render.height=16", "camera.housing.port=\"flat\"", "water.optics.chl_mg_m3=0.2"].map(String::from)).unwrap();
-    let rt = r.render(&s).unwrap();
-    let reference = Reference::render(&s, 256, 5, &|_| {}).unwrap();
-    let w = 24;
-    // The horizon of the floor moves with the port: compare row means top to bottom.
-    let rows: Vec<(f64, f64)> = (0..16).map(|y| (mean_y(&rt.xyz, y..y + 1, w), mean_y(&reference.xyz, y..y + 1, w))).collect();
-    let worst = rows.iter().map(|(a, b)| (a - b).abs() / b).fold(0.0, f64::max);
-    eprintln!("flat port, row means real-time / reference: {:?}", rows.iter().map(|(a, b)| format!("{:.3}", a / b)).collect::<Vec<_>>());
-    assert!(worst < 0.15, "{worst}");
+    let (n, vfov) = (40u32, 130.0f64);
+    let sets = |port: &str| load_scene(None, &["sky.model=uniform", "sky.radiance=1", "sun.irradiance=0", "water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=60", "caustics.surface=false", "caustics.volume=false", "camera.position_m=[0,-5,0]", "camera.pitch_deg=90", &format!("camera.vfov_deg={vfov}"), &format!("render.width={n}"), &format!("render.height={n}"), "water.optics.chl_mg_m3=0.1", &format!("camera.housing.port=\"{port}\"")].map(String::from)).unwrap();
+    let tan_half = (vfov.to_radians() / 2.0).tan();
+    // Mean luminance (middle row) of the pixels 55–62° from the zenith, relative to the centre.
+    let outer = |xyz: &[[f32; 3]]| {
+        let row = &xyz[(n / 2) as usize * n as usize..(n / 2 + 1) as usize * n as usize];
+        let angle = |x: usize| ((((x as f64 + 0.5) / n as f64) * 2.0 - 1.0) * tan_half).atan().to_degrees().abs();
+        let sel: Vec<f64> = (0..n as usize).filter(|x| (55.0..62.0).contains(&angle(*x))).map(|x| row[x][1] as f64).collect();
+        let centre = (row[n as usize / 2 - 1][1] + row[n as usize / 2][1]) as f64 / 2.0;
+        sel.iter().sum::<f64>() / sel.len() as f64 / centre
+    };
+    let mut out = Vec::new();
+    for port in ["none", "flat"] {
+        let s = sets(port);
+        let rt = outer(&r.render(&s).unwrap().xyz);
+        let reference = outer(&Reference::render(&s, 256, 3, &|_| {}).unwrap().xyz);
+        out.push((port, rt, reference));
+    }
+    eprintln!("luminance 55-62 deg from the zenith relative to the centre (real-time, reference): {out:?}");
+    let (none, flat) = (out[0], out[1]);
+    assert!(none.1 < 0.3 && none.2 < 0.3, "outside the window without a port: {none:?}");
+    assert!(flat.1 > 0.5 && flat.2 > 0.5, "inside the window behind a flat port: {flat:?}");
 }
