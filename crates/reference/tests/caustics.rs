@@ -4,20 +4,10 @@
 
 use undersea_reference::caustics::{compare_maps, downsample, trace, PhotonSetup};
 use undersea_render::frame::Frame;
-use undersea_render::renderer::Renderer;
-use undersea_render::GpuContext;
+mod common;
+use common::renderer;
 use undersea_scene::load_scene;
 
-fn renderer() -> Option<Renderer> {
-    match GpuContext::new_headless() {
-        Ok(c) => Some(Renderer::new(c)),
-        Err(e) if std::env::var_os("CI").is_none() => {
-            eprintln!("skipping GPU test: {e}");
-            None
-        }
-        Err(e) => panic!("CI must have a GPU adapter: {e}"),
-    }
-}
 
 #[test]
 fn gpu_caustics_match_cpu_light_tracing() {

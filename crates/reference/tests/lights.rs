@@ -4,20 +4,10 @@
 //! real-time renderer leaves out is measured; a flat port's image matches.
 
 use undersea_reference::tracer::Reference;
-use undersea_render::renderer::Renderer;
-use undersea_render::GpuContext;
+mod common;
+use common::renderer;
 use undersea_scene::{load_scene, Scene};
 
-fn renderer() -> Option<Renderer> {
-    match GpuContext::new_headless() {
-        Ok(c) => Some(Renderer::new(c)),
-        Err(e) if std::env::var_os("CI").is_none() => {
-            eprintln!("skipping GPU test: {e}");
-            None
-        }
-        Err(e) => panic!("CI must have a GPU adapter: {e}"),
-    }
-}
 
 fn scene(extra: &[&str]) -> Scene {
     let base = ["sky.model=none", "water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=16", "terrain.albedo=0.5", "caustics.surface=false", "caustics.volume=false", "camera.position_m=[0,-10,0]", "camera.pitch_deg=-50", "camera.vfov_deg=60", "render.width=24", "render.height=16", "water.optics.chl_mg_m3=0.5", "render.march_steps=32",

@@ -25,20 +25,37 @@ pub enum LightMount {
     Rig,
 }
 
+/// A light's emission spectrum: "blackbody" or a CIE LED illuminant by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(try_from = "String", into = "String")]
 pub enum LightSpectrum {
     /// Planck's law at `temperature_k`.
     Blackbody,
-    LedB1,
-    LedB2,
-    LedB3,
-    LedB4,
-    LedB5,
-    LedBh1,
-    LedRgb1,
-    LedV1,
-    LedV2,
+    /// A CIE LED illuminant ("led-b1" … "led-v2").
+    Led(CieLed),
+}
+
+impl LightSpectrum {
+    fn name(self) -> String {
+        match self {
+            LightSpectrum::Blackbody => "blackbody".into(),
+            LightSpectrum::Led(l) => serde_json::to_value(l).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(),
+        }
+    }
+}
+
+impl From<LightSpectrum> for String {
+    fn from(s: LightSpectrum) -> String {
+        s.name()
+    }
+}
+
+impl TryFrom<String> for LightSpectrum {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        let all: Vec<LightSpectrum> = std::iter::once(LightSpectrum::Blackbody).chain(CieLed::ALL.iter().map(|l| LightSpectrum::Led(*l))).collect();
+        all.iter().find(|x| x.name() == s).copied().ok_or_else(|| format!("unknown spectrum '{s}': expected one of {}", all.iter().map(|x| x.name()).collect::<Vec<_>>().join(", ")))
+    }
 }
 
 /// One artificial light (`[[lights]]`).
@@ -63,24 +80,15 @@ pub struct Light {
 
 impl Default for Light {
     fn default() -> Self {
-        Self { kind: LightKind::Spot, mount: LightMount::Rig, position_m: [0.0, 0.3, 0.0], yaw_deg: 0.0, pitch_deg: 0.0, inner_cone_deg: 25.0, outer_cone_deg: 35.0, luminous_flux_lm: 5000.0, spectrum: LightSpectrum::LedB4, temperature_k: 5000.0 }
+        Self { kind: LightKind::Spot, mount: LightMount::Rig, position_m: [0.0, 0.3, 0.0], yaw_deg: 0.0, pitch_deg: 0.0, inner_cone_deg: 25.0, outer_cone_deg: 35.0, luminous_flux_lm: 5000.0, spectrum: LightSpectrum::Led(CieLed::LedB4), temperature_k: 5000.0 }
     }
 }
 
 impl Light {
     pub fn emission(&self) -> Emission {
-        let led = |l| Emission::Led(l);
         match self.spectrum {
             LightSpectrum::Blackbody => Emission::Blackbody { temperature_k: self.temperature_k },
-            LightSpectrum::LedB1 => led(CieLed::LedB1),
-            LightSpectrum::LedB2 => led(CieLed::LedB2),
-            LightSpectrum::LedB3 => led(CieLed::LedB3),
-            LightSpectrum::LedB4 => led(CieLed::LedB4),
-            LightSpectrum::LedB5 => led(CieLed::LedB5),
-            LightSpectrum::LedBh1 => led(CieLed::LedBh1),
-            LightSpectrum::LedRgb1 => led(CieLed::LedRgb1),
-            LightSpectrum::LedV1 => led(CieLed::LedV1),
-            LightSpectrum::LedV2 => led(CieLed::LedV2),
+            LightSpectrum::Led(led) => Emission::Led(led),
         }
     }
 
@@ -253,7 +261,9 @@ mod tests {
         assert!(err(&["camera.housing.glass_ior=0.5"]).contains("camera.housing.glass_ior"));
         assert!(err(&["camera.housing.port=\"dome\"", "camera.housing.dome_offset_m=[0, 0, 0.2]"]).contains("camera.housing.dome_offset_m"));
         assert!(err(&["camera.sensor.vignetting=2"]).contains("camera.sensor.vignetting"));
-        assert!(err(&["camera.sensor.response=\"leica\""]).contains("leica") );
+        assert!(err(&["camera.sensor.response=\"leica\""]).contains("leica"));
+        let e = err(&["lights=[{spectrum=\"led-x\"}]"]);
+        assert!(e.contains("lights") && e.contains("led-x") && e.contains("led-b1") && e.contains("blackbody"), "{e}");
     }
 
     #[test]
