@@ -275,3 +275,22 @@ mod tests {
         assert!((p.intensity_cd() - 1000.0 / (4.0 * std::f64::consts::PI)).abs() < 1e-9);
     }
 }
+
+#[cfg(test)]
+mod shipped_scenes {
+    #[test]
+    fn every_shipped_scene_file_loads_and_validates() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        let mut n = 0;
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
+            let p = e.path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                crate::load_scene(Some(&p), &[]).unwrap_or_else(|err| panic!("{}: {err}", p.display()));
+                n += 1;
+            }
+        }
+        assert!(n >= 8, "{n} scene files");
+        let deep = crate::load_scene(Some(&dir.join("deep_sea.toml")), &[]).unwrap();
+        assert_eq!((deep.lights.len(), deep.sky.model), (2, crate::scene::SkyModel::None));
+    }
+}
