@@ -77,6 +77,11 @@ fn cases() -> Vec<Case> {
         sets.extend([format!("terrain.depth_m={depth}"), "terrain.albedo=sand".into(), "camera.position_m=[0,-1,0]".into(), "camera.pitch_deg=-90".into(), "camera.vfov_deg=60".into()]);
         v.push(Case { name: format!("floor_{depth}m"), effect: format!("sand floor at {depth} m seen from 1 m (default water)"), sets, floor: true });
     }
+    // An artificial light alone (issue 8): a rig spot over a sand floor, no daylight.
+    let mut sets = flat_sea();
+    sets.extend(["sky.model=none", "caustics.surface=false", "caustics.volume=false", "terrain.depth_m=16", "terrain.albedo=sand", "camera.position_m=[0,-10,0]", "camera.pitch_deg=-50", "camera.vfov_deg=60", "water.optics.chl_mg_m3=0.5", "water.optics.chl_peak_mg_m2=0", "render.exposure_ev=3",
+        "lights=[{kind=\"spot\", mount=\"rig\", position_m=[0.6,0.2,0], yaw_deg=-5, pitch_deg=-5, inner_cone_deg=20, outer_cone_deg=30, luminous_flux_lm=3000, spectrum=\"led-b4\"}]"].iter().map(|s| s.to_string()));
+    v.push(Case { name: "rig_light".into(), effect: "a 3000 lm LED-B4 rig spot over a sand floor 6 m below, no daylight, chlorophyll 0.5 mg/m³".into(), sets, floor: true });
     v
 }
 
@@ -188,7 +193,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
             let spp_needed = s0 as f64 * (e0 / rt_error).powi(2);
             headline = Some(Headline { rt_error, spp_needed, ref_s_needed: t0 * spp_needed / s0 as f64, rt_ms, steps });
         }
-        if !case.floor && case.name.starts_with("water") {
+        if (!case.floor && case.name.starts_with("water")) || case.name == "rig_light" {
             // Single scattering alone in both: the real-time march without its
             // diffuse term, the reference with one event per path.
             let mut single = scene.clone();
@@ -264,7 +269,7 @@ fn markdown(args: &EvaluateArgs, device: &str, results: &[CaseResult], diagnosis
     for r in results {
         s += &format!("![{}](evaluation/{}.png)\n", r.name, r.name);
     }
-    s += "\n## Single and multiple scattering, separately\n\nThe water cases again, the real-time march with `render.multiple_scattering = false` against the reference with one scattering event per path (`undersea reference --max-events 1`, δ-truncated: forward scattering within 3° does not count as an event); mean luminance ratios, real-time / reference:\n\n| case | single scattering | multiple scattering (the rest) | the reference's single-scattering share |\n|---|---|---|---|\n";
+    s += "\n## Single and multiple scattering, separately\n\nThe water cases (and the rig light) again, the real-time march with `render.multiple_scattering = false` against the reference with one scattering event per path (`undersea reference --max-events 1`, δ-truncated: forward scattering within 3° does not count as an event); mean luminance ratios, real-time / reference:\n\n| case | single scattering | multiple scattering (the rest) | the reference's single-scattering share |\n|---|---|---|---|\n";
     for d in diagnosis {
         s += &format!("| {} | {:.3} | {:.3} | {:.0}% |\n", d.name, d.single_ratio, d.multiple_ratio, 100.0 * d.single_share);
     }
@@ -303,6 +308,7 @@ Left:
 - Per-pixel ΔE in the water cases (6–14) is larger than the mean-colour ΔE: the reference's noise at 1024 spp (an independent 64-spp render is ≈ 11 from it) and the vertical gradient of the real-time image, which is flatter than the reference's (the diffuse term has no direction).
 - Snell's window: the edge sits where the reference has it (per-pixel ΔE ≈ 3 inside the window); the mean luminance is dominated by the sun's refracted image, one pixel at this resolution (the red pixel of the ΔE map), which the two renderers put into pixels differently.
 - Caustics: the floor map agrees with light tracing (correlation ≈ 0.98, contrast within a few %) since focused sub-texel caustic triangles snap to one texel; before, point-sampled slivers made the map's contrast 1.4× too high (correlation 0.73). The volume slices at the default beam grid (64) lose fine shafts (contrast 10–15% low); grid 128 brings them within 7%.
+- Artificial light (rig_light): the real-time renderer has the lights' single scattering only (within a few % of the reference's, the split table) and no multiple scattering of them, which the reference puts at about 40% of the image here (the lit water's glow, the floor lit by the lit water); docs/robotics.md.
 - Not evaluated: full images under waves (the reference has no sun estimator through a wavy surface; the caustic maps are compared instead) and the SDF reef.
 "#;
 
