@@ -11,7 +11,7 @@ fn evaluate_writes_the_report_and_the_pictures() {
     let (code, out, err) = run(&["evaluate", "--out-dir", d.join("pictures").to_str().unwrap(), "--report", report.to_str().unwrap(), "--width", "16", "--height", "10", "--spp", "16", "--photons", "512"]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&report).unwrap();
-    for case in ["water_chl_0.05", "water_chl_0.5", "water_chl_5", "snell_window", "floor_5m", "floor_10m", "floor_20m"] {
+    for case in ["water_chl_0.05", "water_chl_0.5", "water_chl_5", "snell_window", "floor_5m", "floor_10m", "floor_20m", "rig_light"] {
         assert!(text.contains(&format!("| {case} |")), "{case} missing from the report");
         assert_eq!(image::open(d.join("pictures").join(format!("{case}.png"))).unwrap().to_rgb8().dimensions(), (96, 20), "{case}: real-time | reference | ΔE at 2×");
         assert!(out.contains(case), "{out}");
