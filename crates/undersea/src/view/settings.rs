@@ -13,6 +13,9 @@ fn choices(path: &str) -> Option<Vec<&'static str>> {
         "water.optics.preset" => Some(undersea_optics::presets::PRESETS.iter().map(|p| p.name).collect()),
         "sky.model" => Some(vec!["preetham", "uniform", "none"]),
         "camera.housing.port" => Some(vec!["none", "flat", "dome"]),
+        "lights.kind" => Some(vec!["point", "spot"]),
+        "lights.mount" => Some(vec!["rig", "world"]),
+        "lights.spectrum" => Some(vec!["blackbody", "led-b1", "led-b2", "led-b3", "led-b4", "led-b5", "led-bh1", "led-rgb1", "led-v1", "led-v2"]),
         "camera.sensor.response" => Some(vec!["cie-xyz", "canon-5d-mark-ii", "nikon-d5100", "point-grey-grasshopper2"]),
         "sky.spectrum" => Some(vec!["d65", "flat"]),
         "terrain.kind" => Some(vec!["flat", "sdf"]),
@@ -25,7 +28,44 @@ fn choices(path: &str) -> Option<Vec<&'static str>> {
 }
 
 fn doc(path: &str) -> Option<&'static str> {
+    let path = key_path(path);
     KEY_DOCS.iter().find(|(k, _)| *k == path).map(|(_, d)| *d)
+}
+
+/// A field's key path without list indices (`lights.1.kind` → `lights.kind`), as the docs and choices name it.
+fn key_path(path: &str) -> String {
+    path.split('.').filter(|p| p.parse::<usize>().is_err()).collect::<Vec<_>>().join(".")
+}
+
+/// The `--set` assignment that appends a default entry to the list `key` (add) or drops its last.
+fn list_assignment(key: &str, items: &[toml::Value], add: bool) -> String {
+    let mut out = items.to_vec();
+    if add {
+        out.push(toml::Value::Table(toml::Table::new()));
+    } else {
+        out.pop();
+    }
+    format!("{key}={}", toml::Value::Array(out))
+}
+
+/// A list of tables (`[[lights]]`): each entry's fields, and buttons to add or remove one.
+fn list_ui(ui: &mut egui::Ui, key: &str, items: &[toml::Value], change: &mut Option<String>) {
+    egui::CollapsingHeader::new(format!("{key} ({})", items.len())).id_salt(key).show(ui, |ui| {
+        for (i, item) in items.iter().enumerate() {
+            if let toml::Value::Table(t) = item {
+                let path = format!("{key}.{i}");
+                egui::CollapsingHeader::new(format!("{key} {i}")).id_salt(&path).show(ui, |ui| table_ui(ui, &path, t, change));
+            }
+        }
+        ui.horizontal(|ui| {
+            if ui.button("add").clicked() {
+                *change = Some(list_assignment(key, items, true));
+            }
+            if !items.is_empty() && ui.button("remove the last").clicked() {
+                *change = Some(list_assignment(key, items, false));
+            }
+        });
+    });
 }
 
 /// Draws the editor for `scene`; returns the edited scene when an edit was
@@ -40,11 +80,17 @@ pub fn edit(ui: &mut egui::Ui, scene: &Scene, error: &mut Option<String>) -> Opt
     };
     let mut change: Option<String> = None;
     for (key, value) in &table {
-        if let toml::Value::Table(t) = value {
-            egui::CollapsingHeader::new(key.as_str()).id_salt(key).show(ui, |ui| table_ui(ui, key, t, &mut change));
-        } else {
-            leaf_ui(ui, key, key, value, &mut change);
+        match value {
+            toml::Value::Table(t) => {
+                egui::CollapsingHeader::new(key.as_str()).id_salt(key).show(ui, |ui| table_ui(ui, key, t, &mut change));
+            }
+            toml::Value::Array(items) if !items.is_empty() && items.iter().all(toml::Value::is_table) => list_ui(ui, key, items, &mut change),
+            _ => leaf_ui(ui, key, key, value, &mut change),
         }
+    }
+    // An empty list is not in the TOML: offer to add the first light.
+    if !table.contains_key("lights") {
+        list_ui(ui, "lights", &[], &mut change);
     }
     let assignment = change?;
     let mut edited = table;
@@ -107,7 +153,7 @@ fn value_ui(ui: &mut egui::Ui, path: &str, value: &toml::Value) -> Option<toml::
         }
         toml::Value::String(s) => {
             let mut v = s.clone();
-            let changed = match choices(path) {
+            let changed = match choices(&key_path(path)) {
                 Some(options) => {
                     let mut picked = false;
                     egui::ComboBox::from_id_salt(path).selected_text(v.clone()).show_ui(ui, |ui| {
@@ -136,5 +182,40 @@ fn value_ui(ui: &mut egui::Ui, path: &str, value: &toml::Value) -> Option<toml::
             ui.label(other.to_string());
             None
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn list_entries_are_edited_with_the_set_rule() {
+        assert_eq!(key_path("lights.1.kind"), "lights.kind");
+        assert!(doc("lights.0.luminous_flux_lm").is_some());
+        assert!(choices(&key_path("lights.2.spectrum")).unwrap().contains(&"led-b4"));
+        // Adding a light to a scene without one, then editing and removing it.
+        let mut table: toml::Table = toml::from_str(&Scene::default().to_toml()).unwrap();
+        apply_set(&mut table, &list_assignment("lights", &[], true)).unwrap();
+        let s: Scene = toml::Value::Table(table.clone()).try_into().unwrap();
+        assert_eq!(s.lights.len(), 1);
+        s.validate().unwrap();
+        apply_set(&mut table, "lights.0.luminous_flux_lm=1234").unwrap();
+        let items = table["lights"].as_array().unwrap().clone();
+        let s: Scene = toml::Value::Table(table.clone()).try_into().unwrap();
+        assert_eq!(s.lights[0].luminous_flux_lm, 1234.0);
+        apply_set(&mut table, &list_assignment("lights", &items, false)).unwrap();
+        let s: Scene = toml::Value::Table(table).try_into().unwrap();
+        assert!(s.lights.is_empty());
+        // The panel draws a scene with lights without a window.
+        let ctx = egui::Context::default();
+        let mut with = Scene::default();
+        with.lights.push(Default::default());
+        let mut error = None;
+        let mut out = ctx.run_ui(Default::default(), |ui| {
+            let _ = edit(ui, &with, &mut error);
+        });
+        out.textures_delta.clear();
+        assert!(error.is_none());
     }
 }
