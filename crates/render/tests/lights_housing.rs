@@ -265,3 +265,28 @@ fn a_spot_beam_is_visible_in_the_water_exactly_where_the_view_rays_cross_its_con
     assert!(lit_in > 100 && dark_out > 100, "both kinds of pixel in view");
     assert!(wrong.is_empty(), "{wrong:?}");
 }
+
+#[test]
+fn with_lights_the_image_is_still_clean_times_transmission_plus_backscatter() {
+    // The ground-truth channels stay consistent when the light is artificial:
+    // the lit floor is J, the lights' in-scattering is part of B.
+    let s = with(&DARK_FLAT, &[
+        "terrain.depth_m=14", "camera.position_m=[0,-10,0]", "camera.pitch_deg=-50", "camera.vfov_deg=60", "water.optics.chl_mg_m3=0.5", "render.width=24", "render.height=16",
+        "lights=[{kind=\"spot\", mount=\"rig\", position_m=[0.5,0.2,0], inner_cone_deg=20, outer_cone_deg=30, luminous_flux_lm=3000}, {kind=\"point\", mount=\"world\", position_m=[2,-12,3], luminous_flux_lm=500, spectrum=\"blackbody\", temperature_k=3000}]",
+    ]);
+    let Some(ctx) = context() else { return };
+    let mut session = RenderSession::new(ctx, &s).unwrap();
+    let img = session.render_still().unwrap();
+    let formation = session.read_image_formation().unwrap();
+    let (mut worst, mut lit) = (0.0f64, 0);
+    for (p, f) in img.xyz.iter().zip(&formation) {
+        for c in 0..3 {
+            let model = f[2][c] as f64 * f[0][c] as f64 + f[1][c] as f64;
+            worst = worst.max((p[c] as f64 - model).abs() / (p[c] as f64).max(1e-12));
+        }
+        lit += (f[2][1] > 0.0 && f[1][1] > 0.0) as usize;
+    }
+    eprintln!("I = J T + B with two lights: worst relative error {worst:.2e}; {lit} pixels with both a lit object and backscatter");
+    assert!(lit > 100);
+    assert!(worst < 1e-4, "{worst}");
+}
