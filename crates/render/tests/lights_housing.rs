@@ -17,7 +17,10 @@ fn scene(sets: &[&str]) -> Scene {
 
 /// The world points seen first (w = 1 where a point was seen) and the image
 /// formation [T, B, J] per pixel of one still.
-fn render(s: &Scene) -> Option<(Vec<[f32; 4]>, Vec<[[f32; 4]; 3]>)> {
+/// World points and image formation of one still.
+type Still = (Vec<[f32; 4]>, Vec<[[f32; 4]; 3]>);
+
+fn render(s: &Scene) -> Option<Still> {
     let ctx = context()?;
     let mut session = RenderSession::new(ctx, s).unwrap();
     session.render_still().unwrap();
@@ -114,7 +117,7 @@ fn a_spot_lights_the_floor_within_its_cone() {
     }
     eprintln!("floor lit up to {lit_max:.2} deg from the axis, dark from {dark_min:.2} deg (outer cone 20.5)");
     assert!(lit_max <= 20.5 + 0.05 && lit_max > 19.5, "{lit_max}");
-    assert!(dark_min >= 20.5 - 0.6 && dark_min < 22.0, "{dark_min}");
+    assert!((20.5 - 0.6..22.0).contains(&dark_min), "{dark_min}");
 }
 
 fn port_points_match_the_cpu_ray_trace(housing: &[&str], label: &str) {

@@ -335,7 +335,7 @@ impl Scene {
         for (i, k) in c.path.iter().enumerate() {
             TIME_S.check(&format!("camera.path[{i}].time_s"), k.time_s)?;
             if i > 0 && k.time_s <= c.path[i - 1].time_s {
-                return Err(ValidationError::Invalid { field: format!("camera.path[{i}].time_s"), message: format!("{} s must be later than the previous key's {} s", k.time_s, c.path[i - 1].time_s) }.into());
+                return Err(ValidationError::Invalid { field: format!("camera.path[{i}].time_s"), message: format!("{} s must be later than the previous key's {} s", k.time_s, c.path[i - 1].time_s) });
             }
             for (j, v) in k.position_m.iter().enumerate() {
                 CAMERA_POSITION_M.check(&format!("camera.path[{i}].position_m[{j}]"), *v)?;
@@ -367,7 +367,7 @@ impl Scene {
         PHOTON_GRID.check("caustics.volume_photon_grid", self.caustics.volume_photon_grid as f64)?;
         VOLUME_TESSELLATION.check("caustics.volume_tessellation", self.caustics.volume_tessellation as f64)?;
         if !self.caustics.volume_tessellation.is_power_of_two() {
-            return Err(ValidationError::Invalid { field: "caustics.volume_tessellation".into(), message: format!("must be 1, 2, 4 or 8 (a power of two), got {}", self.caustics.volume_tessellation) }.into());
+            return Err(ValidationError::Invalid { field: "caustics.volume_tessellation".into(), message: format!("must be 1, 2, 4 or 8 (a power of two), got {}", self.caustics.volume_tessellation) });
         }
         DENOISE_RADIUS_PX.check("caustics.denoise_radius_px", self.caustics.denoise_radius_px as f64)?;
         let r = &self.render;
