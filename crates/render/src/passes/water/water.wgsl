@@ -398,6 +398,11 @@ fn light_visibility(x: vec3<f32>, p: vec3<f32>, r: f32) -> f32 {
     if (terrain.kind == 0u || r < 0.06) {
         return 1.0;
     }
+    // Both ends above the highest terrain: nothing between them (no trace).
+    let top = terrain_top();
+    if (x.y > top && p.y > top) {
+        return 1.0;
+    }
     let t = intersect_terrain(x, (p - x) / r, r - 0.05);
     return select(1.0, 0.0, t < INF);
 }
@@ -453,9 +458,17 @@ fn light_scatter(o: vec3<f32>, d: vec3<f32>, t_end: f32, li: u32, u: f32) -> arr
         }
         let ph = phase_lookup(dot(wl, -d));
         let z_x = -x.y;
+        // One depth look-up for every band.
+        let sx = depth_sample(z_x);
+        let inside = z_x <= frame.tables.y;
         for (var b = 0u; b < nb; b += 1u) {
-            let io = iop_at(z_x, b);
-            let g_x = integral_at(z_x, b).x;
+            let io = iop_s(sx, b);
+            var g_x: f32;
+            if (inside) {
+                g_x = integral_s(sx, b).x;
+            } else {
+                g_x = integral_at(z_x, b).x;
+            }
             let sig = sigma_t_view(io);
             let tau = step_optical_depth(g_o[b], g_x, sig, z_o, z_x, t) + step_optical_depth(g_p[b], g_x, sig, z_p, z_x, r);
             let phase = io.w * ph.y + (1.0 - io.w) * ph.x;
