@@ -317,11 +317,8 @@ pub fn camera_ray_through(scene: &Scene, x: u32, y: u32, jx: f64, jy: f64, n_out
 /// Camera ray of pixel (x, y) at sub-pixel offset (jx, jy) ∈ [0, 1)² of the bare pinhole: origin on the lens, direction.
 pub fn camera_ray(scene: &Scene, x: u32, y: u32, jx: f64, jy: f64) -> ([f64; 3], [f64; 3]) {
     let c = &scene.camera;
-    let (w, h) = (scene.render.width as f64, scene.render.height as f64);
-    let [fwd, right, up] = camera_basis(c.yaw_deg, c.pitch_deg);
-    let t = (c.vfov_deg.to_radians() / 2.0).tan();
-    let ndc = [(x as f64 + jx) / w * 2.0 - 1.0, 1.0 - (y as f64 + jy) / h * 2.0];
-    let d = normalize(std::array::from_fn(|k| fwd[k] + ndc[0] * t * (w / h) * right[k] + ndc[1] * t * up[k]));
+    let [fwd, _, _] = camera_basis(c.yaw_deg, c.pitch_deg);
+    let d = undersea_render::housing::pinhole_dir_at(scene, x as f64 + jx, y as f64 + jy);
     (add(c.position_m, d, NEAR_M / dot(d, fwd)), d)
 }
 

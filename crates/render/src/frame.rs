@@ -153,6 +153,12 @@ pub fn camera_basis(yaw_deg: f64, pitch_deg: f64) -> [[f64; 3]; 3] {
     [fwd, right, up]
 }
 
+/// A camera-rig offset [right, up, forward] [m] as a world vector (the camera's basis).
+pub fn rig_to_world(yaw_deg: f64, pitch_deg: f64, v: [f64; 3]) -> [f64; 3] {
+    let [fwd, right, up] = camera_basis(yaw_deg, pitch_deg);
+    std::array::from_fn(|k| right[k] * v[0] + up[k] * v[1] + fwd[k] * v[2])
+}
+
 /// Band-averaged spectral shape of the uniform sky and sun (`sky.spectrum`), and of the Preetham sky's scale.
 pub fn sky_shape(scene: &Scene, bands: &SpectralBands) -> Vec<f64> {
     (0..bands.count())
@@ -308,7 +314,7 @@ impl Frame {
         params.camera_right = v4(right, undersea_optics::fresnel::diffuse_reflectance(scene.water.ior, 1.0));
         params.camera_up = v4(up, self.particle_backscatter);
         let h = &cam.housing;
-        let rig = |v: [f64; 3]| -> [f64; 3] { std::array::from_fn(|k| right[k] * v[0] + up[k] * v[1] + fwd[k] * v[2]) };
+        let rig = |v: [f64; 3]| rig_to_world(cam.yaw_deg, cam.pitch_deg, v);
         params.housing = match h.port {
             PortKind::Dome => [h.dome_radius_m as f32, h.glass_thickness_m as f32, h.glass_ior as f32, 0.0],
             _ => [h.port_distance_m as f32, h.glass_thickness_m as f32, h.glass_ior as f32, 0.0],

@@ -6,7 +6,7 @@
 use undersea_scene::devices::PortKind;
 use undersea_scene::Scene;
 
-use crate::frame::camera_basis;
+use crate::frame::{camera_basis, rig_to_world};
 
 type V3 = [f64; 3];
 
@@ -97,13 +97,13 @@ pub fn camera_ray_at(scene: &Scene, u: f64, v: f64, n_out: f64) -> Option<Camera
     let hs = &cam.housing;
     let c = cam.position_m;
     let d = pinhole_dir_at(scene, u, v);
-    let [fwd, right, up] = camera_basis(cam.yaw_deg, cam.pitch_deg);
+    let [fwd, _, _] = camera_basis(cam.yaw_deg, cam.pitch_deg);
     match hs.port {
         PortKind::None => Some(CameraRay { origin_m: c, dir: d }),
         PortKind::Flat => flat_port(c, d, fwd, hs.port_distance_m, hs.glass_thickness_m, hs.glass_ior, n_out),
         PortKind::Dome => {
-            let o = hs.dome_offset_m;
-            let s = std::array::from_fn(|k| c[k] + right[k] * o[0] + up[k] * o[1] + fwd[k] * o[2]);
+            let o = rig_to_world(cam.yaw_deg, cam.pitch_deg, hs.dome_offset_m);
+            let s = std::array::from_fn(|k| c[k] + o[k]);
             dome_port(c, d, s, hs.dome_radius_m, hs.glass_thickness_m, hs.glass_ior, n_out)
         }
     }

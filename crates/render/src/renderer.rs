@@ -179,7 +179,7 @@ impl FrameResources {
         let m = clip_from_world(cam.position_m, basis, cam.vfov_deg.to_radians(), w as f64 / h as f64, 0.05, 5000.0);
         self.mesh.prepare(ctx, m, [cam.position_m[0], cam.position_m[2]], self.patch_m);
         self.clip = m;
-        self.beam_view = BeamView { camera_m: cam.position_m, pixel_angle_rad: 2.0 * (cam.vfov_deg.to_radians() / 2.0).tan() / h as f64 };
+        self.beam_view = BeamView { camera_m: cam.position_m, pixel_angle_rad: pixel_angle_rad(scene) };
         if let (Some(c), Some(setup)) = (&self.caustics, &self.frame.caustics) {
             c.prepare(ctx, setup, &self.beam_view);
         }

@@ -19,8 +19,6 @@ use undersea_optics::colour::{invert3, linear_srgb_from_xyz_matrix, mul3};
 use undersea_optics::sky::LUMINOUS_EFFICACY_LM_W;
 use undersea_scene::Scene;
 
-use crate::frame::camera_basis;
-use crate::housing::pinhole_dir;
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a good 64-bit mix of a counter.
 fn splitmix64(mut z: u64) -> u64 {
@@ -60,16 +58,18 @@ impl Stream {
     }
 }
 
-/// The cos⁴ vignetting factor of pixel (x, y).
+/// The cos⁴ vignetting factor of pixel (x, y): the pixel centre's field angle
+/// at the pinhole has cos θ = 1 / |(1, ndc_x tan(fov/2) aspect, ndc_y tan(fov/2))|.
 pub fn vignetting_factor(scene: &Scene, x: u32, y: u32) -> f64 {
     let v = scene.camera.sensor.vignetting;
     if v <= 0.0 {
         return 1.0;
     }
-    let [fwd, _, _] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
-    let d = pinhole_dir(scene, x as f64, y as f64);
-    let c = d[0] * fwd[0] + d[1] * fwd[1] + d[2] * fwd[2];
-    1.0 - v * (1.0 - c.powi(4))
+    let (w, h) = (scene.render.width as f64, scene.render.height as f64);
+    let t = (scene.camera.vfov_deg.to_radians() / 2.0).tan();
+    let (sx, sy) = (((x as f64 + 0.5) / w * 2.0 - 1.0) * t * w / h, (1.0 - (y as f64 + 0.5) / h * 2.0) * t);
+    let cos2 = 1.0 / (1.0 + sx * sx + sy * sy);
+    1.0 - v * (1.0 - cos2 * cos2)
 }
 
 /// Applies vignetting and noise to `xyz` (row-major, render.width × height);

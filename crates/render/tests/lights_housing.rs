@@ -5,15 +5,11 @@
 //! flat and dome ports against the CPU ray trace (undersea_render::housing).
 
 mod common;
-use common::context;
+use common::{context, scene};
 use undersea_render::frame::Frame;
 use undersea_render::housing::camera_ray;
 use undersea_render::renderer::RenderSession;
-use undersea_scene::{load_scene, Scene};
-
-fn scene(sets: &[&str]) -> Scene {
-    load_scene(None, &sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
-}
+use undersea_scene::Scene;
 
 /// The world points seen first (w = 1 where a point was seen) and the image
 /// formation [T, B, J] per pixel of one still.

@@ -5,15 +5,10 @@
 //! determinism. Also the uniform layouts against naga.
 
 mod common;
-use common::renderer;
+use common::{renderer, scene};
 use undersea_optics::colour::{cie1931_cmf, SRGB_WHITE_XY};
 use undersea_render::passes::water::{shader_source, Probe};
 use undersea_render::renderer::RenderOutput;
-use undersea_scene::{load_scene, Scene};
-
-fn scene(sets: &[&str]) -> Scene {
-    load_scene(None, &sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
-}
 
 fn luminance(img: &RenderOutput, x: u32, y: u32) -> f64 {
     img.xyz[(y * img.width + x) as usize][1] as f64 * 683.0

@@ -39,7 +39,8 @@ impl LightSpectrum {
     fn name(self) -> String {
         match self {
             LightSpectrum::Blackbody => "blackbody".into(),
-            LightSpectrum::Led(l) => serde_json::to_value(l).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(),
+            // The serde name of the illuminant (one list of names: `CieLed`'s).
+            LightSpectrum::Led(l) => toml::Value::try_from(l).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(),
         }
     }
 }

@@ -19,3 +19,8 @@ pub fn context() -> Option<std::sync::Arc<GpuContext>> {
 pub fn renderer() -> Option<Renderer> {
     context().map(Renderer::new)
 }
+
+/// The default scene with `--set` style overrides (panics on a bad one: a test bug).
+pub fn scene(sets: &[&str]) -> undersea_scene::Scene {
+    undersea_scene::load_scene(None, &sets.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
+}
