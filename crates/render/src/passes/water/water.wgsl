@@ -216,31 +216,29 @@ fn integral_s(s: DepthSample, b: u32) -> vec2<f32> {
     return mix(view_integral(integrals[s.i0 * nb + b]), view_integral(integrals[s.i1 * nb + b]), s.f);
 }
 
-// The view's tau(z) (x) and int_0^z K_d (y); linear continuation below the table.
-fn integral_at(depth_m: f32, b: u32) -> vec2<f32> {
+// The tables' (tau, int K_d, K_d, int b_p) at depth z, continued linearly
+// below the table with the deepest coefficients.
+fn table_at(depth_m: f32, b: u32) -> vec4<f32> {
     let nb = frame.image.z;
     let n = frame.counts.x;
     let zmax = frame.tables.y;
     if (depth_m > zmax) {
         let last = integrals[(n - 1u) * nb + b];
         let io = iops[(n - 1u) * nb + b];
-        return view_integral(last) + vec2<f32>(sigma_t_view(io), last.z) * (depth_m - zmax);
+        return last + vec4<f32>(io.z, last.z, 0.0, io.y * (1.0 - io.w)) * (depth_m - zmax);
     }
     let s = depth_sample(depth_m);
-    return mix(view_integral(integrals[s.i0 * nb + b]), view_integral(integrals[s.i1 * nb + b]), s.f);
+    return mix(integrals[s.i0 * nb + b], integrals[s.i1 * nb + b], s.f);
 }
 
-// Particle scattering depth int_0^z b_p (the tables' w), linear continuation below the table.
+// The view's tau(z) (x) and int_0^z K_d (y); linear continuation below the table.
+fn integral_at(depth_m: f32, b: u32) -> vec2<f32> {
+    return view_integral(table_at(depth_m, b));
+}
+
+// Particle scattering depth int_0^z b_p (the tables' w).
 fn particle_integral_at(depth_m: f32, b: u32) -> f32 {
-    let nb = frame.image.z;
-    let n = frame.counts.x;
-    let zmax = frame.tables.y;
-    if (depth_m > zmax) {
-        let io = iops[(n - 1u) * nb + b];
-        return integrals[(n - 1u) * nb + b].w + io.y * (1.0 - io.w) * (depth_m - zmax);
-    }
-    let s = depth_sample(depth_m);
-    return mix(integrals[s.i0 * nb + b].w, integrals[s.i1 * nb + b].w, s.f);
+    return table_at(depth_m, b).w;
 }
 
 fn phase_lookup(cos_theta: f32) -> vec4<f32> {
