@@ -1,0 +1,526 @@
+//! Discrete ordinates in a plane-parallel, vertically layered water column,
+//! one azimuthal Fourier mode and one band at a time.
+//!
+//! Directions are propagation directions: μ = cos of the angle from straight
+//! down (μ > 0 travels down), φ the azimuth from the refracted sun's
+//! propagation azimuth. The radiance L(z, μ, φ) = Σ_m L^m(z, μ) cos mφ of
+//! everything but the unscattered sun beam obeys
+//!
+//!   μ dL/dz = −c̃ L + b̃ ∫ p̃ L dω′ + b̃ p̃(Θ₀) E_s e^{−τ̃(z)/μ₀}
+//!
+//! with the δ-M scaled medium (Wiscombe 1977): of the scattering b′ that the
+//! renderer keeps off the ray (b_w + (1 − F) b_p, `render.forward_scatter_deg`)
+//! the share f = χ_N (the first Legendre moment the N streams cannot carry) is
+//! put back on the ray: c̃ = c′ − f b′, b̃ = (1 − f) b′, χ̃_l = (χ_l − f)/(1 − f).
+//! The sun's beam is the δ-M beam e^{−τ̃/μ₀} (the renderer attenuates its sun
+//! beam by the same τ̃).
+//!
+//! Depth: between nodes each layer is homogeneous (the mean of its ends);
+//! along a stream the transfer across a layer is integrated exactly for a
+//! source linear in path length ("linear characteristics": positive and stable
+//! for any optical thickness), and exactly for the sun's exponential source.
+//! The nodes' unknowns form a block-tridiagonal system (one block row per node:
+//! the down-streams' equations of the layer above, the up-streams' of the layer
+//! below, the boundary conditions at the ends), solved directly by block
+//! elimination with LU blocks. Top: the sky transmitted through a flat surface
+//! plus the up-welling light it reflects (Fresnel, total reflection outside
+//! Snell's cone); bottom: a Lambertian floor, or deep water (the column
+//! continued with the deepest layer's optics until it is opaque).
+
+use crate::legendre::normalized_legendre;
+use crate::linalg::Lu;
+use crate::quadrature::Streams;
+
+/// The water column of one band on its depth nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// Node depths [m], increasing, the first at the surface (0).
+    pub depth_m: Vec<f64>,
+    /// Absorption a [1/m] per node.
+    pub a_per_m: Vec<f64>,
+    /// Water scattering b_w [1/m] per node.
+    pub b_water_per_m: Vec<f64>,
+    /// Particle scattering kept off the ray, (1 − F) b_p [1/m], per node.
+    pub b_particle_per_m: Vec<f64>,
+}
+
+/// Legendre moments χ_0 … χ_N of the two phase functions (the particles' beyond the forward cut).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseMoments {
+    pub particle: Vec<f64>,
+    pub water: Vec<f64>,
+}
+
+/// The boundaries of one band.
+pub struct Boundary {
+    /// Water index (Snell's cone, the surface's reflectance from below).
+    pub ior: f64,
+    /// cos θ_w of the refracted sun beam (from straight down).
+    pub sun_cos: f64,
+    /// Its beam-normal irradiance just below a flat surface [W/(m²·nm)].
+    pub sun_beam: f64,
+    /// Fourier coefficients of the sky radiance just below the surface, `[mode][down stream]`
+    /// (zero outside Snell's cone): see [`crate::sky_fourier`].
+    pub sky: Vec<Vec<f64>>,
+    /// Lambertian floor albedo at the last node, or `None` for deep water below it.
+    pub floor_albedo: Option<f64>,
+}
+
+/// Solver resolution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Streams per hemisphere (N/2; half of them inside Snell's cone).
+    pub streams_per_hemisphere: usize,
+    /// Azimuthal Fourier modes m = 0 … modes − 1.
+    pub modes: usize,
+    /// Multiple scattering: false keeps the field to the unscattered sky (its
+    /// single scattering still comes from [`BandField::source`]); the floor and the
+    /// surface then reflect nothing back (that would be a second event).
+    pub scattering: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self { streams_per_hemisphere: 16, modes: 16, scattering: true }
+    }
+}
+
+/// The optics of one node or layer after δ-M scaling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Scaled {
+    c: f64,
+    b: f64,
+    /// f b′: the scattering put back on the ray [1/m].
+    forward: f64,
+}
+
+/// The solution of one band: L^m at every node and stream.
+#[derive(Debug, Clone)]
+pub struct BandField {
+    pub streams: Streams,
+    pub depth_m: Vec<f64>,
+    /// `radiance[m][node][s]`, s < n down-streams (μ = streams.mu[s]), s ≥ n up-streams (μ = −streams.mu[s − n]).
+    pub radiance: Vec<Vec<Vec<f64>>>,
+    /// δ-M scaled phase moments χ̃_l per node (l < N), b̃ and f b′ per node.
+    chi: Vec<Vec<f64>>,
+    b_scaled: Vec<f64>,
+    forward: Vec<f64>,
+    /// ∫₀^z f b′ dz′ per node: the δ-M beam's optical depth is τ′ − this.
+    pub forward_depth: Vec<f64>,
+    /// The δ-M sun beam's beam-normal irradiance per node [W/(m²·nm)].
+    pub sun_beam: Vec<f64>,
+    pub sun_cos: f64,
+    scattering: bool,
+}
+
+fn scaled(a: f64, bw: f64, bp: f64, mom: &PhaseMoments, n_total: usize, delta_m: bool) -> (Scaled, Vec<f64>) {
+    let b = bw + bp;
+    let chi: Vec<f64> = (0..=n_total).map(|l| if b > 0.0 { (bw * mom.water[l] + bp * mom.particle[l]) / b } else { [1.0, 0.0][l.min(1)] }).collect();
+    let f = if delta_m { chi[n_total].clamp(0.0, 0.999) } else { 0.0 };
+    let chi_s = chi[..n_total].iter().map(|x| (x - f) / (1.0 - f)).collect();
+    (Scaled { c: a + b - f * b, b: (1.0 - f) * b, forward: f * b }, chi_s)
+}
+
+/// e^{−x} and the linear-characteristic weights (w₀, w₁)·c of a layer of optical path x.
+fn characteristic(x: f64) -> (f64, f64, f64) {
+    let e = (-x).exp();
+    if x < 1e-4 {
+        // Series of (1 − e)/x = 1 − x/2 + x²/6.
+        let w1 = x * (0.5 - x / 6.0);
+        let w0 = x * (0.5 - x / 3.0);
+        (e, w0, w1)
+    } else {
+        let q = (1.0 - e) / x;
+        (e, q - e, 1.0 - q)
+    }
+}
+
+/// ∫₀^T e^{−c(μ/μ₀) s} e^{−c(T − s)} ds for a stream of signed cosine μ, T = Δ/|μ|.
+fn sun_path_integral(c: f64, delta: f64, mu: f64, mu0: f64) -> f64 {
+    let t = delta / mu.abs();
+    let alpha = c * (1.0 - mu / mu0);
+    let decay = (-c * t).exp();
+    if (alpha * t).abs() < 1e-8 {
+        decay * t * (1.0 + 0.5 * alpha * t)
+    } else {
+        ((-c * t * mu / mu0).exp() - decay) / alpha
+    }
+}
+
+/// Solves one band.
+pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, settings: &Settings) -> BandField {
+    let n = settings.streams_per_hemisphere;
+    let nn = 2 * n;
+    let mu_c = (1.0 - 1.0 / (boundary.ior * boundary.ior)).sqrt();
+    let streams = Streams::new(n, mu_c);
+    let mu0 = boundary.sun_cos;
+    let delta_m = settings.scattering;
+
+    // The nodes, continued below the column for deep water.
+    let mut z = column.depth_m.clone();
+    let mut a = column.a_per_m.clone();
+    let mut bw = column.b_water_per_m.clone();
+    let mut bp = column.b_particle_per_m.clone();
+    let k_col = z.len();
+    if boundary.floor_albedo.is_none() {
+        let last = k_col - 1;
+        let c_last = a[last] + bw[last] + bp[last];
+        let mut dz = (z[last] - z[last.saturating_sub(1)]).max(1e-3);
+        let mut extra = 0.0;
+        while c_last * extra < 60.0 && z.len() < k_col + 60 {
+            dz *= 1.5;
+            extra += dz;
+            z.push(z[last] + extra);
+            a.push(a[last]);
+            bw.push(bw[last]);
+            bp.push(bp[last]);
+        }
+    }
+    let k_all = z.len();
+
+    // Per node and per layer, the scaled optics.
+    // The nodes' optics are always δ-M scaled: the in-scattering of BandField::source
+    // splits the phase function the same way whether or not the field scatters again.
+    let node: Vec<(Scaled, Vec<f64>)> = (0..k_all).map(|k| scaled(a[k], bw[k], bp[k], moments, nn, true)).collect();
+    let layer: Vec<(Scaled, Vec<f64>)> = (0..k_all - 1)
+        .map(|k| scaled(0.5 * (a[k] + a[k + 1]), 0.5 * (bw[k] + bw[k + 1]), 0.5 * (bp[k] + bp[k + 1]), moments, nn, delta_m))
+        .collect();
+    // The δ-M beam: τ̃ at the nodes (trapezoid of the layers' c̃ = their mean).
+    let mut tau_s = vec![0.0; k_all];
+    let mut fwd_depth = vec![0.0; k_all];
+    for k in 1..k_all {
+        let d = z[k] - z[k - 1];
+        tau_s[k] = tau_s[k - 1] + layer[k - 1].0.c * d;
+        fwd_depth[k] = fwd_depth[k - 1] + layer[k - 1].0.forward * d;
+    }
+    let beam: Vec<f64> = tau_s.iter().map(|t| boundary.sun_beam * (-t / mu0).exp()).collect();
+
+    // Stream cosines, signed: down 0..n, up n..2n.
+    let mu_s: Vec<f64> = (0..nn).map(|s| if s < n { streams.mu[s] } else { -streams.mu[s - n] }).collect();
+    let w_s: Vec<f64> = (0..nn).map(|s| streams.weight[s % n]).collect();
+    let refl: Vec<f64> = streams.mu.iter().map(|&m| if settings.scattering { undersea_optics::fresnel::reflectance(m, boundary.ior, 1.0) } else { 0.0 }).collect();
+    let albedo = if settings.scattering { boundary.floor_albedo.unwrap_or(0.0) } else { 0.0 };
+
+    let ctx = ModeContext { n, streams: &streams, mu_s: &mu_s, w_s: &w_s, refl: &refl, albedo, mu0, z: &z, layer: &layer, beam: &beam, sky: &boundary.sky, scattering: settings.scattering };
+    let radiance: Vec<Vec<Vec<f64>>> = {
+        use rayon::prelude::*;
+        (0..settings.modes).into_par_iter().map(|m| {
+            let mut x = ctx.solve(m);
+            x.truncate(k_col);
+            x
+        }).collect()
+    };
+    BandField {
+        streams: streams.clone(),
+        depth_m: column.depth_m.clone(),
+        radiance,
+        chi: node[..k_col].iter().map(|(_, c)| c.clone()).collect(),
+        b_scaled: node[..k_col].iter().map(|(s, _)| s.b).collect(),
+        forward: node[..k_col].iter().map(|(s, _)| s.forward).collect(),
+        forward_depth: fwd_depth[..k_col].to_vec(),
+        sun_beam: beam[..k_col].to_vec(),
+        sun_cos: mu0,
+        scattering: settings.scattering,
+    }
+}
+
+/// What every mode's solve shares.
+struct ModeContext<'a> {
+    n: usize,
+    streams: &'a Streams,
+    mu_s: &'a [f64],
+    w_s: &'a [f64],
+    refl: &'a [f64],
+    albedo: f64,
+    mu0: f64,
+    z: &'a [f64],
+    layer: &'a [(Scaled, Vec<f64>)],
+    beam: &'a [f64],
+    sky: &'a [Vec<f64>],
+    scattering: bool,
+}
+
+/// b̃ K^m(μ_i, μ_j) w_j (row-major, N×N) and the sun's b̃ p̃^m(μ_i, μ₀) per stream for one layer.
+fn mode_kernel(m: usize, sc: &Scaled, chi: &[f64], lam: &[Vec<f64>], lam0: &[f64], w_s: &[f64], scattering: bool) -> (Vec<f64>, Vec<f64>) {
+    let nn = lam.len();
+    let mut k = vec![0.0; nn * nn];
+    let mut sun = vec![0.0; nn];
+    if !scattering || sc.b <= 0.0 || m >= nn {
+        return (k, sun);
+    }
+    let coef: Vec<f64> = (0..nn).map(|l| if l < m { 0.0 } else { (2 * l + 1) as f64 * chi[l] }).collect();
+    for i in 0..nn {
+        for j in 0..nn {
+            let mut s = 0.0;
+            for l in m..nn {
+                s += coef[l] * lam[i][l] * lam[j][l];
+            }
+            k[i * nn + j] = 0.5 * s * w_s[j];
+        }
+        let mut s = 0.0;
+        for l in m..nn {
+            s += coef[l] * lam[i][l] * lam0[l];
+        }
+        sun[i] = if m == 0 { 1.0 } else { 2.0 } * s / (4.0 * std::f64::consts::PI) * sc.b;
+    }
+    if m == 0 {
+        // The split quadrature is not exact for every P_l: balance the kernel
+        // symmetrically (Sinkhorn) so that every row and column conserves energy,
+        // Σ_j K_ij w_j = Σ_i w_i K_ij = χ̃_0 = 1, and scale the sun's source so that
+        // all of the beam's scattered light enters the streams (2π Σ_i w_i p_i = 1).
+        let mut d = vec![1.0; nn];
+        for _ in 0..100 {
+            let mut worst: f64 = 0.0;
+            for i in 0..nn {
+                let r: f64 = d[i] * (0..nn).map(|j| k[i * nn + j] * d[j]).sum::<f64>();
+                if r > 0.0 {
+                    d[i] /= r.sqrt();
+                    worst = worst.max((r - 1.0).abs());
+                }
+            }
+            if worst < 1e-13 {
+                break;
+            }
+        }
+        for i in 0..nn {
+            for j in 0..nn {
+                k[i * nn + j] *= d[i] * d[j];
+            }
+        }
+        let total: f64 = (0..nn).map(|i| std::f64::consts::TAU * w_s[i] * sun[i]).sum::<f64>() / sc.b;
+        if total > 0.0 {
+            for v in sun.iter_mut() {
+                *v /= total;
+            }
+        }
+    }
+    for v in k.iter_mut() {
+        *v *= sc.b;
+    }
+    (k, sun)
+}
+
+impl ModeContext<'_> {
+    /// L^m at every node and stream.
+    fn solve(&self, m: usize) -> Vec<Vec<f64>> {
+        let n = self.n;
+        let nn = 2 * n;
+        let k_all = self.z.len();
+        let lam: Vec<Vec<f64>> = self.mu_s.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect();
+        let lam0 = normalized_legendre(m, nn - 1, self.mu0);
+        // Block rows A_k x_{k−1} + B_k x_k + C_k x_{k+1} = r_k.
+        let mut am = vec![vec![0.0; nn * nn]; k_all];
+        let mut bm = vec![vec![0.0; nn * nn]; k_all];
+        let mut cm = vec![vec![0.0; nn * nn]; k_all];
+        let mut r = vec![vec![0.0; nn]; k_all];
+        // Top: the transmitted sky plus the surface's reflection of the up-welling light.
+        for i in 0..n {
+            bm[0][i * nn + i] = 1.0;
+            bm[0][i * nn + n + i] = -self.refl[i];
+            r[0][i] = self.sky.get(m).map_or(0.0, |v| v[i]);
+        }
+        for k in 0..k_all - 1 {
+            let (sc, chi) = &self.layer[k];
+            let (kw, sun) = mode_kernel(m, sc, chi, &lam, &lam0, self.w_s, self.scattering);
+            let d = self.z[k + 1] - self.z[k];
+            for i in 0..n {
+                let mu = self.streams.mu[i];
+                let (e, w0, w1) = characteristic(sc.c * d / mu);
+                let (w0, w1) = if sc.c > 0.0 { (w0 / sc.c, w1 / sc.c) } else { (0.5 * d / mu, 0.5 * d / mu) };
+                // Down stream i (row i of block k + 1): x_{k+1} − e x_k − w0 S_k − w1 S_{k+1} = Q.
+                let (a1, b1) = (&mut am[k + 1], &mut bm[k + 1]);
+                a1[i * nn + i] -= e;
+                b1[i * nn + i] += 1.0;
+                for j in 0..nn {
+                    a1[i * nn + j] -= w0 * kw[i * nn + j];
+                    b1[i * nn + j] -= w1 * kw[i * nn + j];
+                }
+                r[k + 1][i] = sun[i] * self.beam[k] * sun_path_integral(sc.c, d, self.mu_s[i], self.mu0);
+                // Up stream n + i (row n + i of block k): x_k − e x_{k+1} − w0 S_{k+1} − w1 S_k = Q.
+                let row = n + i;
+                let (b0, c0) = (&mut bm[k], &mut cm[k]);
+                b0[row * nn + row] += 1.0;
+                c0[row * nn + row] -= e;
+                for j in 0..nn {
+                    c0[row * nn + j] -= w0 * kw[row * nn + j];
+                    b0[row * nn + j] -= w1 * kw[row * nn + j];
+                }
+                r[k][row] = sun[row] * self.beam[k + 1] * sun_path_integral(sc.c, d, self.mu_s[row], self.mu0);
+            }
+        }
+        // Bottom: the Lambertian floor reflects the down-welling diffuse light and the beam.
+        let kb = k_all - 1;
+        for i in 0..n {
+            let row = n + i;
+            bm[kb][row * nn + row] = 1.0;
+            if m == 0 && self.albedo > 0.0 {
+                for j in 0..n {
+                    bm[kb][row * nn + j] -= 2.0 * self.albedo * self.streams.mu[j] * self.streams.weight[j];
+                }
+                r[kb][row] = self.albedo / std::f64::consts::PI * self.mu0 * self.beam[kb];
+            }
+        }
+        // Block elimination: B'_k = B_k − A_k G_{k−1}, r'_k = r_k − A_k g_{k−1},
+        // G_k = B'_k⁻¹ C_k, g_k = B'_k⁻¹ r'_k; back: x_k = g_k − G_k x_{k+1}.
+        let mut gm: Vec<Vec<f64>> = Vec::with_capacity(k_all);
+        let mut gv: Vec<Vec<f64>> = Vec::with_capacity(k_all);
+        for k in 0..k_all {
+            let mut b = std::mem::take(&mut bm[k]);
+            let mut rk = std::mem::take(&mut r[k]);
+            if k > 0 {
+                let a = &am[k];
+                let (gp, gvp) = (&gm[k - 1], &gv[k - 1]);
+                // Only the down rows of A are non-zero.
+                for i in 0..n {
+                    for l in 0..nn {
+                        let f = a[i * nn + l];
+                        if f == 0.0 {
+                            continue;
+                        }
+                        rk[i] -= f * gvp[l];
+                        let (brow, grow) = (&mut b[i * nn..(i + 1) * nn], &gp[l * nn..(l + 1) * nn]);
+                        for (x, y) in brow.iter_mut().zip(grow) {
+                            *x -= f * y;
+                        }
+                    }
+                }
+            }
+            let lu = Lu::new(b, nn);
+            let mut c = std::mem::take(&mut cm[k]);
+            if k + 1 < k_all {
+                lu.solve_matrix(&mut c, nn);
+            }
+            lu.solve(&mut rk);
+            gm.push(c);
+            gv.push(rk);
+        }
+        let mut x = vec![vec![0.0; nn]; k_all];
+        x[k_all - 1] = gv[k_all - 1].clone();
+        for k in (0..k_all - 1).rev() {
+            let mut v = gv[k].clone();
+            for i in 0..nn {
+                let mut s = 0.0;
+                for j in 0..nn {
+                    s += gm[k][i * nn + j] * x[k + 1][j];
+                }
+                v[i] -= s;
+            }
+            x[k] = v;
+        }
+        x
+    }
+}
+
+/// Irradiances of the diffuse field at one node [W/(m²·nm)].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Irradiance {
+    /// Planar down-welling irradiance of the diffuse light (without the sun beam).
+    pub down: f64,
+    /// Planar up-welling irradiance.
+    pub up: f64,
+    /// Scalar irradiance of the diffuse light.
+    pub scalar: f64,
+}
+
+impl BandField {
+    fn half(&self) -> usize {
+        self.streams.len()
+    }
+
+    /// L^m at node k for the signed cosine μ, linear between the streams (constant beyond the outermost).
+    pub fn mode_radiance(&self, m: usize, k: usize, mu: f64) -> f64 {
+        let n = self.half();
+        let v = &self.radiance[m][k];
+        // Ascending cosines: up-streams from the most vertical, then the down-streams.
+        let at = |idx: usize| -> (f64, f64) {
+            if idx < n {
+                (-self.streams.mu[n - 1 - idx], v[n + (n - 1 - idx)])
+            } else {
+                (self.streams.mu[idx - n], v[idx - n])
+            }
+        };
+        let total = 2 * n;
+        let (m0, v0) = at(0);
+        if mu <= m0 {
+            return v0;
+        }
+        let (m1, v1) = at(total - 1);
+        if mu >= m1 {
+            return v1;
+        }
+        let mut lo = 0;
+        let mut hi = total - 1;
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if at(mid).0 <= mu {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let (ma, va) = at(lo);
+        let (mb, vb) = at(hi);
+        va + (vb - va) * (mu - ma) / (mb - ma)
+    }
+
+    /// The diffuse radiance at node k propagating at (μ, φ) (interpolated between streams).
+    pub fn radiance_at(&self, k: usize, mu: f64, phi: f64) -> f64 {
+        (0..self.radiance.len()).map(|m| (m as f64 * phi).cos() * self.mode_radiance(m, k, mu)).sum()
+    }
+
+    /// E_d, E_u and E_o of the diffuse light at node k (the beam's planar
+    /// irradiance is `sun_beam[k] · sun_cos`).
+    pub fn irradiance(&self, k: usize) -> Irradiance {
+        let n = self.half();
+        let v = &self.radiance[0][k];
+        let tau = std::f64::consts::TAU;
+        let (mut down, mut up, mut scalar) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let (mu, w) = (self.streams.mu[i], self.streams.weight[i]);
+            down += tau * w * mu * v[i];
+            up += tau * w * mu * v[n + i];
+            scalar += tau * w * (v[i] + v[n + i]);
+        }
+        Irradiance { down, up, scalar }
+    }
+
+    /// The in-scattering of the diffuse light at node k into the propagation
+    /// direction (μ, φ): J = ∫ b′ p′ L dω′ [W/(m³·sr·nm)], with the δ-M split
+    /// p′ = f δ + (1 − f) p̃: b̃ ∫ p̃ L dω′ + f b′ L(μ, φ). The sun beam's own single
+    /// scattering is not in it (the renderer adds it with the full phase function).
+    pub fn source(&self, k: usize, mu: f64, phi: f64) -> f64 {
+        let n = self.half();
+        let nn = 2 * n;
+        let chi = &self.chi[k];
+        let b = self.b_scaled[k];
+        let mut total = 0.0;
+        for m in 0..self.radiance.len() {
+            let lam_o = normalized_legendre(m, nn - 1, mu);
+            let v = &self.radiance[m][k];
+            let (mut s, mut norm) = (0.0, 0.0);
+            for j in 0..nn {
+                let mu_j = if j < n { self.streams.mu[j] } else { -self.streams.mu[j - n] };
+                let w_j = self.streams.weight[j % n];
+                let lam_j = normalized_legendre(m, nn - 1, mu_j);
+                let mut kk = 0.0;
+                for l in m..nn {
+                    kk += (2 * l + 1) as f64 * chi[l] * lam_o[l] * lam_j[l];
+                }
+                let kk = 0.5 * kk * w_j;
+                s += kk * v[j];
+                norm += kk;
+            }
+            if m == 0 && norm > 0.0 {
+                s /= norm;
+            }
+            let scat = b * s + self.forward[k] * self.mode_radiance(m, k, mu);
+            total += (m as f64 * phi).cos() * scat;
+        }
+        total
+    }
+
+    /// Whether the field was solved with multiple scattering.
+    pub fn scattering(&self) -> bool {
+        self.scattering
+    }
+}
