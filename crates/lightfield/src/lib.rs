@@ -15,7 +15,7 @@ pub mod linalg;
 pub mod quadrature;
 pub mod solver;
 
-pub use solver::{solve_band, BandField, Boundary, Column, Irradiance, PhaseMoments, Settings};
+pub use solver::{solve_band, BandField, Boundary, Column, Irradiance, PhaseMoments, Settings, SourceGrid};
 
 use undersea_optics::phase::{einstein_smoluchowski, ParticlePhase};
 use quadrature::Streams;

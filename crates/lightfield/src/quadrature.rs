@@ -58,7 +58,8 @@ impl Streams {
     /// `per_hemisphere` streams, half of them (rounded up) inside the cone of
     /// cosine `mu_cone`, the rest outside.
     pub fn new(per_hemisphere: usize, mu_cone: f64) -> Self {
-        let n_in = per_hemisphere.div_ceil(2);
+        // Without a cone (n = 1: no interface) one rule spans the hemisphere.
+        let n_in = if mu_cone > 1e-9 { per_hemisphere.div_ceil(2) } else { per_hemisphere };
         let n_out = per_hemisphere - n_in;
         let mut mu = Vec::with_capacity(per_hemisphere);
         let mut weight = Vec::with_capacity(per_hemisphere);

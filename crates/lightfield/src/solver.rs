@@ -524,3 +524,65 @@ impl BandField {
         self.scattering
     }
 }
+
+/// [`BandField::source`] on a grid of directions (μ_o, φ_p) at once: the
+/// Legendre functions are evaluated once, and L is projected on them once per node and mode.
+pub struct SourceGrid {
+    mu: Vec<f64>,
+    phi: Vec<f64>,
+    /// `[m][o][l]` and `[m][j][l]` (streams in BandField order).
+    lam_out: Vec<Vec<Vec<f64>>>,
+    lam_streams: Vec<Vec<Vec<f64>>>,
+    weights: Vec<f64>,
+}
+
+impl SourceGrid {
+    pub fn new(field: &BandField, mu: Vec<f64>, phi: Vec<f64>) -> Self {
+        let n = field.half();
+        let nn = 2 * n;
+        let modes = field.radiance.len();
+        let mu_s: Vec<f64> = (0..nn).map(|j| if j < n { field.streams.mu[j] } else { -field.streams.mu[j - n] }).collect();
+        let lam_out = (0..modes).map(|m| mu.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
+        let lam_streams = (0..modes).map(|m| mu_s.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
+        let weights = (0..nn).map(|j| field.streams.weight[j % n]).collect();
+        Self { mu, phi, lam_out, lam_streams, weights }
+    }
+
+    /// J at node k, `[o * phi.len() + p]`.
+    pub fn evaluate(&self, field: &BandField, k: usize) -> Vec<f64> {
+        let nn = self.weights.len();
+        let chi = &field.chi[k];
+        let b = field.b_scaled[k];
+        let (no, np) = (self.mu.len(), self.phi.len());
+        let mut out = vec![0.0; no * np];
+        for m in 0..field.radiance.len() {
+            let v = &field.radiance[m][k];
+            let ls = &self.lam_streams[m];
+            // Projections c_l = Σ_j w_j Λ_l(μ_j) L_j, and of 1 (m = 0: the normalisation).
+            let mut c = vec![0.0; nn];
+            let mut one = vec![0.0; nn];
+            for j in 0..nn {
+                for l in m..nn {
+                    c[l] += self.weights[j] * ls[j][l] * v[j];
+                    one[l] += self.weights[j] * ls[j][l];
+                }
+            }
+            for o in 0..no {
+                let lo = &self.lam_out[m][o];
+                let (mut s, mut norm) = (0.0, 0.0);
+                for l in m..nn {
+                    let k2 = (2 * l + 1) as f64 * chi[l] * lo[l];
+                    s += k2 * c[l];
+                    norm += k2 * one[l];
+                }
+                let (s, norm) = (0.5 * s, 0.5 * norm);
+                let s = if m == 0 && norm > 0.0 { s / norm } else { s };
+                let scat = b * s + field.forward[k] * field.mode_radiance(m, k, self.mu[o]);
+                for (p, &phi) in self.phi.iter().enumerate() {
+                    out[o * np + p] += (m as f64 * phi).cos() * scat;
+                }
+            }
+        }
+        out
+    }
+}

@@ -110,3 +110,67 @@ fn isotropic_scattering_reaches_the_asymptotic_attenuation() {
     };
     assert!((r(50.0) / r(60.0) - 1.0).abs() < 1e-3, "{} {}", r(50.0), r(60.0));
 }
+
+#[test]
+fn the_source_grid_equals_the_pointwise_source() {
+    let s = Settings { streams_per_hemisphere: 8, modes: 6, scattering: true };
+    let col = column(10.0, 0.5, 0.1, 0.004, 0.3);
+    let f = solve_band(&col, &phase_moments(ParticlePhase::Petzold, 3f64.to_radians(), 8), &Boundary { ior: IOR, sun_cos: 0.85, sun_beam: 1.0, sky: uniform_sky(&s, 0.05), floor_albedo: Some(0.2) }, &s);
+    let mus = vec![-0.95, -0.3, 0.0, 0.4, 0.7, 0.99];
+    let phis = vec![0.0, 1.0, 3.0];
+    let grid = undersea_lightfield::SourceGrid::new(&f, mus.clone(), phis.clone());
+    for k in [0, 7, 20] {
+        let g = grid.evaluate(&f, k);
+        for (o, mu) in mus.iter().enumerate() {
+            for (p, phi) in phis.iter().enumerate() {
+                let want = f.source(k, *mu, *phi);
+                assert!((g[o * 3 + p] - want).abs() < 1e-12 * want.abs().max(1e-9), "{k} {mu} {phi}: {} vs {want}", g[o * 3 + p]);
+                assert!(want > 0.0);
+            }
+        }
+    }
+}
+
+/// A Petzold ocean column (a 0.06, b_w 0.004, b_p 0.25 /m beyond a 3° cut; single-scattering
+/// albedo ≈ 0.8, like green light in mesotrophic water), sun 30° from the zenith in water,
+/// a uniform sky, deep water.
+fn ocean() -> (undersea_lightfield::BandField, f64) {
+    let s = Settings { streams_per_hemisphere: 16, modes: 12, scattering: true };
+    let (a, bw, bp) = (0.06, 0.004, 0.25);
+    let col = column(120.0, 0.25, a, bw, bp);
+    let f = solve_band(&col, &phase_moments(ParticlePhase::Petzold, 3f64.to_radians(), 16), &Boundary { ior: IOR, sun_cos: 30f64.to_radians().cos(), sun_beam: 1.0, sky: uniform_sky(&s, 0.03), floor_albedo: None }, &s);
+    (f, a + bw + bp)
+}
+
+#[test]
+fn measured_light_field_anchors_hold() {
+    let (f, c) = ocean();
+    let node = |z: f64| (z / 0.25f64).round() as usize;
+    // Ten optical depths down: the nadir (up-welling) radiance is a few per cent of the
+    // zenith radiance (Tyler 1960, Lake Pend Oreille; Mobley 1994 §9: 0.01–0.03).
+    let z10 = 10.0 / c;
+    let (zenith, nadir) = (f.radiance_at(node(z10), 1.0, 0.0), f.radiance_at(node(z10), -1.0, 0.0));
+    let ratio = nadir / zenith;
+    assert!(ratio > 0.005 && ratio < 0.04, "nadir/zenith at τ = 10: {ratio}");
+    // The up-welling radiance is nearly Lambertian around nadir: within ±8% out to 20°
+    // from it (it rises away from nadir: +14% at 30°, +27% at 40°, docs/light_field.md).
+    for theta in [5.0f64, 10.0, 15.0, 20.0] {
+        for phi in [0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI] {
+            let l = f.radiance_at(node(z10), -theta.to_radians().cos(), phi);
+            assert!((l / nadir - 1.0).abs() < 0.08, "{theta}° from nadir, φ {phi}: {}", l / nadir);
+        }
+    }
+    // Deep down every quantity decays with the same asymptotic K (Preisendorfer's
+    // hypothesis, proved for homogeneous water): K of E_d, E_u and of the radiance
+    // at nadir and zenith agree.
+    let k = |g: &dyn Fn(usize) -> f64| (g(node(80.0)) / g(node(100.0))).ln() / 20.0;
+    let k_ed = k(&|n| f.irradiance(n).down + f.sun_beam[n] * f.sun_cos);
+    let k_eu = k(&|n| f.irradiance(n).up);
+    let k_zen = k(&|n| f.radiance_at(n, 1.0, 0.0));
+    let k_nad = k(&|n| f.radiance_at(n, -1.0, 0.0));
+    for (name, v) in [("E_u", k_eu), ("L zenith", k_zen), ("L nadir", k_nad)] {
+        assert!((v / k_ed - 1.0).abs() < 0.01, "{name}: K {v} vs K_d {k_ed}");
+    }
+    // K_d at depth lies between a and c.
+    assert!(k_ed > 0.06 && k_ed < c, "{k_ed}");
+}

@@ -47,3 +47,42 @@ fn downwelling_irradiance_follows_the_kd_tables() {
         }
     }
 }
+
+mod common;
+
+/// Mean CIE Y over rows `rows` of a `w`-wide image.
+fn mean_y(xyz: &[[f32; 3]], rows: std::ops::Range<usize>, w: usize) -> f64 {
+    let n = rows.len() * w;
+    rows.flat_map(|y| (0..w).map(move |x| y * w + x)).map(|i| xyz[i][1] as f64).sum::<f64>() / n as f64
+}
+
+/// The real-time renderer's water (the radiative-transfer light field) against
+/// the path tracer where the old isotropic diffuse term was 1.7–3.6× too bright:
+/// looking 45° down into deep water and level over a floor in green water.
+/// Whole image within 5%, each third of the rows within 8% (issue 14's bars).
+#[test]
+fn the_light_field_matches_the_reference_looking_down_and_level() {
+    let Some(r) = common::renderer() else { return };
+    for (pitch, chl, floor_m, sun) in [(-45.0, 0.5, 40.0, 30.0), (0.0, 2.0, 12.0, 60.0)] {
+        let sets: Vec<String> = [
+            "water.surface.wind_mps=0".to_string(), "terrain.kind=flat".into(), format!("terrain.depth_m={floor_m}"), "camera.position_m=[0,-5,0]".into(), "camera.yaw_deg=90".into(), format!("camera.pitch_deg={pitch}"),
+            format!("sun.zenith_deg={sun}"), "caustics.surface=false".into(), "caustics.volume=false".into(), "render.width=32".into(), "render.height=18".into(),
+        ]
+        .to_vec();
+        let mut scene = load_scene(None, &sets).unwrap();
+        scene.water.optics.preset = None;
+        scene.water.optics.chl_mg_m3 = Some(chl);
+        let rt = r.render(&scene).unwrap();
+        let rf = Reference::render_with(&scene, 256, 5, undersea_reference::tracer::MAX_BOUNCES, &|_| {}).unwrap();
+        let w = 32;
+        let whole = mean_y(&rt.xyz, 0..18, w) / mean_y(&rf.xyz, 0..18, w);
+        let thirds: Vec<f64> = [0..6, 6..12, 12..18].into_iter().map(|rows| mean_y(&rt.xyz, rows.clone(), w) / mean_y(&rf.xyz, rows, w)).collect();
+        eprintln!("pitch {pitch} chl {chl}: real-time / reference {whole:.3}, thirds {thirds:.3?}");
+        assert!((whole - 1.0).abs() < 0.05, "pitch {pitch} chl {chl}: {whole}");
+        assert!(thirds.iter().all(|t| (t - 1.0).abs() < 0.08), "pitch {pitch} chl {chl}: {thirds:?}");
+        // The level view has the vertical gradient of a real light field (bright above, dark below).
+        if pitch == 0.0 {
+            assert!(mean_y(&rf.xyz, 0..6, w) > 1.5 * mean_y(&rf.xyz, 12..18, w) && mean_y(&rt.xyz, 0..6, w) > 1.5 * mean_y(&rt.xyz, 12..18, w));
+        }
+    }
+}

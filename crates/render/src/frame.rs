@@ -66,6 +66,8 @@ pub struct FrameParams {
     pub housing: [f32; 4],
     /// Dome port: the dome's centre (world, m); 0.
     pub dome_centre: [f32; 4],
+    /// The light-field table (`light_field.rs`): depth step [m], depth samples, band groups, 0.
+    pub light_field: [f32; 4],
 }
 
 /// One artificial light (WGSL `LightGpu`, a storage buffer of `lights.len()` entries, at least one).
@@ -277,6 +279,7 @@ impl Frame {
             devices: [scene.camera.housing.port as u32, scene.lights.len() as u32, scene.render.forward_scatter_blur as u32, 0],
             housing: [0.0; 4],
             dome_centre: [0.0; 4],
+            light_field: [0.0; 4],
         };
         let band_consts = (0..nb)
             .map(|b| BandConst {

@@ -13,6 +13,7 @@
 pub mod context;
 pub mod frame;
 pub mod housing;
+pub mod light_field;
 pub mod renderer;
 pub mod passes;
 pub mod readback;

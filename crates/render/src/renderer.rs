@@ -98,6 +98,38 @@ impl Renderer {
     }
 }
 
+/// The light-field table on the GPU: the in-scattering texture's view, its linear sampler, the irradiance buffer.
+fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTable) -> (wgpu::TextureView, wgpu::Sampler, wgpu::Buffer) {
+    let [ex, ey, ez] = table.extent();
+    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("light field"),
+        size: wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D3,
+        format: wgpu::TextureFormat::Rgba16Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    ctx.queue.write_texture(
+        wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        bytemuck::cast_slice(&table.texels),
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(ex * 8), rows_per_image: Some(ey) },
+        wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
+    );
+    let sampler = ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("light field"),
+        address_mode_u: wgpu::AddressMode::ClampToEdge,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        address_mode_w: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    let irradiance = buffer_with(ctx, "light field irradiance", bytemuck::cast_slice(&table.irradiance));
+    (texture.create_view(&Default::default()), sampler, irradiance)
+}
+
 /// What a scene uploads once: the frame constants, optics tables and passes.
 pub struct FrameResources {
     pub frame: Frame,
@@ -120,12 +152,24 @@ pub struct FrameResources {
     /// A 1×1 map read by the water pass when caustics are off (its factor is not applied).
     no_caustics: wgpu::Texture,
     beam_view: BeamView,
+    /// The light field (`light_field.rs`): the in-scattering texture, its sampler and the irradiances.
+    pub light_field: std::sync::Arc<crate::light_field::LightFieldTable>,
+    light_field_view: wgpu::TextureView,
+    light_field_sampler: wgpu::Sampler,
+    light_field_irradiance: wgpu::Buffer,
 }
 
 impl FrameResources {
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<Self, GpuError> {
+        Self::with_light_field(ctx, scene, |frame| crate::light_field::table_for(scene, frame))
+    }
+
+    /// [`Self::new`] with the light-field table chosen by `light_field` from the new frame.
+    pub fn with_light_field(ctx: &GpuContext, scene: &Scene, light_field: impl FnOnce(&Frame) -> Result<std::sync::Arc<crate::light_field::LightFieldTable>, GpuError>) -> Result<Self, GpuError> {
         let limits = ctx.device.limits();
-        let frame = Frame::new(scene, limits.max_texture_dimension_2d)?;
+        let mut frame = Frame::new(scene, limits.max_texture_dimension_2d)?;
+        let light_field = light_field(&frame)?;
+        frame.params.light_field = [light_field.depth_step_m as f32, light_field.depth_count as f32, light_field.groups as f32, 0.0];
         let (w, h) = (scene.render.width, scene.render.height);
         let bytes = w as u64 * h as u64 * 16;
         if bytes > limits.max_buffer_size {
@@ -162,9 +206,18 @@ impl FrameResources {
             view_formats: &[],
         });
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
-        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m: patch.patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, no_caustics, beam_view };
+        let (light_field_view, light_field_sampler, light_field_irradiance) = upload_light_field(ctx, &light_field);
+        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m: patch.patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, no_caustics, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance };
         res.set_view(ctx, scene);
         Ok(res)
+    }
+
+    /// Replaces the light-field table (a background solve finished).
+    pub fn set_light_field(&mut self, ctx: &GpuContext, table: std::sync::Arc<crate::light_field::LightFieldTable>) {
+        let (view, sampler, irradiance) = upload_light_field(ctx, &table);
+        self.frame.params.light_field = [table.depth_step_m as f32, table.depth_count as f32, table.groups as f32, 0.0];
+        (self.light_field_view, self.light_field_sampler, self.light_field_irradiance) = (view, sampler, irradiance);
+        self.light_field = table;
     }
 
     /// Uploads what depends on the camera and the time only.
@@ -187,7 +240,7 @@ impl FrameResources {
 
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
     fn inputs<'a>(&'a self, map: &'a wgpu::TextureView, volume: &'a wgpu::TextureView) -> WaterInputs<'a> {
-        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume }
+        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance }
     }
 
     /// Views of the current caustics maps (the 1×1 placeholder when off).
@@ -216,6 +269,10 @@ pub struct RenderSession {
     /// Frames in the history, and the camera of the last one.
     frames: u32,
     prev_clip: [[f32; 4]; 4],
+    /// Solve the light field of a changed scene on another thread and keep
+    /// drawing with the previous table until it is ready (the viewer); off: solve before the frame.
+    background_solves: bool,
+    pending: Option<crate::light_field::PendingSolve>,
 }
 
 /// The angle of the central pixel [rad] (2 tan(vfov/2) / height).
@@ -236,6 +293,10 @@ fn structure(scene: &Scene) -> Scene {
 impl RenderSession {
     pub fn new(ctx: Arc<GpuContext>, scene: &Scene) -> Result<Self, GpuError> {
         let res = FrameResources::new(&ctx, scene)?;
+        Self::with_resources(ctx, scene, res)
+    }
+
+    fn with_resources(ctx: Arc<GpuContext>, scene: &Scene, res: FrameResources) -> Result<Self, GpuError> {
         let (w, h) = (scene.render.width, scene.render.height);
         let water = WaterPass::new(&ctx, w, h)?;
         let denoise = DenoisePass::new(&ctx, w, h)?;
@@ -248,7 +309,36 @@ impl RenderSession {
         } else {
             None
         };
-        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, temporal, blur, frames: 0, prev_clip: [[0.0; 4]; 4] })
+        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, temporal, blur, frames: 0, prev_clip: [[0.0; 4]; 4], background_solves: false, pending: None })
+    }
+
+    /// Solve changed light fields in the background (the viewer) instead of before the next frame.
+    pub fn set_background_solves(&mut self, on: bool) {
+        self.background_solves = on;
+    }
+
+    /// Whether a light-field solve is running (the image uses the previous table meanwhile).
+    pub fn solving(&self) -> bool {
+        self.pending.is_some()
+    }
+
+    /// The light-field table in use.
+    pub fn light_field(&self) -> &std::sync::Arc<crate::light_field::LightFieldTable> {
+        &self.res.light_field
+    }
+
+    /// Swaps in a finished background solve (and restarts the history).
+    fn poll_solve(&mut self) -> Result<(), GpuError> {
+        let Some(p) = &self.pending else { return Ok(()) };
+        let Some(result) = p.poll() else { return Ok(()) };
+        let table = result?;
+        let still_wanted = crate::light_field::LightFieldInputs::new(&self.scene, &self.res.frame).key() == p.key;
+        self.pending = None;
+        if still_wanted {
+            self.res.set_light_field(&self.ctx, table);
+            self.frames = 0;
+        }
+        Ok(())
     }
 
     pub fn scene(&self) -> &Scene {
@@ -263,7 +353,32 @@ impl RenderSession {
     /// Applies `scene`: camera, time and exposure in place, anything else by rebuilding.
     pub fn set_scene(&mut self, scene: &Scene) -> Result<(), GpuError> {
         if structure(scene) != structure(&self.scene) {
-            *self = Self::new(self.ctx.clone(), scene)?;
+            if !self.background_solves {
+                *self = Self::new(self.ctx.clone(), scene)?;
+                return Ok(());
+            }
+            // The new scene with the cached table, or the current one while its own is solved.
+            let current = self.res.light_field.clone();
+            let mut pending = None;
+            let res = FrameResources::with_light_field(&self.ctx, scene, |frame| {
+                let inputs = crate::light_field::LightFieldInputs::new(scene, frame);
+                let key = inputs.key();
+                if current.band_count != frame.bands.count() {
+                    // The previous table cannot stand in for other bands: solve now.
+                    return crate::light_field::table_for(scene, frame);
+                }
+                Ok(crate::light_field::cached(&key).unwrap_or_else(|| {
+                    pending = Some(match self.pending.take() {
+                        Some(p) if p.key == key => p,
+                        _ => crate::light_field::PendingSolve::start(inputs),
+                    });
+                    current
+                }))
+            })?;
+            let mut next = Self::with_resources(self.ctx.clone(), scene, res)?;
+            next.background_solves = true;
+            next.pending = pending;
+            *self = next;
             return Ok(());
         }
         self.res.set_view(&self.ctx, scene);
@@ -350,6 +465,7 @@ impl RenderSession {
     /// One frame of a running view (history `render.temporal_frames`), left on
     /// the GPU in [`Self::output`]; returns the pass timings.
     pub fn advance(&mut self) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        self.poll_solve()?;
         self.encode_frame(self.scene.render.temporal_frames)
     }
 

@@ -11,6 +11,7 @@ const LIBRARY: &[(&str, &str)] = &[
     ("lib/photon.wgsl", include_str!("shaders/lib/photon.wgsl")),
     ("lib/housing.wgsl", include_str!("shaders/lib/housing.wgsl")),
     ("lib/lights.wgsl", include_str!("shaders/lib/lights.wgsl")),
+    ("lib/light_field.wgsl", include_str!("shaders/lib/light_field.wgsl")),
 ];
 
 /// Expands the includes of `source`. Unknown includes are an error naming the file.

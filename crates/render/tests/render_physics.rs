@@ -81,12 +81,30 @@ fn floor_darkens_as_the_optics_crate_predicts() {
         assert!(probe.is_empty());
         let img = r.render(&s).unwrap();
         let y_img = img.xyz[4 * 8 + 4][1] as f64;
-        // Prediction from the CPU tables: (ρ/π)(E_sun + E_sky)(0⁻) e^{−∫K_d} down, e^{−τ} up 1 m.
-        // With the surface interreflection 1 / (1 − ρ r e^{−2∫K_d}) (ρ = 1, r the
-        // underside's diffuse reflectance) and the view's attenuation τ − F ∫b_p.
+        // Prediction from the CPU tables: (ρ/π)(E_beam μ₀ + E_d) at the floor from the
+        // light field (the δ-M beam and the diffuse down-welling irradiance, which
+        // holds the interreflection with the surface), e^{−τ_v} up 1 m.
         let t = &frame.tables;
-        let (forward, r_under) = (frame.params.zenith2[3] as f64, undersea_optics::fresnel::diffuse_reflectance(1.34, 1.0));
+        let lf = undersea_render::light_field::LightFieldTable::build(&s, &frame).unwrap();
+        let top = lf.depth_count - 1;
+        assert!((top as f64 * lf.depth_step_m - depth).abs() < 1e-9, "the column ends at the floor");
+        let forward = frame.params.zenith2[3] as f64;
+        let cos_w = frame.params.sun_dir_water[3] as f64;
         let y_pred: f64 = (0..frame.bands.count())
+            .map(|b| {
+                let bc = &frame.band_consts[b];
+                let irr = lf.irradiance[top * lf.band_count + b];
+                let norm = (bc.ed_sun_below + bc.ed_sky_below) as f64 * (-t.kd_integral(b, depth)).exp();
+                let beam = bc.ed_sun_below as f64 * (-(t.view_optical_depth(b, depth, forward) - irr[3] as f64) / cos_w).exp();
+                let e = beam + irr[0] as f64 * norm;
+                let up = (-(t.view_optical_depth(b, depth, forward) - t.view_optical_depth(b, depth - 1.0, forward))).exp();
+                bc.xyz_y as f64 / std::f64::consts::PI * e * up
+            })
+            .sum();
+        // Independent of the light field: the empirical K_d of the optics tables
+        // (Lee et al. 2005) with the surface's diffuse interreflection.
+        let r_under = undersea_optics::fresnel::diffuse_reflectance(1.34, 1.0);
+        let y_kd: f64 = (0..frame.bands.count())
             .map(|b| {
                 let bc = &frame.band_consts[b];
                 let kd = t.kd_integral(b, depth);
@@ -95,8 +113,11 @@ fn floor_darkens_as_the_optics_crate_predicts() {
                 bc.xyz_y as f64 / std::f64::consts::PI * e * up
             })
             .sum();
+        eprintln!("floor at {depth} m: K_d model {y_kd:.4} vs light field {y_pred:.4} (ratio {:.3})", y_kd / y_pred);
+        assert!((y_kd / y_pred - 1.0).abs() < 0.15, "depth {depth}: the light field's floor irradiance {y_pred} vs the K_d model's {y_kd}");
         eprintln!("floor at {depth} m: rendered Y {y_img:.4}, predicted floor term {y_pred:.4} (ratio {:.3})", y_img / y_pred);
-        assert!((y_img / y_pred - 1.0).abs() < 0.10, "depth {depth}: {y_img} vs {y_pred}");
+        // The rest is the path radiance of the 1 m of water under the camera.
+        assert!(y_img / y_pred > 1.0 && y_img / y_pred < 1.04, "depth {depth}: {y_img} vs {y_pred}");
         measured.push(y_img);
     }
     assert!(measured.windows(2).all(|w| w[1] < w[0]), "deeper floors are darker");

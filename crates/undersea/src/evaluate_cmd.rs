@@ -47,6 +47,17 @@ pub struct EvaluateArgs {
     /// Light-traced photons per side for the caustics reference.
     #[arg(long, default_value_t = 2048)]
     pub photons: usize,
+    /// The light-field grid (crate::evaluate_grid): all 288 cases, CI's 4, or none.
+    #[arg(long, default_value = "full", value_parser = ["full", "ci", "none"])]
+    pub grid: String,
+    /// Image size of the grid's cases.
+    #[arg(long, default_value_t = 32)]
+    pub grid_width: u32,
+    #[arg(long, default_value_t = 18)]
+    pub grid_height: u32,
+    /// Reference samples per pixel of the grid's cases.
+    #[arg(long, default_value_t = 1024)]
+    pub grid_spp: u32,
 }
 
 /// One image case: name, what it isolates, the scene's --set list.
@@ -161,6 +172,9 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     undersea_validate::Limit::closed(8.0, 1024.0, "pixels").check("--width", args.width as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(8.0, 1024.0, "pixels").check("--height", args.height as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--spp", args.spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(8.0, 1024.0, "pixels").check("--grid-width", args.grid_width as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(6.0, 1024.0, "pixels").check("--grid-height", args.grid_height as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--grid-spp", args.grid_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(64.0, 16384.0, "photons").check("--photons", args.photons as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     std::fs::create_dir_all(&args.out_dir).with_context(|| format!("create {}", args.out_dir.display()))?;
     let ctx = GpuContext::new_headless().map_err(gpu_error)?;
@@ -205,11 +219,22 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
         }
         results.push(r);
     }
+    let grid = if args.grid == "none" {
+        None
+    } else {
+        let t = Instant::now();
+        let cases = crate::evaluate_grid::cases(args.grid == "ci");
+        let results = crate::evaluate_grid::run(&renderer, &cases, args.grid_width, args.grid_height, args.grid_spp, out)?;
+        Some(crate::evaluate_grid::markdown(&results, args.grid_width, args.grid_height, args.grid_spp, t.elapsed().as_secs_f64()))
+    };
     let caustics = caustics_cases(&renderer, args.photons)?;
     for (label, m) in &caustics {
         writeln!(out, "{label:<26} correlation {:.3}  contrast {:.3} vs {:.3}  rms {:.1}%  mean {:.4} vs {:.4}", m.correlation, m.std_rt, m.std_ref, 100.0 * m.rms_rel, m.mean_rt, m.mean_ref).context("write")?;
     }
-    let report = markdown(args, &device, &results, &diagnosis, &caustics, headline.as_ref());
+    let mut report = markdown(args, &device, &results, &diagnosis, &caustics, headline.as_ref());
+    if let Some(g) = grid {
+        report += &g;
+    }
     crate::output::write_atomically(&args.report, |w| Ok(w.write_all(report.as_bytes())?))?;
     writeln!(out, "wrote {} and {}", args.report.display(), args.out_dir.display()).context("write")?;
     Ok(())

@@ -8,6 +8,7 @@ pub mod bench_cmd;
 pub mod cli;
 pub mod compare_cmd;
 pub mod evaluate_cmd;
+pub mod evaluate_grid;
 pub mod gpu;
 pub mod npy;
 pub mod ocean_cmd;

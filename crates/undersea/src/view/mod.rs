@@ -283,6 +283,16 @@ impl App {
         let image = r.shown;
         let timestamps = r.ctx.timestamps;
         let scene = &self.scene;
+        let light_field_status = r.full.as_ref().map(|v| {
+            let t = v.session.light_field();
+            if v.session.solving() {
+                "light field: solving in the background (the previous one is shown)".to_string()
+            } else if t.solve_s > 0.0 {
+                format!("light field: solved in {:.2} s ({} bands × {} depths)", t.solve_s, t.band_count, t.depth_count)
+            } else {
+                format!("light field: from the cache ({} bands × {} depths)", t.band_count, t.depth_count)
+            }
+        });
         let (profiler, settings_error, status, scene_path, paused) = (&r.profiler, &mut r.settings_error, &mut r.status, &mut r.scene_path, &mut r.paused);
         let mut load: Option<PathBuf> = None;
         let mut save: Option<PathBuf> = None;
@@ -318,6 +328,10 @@ impl App {
             egui::Panel::right("profiler").resizable(true).default_size(210.0).show(ui, |ui| {
                 ui.heading("Profiler");
                 profiler.ui(ui, timestamps);
+                if let Some(l) = &light_field_status {
+                    ui.separator();
+                    ui.label(l);
+                }
             });
             egui::Panel::bottom("status").show(ui, |ui| {
                 ui.label(status.as_str());
@@ -507,7 +521,9 @@ impl View {
         if let Some(old) = slot.take() {
             egui.free_texture(&old.id);
         }
-        let session = RenderSession::new(ctx.clone(), scene).map_err(gpu_error)?;
+        let mut session = RenderSession::new(ctx.clone(), scene).map_err(gpu_error)?;
+        // Light-field solves of later edits run in the background; the image keeps the previous table meanwhile.
+        session.set_background_solves(true);
         let display = DisplayPass::new(ctx, w, h).map_err(gpu_error)?;
         let view = display.output().create_view(&Default::default());
         let id = egui.register_native_texture(&ctx.device, &view, wgpu::FilterMode::Linear);

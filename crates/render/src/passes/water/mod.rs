@@ -59,6 +59,10 @@ pub struct WaterInputs<'a> {
     pub caustics_map: &'a wgpu::TextureView,
     /// Volumetric caustics slices (2-D array view).
     pub caustics_volume: &'a wgpu::TextureView,
+    /// The light field's in-scattering (3-D `Rgba16Float`), its linear sampler and the irradiances (`light_field.rs`).
+    pub light_field: &'a wgpu::TextureView,
+    pub light_field_sampler: &'a wgpu::Sampler,
+    pub light_field_irradiance: &'a wgpu::Buffer,
 }
 
 impl WaterPass {
@@ -88,6 +92,9 @@ impl WaterPass {
                     layout::storage_texture_rgba32f(16),
                     layout::storage(17, c, false),
                     layout::storage(18, c, true),
+                    wgpu::BindGroupLayoutEntry { binding: 19, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
+                    wgpu::BindGroupLayoutEntry { binding: 20, visibility: c, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
+                    layout::storage(21, c, true),
                 ],
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -191,6 +198,9 @@ impl WaterPass {
                 wgpu::BindGroupEntry { binding: 16, resource: wgpu::BindingResource::TextureView(&reproject_view) },
                 wgpu::BindGroupEntry { binding: 17, resource: self.formation.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 18, resource: inputs.lights.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 19, resource: wgpu::BindingResource::TextureView(inputs.light_field) },
+                wgpu::BindGroupEntry { binding: 20, resource: wgpu::BindingResource::Sampler(inputs.light_field_sampler) },
+                wgpu::BindGroupEntry { binding: 21, resource: inputs.light_field_irradiance.as_entire_binding() },
             ],
         });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("water"));

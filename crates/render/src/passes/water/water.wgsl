@@ -1,10 +1,11 @@
 // The water-scene pass: per pixel, a camera ray through the sea surface,
 // the water volume (single scattering of the refracted sun with the phase
-// function, the multiple-scattering term with the integrated K_d, Hillaire's
-// energy-conserving step integration with exact optical depths from the
-// tabulated tau(z)), the terrain (sphere-traced SDF, Lambertian, lit by the
-// transmitted sun and sky attenuated by exp(-int K_d)) and the sky. Spectral in
-// band_count bands until the final XYZ. Equations: docs/rendering.md.
+// function, the in-scattering of all other light from the light-field table
+// of the radiative-transfer solve, Hillaire's energy-conserving step
+// integration with exact optical depths from the tabulated tau(z)), the
+// terrain (sphere-traced SDF, Lambertian, lit by the sun's beam and the light
+// field's diffuse irradiance) and the sky. Spectral in band_count bands until
+// the final XYZ. Equations: docs/rendering.md, docs/light_field.md.
 #include "lib/complex.wgsl"
 #include "lib/optics.wgsl"
 #include "lib/terrain.wgsl"
@@ -12,6 +13,7 @@
 #include "lib/caustics.wgsl"
 #include "lib/housing.wgsl"
 #include "lib/lights.wgsl"
+#include "lib/light_field.wgsl"
 
 const MAX_BANDS: u32 = 32u;
 const PI: f32 = 3.141592653589793;
@@ -46,6 +48,8 @@ struct FrameParams {
     housing: vec4<f32>,
     // dome centre (world), 0
     dome_centre: vec4<f32>,
+    // light-field table: depth step [m], depth samples, band groups, 0
+    light_field: vec4<f32>,
 }
 
 // An artificial light (frame.rs LightGpu): position (w: cos of the outer
@@ -104,6 +108,13 @@ struct BandConst {
 @group(0) @binding(17) var<storage, read_write> out_formation: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read> bands: array<BandConst>;
 @group(0) @binding(18) var<storage, read> lights: array<LightGpu>;
+// The light field (light_field.rs): in-scattering J / (E0 e^{-int K_d}) per
+// (azimuth, zenith, group * depth) for 4 bands, its sampler, and per
+// [depth * band_count + band] (E_d, E_u, E_o of the diffuse light normalised
+// the same way, the delta-M beam's optical-depth deficit).
+@group(0) @binding(19) var light_field_tex: texture_3d<f32>;
+@group(0) @binding(20) var light_field_sampler: sampler;
+@group(0) @binding(21) var<storage, read> light_field_irradiance: array<vec4<f32>>;
 // G-buffer of the rasterised surface mesh: world position (w = 1 where hit) and normal.
 @group(0) @binding(10) var surface_position: texture_2d<f32>;
 @group(0) @binding(11) var surface_normal_tex: texture_2d<f32>;
@@ -188,26 +199,6 @@ fn sigma_t_view(io: vec4<f32>) -> f32 {
 
 fn view_integral(g: vec4<f32>) -> vec2<f32> {
     return vec2<f32>(g.x - frame.zenith2.w * g.w, g.y);
-}
-
-// Scalar irradiance of the up-welling light at depth z for the planar
-// down-welling `ed`: E_u = R E_d with the shallow-water reflectance
-// R = R_inf + (rho - R_inf) e^{-2 K_d (H - z)} (Maritorena et al. 1994, H the
-// floor's base depth), R_inf = 0.33 b_b / a (Gordon et al. 1975; b_b from the
-// particles' backscatter share B (frame.camera_up.w; Petzold 0.018) and the
-// water's 1/2), over the up-welling mean cosine 1/2 (a Lambertian hemisphere).
-fn upwelling(ed: f32, z: f32, io: vec4<f32>, kd: f32, b: u32) -> f32 {
-    let bb = io.y * (0.5 * io.w + frame.camera_up.w * (1.0 - io.w));
-    let r_inf = min(0.33 * bb / max(io.x, 1e-6), 0.5);
-    let h = max(frame.terrain.x - z, 0.0);
-    let r = r_inf + (bands[b].albedo - r_inf) * exp(-2.0 * kd * h);
-    return ed * r / 0.5;
-}
-
-// K_d at a precomputed depth sample.
-fn kd_s(s: DepthSample, b: u32) -> f32 {
-    let nb = frame.image.z;
-    return mix(integrals[s.i0 * nb + b].z, integrals[s.i1 * nb + b].z, s.f);
 }
 
 // The view's optical depth (above) and int K_d at a precomputed depth sample (depth within the table).
@@ -549,8 +540,10 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     let dt = t_end / f32(steps);
     let cos_w = frame.sun_dir_water.w;
     let ph = phase_lookup(dot(frame.sun_dir_water.xyz, -d));
-    // The sky's unscattered light propagates down within Snell's cone.
-    let ph_sky = phase_lookup(d.y).zw;
+    // The light field's direction toward the camera (the same all along the ray).
+    let lf_uv = lf_direction(d);
+    let groups = u32(frame.light_field.z);
+    var lf: array<vec4<f32>, 8>;
     // tau and int K_d at the start of the current step, per band (carried along).
     var g_prev: array<vec2<f32>, MAX_BANDS>;
     let z_start = -o.y;
@@ -579,6 +572,10 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         let beam_c = mix(volume_caustic(o + d * (0.5 * (t0 + t1))), 1.0, fade);
         let s1 = depth_sample(z1);
         let inside = z1 <= zmax;
+        for (var g = 0u; g < groups; g += 1u) {
+            lf[g] = lf_group(lf_uv, zm, g);
+        }
+        let lfi = lf_index(zm);
         for (var b = 0u; b < nb; b += 1u) {
             let io = iop_s(sm, b);
             let g0 = g_prev[b];
@@ -592,25 +589,11 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             let dtau = step_optical_depth(g0.x, g1.x, sigma_t_view(io), z0, z1, h);
             let gm = 0.5 * (g0 + g1);
             let ed_sun = bands[b].ed_sun_below;
-            let ed_sky = bands[b].ed_sky_below;
-            // Unscattered refracted sun (beam-normal) and the diffuse light field.
-            let beam_att = exp(-gm.x / cos_w);
-            let beam = ed_sun / cos_w * beam_att * beam_c;
-            // The sky's unscattered light: planar irradiance, attenuated along its mean path.
-            let sky_direct = ed_sky * exp(-gm.x / bands[b].sky_mean_cos);
-            let ms = frame.camera_fwd.w;
-            let ed_total = ms * (ed_sun + ed_sky) * exp(-gm.y);
-            let diffuse = max(0.0, ed_total - ms * (ed_sun * beam_att + sky_direct));
+            // The refracted sun's (delta-M) beam, beam-normal, and its single scattering
+            // with the whole phase function; everything else scatters in from the light field.
+            let beam = ed_sun / cos_w * exp(-(gm.x - lf_deficit(lfi, b)) / cos_w) * beam_c;
             let p = io.w * ph.y + (1.0 - io.w) * ph.x;
-            let p_sky = io.w * ph_sky.y + (1.0 - io.w) * ph_sky.x;
-            // The diffuse light is what scattered by more than the forward angle, and
-            // it scatters again only by that share of sigma_s.
-            // Its scalar irradiance is the planar one over the field's mean cosine,
-            // a / K_d by Gershun's law (a phi = K_d E).
-            let sigma_s_wide = io.y - frame.zenith2.w * io.y * (1.0 - io.w);
-            let kd = kd_s(sm, b);
-            let mean_cos = clamp(io.x / kd, 0.5, 1.0);
-            let source = io.y * (p * beam + p_sky * sky_direct) + sigma_s_wide * (diffuse / mean_cos + upwelling(ed_total, zm, io, kd, b)) / (4.0 * PI);
+            let source = io.y * p * beam + diffuse_source(lf[b / 4u][b % 4u], gm.y, b);
             // Hillaire (2015), corrected (SPEC 5): L += T (S - S e^{-dtau}) / sigma_t.
             let e = exp(-dtau);
             var contrib = source * h;
@@ -651,13 +634,12 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
             let rho = bands[b].albedo * mix(1.0, 0.45, rock);
-            // Interreflection with the surface: the floor's up-welling light comes back
-            // with the underside's diffuse reflectance r (0.48, mostly total internal
-            // reflection) after a round trip e^{-2 int K_d}: E / (1 - rho r e^{-2 int K_d}).
-            let inter = 1.0 / (1.0 - rho * frame.camera_fwd.w * frame.camera_right.w * exp(-2.0 * g.y));
-            let att = exp(-g.y) * inter;
-            let e_sun = bands[b].ed_sun_below / cos_w * att * max(0.0, dot(n, l_sun)) * vis;
-            let e_sky = bands[b].ed_sky_below * att * 0.5 * (1.0 + n.y);
+            // The sun's beam on the facet, and the diffuse light field's irradiance
+            // (E_d on an upward facet, E_u on a downward one, between them by the normal).
+            let lfe = diffuse_irradiance(lf_index(z), b);
+            let e_sun = bands[b].ed_sun_below / cos_w * exp(-(g.x - lfe.w) / cos_w) * max(0.0, dot(n, l_sun)) * vis;
+            let e_norm = (bands[b].ed_sun_below + bands[b].ed_sky_below) * exp(-g.y);
+            let e_sky = e_norm * (0.5 * (1.0 + n.y) * lfe.x + 0.5 * (1.0 - n.y) * lfe.y);
             let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
             seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
             seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky);

@@ -1,0 +1,64 @@
+// The light field of the radiative-transfer solve (light_field.rs,
+// docs/light_field.md), as the water pass reads it: the in-scattering of all
+// light but the sun's beam toward a direction, and the diffuse irradiances,
+// both stored divided by E0 e^{-int K_d} (E0 = E_d just below the surface).
+// Needs the water pass's `frame`, `bands`, `light_field_tex`,
+// `light_field_sampler` and `light_field_irradiance`.
+
+const LF_THETA_COUNT: f32 = 48.0;
+const LF_PHI_COUNT: f32 = 17.0;
+
+// Texture (u, v) of the light propagating toward the camera along -d: v from the
+// zenith angle of propagation (0 = straight down, d.y = 1), u from its azimuth
+// relative to the refracted sun's (symmetric: 0 … pi).
+fn lf_direction(d: vec3<f32>) -> vec2<f32> {
+    let theta = acos(clamp(d.y, -1.0, 1.0));
+    let h = -d.xz;
+    let s = frame.sun_dir_water.xz;
+    let hs = length(h) * length(s);
+    var phi = 0.0;
+    if (hs > 1e-8) {
+        phi = acos(clamp(dot(h, s) / hs, -1.0, 1.0));
+    }
+    return vec2<f32>((phi / PI * (LF_PHI_COUNT - 1.0) + 0.5) / LF_PHI_COUNT, (theta / PI * (LF_THETA_COUNT - 1.0) + 0.5) / LF_THETA_COUNT);
+}
+
+// The normalised in-scattering of the 4 bands of group g at depth z (linear in
+// depth, angle and azimuth by the sampler; clamped to the table's depths).
+fn lf_group(uv: vec2<f32>, z: f32, g: u32) -> vec4<f32> {
+    let nz = frame.light_field.y;
+    let t = clamp(z / frame.light_field.x, 0.0, nz - 1.0);
+    let w = (f32(g) * nz + t + 0.5) / (nz * frame.light_field.z);
+    return textureSampleLevel(light_field_tex, light_field_sampler, vec3<f32>(uv, w), 0.0);
+}
+
+// J [W/(m^3 sr nm)] of band b from its normalised table value `v` and the
+// view's int K_d at that depth.
+fn diffuse_source(v: f32, kd_integral: f32, b: u32) -> f32 {
+    return v * (bands[b].ed_sun_below + bands[b].ed_sky_below) * exp(-kd_integral);
+}
+
+// Depth interpolation of the irradiance table: the lower sample and the weight.
+struct LfIndex {
+    i0: u32,
+    f: f32,
+}
+
+fn lf_index(z: f32) -> LfIndex {
+    let nz = u32(frame.light_field.y);
+    let x = clamp(z / frame.light_field.x, 0.0, f32(nz - 1u));
+    let i0 = min(u32(floor(x)), nz - 2u);
+    return LfIndex(i0, x - f32(i0));
+}
+
+// (E_d, E_u, E_o) of the diffuse light, normalised, and the delta-M beam's deficit of band b.
+fn diffuse_irradiance(s: LfIndex, b: u32) -> vec4<f32> {
+    let nb = frame.image.z;
+    return mix(light_field_irradiance[s.i0 * nb + b], light_field_irradiance[(s.i0 + 1u) * nb + b], s.f);
+}
+
+// int_0^z f b' dz': the delta-M beam is e^{-(tau' - this)/mu0}.
+fn lf_deficit(s: LfIndex, b: u32) -> f32 {
+    let nb = frame.image.z;
+    return mix(light_field_irradiance[s.i0 * nb + b].w, light_field_irradiance[(s.i0 + 1u) * nb + b].w, s.f);
+}
