@@ -10,9 +10,9 @@ fn main() {
     let f = solve_band(&col, &phase_moments(ParticlePhase::Petzold, cut.to_radians(), 16), &Boundary { ior: 1.34, sun_cos: 30f64.to_radians().cos(), sun_beam: 1.0, sky: sky.clone(), floor_albedo: None }, &s);
     for z in [10.0, 32.0, 60.0, 100.0] {
         let k = (z / 0.25f64) as usize;
-        let nad = f.radiance_at(k, -1.0, 0.0);
-        let row: Vec<String> = [10.0f64, 20.0, 30.0, 40.0, 60.0].iter().map(|t| format!("{:.3}/{:.3}", f.radiance_at(k, -t.to_radians().cos(), 0.0) / nad, f.radiance_at(k, -t.to_radians().cos(), std::f64::consts::PI) / nad)).collect();
-        println!("cut {cut} z {z}: nadir/zenith {:.4}; L_u(θ)/L_nadir φ=0/π at 10..60°: {}", nad / f.radiance_at(k, 1.0, 0.0), row.join(" "));
+        let nad = f.radiance(k, -1.0, 0.0);
+        let row: Vec<String> = [10.0f64, 20.0, 30.0, 40.0, 60.0].iter().map(|t| format!("{:.3}/{:.3}", f.radiance(k, -t.to_radians().cos(), 0.0) / nad, f.radiance(k, -t.to_radians().cos(), std::f64::consts::PI) / nad)).collect();
+        println!("cut {cut} z {z}: nadir/zenith {:.4}; L_u(θ)/L_nadir φ=0/π at 10..60°: {}", nad / f.radiance(k, 1.0, 0.0), row.join(" "));
     }
     }
 }

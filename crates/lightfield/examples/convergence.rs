@@ -29,6 +29,16 @@ fn main() {
         let (j, e) = run(n, m);
         let worst = j.iter().zip(&best).map(|(a, b)| (a / b - 1.0).abs()).fold(0.0, f64::max);
         let mean = j.iter().zip(&best).map(|(a, b)| (a / b - 1.0).abs()).sum::<f64>() / j.len() as f64;
-        println!("{n:2} streams/hemisphere, {m:2} modes: J max |Δ| {:.2}%, mean {:.2}%; E_d {:+.2}%, E_u {:+.2}% vs 24/24 ({:.2} s)", 100.0 * worst, 100.0 * mean, 100.0 * (e[0] / eb[0] - 1.0), 100.0 * (e[1] / eb[1] - 1.0), t.elapsed().as_secs_f64());
+        // Away from the sun's direction (more than 15°: outside its aureole).
+        let mu0 = 22f64.to_radians().cos();
+        let far = j.iter().zip(&best).enumerate().filter(|(i, _)| {
+            let (o, p) = ((i % 27) / 3, i % 3);
+            let mu = (std::f64::consts::PI * o as f64 / 8.0).cos();
+            let phi = [0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI][p];
+            mu * mu0 + ((1.0 - mu * mu) * (1.0 - mu0 * mu0)).sqrt() * f64::cos(phi) < 15f64.to_radians().cos()
+        }).map(|(_, (a, b))| (a / b - 1.0).abs()).fold(0.0, f64::max);
+        let (wi, _) = j.iter().zip(&best).enumerate().map(|(i, (a, b))| (i, (a / b - 1.0).abs())).fold((0, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        println!("  worst: depth index {} zenith {}° phi index {}: {:.4e} vs {:.4e}", wi / 27, 180 * ((wi % 27) / 3) / 8, wi % 3, j[wi], best[wi]);
+        println!("{n:2} streams/hemisphere, {m:2} modes: J max |Δ| {:.2}% (beyond 15° of the sun {:.2}%), mean {:.2}%; E_d {:+.2}%, E_u {:+.2}% vs 24/24 ({:.2} s)", 100.0 * worst, 100.0 * far, 100.0 * mean, 100.0 * (e[0] / eb[0] - 1.0), 100.0 * (e[1] / eb[1] - 1.0), t.elapsed().as_secs_f64());
     }
 }

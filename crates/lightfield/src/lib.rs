@@ -15,7 +15,7 @@ pub mod linalg;
 pub mod quadrature;
 pub mod solver;
 
-pub use solver::{solve_band, BandField, Boundary, Column, Irradiance, PhaseMoments, Settings, SourceGrid};
+pub use solver::{solve_band, BandField, Boundary, Column, ExactPhase, Irradiance, PhaseMoments, Settings, SourceGrid};
 
 use undersea_optics::phase::{einstein_smoluchowski, ParticlePhase};
 use quadrature::Streams;
@@ -26,7 +26,14 @@ pub fn phase_moments(particle: ParticlePhase, forward_cut_rad: f64, streams_per_
     let l_max = 2 * streams_per_hemisphere;
     let (p, _) = legendre::truncated_moments(|c| particle.eval(c), forward_cut_rad, l_max);
     let (w, _) = legendre::truncated_moments(einstein_smoluchowski, 0.0, l_max);
-    PhaseMoments { particle: p, water: w }
+    // The functions themselves, beyond the cut and renormalised like the moments.
+    let n = 4097;
+    let span = std::f64::consts::PI - forward_cut_rad;
+    let kept = 1.0 - particle.cdf_angle(forward_cut_rad);
+    let particle_table = (0..n).map(|i| particle.eval((forward_cut_rad + span * (i as f64 / (n - 1) as f64).powi(2)).cos()) / kept).collect();
+    let water_table = (0..n).map(|i| einstein_smoluchowski((std::f64::consts::PI * (i as f64 / (n - 1) as f64).powi(2)).cos())).collect();
+    let exact = std::sync::Arc::new(solver::ExactPhase { theta_cut_rad: forward_cut_rad, particle: particle_table, water: water_table });
+    PhaseMoments { particle: p, water: w, exact }
 }
 
 /// Fourier coefficients `[band][mode][down stream]` of the sky radiance just

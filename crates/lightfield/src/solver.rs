@@ -49,6 +49,39 @@ pub struct Column {
 pub struct PhaseMoments {
     pub particle: Vec<f64>,
     pub water: Vec<f64>,
+    /// The functions themselves, for the exact single scattering of the sun
+    /// (the correction of [`BandField::single_scatter_correction`]).
+    pub exact: std::sync::Arc<ExactPhase>,
+}
+
+/// The particle phase function beyond the forward cut (renormalised) and the
+/// water's, tabulated at Θ = θ_cut + (π − θ_cut) u², u = i/(n − 1) [1/sr].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactPhase {
+    pub theta_cut_rad: f64,
+    pub particle: Vec<f64>,
+    pub water: Vec<f64>,
+}
+
+impl ExactPhase {
+    /// (p_p′, p_w) at cos Θ (p_p′ = 0 inside the cut: that light stays on the ray).
+    pub fn eval(&self, cos_theta: f64) -> (f64, f64) {
+        let theta = cos_theta.clamp(-1.0, 1.0).acos();
+        let n = self.particle.len();
+        let lookup = |t: &[f64], th: f64| {
+            let u = ((th - self.theta_cut_rad) / (std::f64::consts::PI - self.theta_cut_rad)).clamp(0.0, 1.0).sqrt() * (n - 1) as f64;
+            let i = (u.floor() as usize).min(n - 2);
+            let f = u - i as f64;
+            t[i] + f * (t[i + 1] - t[i])
+        };
+        let pp = if theta < self.theta_cut_rad { 0.0 } else { lookup(&self.particle, theta) };
+        // The water's function has no cut: its own table from Θ = 0.
+        let nw = self.water.len();
+        let uw = (theta / std::f64::consts::PI).sqrt() * (nw - 1) as f64;
+        let iw = (uw.floor() as usize).min(nw - 2);
+        let pw = self.water[iw] + (uw - iw as f64) * (self.water[iw + 1] - self.water[iw]);
+        (pp, pw)
+    }
 }
 
 /// The boundaries of one band.
@@ -111,6 +144,25 @@ pub struct BandField {
     pub sun_beam: Vec<f64>,
     pub sun_cos: f64,
     scattering: bool,
+    /// For the single-scattering correction: all nodes (with the deep extension)
+    /// and per layer the exact (c′, b′, b_w) and δ-M (c̃, b̃, χ̃) optics; the exact
+    /// beam per node; the phase functions; the number of Fourier modes solved.
+    ss: std::sync::Arc<SingleScatter>,
+}
+
+/// What the exact and the δ-M single scattering of the sun need (see [`BandField::single_scatter_correction`]).
+#[derive(Debug)]
+struct SingleScatter {
+    z: Vec<f64>,
+    /// Per layer: c′, b′, b_w / b′ (b′ p is the TMS source).
+    exact: Vec<[f64; 3]>,
+    /// Per layer: c̃, b̃ and χ̃.
+    scaled: Vec<(Scaled, Vec<f64>)>,
+    /// Beam-normal irradiance of the δ-M beam per node.
+    beam_scaled: Vec<f64>,
+    phase: std::sync::Arc<ExactPhase>,
+    modes: usize,
+    active: bool,
 }
 
 fn scaled(a: f64, bw: f64, bp: f64, mom: &PhaseMoments, n_total: usize, delta_m: bool) -> (Scaled, Vec<f64>) {
@@ -194,6 +246,22 @@ pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, 
         fwd_depth[k] = fwd_depth[k - 1] + layer[k - 1].0.forward * d;
     }
     let beam: Vec<f64> = tau_s.iter().map(|t| boundary.sun_beam * (-t / mu0).exp()).collect();
+    // The exact medium (no δ-M) per layer.
+    let exact: Vec<[f64; 3]> = (0..k_all - 1)
+        .map(|k| {
+            let (aa, w, p) = (0.5 * (a[k] + a[k + 1]), 0.5 * (bw[k] + bw[k + 1]), 0.5 * (bp[k] + bp[k + 1]));
+            [aa + w + p, w + p, if w + p > 0.0 { w / (w + p) } else { 1.0 }]
+        })
+        .collect();
+    let ss = std::sync::Arc::new(SingleScatter {
+        z: z.clone(),
+        exact,
+        scaled: layer.clone(),
+        beam_scaled: beam.clone(),
+        phase: moments.exact.clone(),
+        modes: settings.modes,
+        active: settings.scattering,
+    });
 
     // Stream cosines, signed: down 0..n, up n..2n.
     let mu_s: Vec<f64> = (0..nn).map(|s| if s < n { streams.mu[s] } else { -streams.mu[s - n] }).collect();
@@ -221,6 +289,7 @@ pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, 
         sun_beam: beam[..k_col].to_vec(),
         sun_cos: mu0,
         scattering: settings.scattering,
+        ss,
     }
 }
 
@@ -464,7 +533,7 @@ impl BandField {
     }
 
     /// The diffuse radiance at node k propagating at (μ, φ) (interpolated between streams).
-    pub fn radiance_at(&self, k: usize, mu: f64, phi: f64) -> f64 {
+    pub fn solved_radiance(&self, k: usize, mu: f64, phi: f64) -> f64 {
         (0..self.radiance.len()).map(|m| (m as f64 * phi).cos() * self.mode_radiance(m, k, mu)).sum()
     }
 
@@ -516,7 +585,107 @@ impl BandField {
             let scat = b * s + self.forward[k] * self.mode_radiance(m, k, mu);
             total += (m as f64 * phi).cos() * scat;
         }
-        total
+        // The forward (δ) share scatters the radiance with its sun's single scattering exact.
+        total + self.forward[k] * self.single_scatter_correction(mu, phi)[k]
+    }
+
+    /// The sun's single scattering toward the signed cosine μ and azimuth φ at
+    /// every node in the δ-M medium (the δ-M beam, attenuation c̃), with the whole
+    /// phase function (`exact`: b̃ p/(1 − f) = b′ p, Nakajima & Tanaka 1988's TMS)
+    /// or as the solve carries it (b̃ p̃ with N moments and `modes` Fourier terms).
+    /// The first order of the δ-M problem is light scattered once at a wide angle
+    /// after any number of scatterings within the forward peak (which stay on the
+    /// beam); only its phase function is replaced. Along the stream across each
+    /// layer the source is the layer's b p(Θ) times the exponential beam, integrated exactly.
+    pub fn single_scatter_column(&self, mu: f64, phi: f64, exact: bool) -> Vec<f64> {
+        let ss = &self.ss;
+        let k_all = ss.z.len();
+        let mut out = vec![0.0; k_all];
+        if !ss.active || mu.abs() < 1e-6 {
+            return out;
+        }
+        let mu0 = self.sun_cos;
+        let cos_t = mu * mu0 + ((1.0 - mu * mu) * (1.0 - mu0 * mu0)).max(0.0).sqrt() * phi.cos();
+        // The δ-M phase function as the solve's modes carry it: Σ_l (2l+1)/(4π) χ̃_l Q_l,
+        // Q_l = Σ_{m<modes} (2 − δ_m0) cos mφ Λ_l^m(μ) Λ_l^m(μ₀).
+        let nn = ss.scaled.first().map_or(0, |(_, c)| c.len());
+        let mut q = vec![0.0; nn];
+        if !exact {
+            for m in 0..ss.modes.min(nn) {
+                let a = normalized_legendre(m, nn - 1, mu);
+                let b = normalized_legendre(m, nn - 1, mu0);
+                let w = if m == 0 { 1.0 } else { 2.0 } * (m as f64 * phi).cos();
+                for l in m..nn {
+                    q[l] += w * a[l] * b[l];
+                }
+            }
+        }
+        let (pp, pw) = ss.phase.eval(cos_t);
+        let layer = |k: usize| -> (f64, f64) {
+            if exact {
+                let [_, b, fw] = ss.exact[k];
+                (ss.scaled[k].0.c, b * (fw * pw + (1.0 - fw) * pp))
+            } else {
+                let (sc, chi) = &ss.scaled[k];
+                let p: f64 = (0..nn).map(|l| (2 * l + 1) as f64 * chi[l] * q[l]).sum::<f64>() / (4.0 * std::f64::consts::PI);
+                (sc.c, sc.b * p)
+            }
+        };
+        let beam = &ss.beam_scaled;
+        if mu > 0.0 {
+            for k in 1..k_all {
+                let d = ss.z[k] - ss.z[k - 1];
+                let (c, bp) = layer(k - 1);
+                out[k] = out[k - 1] * (-c * d / mu).exp() + bp * beam[k - 1] * sun_path_integral(c, d, mu, mu0);
+            }
+        } else {
+            for k in (0..k_all - 1).rev() {
+                let d = ss.z[k + 1] - ss.z[k];
+                let (c, bp) = layer(k);
+                out[k] = out[k + 1] * (-c * d / mu.abs()).exp() + bp * beam[k + 1] * sun_path_integral(c, d, mu, mu0);
+            }
+        }
+        out.truncate(self.depth_m.len());
+        out
+    }
+
+    /// L_ss,TMS − L_ss,δM at every node toward (μ, φ) (Nakajima & Tanaka 1988's
+    /// TMS correction): the δ-M solve carries the sun's single scattering with a
+    /// phase function of N moments and `modes` Fourier terms, smeared between
+    /// streams; the single scattering with the whole phase function replaces it. The δ-M part is
+    /// interpolated between the streams around μ as the solve's radiance is, so
+    /// that the two cancel.
+    pub fn single_scatter_correction(&self, mu: f64, phi: f64) -> Vec<f64> {
+        let k = self.depth_m.len();
+        if !self.ss.active {
+            return vec![0.0; k];
+        }
+        let exact = self.single_scatter_column(mu, phi, true);
+        let (ma, mb, f) = self.bracket(mu);
+        let a = self.single_scatter_column(ma, phi, false);
+        let b = if f > 0.0 { self.single_scatter_column(mb, phi, false) } else { a.clone() };
+        (0..k).map(|i| exact[i] - (a[i] + f * (b[i] - a[i]))).collect()
+    }
+
+    /// The streams around μ (signed cosines) and the weight of the upper one (as `mode_radiance` interpolates).
+    fn bracket(&self, mu: f64) -> (f64, f64, f64) {
+        let n = self.half();
+        let mut c: Vec<f64> = (0..n).map(|i| -self.streams.mu[n - 1 - i]).chain(self.streams.mu.iter().copied()).collect();
+        c.dedup();
+        if mu <= c[0] {
+            return (c[0], c[0], 0.0);
+        }
+        if mu >= c[c.len() - 1] {
+            return (c[c.len() - 1], c[c.len() - 1], 0.0);
+        }
+        let i = c.partition_point(|&x| x <= mu) - 1;
+        (c[i], c[i + 1], (mu - c[i]) / (c[i + 1] - c[i]))
+    }
+
+    /// The diffuse radiance at node k propagating at (μ, φ): the solve's
+    /// (interpolated between streams) with the sun's single scattering exact.
+    pub fn radiance(&self, k: usize, mu: f64, phi: f64) -> f64 {
+        self.solved_radiance(k, mu, phi) + self.single_scatter_correction(mu, phi)[k]
     }
 
     /// Whether the field was solved with multiple scattering.
@@ -530,6 +699,8 @@ impl BandField {
 pub struct SourceGrid {
     mu: Vec<f64>,
     phi: Vec<f64>,
+    /// The single-scattering correction `[o * phi.len() + p][node]`.
+    correction: Vec<Vec<f64>>,
     /// `[m][o][l]` and `[m][j][l]` (streams in BandField order).
     lam_out: Vec<Vec<Vec<f64>>>,
     lam_streams: Vec<Vec<Vec<f64>>>,
@@ -545,7 +716,8 @@ impl SourceGrid {
         let lam_out = (0..modes).map(|m| mu.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
         let lam_streams = (0..modes).map(|m| mu_s.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
         let weights = (0..nn).map(|j| field.streams.weight[j % n]).collect();
-        Self { mu, phi, lam_out, lam_streams, weights }
+        let correction = mu.iter().flat_map(|&u| phi.iter().map(move |&p| (u, p))).map(|(u, p)| field.single_scatter_correction(u, p)).collect();
+        Self { mu, phi, lam_out, lam_streams, weights, correction }
     }
 
     /// J at node k, `[o * phi.len() + p]`.
@@ -554,7 +726,8 @@ impl SourceGrid {
         let chi = &field.chi[k];
         let b = field.b_scaled[k];
         let (no, np) = (self.mu.len(), self.phi.len());
-        let mut out = vec![0.0; no * np];
+        // The forward (δ) share scatters the radiance with its sun's single scattering exact.
+        let mut out: Vec<f64> = (0..no * np).map(|i| field.forward[k] * self.correction[i][k]).collect();
         for m in 0..field.radiance.len() {
             let v = &field.radiance[m][k];
             let ls = &self.lam_streams[m];

@@ -9,7 +9,7 @@
 //! equal ones merged) and the same unscaled moments χ_l, and does its own δ-M.
 //! Radiances are compared at every other one of our streams (8 zenith angles per
 //! hemisphere) at φ = 0 and 90°, none within 5° of the beam, so that the comparison
-//! does not measure `radiance_at`'s interpolation between streams; E_d and E_u of
+//! does not measure `radiance`'s interpolation between streams; E_d and E_u of
 //! the diffuse light too. Two comparisons:
 //!
 //! * at equal resolution (32 streams both, all of the 32 azimuthal modes that
@@ -18,12 +18,12 @@
 //! * our default resolution (16 streams per hemisphere, 16 modes, 5 cm) against
 //!   converged DISORT (128 streams and its Buras–Emde single-scattering correction
 //!   on the tabulated phase function: within 0.23% of 256 streams for Petzold,
-//!   0.001% for HG). The irradiances everywhere, and the radiances below the
-//!   single-scattering layer, must agree within the bar. Near the surface (and at
-//!   8.5 m for Petzold, near the beam) the radiance is dominated by once-scattered
-//!   sunlight, which 32 δ-M streams carry with the truncated phase function
-//!   (DISORT without its correction is off by as much there); those depths are
-//!   reported, not asserted (the equal-resolution test covers them).
+//!   0.001% for HG), our radiance with its TMS single-scattering correction
+//!   (`BandField::radiance`). Every irradiance, and every radiance more than 25°
+//!   from the beam, within the bar (1%); within 25° of the beam (the sun's aureole,
+//!   where TMS is least exact for Petzold's peak) within 2.5%. Measured: HG ≤ 0.95%
+//!   everywhere; Petzold ≤ 1% beyond 25°, 2.2% at 6° from the beam at 8.5 m.
+//!   Without the correction the radiances near the surface were off by up to 26%.
 //!
 //! Needs `python3` with `disortpp` (`pip install disortpp`): without it the tests
 //! are skipped, unless the environment variable CI is set (then they fail).
@@ -36,6 +36,10 @@ use undersea_optics::phase::{einstein_smoluchowski, ParticlePhase};
 
 /// The bar on the radiances and irradiances (relative).
 const BAR: f64 = 0.01;
+/// Directions closer than this to the beam [deg] are the sun's aureole, where the
+/// TMS single-scattering correction is least exact (Petzold's peak): there the bar is [`AUREOLE_BAR`].
+const AUREOLE_DEG: f64 = 25.0;
+const AUREOLE_BAR: f64 = 0.025;
 
 /// A homogeneous layer down to `bottom_m`.
 struct Region {
@@ -53,9 +57,6 @@ struct Case {
     mu0: f64,
     /// Output depths [m] (nodes of the column, none at a layer interface).
     depths_m: Vec<f64>,
-    /// Depths whose radiances are reported but not asserted at our default
-    /// resolution (once-scattered sunlight through the 32-stream δ-M phase function).
-    single_scattering_depths_m: Vec<f64>,
 }
 
 fn cases() -> Vec<Case> {
@@ -74,7 +75,6 @@ fn cases() -> Vec<Case> {
             floor_albedo: 0.1,
             mu0,
             depths_m: depths_m.clone(),
-            single_scattering_depths_m: vec![0.0, 3.0],
         },
         Case {
             name: "Petzold + Einstein-Smoluchowski water, black floor",
@@ -87,7 +87,6 @@ fn cases() -> Vec<Case> {
             floor_albedo: 0.0,
             mu0,
             depths_m,
-            single_scattering_depths_m: vec![0.0, 3.0, 8.5],
         },
     ]
 }
@@ -215,6 +214,8 @@ fn phase_grid() -> Vec<f64> {
 /// One compared value.
 struct Row {
     depth_m: f64,
+    /// Angle from the beam's direction [deg].
+    from_beam_deg: f64,
     label: String,
     ours: f64,
     reference: f64,
@@ -292,12 +293,15 @@ fn compare(case: &Case, res: &Resolution) -> Comparison {
         let z = col.depth_m[k];
         for (d, &(mu, phi)) in dirs.iter().enumerate() {
             let reference = radiance[t * dirs.len() + d];
-            let ours = field.radiance_at(k, mu, phi);
+            // At equal resolution the same discrete problem (the solve's own radiance); at the
+            // default resolution against converged DISORT, with the sun's single scattering exact.
+            let ours = if res.disort_correction { field.radiance(k, mu, phi) } else { field.solved_radiance(k, mu, phi) };
             let label = format!("z {z:>4} m, θ {:>5.2}° {}, φ {:>2.0}°", mu.abs().acos().to_degrees(), if mu > 0.0 { "down" } else { "up  " }, phi.to_degrees());
             if reference.abs() < 1e-10 * peak {
                 assert!(ours.abs() < 1e-12 * peak, "{label}: DISORT {reference:e}, ours {ours:e}");
             } else {
-                out.radiance.push(Row { depth_m: z, label, ours, reference });
+                let cos_beam = mu * case.mu0 + ((1.0 - mu * mu) * (1.0 - case.mu0 * case.mu0)).sqrt() * phi.cos();
+                out.radiance.push(Row { depth_m: z, from_beam_deg: cos_beam.clamp(-1.0, 1.0).acos().to_degrees(), label, ours, reference });
             }
         }
         // Our E_d leaves the δ-M forward peak in the scaled beam (`sun_beam`); DISORT's
@@ -311,7 +315,7 @@ fn compare(case: &Case, res: &Resolution) -> Comparison {
             if reference.abs() < 1e-10 {
                 assert!(ours.abs() < 1e-9, "{label}: DISORT {reference:e}, ours {ours:e}");
             } else {
-                out.irradiance.push(Row { depth_m: z, label, ours, reference });
+                out.irradiance.push(Row { depth_m: z, from_beam_deg: 180.0, label, ours, reference });
             }
         }
     }
@@ -351,18 +355,17 @@ fn at_the_default_resolution_the_solver_matches_converged_disort() {
     let mut failures = Vec::new();
     for case in cases() {
         let c = compare(&case, &res);
-        let shallow = |r: &&Row| case.single_scattering_depths_m.iter().any(|z| (z - r.depth_m).abs() < 1e-9);
-        let asserted: Vec<&Row> = c.radiance.iter().filter(|r| !shallow(r)).collect();
-        let reported: Vec<&Row> = c.radiance.iter().filter(shallow).collect();
-        eprintln!("{}:\n  irradiance: {}\n  radiance below the single-scattering layer: {}", case.name, summary(&c.irradiance.iter().collect::<Vec<_>>()), summary(&asserted));
-        for &z in &case.single_scattering_depths_m {
-            let at: Vec<&Row> = reported.iter().copied().filter(|r| r.depth_m == z).collect();
-            eprintln!("  radiance at {z} m (not asserted): {}", summary(&at));
-            for r in at.iter().filter(|r| r.rel() > BAR) {
-                eprintln!("    {}", r.line());
-            }
+        // Within the sun's aureole the TMS correction's own approximation (the whole
+        // phase function on the δ-M first order) is at its worst: a bar of its own.
+        let aureole = |r: &&Row| r.from_beam_deg < AUREOLE_DEG;
+        let asserted: Vec<&Row> = c.radiance.iter().filter(|r| !aureole(r)).collect();
+        let reported: Vec<&Row> = c.radiance.iter().filter(aureole).collect();
+        eprintln!("{}:\n  irradiance: {}\n  radiance beyond {AUREOLE_DEG}° of the beam: {}", case.name, summary(&c.irradiance.iter().collect::<Vec<_>>()), summary(&asserted));
+        if !reported.is_empty() {
+            eprintln!("  radiance within {AUREOLE_DEG}° of the beam (bar {:.1}%): {}", 100.0 * AUREOLE_BAR, summary(&reported));
         }
         failures.extend(c.irradiance.iter().chain(asserted.iter().copied()).filter(|r| r.rel() > BAR).map(|r| format!("{}: {}", case.name, r.line())));
+        failures.extend(reported.iter().filter(|r| r.rel() > AUREOLE_BAR).map(|r| format!("{} (aureole): {}", case.name, r.line())));
     }
     assert!(failures.is_empty(), "{} values off DISORT by more than {}%:\n{}", failures.len(), 100.0 * BAR, failures.join("\n"));
 }

@@ -149,14 +149,14 @@ fn measured_light_field_anchors_hold() {
     // Ten optical depths down: the nadir (up-welling) radiance is a few per cent of the
     // zenith radiance (Tyler 1960, Lake Pend Oreille; Mobley 1994 §9: 0.01–0.03).
     let z10 = 10.0 / c;
-    let (zenith, nadir) = (f.radiance_at(node(z10), 1.0, 0.0), f.radiance_at(node(z10), -1.0, 0.0));
+    let (zenith, nadir) = (f.radiance(node(z10), 1.0, 0.0), f.radiance(node(z10), -1.0, 0.0));
     let ratio = nadir / zenith;
     assert!(ratio > 0.005 && ratio < 0.04, "nadir/zenith at τ = 10: {ratio}");
     // The up-welling radiance is nearly Lambertian around nadir: within ±8% out to 20°
     // from it (it rises away from nadir: +14% at 30°, +27% at 40°, docs/light_field.md).
     for theta in [5.0f64, 10.0, 15.0, 20.0] {
         for phi in [0.0, std::f64::consts::FRAC_PI_2, std::f64::consts::PI] {
-            let l = f.radiance_at(node(z10), -theta.to_radians().cos(), phi);
+            let l = f.radiance(node(z10), -theta.to_radians().cos(), phi);
             assert!((l / nadir - 1.0).abs() < 0.08, "{theta}° from nadir, φ {phi}: {}", l / nadir);
         }
     }
@@ -166,11 +166,42 @@ fn measured_light_field_anchors_hold() {
     let k = |g: &dyn Fn(usize) -> f64| (g(node(80.0)) / g(node(100.0))).ln() / 20.0;
     let k_ed = k(&|n| f.irradiance(n).down + f.sun_beam[n] * f.sun_cos);
     let k_eu = k(&|n| f.irradiance(n).up);
-    let k_zen = k(&|n| f.radiance_at(n, 1.0, 0.0));
-    let k_nad = k(&|n| f.radiance_at(n, -1.0, 0.0));
+    let k_zen = k(&|n| f.radiance(n, 1.0, 0.0));
+    let k_nad = k(&|n| f.radiance(n, -1.0, 0.0));
     for (name, v) in [("E_u", k_eu), ("L zenith", k_zen), ("L nadir", k_nad)] {
         assert!((v / k_ed - 1.0).abs() < 0.01, "{name}: K {v} vs K_d {k_ed}");
     }
     // K_d at depth lies between a and c.
     assert!(k_ed > 0.06 && k_ed < c, "{k_ed}");
+}
+
+#[test]
+fn the_single_scattering_correction_cancels_the_solves_own_first_order() {
+    // A thin, weakly scattering slab: the field is all single scattering, so the
+    // corrected radiance must equal the exact single scattering of the sun
+    // (computed here by brute-force quadrature along the stream), also between streams.
+    let s = Settings { streams_per_hemisphere: 8, modes: 8, scattering: true };
+    // Single-scattering albedo 5e-4: the second order is under 0.3% of the first even
+    // where the first is weak (79° from the sun, light forward-scattered once comes in).
+    let (a, bw, bp) = (1.0, 0.0, 0.0005);
+    let col = column(5.0, 0.05, a, bw, bp);
+    let particle = ParticlePhase::HenyeyGreenstein { g: 0.8 };
+    let f = solve_band(&col, &phase_moments(particle, 0.0, 8), &Boundary { ior: 1.0, sun_cos: 0.8, sun_beam: 1.0, sky: vec![vec![0.0; 8]; 8], floor_albedo: None }, &s);
+    let (mu0, c) = (0.8f64, a + bw + bp);
+    for (mu, phi) in [(0.9f64, 0.3f64), (0.5, 2.0), (-0.7, 1.0), (-0.95, 3.0), (0.79, 0.05)] {
+        let cos_t = mu * mu0 + ((1.0 - mu * mu) * (1.0 - mu0 * mu0)).sqrt() * phi.cos();
+        let p = undersea_optics::phase::henyey_greenstein(cos_t, 0.8);
+        let k = 60; // 3 m
+        let z = 3.0;
+        // ∫ b p E e^{−c z′/μ₀} e^{−c |z − z′|/|μ|} dz′/|μ| over the column above (down) or below (up).
+        let (lo, hi) = if mu > 0.0 { (0.0, z) } else { (z, 60.0) };
+        let n = 200_000;
+        let mut want = 0.0;
+        for i in 0..n {
+            let zp = lo + (hi - lo) * (i as f64 + 0.5) / n as f64;
+            want += bp * p * (-c * zp / mu0).exp() * (-c * (z - zp).abs() / mu.abs()).exp() / mu.abs() * (hi - lo) / n as f64;
+        }
+        let got = f.radiance(k, mu, phi);
+        assert!((got / want - 1.0).abs() < 0.005, "μ {mu} φ {phi}: {got} vs {want} (uncorrected {})", f.solved_radiance(k, mu, phi));
+    }
 }

@@ -52,6 +52,19 @@ pub struct OpticsArgs {
     /// List the named water presets and exit.
     #[arg(long)]
     pub list_presets: bool,
+    /// Solve the radiative transfer of the water column (16 bands, flat calm sea, the default
+    /// scene's Preetham sky, sun at --sun-zenith-deg) and print the light field at --depths-m
+    /// instead of the IOPs (--depth-m and --wavelengths-nm are not used).
+    #[arg(long)]
+    pub light_field: bool,
+    /// With --light-field: a Lambertian floor (the default scene's sand) at this depth [m]
+    /// (greater than 0 to 1000); without it, deep water.
+    #[arg(long, value_name = "M", allow_hyphen_values = true, value_parser = crate::cli::number_parser(FLOOR_DEPTH_M))]
+    pub floor_depth_m: Option<f64>,
+    /// With --light-field: the depths to report [m], a comma list within 0 and the column's
+    /// depth (the floor's, or 200 m of deep water) [default: 0,5,10,20,40].
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    pub depths_m: Option<String>,
 }
 
 /// The model evaluated at one depth (the JSON document).
@@ -205,6 +218,14 @@ pub fn run(args: &OpticsArgs, out: &mut dyn Write) -> Result<(), CliError> {
             return Err(CliError::Usage(format!("--plot: '{}' must end in .png (the only format written)", path.display())));
         }
     }
+    if args.light_field {
+        return run_light_field(args, out);
+    }
+    for (given, flag) in [(args.floor_depth_m.is_some(), "--floor-depth-m"), (args.depths_m.is_some(), "--depths-m")] {
+        if given {
+            return Err(CliError::Usage(format!("{flag}: only used with --light-field")));
+        }
+    }
     let (report, water) = args.report()?;
     if args.json {
         serde_json::to_writer(&mut *out, &report).context("write JSON")?;
@@ -214,6 +235,428 @@ pub fn run(args: &OpticsArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     if let Some(path) = &args.plot {
         let img = crate::plot::optics_figure(&report, &water);
+        crate::output::write_png(path, &img)?;
+        if !args.json {
+            writeln!(out, "plot written to {}", path.display()).context("write to stdout")?;
+        }
+    }
+    Ok(())
+}
+
+// --- `--light-field`: the column's radiative transfer (docs/light_field.md) ---
+
+/// The deep-water column without `--floor-depth-m` [m]: the optics tables reach this depth,
+/// the solver continues below with the deepest optics (deep water, no floor).
+pub const DEEP_COLUMN_M: f64 = 200.0;
+/// `--floor-depth-m` (below ~950 m even the clearest water's blue is under e^−16 of the surface's).
+pub const FLOOR_DEPTH_M: undersea_validate::Limit = undersea_validate::Limit::above(0.0, 1000.0, "m");
+/// `--depths-m` when not given.
+pub const DEFAULT_DEPTHS_M: &str = "0,5,10,20,40";
+/// Most depths in `--depths-m`.
+pub const MAX_DEPTHS: usize = 64;
+/// The sun's-plane radiance is reported every this many degrees of viewing zenith angle.
+pub const SUN_PLANE_STEP_DEG: f64 = 15.0;
+/// ... and drawn every this many.
+const PLOT_STEP_DEG: f64 = 2.5;
+/// Samples of the plotted depth profiles.
+const PROFILE_POINTS: usize = 161;
+/// Photopic luminous efficacy [lm/W]: broadband = 683 Σ_b ȳ_b · value_b (lux, cd/m²).
+pub const PHOTOPIC_LM_PER_W: f64 = 683.0;
+
+/// One depth's light field, for one band [W/(m²·nm), W/(m²·sr·nm)] or broadband
+/// (photopic: lux, cd/m²). Radiances are of the diffuse light (the unscattered sun
+/// beam is a δ toward the refracted sun and is not in them); E_d includes the beam.
+#[derive(Debug, Clone, Serialize)]
+pub struct LightFieldValues {
+    /// Planar down-welling irradiance, diffuse + sun beam · μ₀.
+    pub ed: f64,
+    /// Its diffuse part.
+    pub ed_diffuse: f64,
+    pub eu: f64,
+    /// Scalar irradiance of the diffuse light plus the sun beam.
+    pub eo: f64,
+    /// Irradiance reflectance E_u / E_d.
+    pub r: f64,
+    /// −d ln E_d/dz at this depth from the solver's nodes around it [1/m].
+    pub kd: f64,
+    /// The same from the optics tables' ∫K_d (the model the renderer's attenuation uses).
+    pub kd_tables: f64,
+    /// ln(E_d(previous depth) / E_d(this depth)) / Δz over the layer from the previous listed depth (null for the first).
+    pub kd_layer: Option<f64>,
+    /// Radiance seen looking straight up (propagating down, μ = +1).
+    pub l_zenith: f64,
+    /// Radiance seen looking straight down (the up-welling radiance, μ = −1).
+    pub l_nadir: f64,
+    pub nadir_zenith: f64,
+    /// Radiance in the sun's plane at the report's `view_zenith_deg`.
+    pub sun_plane: Vec<f64>,
+}
+
+/// One listed depth: broadband values at the top level, per band in `bands`.
+#[derive(Debug, Clone, Serialize)]
+pub struct LightFieldDepth {
+    pub depth_m: f64,
+    #[serde(flatten)]
+    pub broadband: LightFieldValues,
+    /// Per band, in the order of `band_nm`.
+    pub bands: Vec<LightFieldValues>,
+}
+
+/// Dense curves for `--plot` (not in the JSON).
+#[derive(Debug, Clone, Default)]
+pub struct LightFieldPlot {
+    pub view_zenith_deg: Vec<f64>,
+    /// `[depth][angle]`: broadband sun's-plane radiance / E_d [1/sr].
+    pub sun_plane_per_ed: Vec<Vec<f64>>,
+    pub depth_m: Vec<f64>,
+    /// Broadband profiles on `depth_m` (lux; 1/m).
+    pub ed: Vec<f64>,
+    pub eu: Vec<f64>,
+    pub eo: Vec<f64>,
+    pub kd: Vec<f64>,
+    pub kd_tables: Vec<f64>,
+}
+
+/// `undersea optics --light-field` (the JSON document).
+#[derive(Debug, Clone, Serialize)]
+pub struct LightFieldReport {
+    pub preset: Option<String>,
+    pub chl_surface_mg_m3: f64,
+    pub phytoplankton: &'static str,
+    pub sun_zenith_deg: f64,
+    /// The refracted sun's zenith angle below the flat surface.
+    pub sun_zenith_water_deg: f64,
+    /// Half-angle of Snell's window below the surface, asin(1/n) [deg].
+    pub snell_window_deg: f64,
+    /// The floor's depth, or null for deep water.
+    pub floor_depth_m: Option<f64>,
+    /// The depths `--depths-m` may list: 0 to this.
+    pub column_depth_m: f64,
+    /// The solve's deepest node. Each band's solve stops where it is darker than e^−16 of the
+    /// surface; below, its values continue with the optics tables' K_d.
+    pub solved_depth_m: f64,
+    /// Wall time of the optics tables, the solve and the read-out [s].
+    pub solve_s: f64,
+    /// What the broadband values are.
+    pub broadband: &'static str,
+    pub band_nm: Vec<f64>,
+    /// Viewing zenith angles of `sun_plane` [deg]: 0 looking straight up, positive toward the sun, ±180 straight down.
+    pub view_zenith_deg: Vec<f64>,
+    pub depths: Vec<LightFieldDepth>,
+    #[serde(skip)]
+    pub plot: LightFieldPlot,
+}
+
+/// Scene keys → the flags that set them.
+fn scene_flag(key: &str) -> String {
+    match key {
+        "sun.zenith_deg" => "--sun-zenith-deg".into(),
+        "terrain.depth_m" => "--floor-depth-m".into(),
+        other => other.strip_prefix("water.optics.").map(crate::cli::flag_for).unwrap_or_else(|| other.to_string()),
+    }
+}
+
+/// The `--depths-m` list: numbers within 0 and `column_m`, sorted, duplicates dropped.
+pub fn parse_depths(spec: &str, column_m: f64) -> Result<Vec<f64>, CliError> {
+    let limit = undersea_validate::Limit::closed(0.0, column_m, "m");
+    let bad = |what: String| CliError::Usage(format!("--depths-m: {what} (a comma list of depths, allowed range {})", limit.describe()));
+    if spec.trim().is_empty() {
+        return Err(bad("the list is empty".into()));
+    }
+    let mut v = Vec::new();
+    for part in spec.split(',') {
+        let x: f64 = part.trim().parse().map_err(|_| bad(format!("'{}' is not a number", part.trim())))?;
+        v.push(limit.check("--depths-m", x).map_err(|e| CliError::Usage(e.to_string()))?);
+    }
+    if v.len() > MAX_DEPTHS {
+        return Err(bad(format!("{} depths given, at most {MAX_DEPTHS} are allowed", v.len())));
+    }
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    Ok(v)
+}
+
+fn runtime(e: undersea_render::GpuError) -> CliError {
+    CliError::Runtime(anyhow::anyhow!("light field: {e}"))
+}
+
+/// The viewing zenith angles from −180° to 180° every `step` degrees.
+fn view_angles(step: f64) -> Vec<f64> {
+    let n = (180.0 / step).round() as i64;
+    (-n..=n).map(|i| i as f64 * step).collect()
+}
+
+/// Per band and depth: [E_d, E_d diffuse, E_u, E_o, L_zenith, L_nadir, sun's plane at `angles`…].
+const ED: usize = 0;
+const ED_DIFFUSE: usize = 1;
+const EU: usize = 2;
+const EO: usize = 3;
+const L_ZENITH: usize = 4;
+const L_NADIR: usize = 5;
+const PLANE: usize = 6;
+
+impl OpticsArgs {
+    /// The scene of `--light-field`: the default scene with these flags' water and sun, a flat calm
+    /// sea, a flat floor at `--floor-depth-m` or deep water; and the column's depth.
+    pub fn light_field_scene(&self) -> Result<(undersea_scene::Scene, Option<f64>, f64), CliError> {
+        let settings = self.settings()?;
+        let mut scene = undersea_scene::Scene::default();
+        let o = &mut scene.water.optics;
+        o.preset = settings.preset;
+        o.chl_mg_m3 = settings.chl_mg_m3;
+        o.chl_peak_mg_m2 = settings.chl_peak_mg_m2;
+        o.chl_peak_depth_m = settings.chl_peak_depth_m;
+        o.chl_peak_width_m = settings.chl_peak_width_m;
+        o.phytoplankton = settings.phytoplankton;
+        scene.sun.zenith_deg = self.sun_zenith_deg;
+        scene.water.surface.wind_mps = 0.0;
+        scene.terrain.kind = undersea_scene::scene::TerrainKind::Flat;
+        scene.terrain.relief_m = 0.0;
+        let floor = match self.floor_depth_m {
+            Some(m) => Some(FLOOR_DEPTH_M.check("floor_depth_m", m).map_err(usage)?),
+            None => None,
+        };
+        // The frame's tables reach the floor + 10 m; deep water's column is the tables' depth.
+        scene.terrain.depth_m = floor.unwrap_or(DEEP_COLUMN_M - 10.0);
+        scene.validate().map_err(|e| CliError::from_validation(e, scene_flag))?;
+        Ok((scene, floor, floor.unwrap_or(DEEP_COLUMN_M)))
+    }
+
+    /// Solves the column and evaluates the light field at `--depths-m`.
+    pub fn light_field_report(&self) -> Result<LightFieldReport, CliError> {
+        let (scene, floor, column_m) = self.light_field_scene()?;
+        let depths = parse_depths(self.depths_m.as_deref().unwrap_or(DEFAULT_DEPTHS_M), column_m)?;
+        let water = scene.water.optics.water().map_err(usage)?;
+        let start = std::time::Instant::now();
+        let frame = undersea_render::frame::Frame::new(&scene, u32::MAX).map_err(runtime)?;
+        let mut inputs = undersea_render::light_field::LightFieldInputs::new(&scene, &frame);
+        if floor.is_none() {
+            // Below the tables' depth: `solve_fields` treats the column as deep water.
+            inputs.scene.terrain.depth_m = 10_000.0;
+        }
+        let solved = undersea_render::light_field::solve_fields(&inputs).map_err(runtime)?;
+        let tables = &inputs.tables;
+        let bands = &inputs.bands;
+        let nb = bands.count();
+        let wy: Vec<f64> = bands.xyz_weights().iter().map(|w| PHOTOPIC_LM_PER_W * w[1]).collect();
+        let fine = view_angles(PLOT_STEP_DEG);
+        let every = (SUN_PLANE_STEP_DEG / PLOT_STEP_DEG).round() as usize;
+        let coarse: Vec<usize> = (0..fine.len()).filter(|i| (i % every) == 0).collect();
+        // Each band's nodes are spaced h apart, to the depth where that band is darker than e^-16.
+        let solved_depth_m = solved.fields.iter().flatten().map(|f| f.depth_m.last().copied().unwrap_or(0.0)).reduce(f64::max).ok_or_else(|| CliError::Runtime(anyhow::anyhow!("light field: no band has daylight")))?;
+        let h = solved.depth_step_m / solved.sub as f64;
+        let z_plot = depths.last().copied().filter(|z| *z > 0.0).unwrap_or(column_m.min(40.0));
+        let profile: Vec<f64> = (0..PROFILE_POINTS).map(|i| z_plot * i as f64 / (PROFILE_POINTS - 1) as f64).collect();
+        // The depths around z for K_d.
+        let around = |z: f64| ((z - h).max(0.0), (z + h).min(column_m));
+        let width = PLANE + fine.len();
+
+        // Per band: the values at the listed depths, at the profile's depths, and E_d around each.
+        struct BandSamples {
+            at: Vec<Vec<f64>>,
+            ed_around: Vec<(f64, f64)>,
+            profile: Vec<Vec<f64>>,
+            profile_around: Vec<(f64, f64)>,
+        }
+        use rayon::prelude::*;
+        let per_band: Vec<BandSamples> = (0..nb)
+            .into_par_iter()
+            .map(|b| {
+                let Some(f) = &solved.fields[b] else {
+                    let zero = |n: usize| vec![vec![0.0; width]; n];
+                    return BandSamples { at: zero(depths.len()), ed_around: vec![(0.0, 0.0); depths.len()], profile: zero(profile.len()), profile_around: vec![(0.0, 0.0); profile.len()] };
+                };
+                let nodes = &f.depth_m;
+                let last = nodes.len() - 1;
+                let node = |k: usize, plane: bool| -> Vec<f64> {
+                    let e = f.irradiance(k);
+                    let beam = f.sun_beam[k];
+                    let mut v = vec![e.down + beam * f.sun_cos, e.down, e.up, e.scalar + beam, f.mode_radiance(0, k, 1.0), f.mode_radiance(0, k, -1.0)];
+                    if plane {
+                        v.extend(fine.iter().map(|&deg: &f64| {
+                            let t = deg.to_radians();
+                            if t.sin().abs() < 1e-9 {
+                                f.mode_radiance(0, k, t.cos())
+                            } else {
+                                f.radiance(k, t.cos(), if deg > 0.0 { 0.0 } else { std::f64::consts::PI })
+                            }
+                        }));
+                    }
+                    v
+                };
+                let sample = |z: f64, plane: bool| -> Vec<f64> {
+                    if z >= nodes[last] {
+                        let s = (-(tables.kd_integral(b, z) - tables.kd_integral(b, nodes[last]))).exp();
+                        return node(last, plane).iter().map(|v| v * s).collect();
+                    }
+                    let k = nodes.partition_point(|&n| n <= z).clamp(1, last) - 1;
+                    let t = (z - nodes[k]) / (nodes[k + 1] - nodes[k]);
+                    node(k, plane).iter().zip(node(k + 1, plane)).map(|(a, b)| a + t * (b - a)).collect()
+                };
+                let ed_around = |z: f64| {
+                    let (lo, hi) = around(z);
+                    (sample(lo, false)[ED], sample(hi, false)[ED])
+                };
+                BandSamples {
+                    at: depths.iter().map(|&z| sample(z, true)).collect(),
+                    ed_around: depths.iter().map(|&z| ed_around(z)).collect(),
+                    profile: profile.iter().map(|&z| sample(z, true)).collect(),
+                    profile_around: profile.iter().map(|&z| ed_around(z)).collect(),
+                }
+            })
+            .collect();
+
+        let kd_of = |(lo, hi): (f64, f64), z: f64| {
+            let (a, b) = around(z);
+            (lo / hi).ln() / (b - a)
+        };
+        let table_ed = |b: usize, z: f64| solved.e0[b] * (-tables.kd_integral(b, z)).exp();
+        let kd_table_band = |b: usize, z: f64| {
+            let (lo, hi) = around(z);
+            (tables.kd_integral(b, hi) - tables.kd_integral(b, lo)) / (hi - lo)
+        };
+        let kd_table_broad = |z: f64| {
+            let (lo, hi) = around(z);
+            let (e_lo, e_hi) = (0..nb).fold((0.0, 0.0), |(p, q), b| (p + wy[b] * table_ed(b, lo), q + wy[b] * table_ed(b, hi)));
+            (e_lo / e_hi).ln() / (hi - lo)
+        };
+        let values = |v: &[f64], around: (f64, f64), z: f64, kd_tables: f64, kd_layer: Option<f64>| LightFieldValues {
+            ed: v[ED],
+            ed_diffuse: v[ED_DIFFUSE],
+            eu: v[EU],
+            eo: v[EO],
+            r: v[EU] / v[ED],
+            kd: kd_of(around, z),
+            kd_tables,
+            kd_layer,
+            l_zenith: v[L_ZENITH],
+            l_nadir: v[L_NADIR],
+            nadir_zenith: v[L_NADIR] / v[L_ZENITH],
+            sun_plane: coarse.iter().map(|&i| v[PLANE + i]).collect(),
+        };
+        let broad = |rows: &dyn Fn(usize) -> (Vec<f64>, (f64, f64))| -> (Vec<f64>, (f64, f64)) {
+            let mut sum = vec![0.0; width];
+            let (mut lo, mut hi) = (0.0, 0.0);
+            for (b, w) in wy.iter().enumerate() {
+                let (v, (l, h)) = rows(b);
+                for (s, x) in sum.iter_mut().zip(&v) {
+                    *s += w * x;
+                }
+                lo += w * l;
+                hi += w * h;
+            }
+            (sum, (lo, hi))
+        };
+        let layer = |ed: &dyn Fn(usize) -> f64, i: usize| (i > 0).then(|| (ed(i - 1) / ed(i)).ln() / (depths[i] - depths[i - 1]));
+
+        let mut out = Vec::with_capacity(depths.len());
+        let mut plane_per_ed = Vec::with_capacity(depths.len());
+        for (i, &z) in depths.iter().enumerate() {
+            let bands_v: Vec<LightFieldValues> = (0..nb)
+                .map(|b| {
+                    let s = &per_band[b];
+                    values(&s.at[i], s.ed_around[i], z, kd_table_band(b, z), layer(&|j| s.at[j][ED], i))
+                })
+                .collect();
+            let (v, around_b) = broad(&|b| (per_band[b].at[i].clone(), per_band[b].ed_around[i]));
+            let ed_broad = |j: usize| (0..nb).map(|b| wy[b] * per_band[b].at[j][ED]).sum::<f64>();
+            plane_per_ed.push(v[PLANE..].iter().map(|l| l / v[ED]).collect());
+            out.push(LightFieldDepth { depth_m: z, broadband: values(&v, around_b, z, kd_table_broad(z), layer(&ed_broad, i)), bands: bands_v });
+        }
+        let mut plot = LightFieldPlot { view_zenith_deg: fine.clone(), sun_plane_per_ed: plane_per_ed, depth_m: profile.clone(), ..Default::default() };
+        for (i, &z) in profile.iter().enumerate() {
+            let (v, around_b) = broad(&|b| (per_band[b].profile[i].clone(), per_band[b].profile_around[i]));
+            plot.ed.push(v[ED]);
+            plot.eu.push(v[EU]);
+            plot.eo.push(v[EO]);
+            plot.kd.push(kd_of(around_b, z));
+            plot.kd_tables.push(kd_table_broad(z));
+        }
+        Ok(LightFieldReport {
+            preset: scene.water.optics.preset.clone(),
+            chl_surface_mg_m3: water.profile.concentration_mg_m3(0.0),
+            phytoplankton: water.phytoplankton.name(),
+            sun_zenith_deg: scene.sun.zenith_deg,
+            sun_zenith_water_deg: inputs.sun_cos_w.clamp(-1.0, 1.0).acos().to_degrees(),
+            snell_window_deg: (1.0 / scene.water.ior).asin().to_degrees(),
+            floor_depth_m: floor,
+            column_depth_m: column_m,
+            solved_depth_m,
+            solve_s: start.elapsed().as_secs_f64(),
+            broadband: "photopic: 683 lm/W x sum over bands of the CIE 1931 y-bar weight x the band's value (E in lux, L in cd/m^2)",
+            band_nm: (0..nb).map(|b| bands.centre_nm(b)).collect(),
+            view_zenith_deg: coarse.iter().map(|&i| fine[i]).collect(),
+            depths: out,
+            plot,
+        })
+    }
+}
+
+fn write_light_field(r: &LightFieldReport, out: &mut dyn Write) -> std::io::Result<()> {
+    match &r.preset {
+        Some(p) => writeln!(out, "light field (radiative transfer): water preset {p}, {} phytoplankton", r.phytoplankton)?,
+        None => writeln!(out, "light field (radiative transfer): Case-1 water, C(0) = {} mg/m^3, {} phytoplankton", r.chl_surface_mg_m3, r.phytoplankton)?,
+    }
+    let bottom = match r.floor_depth_m {
+        Some(m) => format!("a sand floor at {m} m"),
+        None => format!("deep water (the tables to {} m, their deepest optics below)", r.column_depth_m),
+    };
+    writeln!(out, "  sun zenith {} deg ({:.1} deg below the surface), Preetham sky, flat calm sea, {bottom}", r.sun_zenith_deg, r.sun_zenith_water_deg)?;
+    writeln!(out, "  {} bands {:.0}-{:.0} nm; solved to {:.1} m in {:.2} s", r.band_nm.len(), r.band_nm.first().unwrap_or(&0.0), r.band_nm.last().unwrap_or(&0.0), r.solved_depth_m, r.solve_s)?;
+    writeln!(out, "  E_d = diffuse + sun beam; L = the diffuse radiance (the sun beam excluded); K_d = -d ln E_d/dz (solver; optics tables)")?;
+    writeln!(out)?;
+    writeln!(out, "broadband, photopic (683 lm/W x CIE y-bar): E in lux, L in cd/m^2")?;
+    let head = |out: &mut dyn Write, first: &str, unit: &str, e: &str, l: &str| -> std::io::Result<()> {
+        writeln!(out, "{first:>7} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8} {:>10} {:>10} {:>9}", "E_d", "E_d,diff", "E_u", "E_o", "R", "K_d", "K_d,tab", "K_d,lay", "L_zenith", "L_nadir", "nadir/zen")?;
+        writeln!(out, "{unit:>7} {e:>10} {e:>10} {e:>10} {e:>10} {:>8} {:>8} {:>8} {:>8} {l:>10} {l:>10} {:>9}", "", "1/m", "1/m", "1/m", "")
+    };
+    let row = |out: &mut dyn Write, first: String, v: &LightFieldValues| -> std::io::Result<()> {
+        let lay = v.kd_layer.map_or("-".to_string(), |k| format!("{k:.4}"));
+        writeln!(
+            out,
+            "{first:>7} {:>10.4e} {:>10.4e} {:>10.4e} {:>10.4e} {:>8.5} {:>8.4} {:>8.4} {lay:>8} {:>10.4e} {:>10.4e} {:>9.5}",
+            v.ed, v.ed_diffuse, v.eu, v.eo, v.r, v.kd, v.kd_tables, v.l_zenith, v.l_nadir, v.nadir_zenith
+        )
+    };
+    head(out, "depth", "m", "lux", "cd/m^2")?;
+    for d in &r.depths {
+        row(out, format!("{}", d.depth_m), &d.broadband)?;
+    }
+    writeln!(out)?;
+    writeln!(out, "radiance in the sun's plane, broadband [cd/m^2]; viewing zenith angle: 0 looking up, + toward the sun, 180 looking down")?;
+    write!(out, "{:>7}", "angle")?;
+    for d in &r.depths {
+        write!(out, " {:>10}", format!("{} m", d.depth_m))?;
+    }
+    writeln!(out)?;
+    for (a, deg) in r.view_zenith_deg.iter().enumerate() {
+        write!(out, "{deg:>7}")?;
+        for d in &r.depths {
+            write!(out, " {:>10.4e}", d.broadband.sun_plane[a])?;
+        }
+        writeln!(out)?;
+    }
+    for d in &r.depths {
+        writeln!(out)?;
+        writeln!(out, "per band at {} m: E in W/(m^2 nm), L in W/(m^2 sr nm)", d.depth_m)?;
+        head(out, "lambda", "nm", "", "")?;
+        for (b, v) in d.bands.iter().enumerate() {
+            row(out, format!("{:.1}", r.band_nm[b]), v)?;
+        }
+    }
+    Ok(())
+}
+
+fn run_light_field(args: &OpticsArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let report = args.light_field_report()?;
+    if args.json {
+        serde_json::to_writer(&mut *out, &report).context("write JSON")?;
+        writeln!(out).context("write to stdout")?;
+    } else {
+        write_light_field(&report, out).context("write to stdout")?;
+    }
+    if let Some(path) = &args.plot {
+        let img = crate::plot::light_field_figure(&report);
         crate::output::write_png(path, &img)?;
         if !args.json {
             writeln!(out, "plot written to {}", path.display()).context("write to stdout")?;

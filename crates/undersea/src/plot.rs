@@ -4,7 +4,7 @@
 use image::{Rgb, RgbImage};
 use undersea_optics::Case1Water;
 
-use crate::optics_cmd::OpticsReport;
+use crate::optics_cmd::{LightFieldReport, OpticsReport};
 
 const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
 const BLACK: Rgb<u8> = Rgb([20, 20, 20]);
@@ -236,6 +236,127 @@ pub fn optics_figure(r: &OpticsReport, water: &Case1Water) -> RgbImage {
         x += 16.0;
     }
     cv.text(prof.left as i64 + 8, yd as i64 - 20, &format!("z = {} m", r.depth_m), RED, 2);
+    cv.img
+}
+
+/// Colours of successive depths in the light-field figure.
+const DEPTH_COLOURS: [Rgb<u8>; 8] = [
+    Rgb([230, 120, 20]),
+    Rgb([30, 150, 60]),
+    Rgb([31, 119, 180]),
+    Rgb([120, 60, 170]),
+    Rgb([20, 20, 20]),
+    Rgb([200, 40, 40]),
+    Rgb([140, 100, 40]),
+    Rgb([0, 160, 170]),
+];
+
+/// A dashed line.
+fn dashed(cv: &mut Canvas, x0: f64, y0: f64, x1: f64, y1: f64, c: Rgb<u8>) {
+    let len = ((x1 - x0).powi(2) + (y1 - y0).powi(2)).sqrt().max(1e-9);
+    let mut s = 0.0;
+    while s < len {
+        let e = (s + 8.0).min(len);
+        cv.line(x0 + (x1 - x0) * s / len, y0 + (y1 - y0) * s / len, x0 + (x1 - x0) * e / len, y0 + (y1 - y0) * e / len, c, 2);
+        s += 16.0;
+    }
+}
+
+/// Decade range covering the positive finite values.
+fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.filter(|v| v.is_finite() && *v > 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    if hi <= 0.0 || !hi.is_finite() {
+        return (1e-3, 1.0);
+    }
+    (10f64.powf(lo.log10().floor()), 10f64.powf(hi.log10().ceil()).max(10f64.powf(lo.log10().floor() + 1.0)))
+}
+
+/// `undersea optics --light-field --plot`: left, the broadband diffuse radiance in the sun's
+/// plane / E_d at each listed depth against the viewing zenith angle; right, E_d, E_u, E_o
+/// (log) and K_d against depth.
+pub fn light_field_figure(r: &LightFieldReport) -> RgbImage {
+    let mut cv = Canvas::new(1500, 760);
+    let water = match &r.preset {
+        Some(p) => format!("preset {p}"),
+        None => format!("Case-1, C = {} mg/m^3", r.chl_surface_mg_m3),
+    };
+    let bottom = match r.floor_depth_m {
+        Some(m) => format!("floor at {m} m"),
+        None => "deep water".into(),
+    };
+    cv.text(40, 14, &format!("Light field: {water}, sun zenith {} deg, flat sea, {bottom} (photopic)", r.sun_zenith_deg), BLACK, 2);
+
+    // Left: the sun's plane.
+    let p = &r.plot;
+    // The axis from the smallest positive value at 15-degree steps' resolution up (ringing dips are clipped).
+    let y_range = decades(p.sun_plane_per_ed.iter().flatten().copied());
+    let left = Panel { left: 140.0, top: 90.0, width: 640.0, height: 560.0, x_range: (-180.0, 180.0), y_range, log_y: true, y_down: false };
+    left.frame(
+        &mut cv,
+        &[-180.0, -135.0, -90.0, -45.0, 0.0, 45.0, 90.0, 135.0, 180.0],
+        &log_ticks(y_range.0, y_range.1),
+        "viewing zenith angle [deg] (0 up, + toward sun)",
+        "L / E_d [1/sr]",
+        "diffuse radiance in the sun's plane",
+    );
+    // The refracted sun and the Snell cone's edges, dashed.
+    let sun_x = left.px(r.sun_zenith_water_deg);
+    dashed(&mut cv, sun_x, left.top, sun_x, left.top + left.height, RED);
+    cv.text(sun_x as i64 + 6, left.top as i64 + left.height as i64 - 22, "sun", RED, 2);
+    for edge in [-r.snell_window_deg, r.snell_window_deg] {
+        let x = left.px(edge);
+        dashed(&mut cv, x, left.top, x, left.top + left.height, GREY);
+    }
+    for (i, d) in r.depths.iter().enumerate() {
+        let c = DEPTH_COLOURS[i % DEPTH_COLOURS.len()];
+        // The truncated Fourier series can dip below the axis (or below zero): drawn at its bottom.
+        let ys: Vec<f64> = p.sun_plane_per_ed[i].iter().map(|v| v.max(y_range.0)).collect();
+        left.series(&mut cv, &p.view_zenith_deg, &ys, c);
+        let y = left.top + 10.0 + 22.0 * i as f64;
+        cv.line(left.left + 16.0, y + 7.0, left.left + 46.0, y + 7.0, c, 3);
+        cv.text(left.left as i64 + 54, y as i64, &format!("{} m", d.depth_m), BLACK, 2);
+    }
+
+    // Right, top: irradiances against depth (depth along x).
+    let z_max = p.depth_m.last().copied().unwrap_or(1.0).max(1e-3);
+    // Relative to E_d just below the surface (the table prints lux).
+    let e0 = p.ed.first().copied().filter(|e| *e > 0.0).unwrap_or(1.0);
+    let rel = |v: &[f64]| -> Vec<f64> { v.iter().map(|e| e / e0).collect() };
+    let (ed, eu, eo) = (rel(&p.ed), rel(&p.eu), rel(&p.eo));
+    let e_range = decades(ed.iter().chain(&eu).chain(&eo).copied());
+    let top = Panel { left: 1040.0, top: 90.0, width: 420.0, height: 300.0, x_range: (0.0, z_max), y_range: e_range, log_y: true, y_down: false };
+    top.frame(&mut cv, &linear_ticks(0.0, z_max, 5), &log_ticks(e_range.0, e_range.1), "", "E / E_d(0)", &format!("E_d(0) = {e0:.3e} lux"));
+    top.series(&mut cv, &p.depth_m, &ed, BLUE);
+    top.series(&mut cv, &p.depth_m, &eo, GREEN);
+    top.series(&mut cv, &p.depth_m, &eu, ORANGE);
+    for (k, (name, c)) in [("E_d", BLUE), ("E_o", GREEN), ("E_u", ORANGE)].iter().enumerate() {
+        let x = top.left + top.width - 110.0;
+        let y = top.top + 10.0 + 22.0 * k as f64;
+        cv.line(x, y + 7.0, x + 30.0, y + 7.0, *c, 3);
+        cv.text(x as i64 + 38, y as i64, name, BLACK, 2);
+    }
+    // Right, bottom: K_d, the solver's and the optics tables'.
+    let kd_hi = p.kd.iter().chain(&p.kd_tables).copied().filter(|v| v.is_finite()).fold(0.0, f64::max).max(1e-3) * 1.15;
+    let kd_lo = p.kd.iter().chain(&p.kd_tables).copied().filter(|v| v.is_finite()).fold(f64::INFINITY, f64::min).min(kd_hi / 1.15) * 0.85;
+    let kd_lo = (kd_lo - 0.25 * (kd_hi - kd_lo)).max(0.0);
+    let bot = Panel { left: 1040.0, top: 450.0, width: 420.0, height: 200.0, x_range: (0.0, z_max), y_range: (kd_lo, kd_hi), log_y: false, y_down: false };
+    bot.frame(&mut cv, &linear_ticks(0.0, z_max, 5), &linear_ticks(kd_lo, kd_hi, 4), "depth [m]", "K_d [1/m]", "");
+    bot.series(&mut cv, &p.depth_m, &p.kd_tables, GREY);
+    bot.series(&mut cv, &p.depth_m, &p.kd, BLUE);
+    for (k, (name, c)) in [("K_d solver", BLUE), ("K_d tables", GREY)].iter().enumerate() {
+        let x = bot.left + bot.width - 200.0;
+        let y = bot.top + 8.0 + 22.0 * k as f64;
+        cv.line(x, y + 7.0, x + 30.0, y + 7.0, *c, 3);
+        cv.text(x as i64 + 38, y as i64, name, BLACK, 2);
+    }
+    // The listed depths, marked on both depth axes in their colours.
+    for (i, d) in r.depths.iter().enumerate() {
+        let c = DEPTH_COLOURS[i % DEPTH_COLOURS.len()];
+        for panel in [&top, &bot] {
+            let x = panel.px(d.depth_m);
+            cv.line(x, panel.top + panel.height - 10.0, x, panel.top + panel.height, c, 3);
+        }
+    }
     cv.img
 }
 

@@ -283,6 +283,7 @@ impl App {
         let image = r.shown;
         let timestamps = r.ctx.timestamps;
         let scene = &self.scene;
+        let light_field_table = r.full.as_ref().map(|v| v.session.light_field().clone());
         let light_field_status = r.full.as_ref().map(|v| {
             let t = v.session.light_field();
             if v.session.solving() {
@@ -323,6 +324,9 @@ impl App {
                     }
                     ui.separator();
                     egui::CollapsingHeader::new("water column").default_open(true).show(ui, |ui| plots::water_column(ui, scene));
+                    if let Some(t) = &light_field_table {
+                        egui::CollapsingHeader::new("light field").default_open(true).show(ui, |ui| plots::light_field_column(ui, t));
+                    }
                 });
             });
             egui::Panel::right("profiler").resizable(true).default_size(210.0).show(ui, |ui| {

@@ -1,6 +1,7 @@
 //! The water column at a glance: the chlorophyll profile C(z) and the a, b,
 //! K_d spectra at the surface, from the optics crate (the same model the
-//! renderer's tables are built from), drawn with egui's painter.
+//! renderer's tables are built from), and the solved light field's E_u and
+//! diffuse E_d over depth, drawn with egui's painter.
 
 use undersea_scene::Scene;
 
@@ -64,4 +65,25 @@ pub fn water_column(ui: &mut egui::Ui, scene: &Scene) {
         }
     }
     plot(ui, "surface a, b, K_d [1/m]", "nm", &[("a", egui::Color32::from_rgb(230, 120, 60), a), ("b", egui::Color32::from_rgb(80, 160, 255), b), ("K_d", egui::Color32::from_rgb(230, 230, 90), kd)], false);
+}
+
+/// The session's solved light field, live: per depth, the up-welling E_u and the diffuse E_d
+/// relative to the optics tables' E_d = E₀ e^{−∫K_d} (the table's normalisation, ≈ the total
+/// E_d), in a blue, a green and a red band. E_u / E_d is the irradiance reflectance R.
+/// For the viewer's panel, with `session.light_field()`.
+pub fn light_field_column(ui: &mut egui::Ui, table: &undersea_render::light_field::LightFieldTable) {
+    let nb = table.band_count;
+    if nb == 0 || table.depth_count == 0 {
+        return;
+    }
+    let band = |nm: f64| (((nm - 400.0) / 300.0 * nb as f64) as usize).min(nb - 1);
+    let colours = [(450.0, "450 nm", egui::Color32::from_rgb(80, 160, 255)), (550.0, "550 nm", egui::Color32::from_rgb(90, 200, 90)), (620.0, "620 nm", egui::Color32::from_rgb(230, 90, 60))];
+    // k = 0: diffuse E_d, 1: E_u (each / E₀ e^{−∫K_d}).
+    let series = |k: usize| -> Vec<(&str, egui::Color32, Vec<[f64; 2]>)> {
+        let at = |b: usize| (0..table.depth_count).map(|t| [t as f64 * table.depth_step_m, table.irradiance[t * nb + b][k] as f64]).collect();
+        colours.iter().map(|&(nm, name, c)| (name, c, at(band(nm)))).collect()
+    };
+    let (up, down) = (series(1), series(0));
+    plot(ui, "light field: E_u / E_d (≈ R) over depth", "m", &up, false);
+    plot(ui, "light field: diffuse / total E_d over depth", "m", &down, false);
 }
