@@ -68,7 +68,13 @@ pub struct FrameParams {
     pub dome_centre: [f32; 4],
     /// The light-field table (`light_field.rs`): depth step [m], depth samples, band groups, 0.
     pub light_field: [f32; 4],
+    /// The view march: the distance beyond which every band is opaque (the view's
+    /// optical depth exceeds [`OPAQUE_TAU`] in the clearest band at its clearest depth) [m]; 0, 0, 0.
+    pub march: [f32; 4],
 }
+
+/// The view's optical depth beyond which the water is opaque: e^{−14} ≈ 8·10⁻⁷ of what lies behind arrives.
+pub const OPAQUE_TAU: f64 = 14.0;
 
 /// One artificial light (WGSL `LightGpu`, a storage buffer of `lights.len()` entries, at least one).
 #[repr(C)]
@@ -280,6 +286,7 @@ impl Frame {
             housing: [0.0; 4],
             dome_centre: [0.0; 4],
             light_field: [0.0; 4],
+            march: [0.0; 4],
         };
         let band_consts = (0..nb)
             .map(|b| BandConst {
@@ -299,6 +306,11 @@ impl Frame {
             })
             .collect();
         let particle_backscatter = 1.0 - particle.cdf_angle(std::f64::consts::FRAC_PI_2);
+        // The clearest view attenuation c − F b_p of any band at any depth of the tables.
+        let forward = params.zenith2[3] as f64;
+        let c_min = tables.iops.iter().map(|i| i.sigma_t_per_m as f64 - forward * i.sigma_s_per_m as f64 * (1.0 - i.water_scattering_fraction as f64)).fold(f64::INFINITY, f64::min);
+        let mut params = params;
+        params.march = [(OPAQUE_TAU / c_min.max(1e-6)).min(1e6) as f32, 0.0, 0.0, 0.0];
         let light_bands = scene.lights.iter().map(|l| l.emission().band_intensity_w_sr_nm(&bands, l.intensity_cd())).collect();
         let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun, particle_backscatter, lights: Vec::new(), light_bands, xyz_to_raw };
         frame.set_view(scene);

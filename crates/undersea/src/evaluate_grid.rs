@@ -105,6 +105,10 @@ pub struct GridResult {
     pub ratio: f64,
     pub thirds: [f64; 3],
     pub mean_colour_de: f64,
+    /// The reference's Monte Carlo error: half the relative difference between its
+    /// two independent halves (seeds 1 and 2, half the samples each), the largest of
+    /// the whole image's and the thirds'.
+    pub mc_error: f64,
 }
 
 impl GridResult {
@@ -124,13 +128,20 @@ pub fn measure(renderer: &Renderer, case: &GridCase, width: u32, height: u32, sp
     sets.extend([format!("render.width={width}"), format!("render.height={height}")]);
     let scene = load_scene(None, &sets).map_err(|e| CliError::Usage(e.to_string()))?;
     let rt = renderer.render(&scene).map_err(gpu_error)?;
-    let rf = undersea_reference::Reference::render_with(&scene, spp, 1, undersea_reference::tracer::MAX_BOUNCES, &|_| {}).map_err(|e| CliError::Usage(e.to_string()))?;
+    let half = |seed: u64| undersea_reference::Reference::render_with(&scene, (spp / 2).max(1), seed, undersea_reference::tracer::MAX_BOUNCES, &|_| {}).map_err(|e| CliError::Usage(e.to_string()));
+    let (r1, r2) = (half(1)?, half(2)?);
     let img = |xyz: &[[f32; 3]]| XyzImage { width: width as usize, height: height as usize, xyz: xyz.iter().map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]).collect() };
-    let (a, b) = (img(&rt.xyz), img(&rf.xyz));
+    let (a, b1, b2) = (img(&rt.xyz), img(&r1.xyz), img(&r2.xyz));
+    let b = XyzImage { width: b1.width, height: b1.height, xyz: b1.xyz.iter().zip(&b2.xyz).map(|(p, q)| std::array::from_fn(|k| 0.5 * (p[k] + q[k]))).collect() };
     let h = height as usize;
     let third = |k: usize| k * h / 3..(k + 1) * h / 3;
     let thirds = [0, 1, 2].map(|k| mean_y_rows(&a, third(k)) / mean_y_rows(&b, third(k)));
-    Ok(GridResult { case: case.clone(), ratio: mean_y_rows(&a, 0..h) / mean_y_rows(&b, 0..h), thirds, mean_colour_de: mean_colour_delta_e(&b, &a) })
+    let spread = |rows: std::ops::Range<usize>| {
+        let (y1, y2) = (mean_y_rows(&b1, rows.clone()), mean_y_rows(&b2, rows));
+        (y1 - y2).abs() / (y1 + y2)
+    };
+    let mc_error = [0..h, third(0), third(1), third(2)].into_iter().map(spread).fold(0.0, f64::max);
+    Ok(GridResult { case: case.clone(), ratio: mean_y_rows(&a, 0..h) / mean_y_rows(&b, 0..h), thirds, mean_colour_de: mean_colour_delta_e(&b, &a), mc_error })
 }
 
 /// Runs `cases`, printing a line per case.
@@ -138,7 +149,7 @@ pub fn run(renderer: &Renderer, cases: &[GridCase], width: u32, height: u32, spp
     let mut v = Vec::with_capacity(cases.len());
     for c in cases {
         let r = measure(renderer, c, width, height, spp)?;
-        writeln!(out, "{:<60} ratio {:.3}  thirds {:.3} {:.3} {:.3}  ΔE {:.2}  {}", c.name(), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, if r.met() { "met" } else { "NOT MET" }).context("write")?;
+        writeln!(out, "{:<60} ratio {:.3}  thirds {:.3} {:.3} {:.3}  ΔE {:.2}  MC ±{:.1}%  {}", c.name(), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, 100.0 * r.mc_error, if r.met() { "met" } else { "NOT MET" }).context("write")?;
         v.push(r);
     }
     Ok(v)
@@ -152,6 +163,8 @@ pub fn markdown(results: &[GridResult], width: u32, height: u32, spp: u32, secon
         "Every combination of: camera pitch {:?}° ({} m deep, {}° in azimuth from the sun), sun zenith {:?}°, uniform chlorophyll {:?} mg/m³, sky {:?}, particles {:?} (Henyey–Greenstein g = 0.924), a sand floor at 12 m or none (a black floor at 200 m); flat sea, {}×{} pixels, reference {} spp. Bars (issue 14): mean luminance within 5%, each third of the rows within 8%, ΔE2000 of the mean colour ≤ 1.5. **{met} of {} cases meet all three.** The grid took {:.0} min on this machine (`undersea evaluate`; CI runs four of its cases in `crates/undersea/tests/evaluate_grid.rs`).\n\n",
         PITCHES_DEG, CAMERA_DEPTH_M, CAMERA_AZIMUTH_FROM_SUN_DEG, SUN_ZENITHS_DEG, CHLOROPHYLLS_MG_M3, SKIES, PARTICLES, width, height, spp, results.len(), seconds / 60.0
     );
+    let noisy = results.iter().filter(|r| !r.met() && r.mc_error > 0.02).count();
+    s += &format!("The reference's Monte Carlo error (half the difference of two independent halves of its samples, the largest over the image and its thirds) is in the table; {noisy} of the cases that miss a bar have a reference error above 2% there, so that their miss is not resolved by this many samples.\n\n");
     let worst = |f: &dyn Fn(&GridResult) -> f64| results.iter().map(f).fold(0.0, f64::max);
     s += &format!(
         "Worst over the grid: mean luminance {:.1}%, a third {:.1}%, ΔE {:.2}.\n\n",
@@ -159,12 +172,12 @@ pub fn markdown(results: &[GridResult], width: u32, height: u32, spp: u32, secon
         100.0 * worst(&|r| r.thirds.iter().map(|t| (t - 1.0).abs()).fold(0.0, f64::max)),
         worst(&|r| r.mean_colour_de)
     );
-    s += "| pitch | sun | chl | sky | particles | floor | ratio | top | middle | bottom | ΔE | met |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    s += "| pitch | sun | chl | sky | particles | floor | ratio | top | middle | bottom | ΔE | reference MC error | met |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in results {
         let c = &r.case;
         s += &format!(
-            "| {:+} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {} |\n",
-            c.pitch_deg, c.sun_zenith_deg, c.chl_mg_m3, c.sky, c.particles, c.floor_m.map_or("none".into(), |d| format!("{d} m")), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, if r.met() { "yes" } else { "**no**" }
+            "| {:+} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1}% | {} |\n",
+            c.pitch_deg, c.sun_zenith_deg, c.chl_mg_m3, c.sky, c.particles, c.floor_m.map_or("none".into(), |d| format!("{d} m")), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, 100.0 * r.mc_error, if r.met() { "yes" } else { "**no**" }
         );
     }
     s

@@ -8,7 +8,7 @@ use common::run;
 fn evaluate_writes_the_report_and_the_pictures() {
     let d = std::env::temp_dir().join(format!("undersea-evaluate-{}", std::process::id()));
     let report = d.join("EVALUATION.md");
-    let (code, out, err) = run(&["evaluate", "--out-dir", d.join("pictures").to_str().unwrap(), "--report", report.to_str().unwrap(), "--width", "16", "--height", "10", "--spp", "16", "--photons", "512"]);
+    let (code, out, err) = run(&["evaluate", "--out-dir", d.join("pictures").to_str().unwrap(), "--report", report.to_str().unwrap(), "--width", "16", "--height", "10", "--spp", "16", "--photons", "512", "--grid", "ci", "--grid-width", "12", "--grid-height", "6", "--grid-spp", "16"]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&report).unwrap();
     for case in ["water_chl_0.05", "water_chl_0.5", "water_chl_5", "snell_window", "floor_5m", "floor_10m", "floor_20m", "rig_light"] {
@@ -17,6 +17,9 @@ fn evaluate_writes_the_report_and_the_pictures() {
         assert!(out.contains(case), "{out}");
     }
     assert!(text.contains("Headline") && text.contains("× the real-time frame"), "{text}");
+    // The light-field grid's CI subset: four cases, each a row of its table.
+    assert!(text.contains("## The light field over a grid") && text.contains("of 4 cases meet all three"), "{text}");
+    assert_eq!(text.lines().filter(|l| l.starts_with("| -90 |") || l.starts_with("| -45 |") || l.starts_with("| +0 |") || l.starts_with("| +30 |")).count(), 4, "{text}");
     // Flux is conserved by the GPU maps and by the light tracer alike.
     let floor = out.lines().find(|l| l.starts_with("floor map")).expect("floor map line");
     let mean: Vec<f64> = floor.split("mean ").nth(1).unwrap().split(" vs ").map(|v| v.trim().parse().unwrap()).collect();
@@ -26,7 +29,7 @@ fn evaluate_writes_the_report_and_the_pictures() {
 
 #[test]
 fn bad_evaluate_arguments_exit_2_naming_the_flag() {
-    for (args, needle) in [(vec!["evaluate", "--spp", "1"], "--spp"), (vec!["evaluate", "--width", "5000"], "--width"), (vec!["evaluate", "--photons", "2"], "--photons")] {
+    for (args, needle) in [(vec!["evaluate", "--spp", "1"], "--spp"), (vec!["evaluate", "--width", "5000"], "--width"), (vec!["evaluate", "--photons", "2"], "--photons"), (vec!["evaluate", "--grid-spp", "1"], "--grid-spp"), (vec!["evaluate", "--grid-height", "2"], "--grid-height"), (vec!["evaluate", "--grid", "some"], "--grid")] {
         let (code, _, err) = run(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(needle), "{args:?}: {err}");
@@ -35,26 +38,22 @@ fn bad_evaluate_arguments_exit_2_naming_the_flag() {
 
 #[test]
 fn the_real_time_water_colour_and_floor_meet_the_reference_bars() {
-    // Issue 7's bars on the evaluation scenes at a small size (means converge
-    // fast): water-column colour ΔE2000 ≤ 3 (chlorophyll 5: ≤ 3.5 — 2.92 at
-    // 96×54 and 1024 spp, 3.19 here, where the turbid reference's mean is still
-    // uncertain by a few tenths); floor luminance within 10% at 5 and 20 m, and
-    // within 12% at 10 m (measured 10.4% at 96×54, 1024 spp: the one case short
-    // of the bar, docs/EVALUATION.md).
+    // Issue 14's bars on the evaluation scenes at a small size (means converge
+    // fast): water-column colour ΔE2000 ≤ 1.5 and floor luminance within 5%
+    // (with the radiative-transfer light field; the isotropic term it replaced
+    // needed ΔE 3.5 and 12%).
     let d = std::env::temp_dir().join(format!("undersea-evaluate-bars-{}", std::process::id()));
     let report = d.join("EVALUATION.md");
-    let (code, out, err) = run(&["evaluate", "--out-dir", d.join("pictures").to_str().unwrap(), "--report", report.to_str().unwrap(), "--width", "48", "--height", "27", "--spp", "256", "--photons", "256"]);
+    let (code, out, err) = run(&["evaluate", "--out-dir", d.join("pictures").to_str().unwrap(), "--report", report.to_str().unwrap(), "--width", "48", "--height", "27", "--spp", "256", "--photons", "256", "--grid", "none"]);
     assert_eq!(code, 0, "{err}");
     let field = |line: &str, key: &str| -> f64 { line.split(key).nth(1).unwrap().split_whitespace().next().unwrap().trim_end_matches('%').parse().unwrap() };
     for line in out.lines().filter(|l| l.starts_with("water_") || l.starts_with("floor_")) {
         let (de, lum) = (field(line, "ΔE(mean colour)"), field(line, "luminance"));
         eprintln!("{line}");
         if line.starts_with("water_") {
-            let bound = if line.starts_with("water_chl_5 ") { 3.5 } else { 3.0 };
-            assert!(de <= bound, "water colour beyond ΔE {bound}: {line}");
+            assert!(de <= 1.5, "water colour beyond ΔE 1.5: {line}");
         } else {
-            let bound = if line.starts_with("floor_10m") { 12.0 } else { 10.0 };
-            assert!(lum.abs() <= bound, "floor luminance beyond {bound}%: {line}");
+            assert!(lum.abs() <= 5.0, "floor luminance beyond 5%: {line}");
         }
     }
     std::fs::remove_dir_all(&d).ok();

@@ -50,6 +50,8 @@ struct FrameParams {
     dome_centre: vec4<f32>,
     // light-field table: depth step [m], depth samples, band groups, 0
     light_field: vec4<f32>,
+    // the view march: distance beyond which every band is opaque (tau_v > OPAQUE_TAU) [m], 0, 0, 0
+    march: vec4<f32>,
 }
 
 // An artificial light (frame.rs LightGpu): position (w: cos of the outer
@@ -520,10 +522,10 @@ struct Segment {
     length: f32,
 }
 
-// The march has `steps` steps of dt = t_end / steps whose boundaries are
-// shifted by u·dt (u in [0, 1), per frame and pixel, for temporal
-// accumulation): steps + 1 pieces [0, u dt], [u dt, (1 + u) dt], … ; u = 0 is
-// the plain march.
+// The march covers T = min(t_end, the opaque distance) in `steps` steps
+// uniform in s = sqrt(t / T), ds = 1 / steps, whose boundaries are shifted by
+// u·ds (u in [0, 1), per frame and pixel, for temporal accumulation): steps + 1
+// pieces [0, u ds], [u ds, (1 + u) ds], … in s; u = 0 is the plain march.
 fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps: u32, t_offset: f32, u: f32) -> Segment {
     var seg: Segment;
     seg.floor_sun_xyz = vec3<f32>(0.0);
@@ -537,7 +539,12 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         seg.transmittance[b] = 1.0;
         seg.floor_radiance[b] = 0.0;
     }
-    let dt = t_end / f32(steps);
+    // The march ends where every band is opaque (a floor beyond is invisible),
+    // and its steps are uniform in s with t = T s²: short near the camera, where
+    // the light that arrives comes from when the water is turbid.
+    let t_march = min(t_end, frame.march.x);
+    let floor_seen = hit_floor && t_end <= frame.march.x;
+    let ds = 1.0 / f32(steps);
     let cos_w = frame.sun_dir_water.w;
     let ph = phase_lookup(dot(frame.sun_dir_water.xyz, -d));
     // The light field's direction toward the camera (the same all along the ray).
@@ -552,11 +559,13 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     }
     let zmax = frame.tables.y;
     for (var i = 0u; i <= steps; i += 1u) {
-        let t0 = max(dt * (f32(i) - 1.0 + u), 0.0);
-        let t1 = min(dt * (f32(i) + u), t_end);
-        if (t1 <= t0) {
+        let sa = max(ds * (f32(i) - 1.0 + u), 0.0);
+        let sb = min(ds * (f32(i) + u), 1.0);
+        if (sb <= sa) {
             continue;
         }
+        let t0 = t_march * sa * sa;
+        let t1 = t_march * sb * sb;
         let h = t1 - t0;
         let z0 = -(o.y + d.y * t0);
         let z1 = -(o.y + d.y * t1);
@@ -568,7 +577,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         // instead of aliasing into bands.
         // Under temporal accumulation (jitter.z = 0) the jittered steps resolve the
         // shafts over frames instead.
-        let fade = frame.jitter.z * clamp((dt - frame.caustics_volume.z) / frame.caustics_volume.z, 0.0, 1.0);
+        let fade = frame.jitter.z * clamp((h - frame.caustics_volume.z) / frame.caustics_volume.z, 0.0, 1.0);
         let beam_c = mix(volume_caustic(o + d * (0.5 * (t0 + t1))), 1.0, fade);
         let s1 = depth_sample(z1);
         let inside = z1 <= zmax;
@@ -612,7 +621,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             }
         }
     }
-    if (hit_floor) {
+    if (floor_seen) {
         let p = o + d * t_end;
         // Distance from the camera along the whole path (for the pixel footprint).
         let footprint_t = t_offset + t_end;
