@@ -86,3 +86,36 @@ fn the_light_field_matches_the_reference_looking_down_and_level() {
         }
     }
 }
+
+/// Total internal reflection outside Snell's window against the path tracer:
+/// looking up from 5 m under a white uniform sky (no sun) in clear water, the
+/// window's centre and the mirror near its edge (≈ 59° from the zenith) in
+/// luminance and chromaticity.
+#[test]
+fn the_mirror_outside_snells_window_matches_the_reference() {
+    let Some(r) = common::renderer() else { return };
+    let sets: Vec<String> = ["water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=60", "sky.model=uniform", "sky.radiance=1.0", "sun.irradiance=0", "water.optics.chl_mg_m3=0.1", "water.optics.chl_peak_mg_m2=0",
+        "camera.position_m=[0,-5,0]", "camera.pitch_deg=90", "camera.vfov_deg=120", "render.width=40", "render.height=40", "caustics.surface=false", "caustics.volume=false"].iter().map(|s| s.to_string()).collect();
+    let scene = load_scene(None, &sets).unwrap();
+    let rt = r.render(&scene).unwrap();
+    let rf = Reference::render_with(&scene, 512, 9, undersea_reference::tracer::MAX_BOUNCES, &|_| {}).unwrap();
+    let region = |img: &[[f32; 3]], cols: std::ops::Range<usize>| {
+        let mut s = [0.0f64; 3];
+        for y in 16..24 {
+            for x in cols.clone() {
+                for k in 0..3 {
+                    s[k] += img[y * 40 + x][k] as f64;
+                }
+            }
+        }
+        s
+    };
+    for (name, cols) in [("window", 18..22), ("mirror", 37..40)] {
+        let (a, b) = (region(&rt.xyz, cols.clone()), region(&rf.xyz, cols));
+        let xy = |p: [f64; 3]| (p[0] / (p[0] + p[1] + p[2]), p[1] / (p[0] + p[1] + p[2]));
+        let ((xa, ya), (xb, yb)) = (xy(a), xy(b));
+        eprintln!("{name}: Y real-time / reference {:.3}; xy ({xa:.3}, {ya:.3}) vs ({xb:.3}, {yb:.3})", a[1] / b[1]);
+        assert!((a[1] / b[1] - 1.0).abs() < 0.08, "{name}: luminance {} vs {}", a[1], b[1]);
+        assert!((xa - xb).hypot(ya - yb) < 0.015, "{name}: chromaticity ({xa}, {ya}) vs ({xb}, {yb})");
+    }
+}

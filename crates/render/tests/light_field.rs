@@ -34,17 +34,21 @@ fn the_scene_light_field_obeys_gershuns_law() {
             let tau = frame.tables.view_optical_depth(b, z, frame.params.zenith2[3] as f64) - irradiance(&table, &frame, b, t)[3];
             frame.band_consts[b].ed_sun_below as f64 / cos_w * (-tau / cos_w).exp()
         };
-        for t in [2, 10, 30, 50] {
-            let net = |t: usize| {
-                let e = irradiance(&table, &frame, b, t);
-                e[0] - e[1] + beam(t) * cos_w
-            };
-            let dz = 2.0 * table.depth_step_m;
-            let lhs = (net(t + 1) - net(t - 1)) / dz;
+        // Integral form between 0.5 m and 25 m (Simpson over the table's samples):
+        // E_net(z₁) − E_net(z₂) = ∫ a E_o dz.
+        let net = |t: usize| {
+            let e = irradiance(&table, &frame, b, t);
+            e[0] - e[1] + beam(t) * cos_w
+        };
+        let rate = |t: usize| {
             let a = frame.tables.iop_at(b, t as f64 * table.depth_step_m).sigma_a_per_m as f64;
-            let rhs = -a * (irradiance(&table, &frame, b, t)[2] + beam(t));
-            assert!((lhs / rhs - 1.0).abs() < 0.01, "band {b} depth {}: dE/dz {lhs} vs −a E_o {rhs}", t as f64 * table.depth_step_m);
-        }
+            a * (irradiance(&table, &frame, b, t)[2] + beam(t))
+        };
+        let (t1, t2) = (1, 51);
+        let h = table.depth_step_m;
+        let absorbed: f64 = (t1..t2).step_by(2).map(|t| h / 3.0 * (rate(t) + 4.0 * rate(t + 1) + rate(t + 2))).sum();
+        let lost = net(t1) - net(t2);
+        assert!((lost / absorbed - 1.0).abs() < 0.005, "band {b}: the net flux falls by {lost}, the water absorbs {absorbed}");
     }
 }
 
