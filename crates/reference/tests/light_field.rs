@@ -119,3 +119,64 @@ fn the_mirror_outside_snells_window_matches_the_reference() {
         assert!((xa - xb).hypot(ya - yb) < 0.015, "{name}: chromaticity ({xa}, {ya}) vs ({xb}, {yb})");
     }
 }
+
+/// Radiance [band units] at depth `z` looking along `d` (the ray direction;
+/// the light propagates along −d), the mean of `n` reference paths.
+fn radiance_mc(world: &undersea_reference::tracer::World, b: usize, z: f64, d: [f64; 3], n: usize, seed: u64) -> (f64, f64) {
+    let mut rng = Rng::new(seed);
+    let (mut s, mut s2) = (0.0, 0.0);
+    for _ in 0..n {
+        let v = world.radiance(b, [0.0, -z, 0.0], d, &mut rng);
+        s += v;
+        s2 += v * v;
+    }
+    let m = s / n as f64;
+    (m, ((s2 / n as f64 - m * m).max(0.0) / n as f64).sqrt())
+}
+
+/// The radiative-transfer solve against the path tracer's light field, with the
+/// interface (Preetham sky and sun through a flat surface, its reflection from
+/// below) and a floor: radiance in 16 directions at 5, 10 and 20 m, within 2% or
+/// three Monte Carlo standard errors (issue 14's bar), away from the sun's
+/// aureole (within 15° of it the δ-M forward share belongs to the beam in the
+/// solve, to the radiance in the reference).
+#[test]
+fn the_solved_light_field_matches_the_path_tracers() {
+    let sets: Vec<String> = ["water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=30", "terrain.albedo=0.2", "water.optics.chl_mg_m3=0.3", "water.optics.chl_peak_mg_m2=0", "water.optics.band_count=4", "sun.zenith_deg=30", "sun.azimuth_deg=0"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let scene = load_scene(None, &sets).unwrap();
+    let frame = Frame::new(&scene, u32::MAX).unwrap();
+    let world = Reference::world(&scene, &frame).unwrap();
+    let solved = undersea_render::light_field::solve_fields(&undersea_render::light_field::LightFieldInputs::new(&scene, &frame)).unwrap();
+    let b = 1; // 475–550 nm
+    let field = solved.fields[b].as_ref().unwrap();
+    // The refracted sun's propagation direction (world), for the aureole test.
+    let sun = undersea_render::frame::sun_direction(30.0, 0.0);
+    let cos_w = frame.params.sun_dir_water[3] as f64;
+    let sw = [-sun[0] / 1.34, -cos_w, -sun[2] / 1.34];
+    let mut worst: f64 = 0.0;
+    for z in [5.0, 10.0, 20.0] {
+        let k = solved.node(b, (z / solved.depth_step_m).round() as usize);
+        for theta_deg in [10.0f64, 35.0, 60.0, 80.0, 100.0, 125.0, 150.0, 175.0] {
+            for phi_deg in [90.0f64, 180.0] {
+                // Propagation (θ from straight down, φ from the refracted sun's azimuth, +x).
+                let (t, p) = (theta_deg.to_radians(), phi_deg.to_radians());
+                let prop = [t.sin() * p.cos(), -t.cos(), t.sin() * p.sin()];
+                let cos_sun = prop[0] * sw[0] + prop[1] * sw[1] + prop[2] * sw[2];
+                if cos_sun > 15f64.to_radians().cos() {
+                    continue;
+                }
+                // The solve's azimuth is from the refracted sun's propagation azimuth (−x here).
+                let ours = field.radiance(k, t.cos(), (p - std::f64::consts::PI).abs());
+                let (mc, err) = radiance_mc(&world, b, z, [-prop[0], -prop[1], -prop[2]], 60_000, 7 + k as u64 + theta_deg as u64);
+                let rel = (ours / mc - 1.0).abs();
+                eprintln!("z {z} θ {theta_deg} φ {phi_deg}: solve {ours:.4e}, reference {mc:.4e} ± {err:.1e} ({:+.1}%)", 100.0 * (ours / mc - 1.0));
+                assert!(rel < 0.02 || (ours - mc).abs() < 3.0 * err, "z {z} θ {theta_deg} φ {phi_deg}: {ours} vs {mc} ± {err}");
+                worst = worst.max(rel);
+            }
+        }
+    }
+    eprintln!("worst {:.1}%", 100.0 * worst);
+}
