@@ -79,9 +79,8 @@ fn floor_darkens_as_the_optics_crate_predicts() {
         let y_img = img.xyz[4 * 8 + 4][1] as f64;
         // Prediction from the CPU tables: (ρ/π)(E_beam μ₀ + E_d) at the floor from the
         // light field (the δ-M beam and the diffuse down-welling irradiance, which
-        // holds the interreflection with the surface), e^{−τ̃} up 1 m: the view loses
-        // c′ − f b′ (the light field's in-scattering gives back the δ-M forward share
-        // f b′ of the floor's own radiance, which the table holds as its up-welling).
+        // holds the interreflection with the surface), e^{−τ̃} up 1 m (τ̃ = τ′ − ∫ f b′,
+        // the δ-M share; with Petzold beyond the 3° cut f = χ_32 is ≈ 0).
         let t = &frame.tables;
         let lf = undersea_render::light_field::LightFieldTable::build(&s, &frame).unwrap();
         let top = lf.depth_count - 1;
