@@ -8,10 +8,12 @@
 //! Light transport, per spectral band (each sample traces one band, the bands
 //! stratified over the samples):
 //! - the water: depth-varying σ_s, σ_t from the optics tables, free flights by
-//!   delta tracking against the band's majorant (unbiased), scattering by the
+//!   delta tracking against the band's majorant (unbiased), transmittance of a
+//!   segment exactly (the optical depth in closed form), scattering by the
 //!   phase mixture f_w p_w + (1 − f_w) p_p sampled exactly (Einstein–Smoluchowski
-//!   and Petzold by its inverse CDF, or Henyey–Greenstein), multiple scattering
-//!   to any order with Russian roulette;
+//!   and Petzold by its inverse CDF, or Henyey–Greenstein; Petzold's scattering
+//!   within 3° treated as unscattered, [`medium::ForwardCut`]), multiple
+//!   scattering to any order with Russian roulette;
 //! - the surface: flat, or the first FFT cascade at `render.time_s` (the patch
 //!   the renderer draws) as a height field, exact unpolarised Fresnel chosen
 //!   stochastically (reflect with probability R), refraction, total internal
@@ -20,7 +22,9 @@
 //! - the sky: uniform or Preetham, reached by the paths; the sun: a disk of
 //!   0.2666° with its band radiance, plus next-event estimation of the refracted
 //!   sun at every underwater vertex when the surface is flat (its refracted
-//!   direction is then unique and the estimate exact); over waves the sun is
+//!   direction is then unique and the estimate exact), with aureole connections
+//!   (the sun NEE one vertex further along a direction drawn from the particle
+//!   peak about the sun, MIS against the path's own); over waves the sun is
 //!   reached by the paths alone (unbiased, noisier).
 //!
 //! Deterministic: pixel (x, y), sample s and the seed fix every random number.

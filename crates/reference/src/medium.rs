@@ -1,7 +1,8 @@
 //! The water as a participating medium for one band: σ_s(z), σ_t(z) and the
 //! water share of scattering f_w(z), depth-only (stratified), from the optics
 //! tables (or given directly, for the analytic tests); delta tracking of free
-//! flights and ratio tracking of transmittance against the majorant.
+//! flights against the majorant, transmittance along a segment exactly (the
+//! optical depth of the piecewise-linear σ_t(z), integrated in closed form).
 
 use undersea_ocean::rng::Rng;
 use undersea_optics::gpu_tables::OpticsTables;
@@ -21,8 +22,9 @@ pub struct Coefficients {
 /// (F = P(Θ ≤ cut), σ_p the particle scattering) and the particle phase function
 /// is the rest, p_p / (1 − F) beyond the cut. Radiance changes only within the
 /// cut angle of a direction; the sun's forward aureole seen through two or more
-/// near-forward scatterings (Petzold reaches 10⁴ sr⁻¹ below 0.1°) no longer
-/// makes fireflies.
+/// near-forward scatterings (Petzold reaches 10⁴ sr⁻¹ below 0.1°, and ∫ p² dω
+/// diverges) no longer makes fireflies. The images change by < 0.5% between
+/// cuts of 0.3° and 3° (docs/reference.md).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForwardCut {
     pub cos_cut: f64,
@@ -31,9 +33,14 @@ pub struct ForwardCut {
 }
 
 impl ForwardCut {
-    /// The cut of `particle` at `angle_rad` (Petzold only: Henyey–Greenstein is left whole).
+    /// The reference's default: the cut of `particle` at `angle_rad`, for Petzold only (Henyey–Greenstein is left whole).
     pub fn new(particle: ParticlePhase, angle_rad: f64) -> Option<Self> {
         matches!(particle, ParticlePhase::Petzold).then(|| Self { cos_cut: angle_rad.cos(), fraction: PetzoldPhase::get().cdf_angle(angle_rad) })
+    }
+
+    /// The cut of any particle function at `angle_rad` (none for 0).
+    pub fn any(particle: ParticlePhase, angle_rad: f64) -> Option<Self> {
+        (angle_rad > 0.0).then(|| Self { cos_cut: angle_rad.cos(), fraction: particle.cdf_angle(angle_rad) })
     }
 }
 
@@ -63,7 +70,12 @@ impl Phase {
             sample_einstein_smoluchowski(u)
         } else {
             let f = self.cut.map_or(0.0, |c| c.fraction);
-            self.particle.sample(f + u * (1.0 - f)).min(self.cut.map_or(1.0, |c| c.cos_cut))
+            // Petzold's u runs from the forward direction, Henyey–Greenstein's from the backward.
+            let u = match self.particle {
+                ParticlePhase::Petzold => f + u * (1.0 - f),
+                ParticlePhase::HenyeyGreenstein { .. } => u * (1.0 - f),
+            };
+            self.particle.sample(u).min(self.cut.map_or(1.0, |c| c.cos_cut))
         }
     }
 }
@@ -71,7 +83,16 @@ impl Phase {
 /// One band of the water column.
 pub enum Medium<'a> {
     /// The renderer's tables (linear in depth between samples), with the forward cut.
-    Tables { tables: &'a OpticsTables, band: usize, majorant_per_m: f64, particle: ParticlePhase, cut: Option<ForwardCut> },
+    Tables {
+        tables: &'a OpticsTables,
+        band: usize,
+        majorant_per_m: f64,
+        particle: ParticlePhase,
+        cut: Option<ForwardCut>,
+        /// ∫₀^{z_k} σ_t dz at the tables' depth samples z_k = k Δz (exact: σ_t is
+        /// linear between samples, or quadratic with a cut, and Simpson's rule integrates both).
+        optical_depth: Vec<f64>,
+    },
     /// Uniform coefficients (tests).
     Uniform { c: Coefficients, particle: ParticlePhase },
 }
@@ -88,7 +109,52 @@ pub enum Flight {
 impl<'a> Medium<'a> {
     /// The band of `tables`, the particle phase truncated at `cut` (none: the whole function).
     pub fn from_tables(tables: &'a OpticsTables, band: usize, particle: ParticlePhase, cut: Option<ForwardCut>) -> Self {
-        Self::Tables { tables, band, majorant_per_m: tables.max_sigma_t(band).max(1e-9) * 1.0001, particle, cut }
+        let mut m = Self::Tables { tables, band, majorant_per_m: tables.max_sigma_t(band).max(1e-9) * 1.0001, particle, cut, optical_depth: Vec::new() };
+        let (dz, n) = (tables.header.depth_step_m as f64, tables.header.depth_count as usize);
+        let mut cum = Vec::with_capacity(n);
+        cum.push(0.0);
+        for k in 1..n {
+            let z0 = dz * (k - 1) as f64;
+            cum.push(cum[k - 1] + m.simpson(z0, z0 + dz));
+        }
+        if let Self::Tables { optical_depth, .. } = &mut m {
+            *optical_depth = cum;
+        }
+        m
+    }
+
+    /// ∫ σ_t dz from `z0` to `z1` by Simpson's rule (exact within one table interval).
+    fn simpson(&self, z0: f64, z1: f64) -> f64 {
+        let s = |z: f64| self.at(z).sigma_t_per_m;
+        (z1 - z0) / 6.0 * (s(z0) + 4.0 * s(0.5 * (z0 + z1)) + s(z1))
+    }
+
+    /// ∫₀^z σ_t dz′ (σ_t of the surface above it, of the deepest sample below the tables).
+    fn optical_depth_to(&self, z: f64) -> f64 {
+        match self {
+            Self::Tables { tables, optical_depth, .. } => {
+                let dz = tables.header.depth_step_m as f64;
+                let last = optical_depth.len() - 1;
+                let max = dz * last as f64;
+                if z <= 0.0 {
+                    z * self.at(0.0).sigma_t_per_m
+                } else if z >= max {
+                    optical_depth[last] + (z - max) * self.at(max).sigma_t_per_m
+                } else {
+                    let k = ((z / dz).floor() as usize).min(last - 1);
+                    optical_depth[k] + self.simpson(dz * k as f64, z)
+                }
+            }
+            Self::Uniform { c, .. } => c.sigma_t_per_m * z,
+        }
+    }
+
+    /// The particle phase function alone (with the cut if there is one; the same at every depth).
+    pub fn particle_phase(&self) -> Phase {
+        match self {
+            Self::Tables { particle, cut, .. } => Phase { water_fraction: 0.0, particle: *particle, cut: *cut },
+            Self::Uniform { particle, .. } => Phase { water_fraction: 0.0, particle: *particle, cut: None },
+        }
     }
 
     pub fn at(&self, depth_m: f64) -> Coefficients {
@@ -141,23 +207,25 @@ impl<'a> Medium<'a> {
         }
     }
 
-    /// Transmittance from `o` along `d` over `t_max` by ratio tracking (unbiased).
-    pub fn transmittance(&self, o: [f64; 3], d: [f64; 3], t_max: f64, rng: &mut Rng) -> f64 {
+    /// Transmittance from `o` along `d` over `t_max`: e^{−τ} with the optical
+    /// depth τ of the straight segment integrated exactly (the medium is
+    /// stratified: τ = |∫ σ_t dz| · t / |Δz|; σ_t at the mid-depth times t for
+    /// a level segment). Deterministic: no noise in the next-event estimates
+    /// (ratio tracking against a majorant close to σ_t, as in uniform water, is
+    /// nearly a 0/1 estimate). `rng` is unused (kept for estimators that need it).
+    pub fn transmittance(&self, o: [f64; 3], d: [f64; 3], t_max: f64, _rng: &mut Rng) -> f64 {
         if let Self::Uniform { c, .. } = self {
             return (-c.sigma_t_per_m * t_max).exp();
         }
-        let m = self.majorant();
-        let (mut t, mut tr) = (0.0, 1.0);
-        loop {
-            t -= rng.uniform_open0().ln() / m;
-            if t >= t_max {
-                return tr;
-            }
-            tr *= 1.0 - self.at(-(o[1] + d[1] * t)).sigma_t_per_m / m;
-            if tr < 1e-6 {
-                return 0.0;
-            }
-        }
+        let (z0, z1) = (-o[1], -(o[1] + d[1] * t_max));
+        let dz = (z1 - z0).abs();
+        let tau = if dz > 1e-4 {
+            (self.optical_depth_to(z1) - self.optical_depth_to(z0)).abs() * t_max / dz
+        } else {
+            let s = |z: f64| self.at(z).sigma_t_per_m;
+            t_max * (s(z0) + 4.0 * s(0.5 * (z0 + z1)) + s(z1)) / 6.0
+        };
+        (-tau).exp()
     }
 }
 

@@ -32,12 +32,18 @@ impl std::fmt::Display for ReferenceError {
 
 /// Distance of the lens (near plane) from the pinhole [m], as the real-time renderer.
 pub const NEAR_M: f64 = 0.05;
-/// The particle phase function's forward peak below this angle is treated as
-/// unscattered light ([`ForwardCut`]); well below the evaluation images' pixels
-/// (0.4–0.6°).
+/// Petzold's forward peak below this angle is treated as unscattered light
+/// ([`ForwardCut`]; Henyey–Greenstein is sampled whole). Measured
+/// (docs/reference.md, `examples/forward_peak.rs`): images change by < 0.5%
+/// between cuts of 3°, 1° and 0.3° in turbid and clear water, and the whole
+/// function agrees within its error, which is large — Petzold's ∝ θ^−1.34 peak
+/// makes ∫ p² dω diverge, so the uncut estimator has a heavy tail; the cut
+/// keeps the noise 2–4× lower. [`Reference::world_with_cut`] sets another cut.
 pub const FORWARD_CUT_DEG: f64 = 3.0;
 /// Paths longer than this many interactions stop (Russian roulette ends almost all far earlier).
 pub const MAX_BOUNCES: u32 = 512;
+/// Probability of an aureole connection at an underwater vertex ([`World::aureole_share`]).
+pub const AUREOLE_SHARE: f64 = 0.5;
 
 fn add(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
     [a[0] + b[0] * t, a[1] + b[1] * t, a[2] + b[2] * t]
@@ -81,6 +87,16 @@ pub struct World<'a> {
     pub sun_nee: bool,
     /// Most scattering or floor events per path ([`MAX_BOUNCES`]; 1 = single scattering).
     pub max_events: u32,
+    /// With the sun NEE on: the probability α with which a scattering or floor
+    /// vertex also makes an aureole connection ([`World::aureole_connection`]): a
+    /// direction drawn from the particle phase function about the refracted sun,
+    /// a flight along it and the sun NEE where it ends, combined with the path's
+    /// own next-vertex NEE by the balance heuristic. The next vertex's NEE
+    /// evaluates the whole forward peak toward the sun (Petzold: ∝ θ^−1.34, so
+    /// ∫ p² dω diverges), which the vertex's own sampling rarely reaches; the
+    /// path itself keeps its own sampling (its weight stays the albedo). 0: off
+    /// ([`AUREOLE_SHARE`]).
+    pub aureole_share: f64,
     /// Artificial point and spot lights (world space), each met by next-event
     /// estimation only (a point light is a delta: no path reaches it by chance).
     pub lights: Vec<RefLight>,
@@ -153,9 +169,21 @@ impl World<'_> {
         weight * k * self.ior * self.ior * t_fresnel * self.sun_radiance[band] / p_nee * self.media[band].transmittance(p, l, t, rng)
     }
 
+    /// The refracted sun's centre direction in water (toward the sun), the axis of
+    /// the aureole sampling, when the sun NEE is on.
+    fn aureole_axis(&self) -> Option<[f64; 3]> {
+        let a = self.sun_dir;
+        if !self.sun_nee || self.aureole_share <= 0.0 || a[1] <= 0.0 {
+            return None;
+        }
+        let sin_w = (1.0 - a[1] * a[1]).max(0.0).sqrt() / self.ior;
+        let h = (a[0] * a[0] + a[2] * a[2]).sqrt();
+        Some(if h > 1e-12 { [a[0] / h * sin_w, (1.0 - sin_w * sin_w).sqrt(), a[2] / h * sin_w] } else { [0.0, 1.0, 0.0] })
+    }
+
     /// The lights' contribution at an underwater point `p` for a direction
     /// factor `f(l)` (phase function or ρ/π cos): Σ f(l) I S / r² · T · V,
-    /// with T the medium's transmittance (ratio tracking) and V the floor's shadow.
+    /// with T the medium's transmittance (exact, [`Medium::transmittance`]) and V the floor's shadow.
     fn lights_nee(&self, band: usize, p: [f64; 3], f: impl Fn([f64; 3]) -> f64, rng: &mut Rng) -> f64 {
         let mut sum = 0.0;
         for light in &self.lights {
@@ -178,6 +206,60 @@ impl World<'_> {
         sum
     }
 
+    /// The floor at `p`: its normal and band albedo (rocks 0.45× the albedo, as in the renderer).
+    fn floor_at(&self, band: usize, p: [f64; 3]) -> ([f64; 3], f64) {
+        let n = if self.floor.sdf { self.floor.normal(p) } else { [0.0, 1.0, 0.0] };
+        let rock = self.floor.surface(p[0], p[2]).1;
+        (n, self.albedo[band] * (1.0 + (0.45 - 1.0) * rock))
+    }
+
+    /// The aureole connection from an underwater vertex `p` whose own direction
+    /// sampling has density `own(s)` (phase function or cosine; the integrand
+    /// is `own` times the floor's albedo, which the caller applies): a direction s
+    /// drawn from the particle phase function about the refracted sun's centre
+    /// `axis` (density q(s)), a free flight along it, and the sun NEE at the
+    /// vertex it reaches (a scattering or the floor), weighted by the balance
+    /// heuristic against the path's own next vertex: own(s) / (own(s) + α q(s))
+    /// (its NEE carries the complement, [`Self::aureole_weight`]). Without it
+    /// the next vertex's sun NEE, which evaluates the whole forward peak toward
+    /// the sun (Petzold ∝ θ^−1.34), sees the directions near the sun only when
+    /// the vertex's own sampling happens to pick them.
+    fn aureole_connection(&self, band: usize, p: [f64; 3], own: impl Fn([f64; 3]) -> f64, axis: [f64; 3], rng: &mut Rng) -> f64 {
+        let medium = &self.media[band];
+        let lobe = medium.particle_phase();
+        let s = around(axis, lobe.sample(1.0, uniform(rng)), std::f64::consts::TAU * uniform(rng));
+        let f = own(s);
+        if f <= 0.0 {
+            return 0.0;
+        }
+        let weight = f / (f + self.aureole_share * lobe.eval(dot(axis, s)));
+        let t_surf = self.surface.intersect(p, s, 1e5).unwrap_or(f64::INFINITY);
+        let t_floor = self.floor.intersect(p, s, 1e5).unwrap_or(f64::INFINITY);
+        let t_max = t_surf.min(t_floor).min(1e5);
+        match medium.fly(p, s, t_max, rng) {
+            Flight::Collision(t) => {
+                let c = add(p, s, t);
+                let k = medium.at(-c[1]);
+                let phase = medium.phase(-c[1]);
+                let eval = |l: [f64; 3]| phase.eval(dot(s, l));
+                weight * k.sigma_s_per_m / k.sigma_t_per_m * self.sun_nee(band, c, eval, eval, rng)
+            }
+            Flight::Through if t_max == t_floor => {
+                let c = add(p, s, t_floor);
+                let (n, rho) = self.floor_at(band, c);
+                let cosine = |l: [f64; 3]| dot(n, l).max(0.0) / std::f64::consts::PI;
+                weight * self.sun_nee(band, c, |l| rho * cosine(l), cosine, rng)
+            }
+            Flight::Through => 0.0,
+        }
+    }
+
+    /// The share of the sun NEE at the vertex after one whose own sampling drew
+    /// `s` with density `own`, the aureole connections being made about `axis`.
+    fn aureole_weight(&self, medium: &Medium, own: f64, s: [f64; 3], axis: [f64; 3]) -> f64 {
+        own / (own + self.aureole_share * medium.particle_phase().eval(dot(axis, s)))
+    }
+
     /// Radiance [band units] arriving at `o` from direction −`d` (`d` the ray direction).
     pub fn radiance(&self, band: usize, o: [f64; 3], d: [f64; 3], rng: &mut Rng) -> f64 {
         let (mut p, mut d) = (o, d);
@@ -190,6 +272,10 @@ impl World<'_> {
         let (mut last_pdf, mut exit_cos_w) = (0.0, 1.0);
         let mut events = 0;
         let medium = &self.media[band];
+        let axis = self.aureole_axis();
+        // The MIS share of the next vertex's sun NEE left by the last vertex's
+        // aureole connections (1 after the camera or the surface).
+        let mut nee_share = 1.0;
         for bounce in 0..MAX_BOUNCES {
             let t_surf = self.surface.intersect(p, d, 1e5);
             if !in_water {
@@ -222,39 +308,50 @@ impl World<'_> {
                         let phase = medium.phase(-p[1]);
                         let dd = d;
                         let eval = |s: [f64; 3]| phase.eval(dot(dd, s));
-                        l += beta * (self.sun_nee(band, p, eval, eval, rng) + self.lights_nee(band, p, eval, rng));
+                        l += beta * (nee_share * self.sun_nee(band, p, eval, eval, rng) + self.lights_nee(band, p, eval, rng));
                         events += 1;
                         if events >= self.max_events {
                             break;
                         }
+                        // With probability α (the balance heuristic counts α samples of it; the
+                        // next vertex's NEE keeps the complement whether or not one was drawn).
+                        if let Some(a) = axis.filter(|_| uniform(rng) < self.aureole_share) {
+                            l += beta * self.aureole_connection(band, p, eval, a, rng);
+                        }
                         let cos_t = phase.sample(uniform(rng), uniform(rng));
-                        d = around(d, cos_t, std::f64::consts::TAU * uniform(rng));
+                        d = around(dd, cos_t, std::f64::consts::TAU * uniform(rng));
                         last_pdf = phase.eval(cos_t);
+                        nee_share = axis.map_or(1.0, |a| self.aureole_weight(medium, last_pdf, d, a));
                         specular_only = false;
                     }
                     Flight::Through if t_max == t_floor => {
                         p = add(p, d, t_floor);
-                        let n = if self.floor.sdf { self.floor.normal(p) } else { [0.0, 1.0, 0.0] };
-                        // Rocks are 0.45× the albedo, as in the renderer.
-                        let rock = self.floor.surface(p[0], p[2]).1;
-                        let rho = self.albedo[band] * (1.0 + (0.45 - 1.0) * rock);
+                        let (n, rho) = self.floor_at(band, p);
                         let cosine = |s: [f64; 3]| dot(n, s).max(0.0) / std::f64::consts::PI;
-                        l += beta * (self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) + self.lights_nee(band, p, |s| rho * cosine(s), rng));
+                        l += beta * (nee_share * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) + self.lights_nee(band, p, |s| rho * cosine(s), rng));
                         events += 1;
                         if events >= self.max_events {
                             break;
+                        }
+                        // With probability α (the balance heuristic counts α samples of it; the
+                        // next vertex's NEE keeps the complement whether or not one was drawn).
+                        if let Some(a) = axis.filter(|_| uniform(rng) < self.aureole_share) {
+                            l += beta * rho * self.aureole_connection(band, p, cosine, a, rng);
                         }
                         // Cosine-weighted bounce: the estimator's weight is the albedo.
                         beta *= rho;
                         let u = uniform(rng);
                         d = around(n, u.sqrt(), std::f64::consts::TAU * uniform(rng));
                         last_pdf = u.sqrt() / std::f64::consts::PI;
+                        nee_share = axis.map_or(1.0, |a| self.aureole_weight(medium, last_pdf, d, a));
                         p = add(p, n, 2e-3);
                         specular_only = false;
                     }
                     Flight::Through if t_surf.is_some_and(|t| t == t_max) => {
                         p = add(p, d, t_max);
                         exit_cos_w = d[1].abs();
+                        // The aureole connection covers only vertices reached straight along its direction.
+                        nee_share = 1.0;
                         self.interface(&mut p, &mut d, &mut in_water, &mut beta, rng);
                     }
                     Flight::Through => break,
@@ -349,6 +446,14 @@ impl Reference {
 
     /// The world of `scene` from its frame data (`frame = Frame::new(scene, …)`).
     pub fn world<'a>(scene: &'a Scene, frame: &'a Frame) -> Result<World<'a>, ReferenceError> {
+        Self::world_with_cut(scene, frame, None)
+    }
+
+    /// [`Reference::world`] with the forward cut at `cut_deg` degrees for either
+    /// particle function (`Some(0.0)`: none, the whole phase function, exact
+    /// but heavy-tailed with Petzold; `None`: the default, [`FORWARD_CUT_DEG`]
+    /// for Petzold and none for Henyey–Greenstein).
+    pub fn world_with_cut<'a>(scene: &'a Scene, frame: &'a Frame, cut_deg: Option<f64>) -> Result<World<'a>, ReferenceError> {
         let optics = &scene.water.optics;
         let particle: ParticlePhase = optics.particle_phase().map_err(|e| ReferenceError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
         let bands: &SpectralBands = &frame.bands;
@@ -372,13 +477,17 @@ impl Reference {
             ior: scene.water.ior,
             floor: Floor::new(&scene.terrain),
             albedo: frame.band_consts.iter().map(|c| c.albedo as f64).collect(),
-            media: (0..nb).map(|b| Medium::from_tables(&frame.tables, b, particle, ForwardCut::new(particle, FORWARD_CUT_DEG.to_radians()))).collect(),
+            media: (0..nb).map(|b| Medium::from_tables(&frame.tables, b, particle, match cut_deg {
+                None => ForwardCut::new(particle, FORWARD_CUT_DEG.to_radians()),
+                Some(deg) => ForwardCut::any(particle, deg.to_radians()),
+            })).collect(),
             sky: Box::new(move |b, d| sky_band_radiance(scene, &daylight, &sky, &shape, d)[b]),
             sun_dir,
             sun_cos_radius: p.sun_dir[3] as f64,
             sun_radiance: frame.band_consts.iter().map(|c| c.sun_radiance as f64).collect(),
             sun_nee: flat,
             max_events: MAX_BOUNCES,
+            aureole_share: AUREOLE_SHARE,
             lights: frame.lights.iter().take(scene.lights.len()).map(|l| RefLight {
                 position_m: [l.position[0] as f64, l.position[1] as f64, l.position[2] as f64],
                 axis: [l.axis[0] as f64, l.axis[1] as f64, l.axis[2] as f64],

@@ -25,6 +25,7 @@ fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'s
         sun_radiance: vec![0.0],
         sun_nee: false,
         max_events: undersea_reference::tracer::MAX_BOUNCES,
+        aureole_share: undersea_reference::tracer::AUREOLE_SHARE,
         lights: Vec::new(),
     }
 }
