@@ -213,7 +213,6 @@ fn phase_grid() -> Vec<f64> {
 
 /// One compared value.
 struct Row {
-    depth_m: f64,
     /// Angle from the beam's direction [deg].
     from_beam_deg: f64,
     label: String,
@@ -301,7 +300,7 @@ fn compare(case: &Case, res: &Resolution) -> Comparison {
                 assert!(ours.abs() < 1e-12 * peak, "{label}: DISORT {reference:e}, ours {ours:e}");
             } else {
                 let cos_beam = mu * case.mu0 + ((1.0 - mu * mu) * (1.0 - case.mu0 * case.mu0)).sqrt() * phi.cos();
-                out.radiance.push(Row { depth_m: z, from_beam_deg: cos_beam.clamp(-1.0, 1.0).acos().to_degrees(), label, ours, reference });
+                out.radiance.push(Row { from_beam_deg: cos_beam.clamp(-1.0, 1.0).acos().to_degrees(), label, ours, reference });
             }
         }
         // Our E_d leaves the δ-M forward peak in the scaled beam (`sun_beam`); DISORT's
@@ -315,7 +314,7 @@ fn compare(case: &Case, res: &Resolution) -> Comparison {
             if reference.abs() < 1e-10 {
                 assert!(ours.abs() < 1e-9, "{label}: DISORT {reference:e}, ours {ours:e}");
             } else {
-                out.irradiance.push(Row { depth_m: z, from_beam_deg: 180.0, label, ours, reference });
+                out.irradiance.push(Row { from_beam_deg: 180.0, label, ours, reference });
             }
         }
     }
