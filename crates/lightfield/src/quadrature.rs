@@ -7,6 +7,18 @@
 //! 1994 place streams inside and outside the cone) integrates both pieces
 //! exactly to its polynomial degree instead of smearing the edge.
 
+/// P_n(z) and its derivative P_n′(z) by the three-term recurrence.
+fn legendre_and_derivative(n: usize, z: f64) -> (f64, f64) {
+    let (mut p0, mut p1) = (1.0, z);
+    for k in 2..=n {
+        let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+        p0 = p1;
+        p1 = p2;
+    }
+    let (pn, pn1) = if n == 1 { (z, 1.0) } else { (p1, p0) };
+    (pn, n as f64 * (z * pn - pn1) / (z * z - 1.0))
+}
+
 /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n, Golub's
 /// initial guesses; exact for polynomials of degree ≤ 2n − 1).
 pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
@@ -15,28 +27,14 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     for i in 0..n {
         let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
         for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let (pn, pn1) = if n == 1 { (z, 1.0) } else { (p1, p0) };
-            let dp = n as f64 * (z * pn - pn1) / (z * z - 1.0);
+            let (pn, dp) = legendre_and_derivative(n, z);
             let dz = pn / dp;
             z -= dz;
             if dz.abs() < 1e-15 {
                 break;
             }
         }
-        let (mut p0, mut p1) = (1.0, z);
-        for k in 2..=n {
-            let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-            p0 = p1;
-            p1 = p2;
-        }
-        let (pn, pn1) = if n == 1 { (z, 1.0) } else { (p1, p0) };
-        let dp = n as f64 * (z * pn - pn1) / (z * z - 1.0);
+        let (_, dp) = legendre_and_derivative(n, z);
         x[i] = z;
         w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
     }
