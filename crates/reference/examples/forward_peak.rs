@@ -24,7 +24,7 @@
 //! same irradiance): a heavy tail shows as a mean that still grows with `N`.
 
 use undersea_reference::tracer::{render_world, Reference};
-use undersea_render::frame::Frame;
+use undersea_world::World;
 use undersea_scene::load_scene;
 
 fn main() {
@@ -82,9 +82,9 @@ fn main() {
         let mut scene = load_scene(None, &sets).unwrap();
         scene.water.optics.preset = None;
         scene.water.optics.chl_mg_m3 = Some(chl);
-        let frame = Frame::new(&scene, u32::MAX).unwrap();
+        let scene_world = World::new(&scene).unwrap();
         for &cut in &cuts {
-            let mut world = Reference::world_with_cut(&scene, &frame, cut).unwrap();
+            let mut world = Reference::world_with_cut(&scene, &scene_world, cut).unwrap();
             if let Some(a) = aureole {
                 world.aureole_share = a;
             }
@@ -102,7 +102,7 @@ fn main() {
             let (mut top, mut whole, mut images) = (Vec::new(), Vec::new(), Vec::new());
             let t0 = std::time::Instant::now();
             for seed in 1..=seeds {
-                let img = render_world(&world, &scene, &frame.bands, spp, seed * 7919, &|_| {});
+                let img = render_world(&world, &scene, &scene_world.bands, spp, seed * 7919, &|_| {});
                 let y: Vec<f64> = img.xyz.iter().map(|p| p[1] as f64).collect();
                 top.push(y[..(h / 2) * w].iter().sum::<f64>() / ((h / 2) * w) as f64);
                 whole.push(y.iter().sum::<f64>() / y.len() as f64);

@@ -2,8 +2,9 @@
 //!
 //! Ground truth for the real-time renderer: a spectral Monte Carlo path tracer
 //! on the CPU (rayon) of the *same* scene description, built from the same
-//! frame data ([`undersea_render::frame::Frame`]: bands, optics tables, sun and
-//! sky per band) — no GPU is used.
+//! CPU world ([`undersea_world::World`]: bands, optics tables, sun and sky per
+//! band, floor, lights) as the real-time renderer packs for the GPU — without
+//! wgpu, in f64.
 //!
 //! Light transport, per spectral band (each sample traces one band, the bands
 //! stratified over the samples):

@@ -6,13 +6,12 @@ use undersea_ocean::rng::Rng;
 use undersea_optics::colour::SpectralBands;
 use undersea_optics::fresnel;
 use undersea_optics::phase::ParticlePhase;
-use undersea_optics::sky::{DaylightBands, PreethamSky};
-use undersea_render::frame::{camera_basis, sky_band_radiance, Frame};
 use undersea_scene::Scene;
+use undersea_world::camera_basis;
 
 use crate::medium::{uniform, Flight, ForwardCut, Medium};
 use crate::surface::Surface;
-use undersea_render::terrain::Floor;
+use undersea_world::Floor;
 
 #[derive(Debug)]
 pub enum ReferenceError {
@@ -31,7 +30,7 @@ impl std::fmt::Display for ReferenceError {
 }
 
 /// Distance of the lens (near plane) from the pinhole [m], as the real-time renderer.
-pub const NEAR_M: f64 = 0.05;
+pub use undersea_world::NEAR_M;
 /// Petzold's forward peak below this angle is treated as unscattered light
 /// ([`ForwardCut`]; Henyey–Greenstein is sampled whole). Measured
 /// (docs/reference.md, `examples/forward_peak.rs`): images change by < 0.5%
@@ -102,7 +101,7 @@ pub struct World<'a> {
     pub lights: Vec<RefLight>,
 }
 
-/// An artificial light in the reference (from `Frame::lights`).
+/// An artificial light in the reference (from `undersea_world::Lights::placed`).
 pub struct RefLight {
     pub position_m: [f64; 3],
     pub axis: [f64; 3],
@@ -402,20 +401,20 @@ impl World<'_> {
 
 /// Camera ray of pixel (x, y) at sub-pixel offset (jx, jy) ∈ [0, 1)²: origin on
 /// the lens, direction; through the housing's port when there is one
-/// (`undersea_render::housing`; `n_out` the outside medium's index). None where
+/// (`undersea_world::housing`; `n_out` the outside medium's index). None where
 /// the port's glass reflects the ray totally.
 pub fn camera_ray_through(scene: &Scene, x: u32, y: u32, jx: f64, jy: f64, n_out: f64) -> Option<([f64; 3], [f64; 3])> {
     if scene.camera.housing.port == undersea_scene::devices::PortKind::None {
         return Some(camera_ray(scene, x, y, jx, jy));
     }
-    undersea_render::housing::camera_ray_at(scene, x as f64 + jx, y as f64 + jy, n_out).map(|r| (r.origin_m, r.dir))
+    undersea_world::housing::camera_ray_at(scene, x as f64 + jx, y as f64 + jy, n_out).map(|r| (r.origin_m, r.dir))
 }
 
 /// Camera ray of pixel (x, y) at sub-pixel offset (jx, jy) ∈ [0, 1)² of the bare pinhole: origin on the lens, direction.
 pub fn camera_ray(scene: &Scene, x: u32, y: u32, jx: f64, jy: f64) -> ([f64; 3], [f64; 3]) {
     let c = &scene.camera;
     let [fwd, _, _] = camera_basis(c.yaw_deg, c.pitch_deg);
-    let d = undersea_render::housing::pinhole_dir_at(scene, x as f64 + jx, y as f64 + jy);
+    let d = undersea_world::housing::pinhole_dir_at(scene, x as f64 + jx, y as f64 + jy);
     (add(c.position_m, d, NEAR_M / dot(d, fwd)), d)
 }
 
@@ -438,29 +437,24 @@ impl Reference {
 
     /// [`Reference::render`] with at most `max_events` scattering or floor events per path (1 = single scattering).
     pub fn render_with(scene: &Scene, spp: u32, seed: u64, max_events: u32, progress: &(dyn Fn(u32) + Sync)) -> Result<ReferenceImage, ReferenceError> {
-        let frame = Frame::new(scene, u32::MAX).map_err(|e| ReferenceError::Unsupported { field: "scene".into(), message: e.to_string() })?;
-        let mut world = Self::world(scene, &frame)?;
+        let scene_world = undersea_world::World::new(scene).map_err(|e| ReferenceError::Unsupported { field: e.field, message: e.message })?;
+        let mut world = Self::world(scene, &scene_world)?;
         world.max_events = max_events;
-        Ok(render_world(&world, scene, &frame.bands, spp, seed, progress))
+        Ok(render_world(&world, scene, &scene_world.bands, spp, seed, progress))
     }
 
-    /// The world of `scene` from its frame data (`frame = Frame::new(scene, …)`).
-    pub fn world<'a>(scene: &'a Scene, frame: &'a Frame) -> Result<World<'a>, ReferenceError> {
-        Self::world_with_cut(scene, frame, None)
+    /// The path tracer's world of `scene` from its CPU world (`scene_world = undersea_world::World::new(scene)`).
+    pub fn world<'a>(scene: &'a Scene, scene_world: &'a undersea_world::World) -> Result<World<'a>, ReferenceError> {
+        Self::world_with_cut(scene, scene_world, None)
     }
 
     /// [`Reference::world`] with the forward cut at `cut_deg` degrees for either
     /// particle function (`Some(0.0)`: none, the whole phase function, exact
     /// but heavy-tailed with Petzold; `None`: the default, [`FORWARD_CUT_DEG`]
     /// for Petzold and none for Henyey–Greenstein).
-    pub fn world_with_cut<'a>(scene: &'a Scene, frame: &'a Frame, cut_deg: Option<f64>) -> Result<World<'a>, ReferenceError> {
-        let optics = &scene.water.optics;
-        let particle: ParticlePhase = optics.particle_phase().map_err(|e| ReferenceError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
-        let bands: &SpectralBands = &frame.bands;
-        let nb = bands.count();
-        let daylight = DaylightBands::new(bands);
-        let sky = PreethamSky::new(scene.sky.turbidity, scene.sun.zenith_deg.to_radians());
-        let shape = undersea_render::frame::sky_shape(scene, bands);
+    pub fn world_with_cut<'a>(scene: &'a Scene, scene_world: &'a undersea_world::World, cut_deg: Option<f64>) -> Result<World<'a>, ReferenceError> {
+        let particle: ParticlePhase = scene_world.particle;
+        let sky = &scene_world.sky;
         let surface = if scene.water.surface.wind_mps > 0.0 {
             let ocean = scene.water.surface.ocean().map_err(|e| ReferenceError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() })?;
             let mut state = ocean.update(scene.render.time_s);
@@ -469,31 +463,29 @@ impl Reference {
         } else {
             Surface::Flat
         };
-        let sun_dir = undersea_render::frame::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
-        let p = &frame.params;
         let flat = matches!(surface, Surface::Flat);
         let world = World {
             surface,
             ior: scene.water.ior,
-            floor: Floor::new(&scene.terrain),
-            albedo: frame.band_consts.iter().map(|c| c.albedo as f64).collect(),
-            media: (0..nb).map(|b| Medium::from_tables(&frame.tables, b, particle, match cut_deg {
+            floor: scene_world.floor.clone(),
+            albedo: scene_world.floor_albedo.clone(),
+            media: (0..scene_world.bands.count()).map(|b| Medium::from_tables(&scene_world.tables, b, particle, match cut_deg {
                 None => ForwardCut::new(particle, FORWARD_CUT_DEG.to_radians()),
                 Some(deg) => ForwardCut::any(particle, deg.to_radians()),
             })).collect(),
-            sky: Box::new(move |b, d| sky_band_radiance(scene, &daylight, &sky, &shape, d)[b]),
-            sun_dir,
-            sun_cos_radius: p.sun_dir[3] as f64,
-            sun_radiance: frame.band_consts.iter().map(|c| c.sun_radiance as f64).collect(),
+            sky: Box::new(move |b, d| sky.band_radiance(d)[b]),
+            sun_dir: scene_world.sun.dir,
+            sun_cos_radius: scene_world.sun.cos_radius,
+            sun_radiance: scene_world.sun.radiance.clone(),
             sun_nee: flat,
             max_events: MAX_BOUNCES,
             aureole_share: AUREOLE_SHARE,
-            lights: frame.lights.iter().take(scene.lights.len()).map(|l| RefLight {
-                position_m: [l.position[0] as f64, l.position[1] as f64, l.position[2] as f64],
-                axis: [l.axis[0] as f64, l.axis[1] as f64, l.axis[2] as f64],
-                cos_inner: l.axis[3] as f64,
-                cos_outer: l.position[3] as f64,
-                intensity: (0..nb).map(|b| l.intensity[b / 4][b % 4] as f64).collect(),
+            lights: scene_world.lights.placed(&scene.camera).into_iter().map(|l| RefLight {
+                position_m: l.position_m,
+                axis: l.axis,
+                cos_inner: l.cos_inner,
+                cos_outer: l.cos_outer,
+                intensity: l.intensity_w_sr_nm,
             }).collect(),
         };
         Ok(world)

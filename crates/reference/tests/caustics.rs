@@ -21,7 +21,7 @@ fn gpu_caustics_match_cpu_light_tracing() {
     let setup = frame.caustics.clone().expect("caustics on");
     let mut state = scene.water.surface.ocean().unwrap().update(scene.render.time_s);
     state.fields.truncate(1);
-    let sun = undersea_render::frame::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
+    let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
     let cpu = |depth_m: f64, origin_xz: [f64; 2]| {
         let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: 256, photons_per_side: 2048, seed: 7 });
         downsample(&m.factor, 256, 64)
@@ -60,7 +60,7 @@ fn the_floor_map_converges_to_light_tracing_with_the_photon_grid() {
     let setup = Frame::new(&scene, u32::MAX).unwrap().caustics.unwrap();
     let mut state = scene.water.surface.ocean().unwrap().update(0.0);
     state.fields.truncate(1);
-    let sun = undersea_render::frame::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
+    let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
     let cpu = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m: 5.0, origin_xz: setup.map_origin_xz, period_m: 40.0, resolution: 512, photons_per_side: 2048, seed: 3 });
     let cpu = downsample(&cpu.factor, 512, 64);
     let mut last = f64::INFINITY;

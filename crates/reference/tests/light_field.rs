@@ -4,7 +4,7 @@
 use undersea_ocean::rng::Rng;
 use undersea_reference::medium::uniform;
 use undersea_reference::Reference;
-use undersea_render::frame::Frame;
+use undersea_world::World;
 use undersea_scene::load_scene;
 
 /// Downwelling planar irradiance at depth `z` in band `b`: π · mean radiance over cosine-distributed upward directions.
@@ -24,8 +24,8 @@ fn e_d(world: &undersea_reference::tracer::World, b: usize, z: f64, n: usize, se
 fn downwelling_irradiance_follows_the_kd_tables() {
     let sets: Vec<String> = ["water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=150", "terrain.albedo=0", "water.optics.band_count=3"].iter().map(|s| s.to_string()).collect();
     let scene = load_scene(None, &sets).unwrap();
-    let frame = Frame::new(&scene, u32::MAX).unwrap();
-    let mut world = Reference::world(&scene, &frame).unwrap();
+    let scene_world = World::new(&scene).unwrap();
+    let mut world = Reference::world(&scene, &scene_world).unwrap();
     // A 4° sun (same irradiance) so that cosine-sampled rays find it.
     let omega = |c: f64| std::f64::consts::TAU * (1.0 - c);
     let c4 = 4f64.to_radians().cos();
@@ -35,9 +35,9 @@ fn downwelling_irradiance_follows_the_kd_tables() {
     // Blue and green (the red band, 600–700 nm, mixes absorption from 0.2 to
     // 0.6 /m within itself: one band-averaged K_d cannot describe it).
     for b in 0..2 {
-        let e0 = (frame.band_consts[b].ed_sun_below + frame.band_consts[b].ed_sky_below) as f64;
+        let e0 = scene_world.ed_below()[b];
         for z in [5.0, 15.0] {
-            let kd_int = frame.tables.kd_integral(b, z);
+            let kd_int = scene_world.tables.kd_integral(b, z);
             let e = e_d(&world, b, z, 200_000, 3 + b as u64);
             let expected = (-kd_int).exp();
             eprintln!("band {b} z {z}: E_d/E_0 reference {:.4}, e^-int K_d {expected:.4}", e / e0);
@@ -147,14 +147,14 @@ fn the_solved_light_field_matches_the_path_tracers() {
         .map(|s| s.to_string())
         .collect();
     let scene = load_scene(None, &sets).unwrap();
-    let frame = Frame::new(&scene, u32::MAX).unwrap();
-    let world = Reference::world(&scene, &frame).unwrap();
-    let solved = undersea_render::light_field::solve_fields(&undersea_render::light_field::LightFieldInputs::new(&scene, &frame)).unwrap();
+    let scene_world = World::new(&scene).unwrap();
+    let world = Reference::world(&scene, &scene_world).unwrap();
+    let solved = undersea_world::light_field::solve_fields(&scene, &scene_world);
     let b = 1; // 475–550 nm
     let field = solved.fields[b].as_ref().unwrap();
     // The refracted sun's propagation direction (world), for the aureole test.
-    let sun = undersea_render::frame::sun_direction(30.0, 0.0);
-    let cos_w = frame.params.sun_dir_water[3] as f64;
+    let sun = undersea_world::sun_direction(30.0, 0.0);
+    let cos_w = scene_world.sun.cos_water;
     let sw = [-sun[0] / 1.34, -cos_w, -sun[2] / 1.34];
     let mut worst: f64 = 0.0;
     for z in [5.0, 10.0, 20.0] {

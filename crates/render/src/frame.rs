@@ -1,15 +1,12 @@
-//! Everything a frame needs that does not change per pixel, computed on the
-//! CPU from the scene: spectral bands, the optics tables, the sun and sky per
-//! band (above and just below the surface), camera, terrain parameters.
+//! The GPU packing of a scene's [`World`]: the frame uniforms, per-band
+//! constants and lights the shaders read.
 
 use bytemuck::{Pod, Zeroable};
-use undersea_optics::colour::SpectralBands;
-use undersea_optics::fresnel;
-use undersea_optics::gpu_tables::{OpticsTables, TableConfig};
-use undersea_optics::sky::{sun_irradiance_w_m2_nm, DaylightBands, PreethamSky, SUN_ANGULAR_RADIUS_RAD};
-use undersea_scene::devices::{LightMount, PortKind};
-use undersea_scene::scene::{SkyModel, SkySpectrum, TerrainKind};
+use undersea_scene::devices::PortKind;
+use undersea_scene::scene::{SkyModel, TerrainKind};
 use undersea_scene::Scene;
+use undersea_world::geometry::{camera_basis, rig_to_world};
+use undersea_world::World;
 
 use crate::context::GpuError;
 
@@ -73,8 +70,7 @@ pub struct FrameParams {
     pub march: [f32; 4],
 }
 
-/// The view's optical depth beyond which the water is opaque: e^{−14} ≈ 8·10⁻⁷ of what lies behind arrives.
-pub const OPAQUE_TAU: f64 = 14.0;
+pub use undersea_world::OPAQUE_TAU;
 
 /// One artificial light (WGSL `LightGpu`, a storage buffer of `lights.len()` entries, at least one).
 #[repr(C)]
@@ -114,81 +110,16 @@ pub struct BandConst {
     pub cie_y: f32,
 }
 
-/// CPU-side frame description with the tables it uploads.
+/// CPU-side frame description: the scene's [`World`] and its GPU packing.
 pub struct Frame {
     pub params: FrameParams,
     /// Photon grid and splat setup of the surface caustics (None when off or flat).
     pub caustics: Option<crate::passes::caustics::CausticsSetup>,
     pub band_consts: Vec<BandConst>,
-    pub tables: OpticsTables,
-    pub bands: SpectralBands,
-    /// Toward the sun, and the refracted sun's propagation direction in water.
-    sun: [f64; 3],
-    sun_w: [f64; 3],
-    /// Fresnel reflectance of a flat surface for the sun.
-    r_sun: f64,
-    /// The particle phase function's backscatter share.
-    particle_backscatter: f64,
     /// This view's lights in world space (uploaded per frame; one zeroed entry when there are none).
     pub lights: Vec<LightGpu>,
-    /// Per light its band intensities [W/(sr·nm)] (fixed by the scene).
-    light_bands: Vec<Vec<f64>>,
-    /// The image's linear XYZ → the sensor's raw RGB (identity for CIE XYZ).
-    pub xyz_to_raw: [[f64; 3]; 3],
-}
-
-fn normalize(v: [f64; 3]) -> [f64; 3] {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    [v[0] / l, v[1] / l, v[2] / l]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-/// Unit vector toward the sun: azimuth 0 = +x, 90 = +z.
-pub fn sun_direction(zenith_deg: f64, azimuth_deg: f64) -> [f64; 3] {
-    let (t, p) = (zenith_deg.to_radians(), azimuth_deg.to_radians());
-    [t.sin() * p.cos(), t.cos(), t.sin() * p.sin()]
-}
-
-/// Camera basis (forward, right, up) from yaw/pitch: yaw 0 looks along +x, 90 along +z; pitch + up.
-pub fn camera_basis(yaw_deg: f64, pitch_deg: f64) -> [[f64; 3]; 3] {
-    let (y, p) = (yaw_deg.to_radians(), pitch_deg.to_radians());
-    let fwd = [p.cos() * y.cos(), p.sin(), p.cos() * y.sin()];
-    let world_up = if p.cos().abs() < 1e-6 { [-y.cos(), 0.0, -y.sin()] } else { [0.0, 1.0, 0.0] };
-    let right = normalize(cross(fwd, world_up));
-    let up = cross(right, fwd);
-    [fwd, right, up]
-}
-
-/// A camera-rig offset [right, up, forward] [m] as a world vector (the camera's basis).
-pub fn rig_to_world(yaw_deg: f64, pitch_deg: f64, v: [f64; 3]) -> [f64; 3] {
-    let [fwd, right, up] = camera_basis(yaw_deg, pitch_deg);
-    std::array::from_fn(|k| right[k] * v[0] + up[k] * v[1] + fwd[k] * v[2])
-}
-
-/// Band-averaged spectral shape of the uniform sky and sun (`sky.spectrum`), and of the Preetham sky's scale.
-pub fn sky_shape(scene: &Scene, bands: &SpectralBands) -> Vec<f64> {
-    (0..bands.count())
-        .map(|b| match scene.sky.spectrum {
-            SkySpectrum::Flat => 1.0,
-            SkySpectrum::D65 => bands.band_average(b, undersea_optics::colour::cie_d65) / 100.0,
-        })
-        .collect()
-}
-
-/// The sky's band radiance in a world direction (CPU reference of the shader's `sky_radiance`).
-pub fn sky_band_radiance(scene: &Scene, daylight: &DaylightBands, sky: &PreethamSky, shape: &[f64], dir: [f64; 3]) -> Vec<f64> {
-    match scene.sky.model {
-        SkyModel::Uniform => shape.iter().map(|s| s * scene.sky.radiance).collect(),
-        SkyModel::None => vec![0.0; shape.len()],
-        SkyModel::Preetham => {
-            let sun = sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
-            let theta = dir[1].clamp(1e-3, 1.0).acos();
-            let gamma = (dir[0] * sun[0] + dir[1] * sun[1] + dir[2] * sun[2]).clamp(-1.0, 1.0).acos();
-            sky.band_radiance(daylight, theta, gamma)
-        }
-    }
+    /// The scene resolved on the CPU (f64): bands, optics tables, sun and sky, floor, sensor, lights.
+    pub world: World,
 }
 
 impl Frame {
@@ -199,66 +130,25 @@ impl Frame {
                 return Err(GpuError::Unsupported { field: field.into(), message: format!("{v} exceeds this adapter's largest texture ({max_texture_dimension} pixels)") });
             }
         }
-        let optics = &scene.water.optics;
-        let invalid = |e: undersea_validate::ValidationError| GpuError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() };
-        let bands = optics.bands().map_err(invalid)?;
-        if bands.count() > MAX_BANDS {
+        let world = World::new(scene).map_err(|e| GpuError::Unsupported { field: e.field, message: e.message })?;
+        Self::from_world(scene, world)
+    }
+
+    /// The GPU packing of `world` (built from `scene`).
+    pub fn from_world(scene: &Scene, world: World) -> Result<Self, GpuError> {
+        let r = &scene.render;
+        let nb = world.bands.count();
+        if nb > MAX_BANDS {
             return Err(GpuError::Unsupported { field: "water.optics.band_count".into(), message: format!("the renderer carries at most {MAX_BANDS} bands") });
         }
-        let water = optics.water().map_err(invalid)?;
-        let particle = optics.particle_phase().map_err(invalid)?;
+        let tables = &world.tables;
+        let (sun, sky) = (&world.sun, &world.sky);
         let t = &scene.terrain;
-        let max_depth_m = (t.depth_m + t.relief_m + 10.0).max(60.0).max(-scene.camera.position_m[1] + 20.0);
-        let cfg = TableConfig { depth_step_m: 0.25, max_depth_m, sun_zenith_deg: scene.sun.zenith_deg, phase_count: 512, water_ior: scene.water.ior };
-        let tables = OpticsTables::build(&water, &bands, particle, &cfg).map_err(invalid)?;
-
-        let nb = bands.count();
-        let sky_cone = undersea_optics::gpu_tables::SkyCone::new(scene.water.ior);
-        let n_w = scene.water.ior;
-        let sun = sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
-        let cos_s = sun[1];
-        let cos_w = fresnel::refracted_cos(cos_s, 1.0, n_w).unwrap_or(1.0);
-        // Refracted propagation direction: horizontal part scaled by 1/n, pointing down.
-        let horiz = [-sun[0] / n_w, 0.0, -sun[2] / n_w];
-        let sun_w = [horiz[0], -cos_w, horiz[2]];
-        let r_sun = fresnel::reflectance(cos_s, 1.0, n_w);
-
-        let daylight = DaylightBands::new(&bands);
-        let sky = PreethamSky::new(scene.sky.turbidity, scene.sun.zenith_deg.to_radians());
-        let shape = sky_shape(scene, &bands);
-        let sun_beam: Vec<f64> = match scene.sky.model {
-            SkyModel::Preetham => (0..nb).map(|b| bands.band_average(b, |l| sun_irradiance_w_m2_nm(l, scene.sky.turbidity, scene.sun.zenith_deg.to_radians()))).collect(),
-            SkyModel::Uniform => shape.iter().map(|s| s * scene.sun.irradiance).collect(),
-            SkyModel::None => vec![0.0; nb],
-        };
-        let sun_solid_angle = 2.0 * std::f64::consts::PI * (1.0 - SUN_ANGULAR_RADIUS_RAD.cos());
-        let sun_radiance: Vec<f64> = sun_beam.iter().map(|e| e / sun_solid_angle).collect();
-        let ed_sun_below: Vec<f64> = sun_beam.iter().map(|e| (1.0 - r_sun) * e * cos_s).collect();
-        // Sky light transmitted into the water: ∫ (1 − R(θ)) L(θ, φ) cos θ dω over the upper hemisphere.
-        let (nt, np) = (48usize, 96usize);
-        let mut ed_sky_below = vec![0.0; nb];
-        for i in 0..nt {
-            let th = (i as f64 + 0.5) / nt as f64 * std::f64::consts::FRAC_PI_2;
-            let trans = 1.0 - fresnel::reflectance(th.cos(), 1.0, n_w);
-            for j in 0..np {
-                let ph = (j as f64 + 0.5) / np as f64 * std::f64::consts::TAU;
-                let dir = [th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()];
-                let l = sky_band_radiance(scene, &daylight, &sky, &shape, dir);
-                let w = trans * th.cos() * th.sin() * (std::f64::consts::FRAC_PI_2 / nt as f64) * (std::f64::consts::TAU / np as f64);
-                for b in 0..nb {
-                    ed_sky_below[b] += w * l[b];
-                }
-            }
-        }
-        let albedo: Vec<f64> = (0..nb).map(|b| bands.band_average(b, |l| t.albedo.at(l))).collect();
-        let cie = bands.xyz_weights();
-        let (weights, xyz_to_raw) = scene.camera.sensor.response.band_weights(&bands);
-        let (basis0, basis1, basis2): (Vec<f64>, Vec<f64>, Vec<f64>) = match scene.sky.model {
-            SkyModel::Preetham => (daylight.basis.iter().map(|b| b[0]).collect(), daylight.basis.iter().map(|b| b[1]).collect(), daylight.basis.iter().map(|b| b[2]).collect()),
-            SkyModel::Uniform => (shape.clone(), vec![0.0; nb], vec![0.0; nb]),
-            SkyModel::None => (vec![0.0; nb], vec![0.0; nb], vec![0.0; nb]),
-        };
-        let f0 = |c: &[f64; 5]| undersea_optics::sky::perez(c, 0.0, sky.sun_zenith_rad);
+        let n_w = world.ior;
+        let sky_cone = undersea_optics::gpu_tables::SkyCone::new(n_w);
+        let [basis0, basis1, basis2] = sky.basis();
+        let preetham = &sky.preetham;
+        let f0 = |c: &[f64; 5]| undersea_optics::sky::perez(c, 0.0, preetham.sun_zenith_rad);
         let pz = |c: &[f64; 5]| [[c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32], [c[4] as f32, 0.0, 0.0, 0.0]];
         let v4 = |v: [f64; 3], w: f64| [v[0] as f32, v[1] as f32, v[2] as f32, w as f32];
         let surface = &scene.water.surface;
@@ -267,18 +157,18 @@ impl Frame {
             camera_fwd: [0.0; 4],
             camera_right: [0.0; 4],
             camera_up: [0.0; 4],
-            sun_dir: v4(sun, SUN_ANGULAR_RADIUS_RAD.cos()),
-            sun_dir_water: v4(sun_w, cos_w),
+            sun_dir: v4(sun.dir, sun.cos_radius),
+            sun_dir_water: v4(sun.dir_water, sun.cos_water),
             image: [r.width, r.height, nb as u32, r.march_steps],
             counts: [tables.header.depth_count, tables.header.phase_count, (t.kind == TerrainKind::Sdf) as u32, (scene.sky.model != SkyModel::Preetham) as u32],
             tables: [tables.header.depth_step_m, tables.header.max_depth_m, n_w as f32, if surface.wind_mps > 0.0 { surface.patch_m as f32 } else { 0.0 }],
             terrain: [t.depth_m as f32, t.relief_m as f32, t.feature_size_m as f32, t.rock_density as f32],
             terrain2: [t.rock_radius_m as f32, t.seed as f32, scene.sky.radiance as f32, 400.0],
-            perez_y: pz(&sky.coeffs[0]),
-            perez_x: pz(&sky.coeffs[1]),
-            perez_yc: pz(&sky.coeffs[2]),
-            zenith: [sky.zenith[0] as f32, sky.zenith[1] as f32, sky.zenith[2] as f32, f0(&sky.coeffs[0]) as f32],
-            zenith2: [f0(&sky.coeffs[1]) as f32, f0(&sky.coeffs[2]) as f32, surface.resolution as f32, particle.cdf_angle(scene.render.forward_scatter_deg.to_radians()) as f32],
+            perez_y: pz(&preetham.coeffs[0]),
+            perez_x: pz(&preetham.coeffs[1]),
+            perez_yc: pz(&preetham.coeffs[2]),
+            zenith: [preetham.zenith[0] as f32, preetham.zenith[1] as f32, preetham.zenith[2] as f32, f0(&preetham.coeffs[0]) as f32],
+            zenith2: [f0(&preetham.coeffs[1]) as f32, f0(&preetham.coeffs[2]) as f32, surface.resolution as f32, world.forward_share as f32],
             caustics: [0.0, 0.0, surface.patch_m as f32, 0.0],
             caustics_volume: [0.0; 4],
             jitter: [0.0; 4],
@@ -286,33 +176,26 @@ impl Frame {
             housing: [0.0; 4],
             dome_centre: [0.0; 4],
             light_field: [0.0; 4],
-            march: [0.0; 4],
+            march: [world.opaque_distance_m as f32, 0.0, 0.0, 0.0],
         };
         let band_consts = (0..nb)
             .map(|b| BandConst {
-                sun_beam: sun_beam[b] as f32,
-                sun_radiance: sun_radiance[b] as f32,
-                ed_sun_below: ed_sun_below[b] as f32,
-                ed_sky_below: ed_sky_below[b] as f32,
-                albedo: albedo[b] as f32,
-                xyz_x: weights[b][0] as f32,
-                xyz_y: weights[b][1] as f32,
-                xyz_z: weights[b][2] as f32,
+                sun_beam: sun.beam[b] as f32,
+                sun_radiance: sun.radiance[b] as f32,
+                ed_sun_below: sun.ed_below[b] as f32,
+                ed_sky_below: world.sky_ed_below[b] as f32,
+                albedo: world.floor_albedo[b] as f32,
+                xyz_x: world.sensor_weights[b][0] as f32,
+                xyz_y: world.sensor_weights[b][1] as f32,
+                xyz_z: world.sensor_weights[b][2] as f32,
                 basis0: basis0[b] as f32,
                 basis1: basis1[b] as f32,
                 basis2: basis2[b] as f32,
                 sky_mean_cos: sky_cone.mean_cosine as f32,
-                cie_y: cie[b][1] as f32,
+                cie_y: world.cie_weights[b][1] as f32,
             })
             .collect();
-        let particle_backscatter = 1.0 - particle.cdf_angle(std::f64::consts::FRAC_PI_2);
-        // The clearest view attenuation c − F b_p of any band at any depth of the tables.
-        let forward = params.zenith2[3] as f64;
-        let c_min = tables.iops.iter().map(|i| i.sigma_t_per_m as f64 - forward * i.sigma_s_per_m as f64 * (1.0 - i.water_scattering_fraction as f64)).fold(f64::INFINITY, f64::min);
-        let mut params = params;
-        params.march = [(OPAQUE_TAU / c_min.max(1e-6)).min(1e6) as f32, 0.0, 0.0, 0.0];
-        let light_bands = scene.lights.iter().map(|l| l.emission().band_intensity_w_sr_nm(&bands, l.intensity_cd())).collect();
-        let mut frame = Self { params, caustics: None, band_consts, tables, bands, sun, sun_w, r_sun, particle_backscatter, lights: Vec::new(), light_bands, xyz_to_raw };
+        let mut frame = Self { params, caustics: None, band_consts, lights: Vec::new(), world };
         frame.set_view(scene);
         Ok(frame)
     }
@@ -326,8 +209,8 @@ impl Frame {
         let params = &mut self.params;
         params.camera_pos = v4(cam.position_m, (cam.vfov_deg.to_radians() / 2.0).tan());
         params.camera_fwd = v4(fwd, if scene.render.multiple_scattering { 1.0 } else { 0.0 });
-        params.camera_right = v4(right, undersea_optics::fresnel::diffuse_reflectance(scene.water.ior, 1.0));
-        params.camera_up = v4(up, self.particle_backscatter);
+        params.camera_right = v4(right, self.world.surface_diffuse_reflectance);
+        params.camera_up = v4(up, self.world.particle_backscatter);
         let h = &cam.housing;
         let rig = |v: [f64; 3]| rig_to_world(cam.yaw_deg, cam.pitch_deg, v);
         params.housing = match h.port {
@@ -336,28 +219,17 @@ impl Frame {
         };
         let off = rig(h.dome_offset_m);
         params.dome_centre = v4(std::array::from_fn(|k| cam.position_m[k] + off[k]), 0.0);
-        self.lights = scene.lights.iter().zip(&self.light_bands).map(|(l, ib)| {
-            let [aim, _, _] = camera_basis(l.yaw_deg, l.pitch_deg);
-            let (pos, axis) = match l.mount {
-                LightMount::World => (l.position_m, aim),
-                LightMount::Rig => {
-                    let p = rig(l.position_m);
-                    // The aim relative to the view: its yaw turns toward `right`, its pitch toward `up`.
-                    let (y, pt) = (l.yaw_deg.to_radians(), l.pitch_deg.to_radians());
-                    (std::array::from_fn(|k| cam.position_m[k] + p[k]), normalize(rig([pt.cos() * y.sin(), pt.sin(), pt.cos() * y.cos()])))
-                }
-            };
-            let (ci, co) = l.cone_cos();
+        self.lights = self.world.lights.placed(cam).iter().map(|l| {
             let mut intensity = [[0.0f32; 4]; MAX_BANDS / 4];
-            for (b, v) in ib.iter().enumerate() {
+            for (b, v) in l.intensity_w_sr_nm.iter().enumerate() {
                 intensity[b / 4][b % 4] = *v as f32;
             }
-            LightGpu { position: v4(pos, co), axis: v4(axis, ci), intensity }
+            LightGpu { position: v4(l.position_m, l.cos_outer), axis: v4(l.axis, l.cos_inner), intensity }
         }).collect();
         if self.lights.is_empty() {
             self.lights.push(LightGpu::zeroed());
         }
-        let (sun, sun_w, r_sun) = (self.sun, self.sun_w, self.r_sun);
+        let (sun, sun_w, r_sun) = (self.world.sun.dir, self.world.sun.dir_water, self.world.sun.fresnel_r);
         let cos_w = -sun_w[1];
         let n_w = scene.water.ior;
         let surface = &scene.water.surface;

@@ -12,15 +12,11 @@
 
 pub mod context;
 pub mod frame;
-pub mod housing;
 pub mod light_field;
 pub mod renderer;
 pub mod passes;
 pub mod readback;
-pub mod sensor;
 pub mod shader;
-pub mod terrain;
 pub mod timing;
-pub mod tonemap;
 
 pub use context::{GpuContext, GpuError};

@@ -19,28 +19,17 @@
 
 use std::sync::{Arc, Mutex};
 
-use undersea_lightfield::{phase_moments, sky_fourier, solve_band, BandField, Boundary, Column, Settings, SourceGrid};
-use undersea_optics::sky::{DaylightBands, PreethamSky};
-use undersea_scene::scene::SkyModel;
+use undersea_lightfield::SourceGrid;
 use undersea_scene::Scene;
 
 use crate::context::GpuError;
-use crate::frame::{sky_band_radiance, sky_shape, sun_direction, Frame};
+use crate::frame::Frame;
+use undersea_world::World;
 
 /// Propagation zenith samples over [0, π] and azimuth samples over [0, π] (the field is symmetric about the sun's plane).
 pub const THETA_COUNT: usize = 48;
 pub const PHI_COUNT: usize = 17;
-/// Streams per hemisphere and azimuthal modes of the solve (docs/light_field.md: convergence).
-pub const STREAMS_PER_HEMISPHERE: usize = 16;
-pub const MODES: usize = 12;
-/// Most depth samples of the table (the texture's depth is this × band groups ≤ 2048, WebGPU's 3-D limit).
-pub const MAX_DEPTH_SAMPLES: usize = 257;
-/// The table's finest depth step [m].
-pub const MIN_DEPTH_STEP_M: f64 = 0.5;
-/// The solver's layers are at most this optically thick (c′ Δz).
-pub const MAX_LAYER_OPTICAL_DEPTH: f64 = 0.4;
-/// Below the depth where every band's ∫K_d exceeds this, the light is < e^{−16} of the surface's: the solve stops there.
-pub const DARK_KD_INTEGRAL: f64 = 16.0;
+pub use undersea_world::light_field::{solve_fields, SolvedColumn, DARK_KD_INTEGRAL, MAX_DEPTH_SAMPLES, MAX_LAYER_OPTICAL_DEPTH, MIN_DEPTH_STEP_M, MODES, STREAMS_PER_HEMISPHERE};
 
 /// The tabulated light field of one scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,26 +49,21 @@ pub struct LightFieldTable {
     pub solve_s: f64,
 }
 
-/// What the solve reads: the scene and the frame's optics tables, bands and
-/// band constants (owned, so that the solve can run on another thread).
+/// What the solve reads: the scene and its world (owned, so that the solve can run on another thread).
 #[derive(Debug, Clone)]
 pub struct LightFieldInputs {
     pub scene: Scene,
-    pub tables: undersea_optics::gpu_tables::OpticsTables,
-    pub bands: undersea_optics::colour::SpectralBands,
-    pub band_consts: Vec<crate::frame::BandConst>,
-    /// cos θ_w of the refracted sun.
-    pub sun_cos_w: f64,
+    pub world: World,
 }
 
 impl LightFieldInputs {
     pub fn new(scene: &Scene, frame: &Frame) -> Self {
-        Self { scene: scene.clone(), tables: frame.tables.clone(), bands: frame.bands.clone(), band_consts: frame.band_consts.clone(), sun_cos_w: frame.params.sun_dir_water[3] as f64 }
+        Self { scene: scene.clone(), world: frame.world.clone() }
     }
 
     /// The solver's inputs that the table depends on (the cache key).
     pub fn key(&self) -> String {
-        key(&self.scene, &self.tables, &self.bands)
+        key(&self.scene, &self.world.tables, &self.world.bands)
     }
 }
 
@@ -160,92 +144,6 @@ impl PendingSolve {
     }
 }
 
-/// The band's water column for the solver on `depth_m` from the optics tables.
-fn band_column(frame: &LightFieldInputs, band: usize, depth_m: &[f64], forward: f64) -> Column {
-    let iop = |z: f64| frame.tables.iop_at(band, z);
-    Column {
-        depth_m: depth_m.to_vec(),
-        a_per_m: depth_m.iter().map(|&z| iop(z).sigma_a_per_m as f64).collect(),
-        b_water_per_m: depth_m.iter().map(|&z| (iop(z).sigma_s_per_m * iop(z).water_scattering_fraction) as f64).collect(),
-        b_particle_per_m: depth_m.iter().map(|&z| (iop(z).sigma_s_per_m * (1.0 - iop(z).water_scattering_fraction)) as f64 * (1.0 - forward)).collect(),
-    }
-}
-
-/// The solved column of every band on the table's depth grid.
-pub struct SolvedColumn {
-    /// Per band (`None`: the band has no daylight).
-    pub fields: Vec<Option<BandField>>,
-    /// The table's depth samples: step [m] and count; band b's solve ends at sample
-    /// `solved_count[b] − 1` (below, the band is darker than e^{−DARK_KD_INTEGRAL}).
-    pub depth_step_m: f64,
-    pub depth_count: usize,
-    pub solved_count: Vec<usize>,
-    /// Solver nodes per table step (table sample t is node t · sub).
-    pub sub: usize,
-    /// E_d just below the surface per band (sun and sky) [W/(m²·nm)].
-    pub e0: Vec<f64>,
-}
-
-impl SolvedColumn {
-    /// The solver node of band b's table sample t (clamped to the solved part).
-    pub fn node(&self, b: usize, t: usize) -> usize {
-        t.min(self.solved_count[b] - 1) * self.sub
-    }
-}
-
-/// Solves every band of the scene's water column (in parallel).
-pub fn solve_fields(inputs: &LightFieldInputs) -> Result<SolvedColumn, GpuError> {
-    let (scene, frame) = (&inputs.scene, inputs);
-    let nb = frame.bands.count();
-    let groups = nb.div_ceil(4);
-    let invalid = |e: undersea_validate::ValidationError| GpuError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() };
-    let particle = scene.water.optics.particle_phase().map_err(invalid)?;
-    let header = &frame.tables.header;
-    // The column: to the floor's base depth, or the tables' depth (deep water below).
-    let floor = (scene.terrain.depth_m < header.max_depth_m as f64).then_some(scene.terrain.depth_m);
-    let bottom = floor.unwrap_or(header.max_depth_m as f64);
-    let max_samples = MAX_DEPTH_SAMPLES.min(2048 / groups.max(1));
-    let depth_step_m = (bottom / (max_samples - 1) as f64).max(MIN_DEPTH_STEP_M);
-    let depth_count = ((bottom / depth_step_m).ceil() as usize + 1).max(2);
-    let depth_step_m = bottom / (depth_count - 1) as f64;
-    // Where a band is dark its solve can stop (its table continues with its last values).
-    let solved_count: Vec<usize> = (0..nb)
-        .map(|b| (0..depth_count).find(|&t| frame.tables.kd_integral(b, t as f64 * depth_step_m) > DARK_KD_INTEGRAL).map_or(depth_count, |t| (t + 1).max(2)))
-        .collect();
-    // The solver's nodes: each table step split into equal layers of c′Δz ≤ MAX_LAYER_OPTICAL_DEPTH.
-    let forward = particle.cdf_angle(scene.render.forward_scatter_deg.to_radians());
-    let c_max = (0..nb).map(|b| frame.tables.max_sigma_t(b)).fold(0.0, f64::max);
-    let sub = ((c_max * depth_step_m / MAX_LAYER_OPTICAL_DEPTH).ceil() as usize).max(1);
-
-    let settings = Settings { streams_per_hemisphere: STREAMS_PER_HEMISPHERE, modes: MODES, scattering: scene.render.multiple_scattering };
-    let moments = phase_moments(particle, scene.render.forward_scatter_deg.to_radians(), STREAMS_PER_HEMISPHERE);
-    let e0: Vec<f64> = frame.band_consts.iter().map(|c| (c.ed_sun_below + c.ed_sky_below) as f64).collect();
-    let cos_w = inputs.sun_cos_w;
-    let sky = LightFieldTable::sky(scene, frame);
-    let albedo: Vec<f64> = frame.band_consts.iter().map(|c| c.albedo as f64).collect();
-    use rayon::prelude::*;
-    let fields = (0..nb)
-        .into_par_iter()
-        .map(|b| {
-            if e0[b] <= 0.0 {
-                return None;
-            }
-            let nodes: Vec<f64> = (0..=(solved_count[b] - 1) * sub).map(|k| k as f64 * depth_step_m / sub as f64).collect();
-            let cut = solved_count[b] < depth_count;
-            let column = band_column(frame, b, &nodes, forward);
-            let boundary = Boundary {
-                ior: scene.water.ior,
-                sun_cos: cos_w,
-                sun_beam: frame.band_consts[b].ed_sun_below as f64 / cos_w,
-                sky: sky[b].clone(),
-                floor_albedo: if cut { None } else { floor.map(|_| albedo[b]) },
-            };
-            Some(solve_band(&column, &moments, &boundary, &settings))
-        })
-        .collect();
-    Ok(SolvedColumn { fields, depth_step_m, depth_count, solved_count, sub, e0 })
-}
-
 impl LightFieldTable {
     /// Solves every band of `scene` (in parallel) and tabulates the result.
     pub fn build(scene: &Scene, frame: &Frame) -> Result<Self, GpuError> {
@@ -254,10 +152,10 @@ impl LightFieldTable {
 
     pub fn build_from(inputs: &LightFieldInputs) -> Result<Self, GpuError> {
         let start = std::time::Instant::now();
-        let frame = inputs;
-        let nb = frame.bands.count();
+        let world = &inputs.world;
+        let nb = world.bands.count();
         let groups = nb.div_ceil(4);
-        let solved = solve_fields(inputs)?;
+        let solved = solve_fields(&inputs.scene, world);
         let (depth_step_m, depth_count) = (solved.depth_step_m, solved.depth_count);
         let thetas: Vec<f64> = (0..THETA_COUNT).map(|i| std::f64::consts::PI * i as f64 / (THETA_COUNT - 1) as f64).collect();
         let phis: Vec<f64> = (0..PHI_COUNT).map(|j| std::f64::consts::PI * j as f64 / (PHI_COUNT - 1) as f64).collect();
@@ -275,7 +173,7 @@ impl LightFieldTable {
                 for t in 0..depth_count {
                     let k = solved.node(b, t);
                     let z = t.min(solved.solved_count[b] - 1) as f64 * depth_step_m;
-                    let n = solved.e0[b] * (-frame.tables.kd_integral(b, z)).exp();
+                    let n = solved.e0[b] * (-world.tables.kd_integral(b, z)).exp();
                     let n = if n > 0.0 { 1.0 / n } else { 0.0 };
                     j.push(grid.evaluate(field, k).iter().map(|v| v.max(0.0) * n).collect());
                     let e = field.irradiance(k);
@@ -302,23 +200,6 @@ impl LightFieldTable {
             }
         }
         Ok(Self { band_count: nb, depth_step_m, depth_count, groups, texels, values, irradiance, solve_s: start.elapsed().as_secs_f64() })
-    }
-
-    /// The sky's Fourier coefficients below the surface per band (`[band][mode][stream]`).
-    fn sky(scene: &Scene, frame: &LightFieldInputs) -> Vec<Vec<Vec<f64>>> {
-        let nb = frame.bands.count();
-        if scene.sky.model == SkyModel::None {
-            return vec![vec![vec![0.0; STREAMS_PER_HEMISPHERE]; MODES]; nb];
-        }
-        let daylight = DaylightBands::new(&frame.bands);
-        let preetham = PreethamSky::new(scene.sky.turbidity, scene.sun.zenith_deg.to_radians());
-        let shape = sky_shape(scene, &frame.bands);
-        let sun = sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
-        let az = sun[2].atan2(sun[0]);
-        sky_fourier(STREAMS_PER_HEMISPHERE, MODES, scene.water.ior, nb, |cos_a, phi| {
-            let s = (1.0 - cos_a * cos_a).max(0.0).sqrt();
-            sky_band_radiance(scene, &daylight, &preetham, &shape, [s * (az + phi).cos(), cos_a, s * (az + phi).sin()])
-        })
     }
 
     /// J [W/(m³·sr·nm)] at a table sample as the shader reads it, without the normalisation (CPU checks).

@@ -9,7 +9,7 @@
 //! 5. `caustics_denoise` — edge-aware spatial filter of the floor caustics.
 //! 6. `temporal` — accumulation over frames (jittered march, reprojected, clamped).
 //!
-//! Tone mapping to sRGB is done on the CPU after readback ([`crate::tonemap`]).
+//! Tone mapping to sRGB is done on the CPU after readback ([`undersea_world::tonemap`]).
 
 use std::sync::Arc;
 
@@ -181,9 +181,9 @@ impl FrameResources {
         let patch = &ocean.patches[0];
         let mut ocean_pass = OceanFftPass::new(ctx, patch.n)?;
         ocean_pass.upload_spectrum(ctx, patch)?;
-        let iops = buffer_with(ctx, "optics iops", bytemuck::cast_slice(&frame.tables.iops));
-        let integrals = buffer_with(ctx, "optics integrals", bytemuck::cast_slice(&frame.tables.integrals));
-        let phase = buffer_with(ctx, "optics phase", bytemuck::cast_slice(&frame.tables.phase));
+        let iops = buffer_with(ctx, "optics iops", bytemuck::cast_slice(&frame.world.tables.iops));
+        let integrals = buffer_with(ctx, "optics integrals", bytemuck::cast_slice(&frame.world.tables.integrals));
+        let phase = buffer_with(ctx, "optics phase", bytemuck::cast_slice(&frame.world.tables.phase));
         let band_consts = buffer_with(ctx, "band constants", bytemuck::cast_slice(&frame.band_consts));
         let lights = buffer_with(ctx, "lights", bytemuck::cast_slice(&frame.lights));
         let disp_view = ocean_pass.textures.displacement.create_view(&Default::default());
@@ -227,7 +227,7 @@ impl FrameResources {
         let surface = &scene.water.surface;
         self.ocean_pass.prepare(ctx, scene.render.time_s, surface.choppiness);
         let cam = &scene.camera;
-        let basis = crate::frame::camera_basis(cam.yaw_deg, cam.pitch_deg);
+        let basis = undersea_world::camera_basis(cam.yaw_deg, cam.pitch_deg);
         let (w, h) = (scene.render.width, scene.render.height);
         let m = clip_from_world(cam.position_m, basis, cam.vfov_deg.to_radians(), w as f64 / h as f64, 0.05, 5000.0);
         self.mesh.prepare(ctx, m, [cam.position_m[0], cam.position_m[2]], self.patch_m);
@@ -363,7 +363,7 @@ impl RenderSession {
             let res = FrameResources::with_light_field(&self.ctx, scene, |frame| {
                 let inputs = crate::light_field::LightFieldInputs::new(scene, frame);
                 let key = inputs.key();
-                if current.band_count != frame.bands.count() {
+                if current.band_count != frame.world.bands.count() {
                     // The previous table cannot stand in for other bands: solve now.
                     return crate::light_field::table_for(scene, frame);
                 }
@@ -512,7 +512,7 @@ impl RenderSession {
         let (w, h) = (self.scene.render.width, self.scene.render.height);
         let mut xyz: Vec<[f32; 3]> = texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
         // The sensor's vignetting and noise (camera.sensor; nothing by default).
-        crate::sensor::apply(&self.scene, &self.res.frame.xyz_to_raw, &mut xyz);
+        undersea_world::sensor::apply(&self.scene, &self.res.frame.world.xyz_to_raw, &mut xyz);
         Ok(RenderOutput { width: w, height: h, xyz, pass_ms })
     }
 }

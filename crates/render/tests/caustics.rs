@@ -195,7 +195,7 @@ fn god_rays_fade_along_the_view_as_exp_minus_tau() {
         [p[0] as f64, p[1] as f64, p[2] as f64]
     };
     let (_, frame) = r.probe(&at(0.0, 12.0, true), &[]).unwrap();
-    let w = frame.bands.xyz_weights();
+    let w = frame.world.bands.xyz_weights();
     let wt = [[w[0][0], w[1][0], w[2][0]], [w[0][1], w[1][1], w[2][1]], [w[0][2], w[1][2], w[2][2]]];
     let inv = undersea_optics::colour::invert3(&wt);
     let signal = |x: f64, depth: f64| {
@@ -207,11 +207,11 @@ fn god_rays_fade_along_the_view_as_exp_minus_tau() {
     let (x, (near, near_l)) = candidates.into_iter().max_by(|a, b| (a.1 .0[1] / a.1 .1[1]).abs().total_cmp(&(b.1 .0[1] / b.1 .1[1]).abs())).unwrap();
     let (far, _) = signal(x, 20.0);
     for b in 0..3 {
-        let t = &frame.tables;
+        let t = &frame.world.tables;
         let f = frame.params.zenith2[3] as f64;
         let expected = (-(t.view_optical_depth(b, 20.0, f) - t.view_optical_depth(b, 12.0, f))).exp();
         let ratio = far[b] / near[b];
-        eprintln!("x = {x} m, band {b} ({:.0} nm): shaft signal {:.3e} at 12 m ({:.1}% of the radiance), {:.3e} at 20 m; ratio {ratio:.4} vs e^-Δτ {expected:.4}", frame.bands.centre_nm(b), near[b], 100.0 * near[b] / near_l[b], far[b]);
+        eprintln!("x = {x} m, band {b} ({:.0} nm): shaft signal {:.3e} at 12 m ({:.1}% of the radiance), {:.3e} at 20 m; ratio {ratio:.4} vs e^-Δτ {expected:.4}", frame.world.bands.centre_nm(b), near[b], 100.0 * near[b] / near_l[b], far[b]);
         assert!((near[b] / near_l[b]).abs() > 1e-3, "no god rays in band {b}");
         assert!((ratio / expected - 1.0).abs() < 0.03, "band {b}: the shafts fade by {ratio}, e^-Δτ = {expected}");
     }

@@ -267,7 +267,7 @@ fn tessellated_beams_approach_a_fine_grid_and_keep_the_flux() {
 #[test]
 fn the_history_follows_a_moving_camera_exactly() {
     let Some(ctx) = context() else { return };
-    use undersea_render::frame::camera_basis;
+    use undersea_world::camera_basis;
     use undersea_render::passes::surface_mesh::clip_from_world;
     use undersea_render::passes::temporal::TemporalPass;
     // A wall of texture 10 m ahead; the camera moves sideways by exactly 3

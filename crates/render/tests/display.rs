@@ -33,7 +33,7 @@ fn gpu_tone_mapping_equals_the_cpu_reference() {
         pass.encode(&ctx, &mut enc, &tex, None);
         ctx.queue.submit([enc.finish()]);
         let gpu = pass.read(&ctx).unwrap();
-        let cpu = undersea_render::tonemap::xyz_to_srgb8(&xyz.iter().map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>(), ev);
+        let cpu = undersea_world::tonemap::xyz_to_srgb8(&xyz.iter().map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>(), ev);
         let worst = gpu.iter().zip(&cpu).flat_map(|(g, c)| (0..3).map(move |k| (g[k] as i32 - c[k] as i32).abs())).max().unwrap();
         eprintln!("EV {ev}: worst GPU–CPU difference {worst} of 255");
         assert!(worst <= 1, "EV {ev}: {worst}");

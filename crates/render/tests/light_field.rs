@@ -17,7 +17,7 @@ fn scene(extra: &[&str]) -> undersea_scene::Scene {
 fn irradiance(table: &LightFieldTable, frame: &Frame, b: usize, t: usize) -> [f64; 4] {
     let e = table.irradiance[t * table.band_count + b];
     let c = &frame.band_consts[b];
-    let n = (c.ed_sun_below + c.ed_sky_below) as f64 * (-frame.tables.kd_integral(b, t as f64 * table.depth_step_m)).exp();
+    let n = (c.ed_sun_below + c.ed_sky_below) as f64 * (-frame.world.tables.kd_integral(b, t as f64 * table.depth_step_m)).exp();
     [e[0] as f64 * n, e[1] as f64 * n, e[2] as f64 * n, e[3] as f64]
 }
 
@@ -31,7 +31,7 @@ fn the_scene_light_field_obeys_gershuns_law() {
     for b in [1, 4, 7] {
         let beam = |t: usize| {
             let z = t as f64 * table.depth_step_m;
-            let tau = frame.tables.view_optical_depth(b, z, frame.params.zenith2[3] as f64) - irradiance(&table, &frame, b, t)[3];
+            let tau = frame.world.tables.view_optical_depth(b, z, frame.params.zenith2[3] as f64) - irradiance(&table, &frame, b, t)[3];
             frame.band_consts[b].ed_sun_below as f64 / cos_w * (-tau / cos_w).exp()
         };
         // Integral form between 0.5 m and 25 m (Simpson over the table's samples):
@@ -41,7 +41,7 @@ fn the_scene_light_field_obeys_gershuns_law() {
             e[0] - e[1] + beam(t) * cos_w
         };
         let rate = |t: usize| {
-            let a = frame.tables.iop_at(b, t as f64 * table.depth_step_m).sigma_a_per_m as f64;
+            let a = frame.world.tables.iop_at(b, t as f64 * table.depth_step_m).sigma_a_per_m as f64;
             a * (irradiance(&table, &frame, b, t)[2] + beam(t))
         };
         let (t1, t2) = (1, 51);
@@ -64,7 +64,7 @@ fn single_scattering_keeps_only_the_unscattered_sky() {
             let e = irradiance(&table, &frame, b, t);
             let z = t as f64 * table.depth_step_m;
             // Every stream is at least as slant as the vertical: no more than e^{−c′z} of E_d(0) arrives.
-            let c_z = frame.tables.view_optical_depth(b, z, frame.params.zenith2[3] as f64);
+            let c_z = frame.world.tables.view_optical_depth(b, z, frame.params.zenith2[3] as f64);
             assert!(e[0] <= e0 * (-c_z).exp() * 1.001, "band {b} at {z} m");
             assert!(e[1] == 0.0 && e[3] == 0.0, "nothing comes back up, no δ-M deficit");
         }

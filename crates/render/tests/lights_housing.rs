@@ -7,7 +7,7 @@
 mod common;
 use common::{context, scene};
 use undersea_render::frame::Frame;
-use undersea_render::housing::camera_ray;
+use undersea_world::housing::camera_ray;
 use undersea_render::renderer::RenderSession;
 use undersea_scene::Scene;
 
@@ -41,7 +41,7 @@ fn a_light_falls_off_as_inverse_square_times_transmittance_on_a_flat_floor() {
     let light = frame.lights[0];
     let p = [light.position[0] as f64, light.position[1] as f64, light.position[2] as f64];
     let forward = frame.params.zenith2[3] as f64;
-    let nb = frame.bands.count();
+    let nb = frame.world.bands.count();
     let (mut worst, mut sum, mut n, mut r_range) = (0.0f64, 0.0, 0, (f64::MAX, 0.0f64));
     for (pt, f) in points.iter().zip(&formation) {
         assert_eq!(pt[3], 1.0, "every pixel sees the floor");
@@ -54,7 +54,7 @@ fn a_light_falls_off_as_inverse_square_times_transmittance_on_a_flat_floor() {
         // Homogeneous water: the light's path attenuates by e^{−(c − F b_p) r}.
         let mut y = 0.0;
         for b in 0..nb {
-            let io = frame.tables.iop_at(b, 7.5);
+            let io = frame.world.tables.iop_at(b, 7.5);
             let sigma = io.sigma_t_per_m as f64 - forward * io.sigma_s_per_m as f64 * (1.0 - io.water_scattering_fraction as f64);
             let i_b = light.intensity[b / 4][b % 4] as f64;
             let e = i_b * cos / (r * r) * (-sigma * r).exp();
@@ -170,14 +170,14 @@ fn light_scattering_along_a_ray_matches_brute_force_quadrature() {
         let (cos_inner, cos_outer) = (lg.axis[3] as f64, lg.position[3] as f64);
         let particle = s.water.optics.particle_phase().unwrap();
         let forward = frame.params.zenith2[3] as f64;
-        let nb = frame.bands.count();
-        let [fwd, _, _] = undersea_render::frame::camera_basis(0.0, 0.0);
+        let nb = frame.world.bands.count();
+        let [fwd, _, _] = undersea_world::camera_basis(0.0, 0.0);
         let mut worst = 0.0f64;
         for (x, y) in [(1u32, 4u32), (5, 2), (8, 4), (11, 6), (14, 4)] {
-            let d = undersea_render::housing::pinhole_dir(&s, x as f64, y as f64);
+            let d = undersea_world::housing::pinhole_dir(&s, x as f64, y as f64);
             let lens = 0.05 / (d[0] * fwd[0] + d[1] * fwd[1] + d[2] * fwd[2]);
             let o: [f64; 3] = std::array::from_fn(|k| s.camera.position_m[k] + d[k] * lens);
-            let io: Vec<_> = (0..nb).map(|b| frame.tables.iop_at(b, 10.0)).collect();
+            let io: Vec<_> = (0..nb).map(|b| frame.world.tables.iop_at(b, 10.0)).collect();
             let (n, t_max) = (400_000usize, 400.0f64);
             let h = t_max / n as f64;
             let mut y_sum = 0.0;
@@ -222,11 +222,11 @@ fn a_spot_beam_is_visible_in_the_water_exactly_where_the_view_rays_cross_its_con
     ]);
     let Some((_, formation)) = render(&s) else { return };
     let (p, axis, cos_outer) = ([0.0f64, -10.0, 0.0], [1.0f64, 0.0, 0.0], 15f64.to_radians().cos());
-    let [fwd, _, _] = undersea_render::frame::camera_basis(90.0, 0.0);
+    let [fwd, _, _] = undersea_world::camera_basis(90.0, 0.0);
     let (mut lit_in, mut dark_out, mut wrong) = (0, 0, Vec::new());
     for y in 0..36u32 {
         for x in 0..64u32 {
-            let d = undersea_render::housing::pinhole_dir(&s, x as f64, y as f64);
+            let d = undersea_world::housing::pinhole_dir(&s, x as f64, y as f64);
             let lens = 0.05 / (d[0] * fwd[0] + d[1] * fwd[1] + d[2] * fwd[2]);
             let o: [f64; 3] = std::array::from_fn(|k| s.camera.position_m[k] + d[k] * lens);
             let t_end = if d[1] < 0.0 { (-60.0 - o[1]) / d[1] } else { 400.0 }.min(400.0);

@@ -81,13 +81,13 @@ fn floor_darkens_as_the_optics_crate_predicts() {
         // light field (the δ-M beam and the diffuse down-welling irradiance, which
         // holds the interreflection with the surface), e^{−τ̃} up 1 m (τ̃ = τ′ − ∫ f b′,
         // the δ-M share; with Petzold beyond the 3° cut f = χ_32 is ≈ 0).
-        let t = &frame.tables;
+        let t = &frame.world.tables;
         let lf = undersea_render::light_field::LightFieldTable::build(&s, &frame).unwrap();
         let top = lf.depth_count - 1;
         assert!((top as f64 * lf.depth_step_m - depth).abs() < 1e-9, "the column ends at the floor");
         let forward = frame.params.zenith2[3] as f64;
         let cos_w = frame.params.sun_dir_water[3] as f64;
-        let y_pred: f64 = (0..frame.bands.count())
+        let y_pred: f64 = (0..frame.world.bands.count())
             .map(|b| {
                 let bc = &frame.band_consts[b];
                 let irr = lf.irradiance[top * lf.band_count + b];
@@ -102,7 +102,7 @@ fn floor_darkens_as_the_optics_crate_predicts() {
         // Independent of the light field: the empirical K_d of the optics tables
         // (Lee et al. 2005) with the surface's diffuse interreflection.
         let r_under = undersea_optics::fresnel::diffuse_reflectance(1.34, 1.0);
-        let y_kd: f64 = (0..frame.bands.count())
+        let y_kd: f64 = (0..frame.world.bands.count())
             .map(|b| {
                 let bc = &frame.band_consts[b];
                 let kd = t.kd_integral(b, depth);
@@ -184,7 +184,7 @@ fn shader_lookups_equal_the_optics_tables() {
         })
         .collect();
     let (out, frame) = r.probe(&s, &probes).unwrap();
-    let t = &frame.tables;
+    let t = &frame.world.tables;
     let mut worst = 0.0f64;
     for (p, o) in probes.iter().zip(&out) {
         let b = p.band as usize;
@@ -241,7 +241,7 @@ fn frame_uniform_layouts_match_wgsl() {
 #[test]
 fn gpu_sky_equals_the_cpu_preetham_reference() {
     let Some(r) = renderer() else { return };
-    use undersea_optics::sky::{DaylightBands, PreethamSky};
+
     for (zenith, yaw, pitch) in [(35.0, 0.0, 45.0), (60.0, 120.0, 10.0), (20.0, 200.0, 80.0)] {
         let s = scene(&[
             "camera.position_m=[0,20,0]", &format!("camera.yaw_deg={yaw}"), &format!("camera.pitch_deg={pitch}"), "camera.vfov_deg=0.5",
@@ -251,12 +251,9 @@ fn gpu_sky_equals_the_cpu_preetham_reference() {
         // The centre ray of the 4×4 image (between the middle pixels) ≈ the camera's forward direction.
         let gpu = img.xyz[(2 * 4 + 2) as usize];
         let (_, frame) = r.probe(&s, &[]).unwrap();
-        let bands = &frame.bands;
-        let daylight = DaylightBands::new(bands);
-        let sky = PreethamSky::new(s.sky.turbidity, s.sun.zenith_deg.to_radians());
-        let shape = vec![1.0; bands.count()];
-        let [fwd, _, _] = undersea_render::frame::camera_basis(yaw, pitch);
-        let l = undersea_render::frame::sky_band_radiance(&s, &daylight, &sky, &shape, fwd);
+        let bands = &frame.world.bands;
+        let [fwd, _, _] = undersea_world::camera_basis(yaw, pitch);
+        let l = frame.world.sky.band_radiance(fwd);
         let cpu = bands.xyz_from_bands(&l);
         for c in 0..3 {
             let rel = (gpu[c] as f64 - cpu[c]).abs() / cpu[c];
@@ -308,7 +305,7 @@ fn the_cpu_floor_is_the_shaders_floor() {
     let mut session = undersea_render::renderer::RenderSession::new(r.clone(), &s).unwrap();
     session.render().unwrap();
     let points = session.read_world_points().unwrap();
-    let floor = undersea_render::terrain::Floor::new(&s.terrain);
+    let floor = undersea_world::Floor::new(&s.terrain);
     let cam = s.camera.position_m;
     let (mut worst, mut n, mut rocks) = (0.0f64, 0, 0);
     for p in points.iter().filter(|p| p[3] > 0.5 && p[1] < -4.0) {

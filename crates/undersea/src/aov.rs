@@ -30,8 +30,8 @@ use std::path::Path;
 use anyhow::Context;
 use serde::Serialize;
 use undersea_ocean::cascade::OceanState;
-use undersea_render::frame::camera_basis;
-use undersea_render::terrain::Floor;
+use undersea_world::camera_basis;
+use undersea_world::Floor;
 use undersea_scene::Scene;
 
 use crate::cli::CliError;
@@ -172,7 +172,7 @@ struct Sidecar<'a> {
     /// Distance of the lens (near plane) from the pinhole [m]: rays start there
     /// (without a port; with `scene.camera.housing.port` "flat" or "dome" the
     /// intrinsics are those of the pinhole in the housing's air, and each ray
-    /// refracts through the port's glass: `undersea_render::housing::camera_ray`).
+    /// refracts through the port's glass: `undersea_world::housing::camera_ray`).
     near_m: f64,
     /// The camera's housing port ("none", "flat", "dome"; parameters in scene.camera.housing).
     port: undersea_scene::devices::PortKind,

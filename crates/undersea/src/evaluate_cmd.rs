@@ -126,7 +126,7 @@ pub fn mean_colour_delta_e(reference: &XyzImage, image: &XyzImage) -> f64 {
 /// rt | reference | ΔE false colour, each scaled ×2, as one PNG.
 fn write_triptych(path: &Path, rt: &XyzImage, reference: &XyzImage, exposure_ev: f64) -> Result<(), CliError> {
     let (w, h) = (rt.width, rt.height);
-    let tone = |img: &XyzImage| undersea_render::tonemap::xyz_to_srgb8(&img.xyz.iter().map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect::<Vec<_>>(), exposure_ev);
+    let tone = |img: &XyzImage| undersea_world::tonemap::xyz_to_srgb8(&img.xyz.iter().map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect::<Vec<_>>(), exposure_ev);
     let (a, b) = (tone(rt), tone(reference));
     let (_, de) = compare(reference, rt);
     let mut out = image::RgbImage::new((3 * w * 2) as u32, (h * 2) as u32);
@@ -250,7 +250,7 @@ fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapCompar
         let setup = frame.caustics.clone().ok_or_else(|| CliError::Usage("caustics are off in the evaluation scene".into()))?;
         let mut state = scene.water.surface.ocean().map_err(|e| CliError::Usage(e.to_string()))?.update(scene.render.time_s);
         state.fields.truncate(1);
-        let sun = undersea_render::frame::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
+        let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
         let cpu = |depth_m: f64, origin_xz: [f64; 2], res: usize| {
             let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: res, photons_per_side: photons, seed: 5 });
             downsample(&m.factor, res, 64)

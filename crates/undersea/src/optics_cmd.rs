@@ -376,10 +376,6 @@ pub fn parse_depths(spec: &str, column_m: f64) -> Result<Vec<f64>, CliError> {
     Ok(v)
 }
 
-fn runtime(e: undersea_render::GpuError) -> CliError {
-    CliError::Runtime(anyhow::anyhow!("light field: {e}"))
-}
-
 /// The viewing zenith angles from −180° to 180° every `step` degrees.
 fn view_angles(step: f64) -> Vec<f64> {
     let n = (180.0 / step).round() as i64;
@@ -428,15 +424,15 @@ impl OpticsArgs {
         let depths = parse_depths(self.depths_m.as_deref().unwrap_or(DEFAULT_DEPTHS_M), column_m)?;
         let water = scene.water.optics.water().map_err(usage)?;
         let start = std::time::Instant::now();
-        let frame = undersea_render::frame::Frame::new(&scene, u32::MAX).map_err(runtime)?;
-        let mut inputs = undersea_render::light_field::LightFieldInputs::new(&scene, &frame);
+        let world = undersea_world::World::new(&scene).map_err(|e| CliError::Usage(e.to_string()))?;
+        let mut column_scene = scene.clone();
         if floor.is_none() {
             // Below the tables' depth: `solve_fields` treats the column as deep water.
-            inputs.scene.terrain.depth_m = 10_000.0;
+            column_scene.terrain.depth_m = 10_000.0;
         }
-        let solved = undersea_render::light_field::solve_fields(&inputs).map_err(runtime)?;
-        let tables = &inputs.tables;
-        let bands = &inputs.bands;
+        let solved = undersea_world::light_field::solve_fields(&column_scene, &world);
+        let tables = &world.tables;
+        let bands = &world.bands;
         let nb = bands.count();
         let wy: Vec<f64> = bands.xyz_weights().iter().map(|w| PHOTOPIC_LM_PER_W * w[1]).collect();
         let fine = view_angles(PLOT_STEP_DEG);
@@ -577,7 +573,7 @@ impl OpticsArgs {
             chl_surface_mg_m3: water.profile.concentration_mg_m3(0.0),
             phytoplankton: water.phytoplankton.name(),
             sun_zenith_deg: scene.sun.zenith_deg,
-            sun_zenith_water_deg: inputs.sun_cos_w.clamp(-1.0, 1.0).acos().to_degrees(),
+            sun_zenith_water_deg: world.sun.cos_water.clamp(-1.0, 1.0).acos().to_degrees(),
             snell_window_deg: (1.0 / scene.water.ior).asin().to_degrees(),
             floor_depth_m: floor,
             column_depth_m: column_m,

@@ -94,7 +94,7 @@ pub fn render_scene(scene: &Scene) -> Result<(RenderOutput, String), CliError> {
 }
 
 pub fn write_png(path: &std::path::Path, out: &RenderOutput, exposure_ev: f64) -> Result<(), CliError> {
-    let pixels = undersea_render::tonemap::xyz_to_srgb8(&out.xyz, exposure_ev);
+    let pixels = undersea_world::tonemap::xyz_to_srgb8(&out.xyz, exposure_ev);
     let mut img = image::RgbImage::new(out.width, out.height);
     for (i, p) in pixels.iter().enumerate() {
         img.put_pixel(i as u32 % out.width, i as u32 / out.width, image::Rgb(*p));

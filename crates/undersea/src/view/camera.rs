@@ -3,7 +3,7 @@
 //! moved by WASD / Space / C (Shift for speed) and turned by mouse look. It
 //! moves freely through the water surface.
 
-use undersea_render::frame::camera_basis;
+use undersea_world::camera_basis;
 use undersea_scene::scene::Camera;
 
 /// Which movement keys are held.

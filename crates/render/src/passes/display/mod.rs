@@ -1,6 +1,6 @@
 //! Display (compute, "display"): the accumulated XYZ image tone mapped to an
 //! `Rgba8Unorm` texture of sRGB-encoded values for the screen, the GPU twin of
-//! [`crate::tonemap::xyz_to_srgb8`] (its CPU reference). Input: an XYZ
+//! [`undersea_world::tonemap::xyz_to_srgb8`] (its CPU reference). Input: an XYZ
 //! `Rgba32Float` texture and `render.exposure_ev`; output: [`DisplayPass::output`].
 
 use bytemuck::{Pod, Zeroable};

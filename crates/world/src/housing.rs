@@ -6,7 +6,7 @@
 use undersea_scene::devices::PortKind;
 use undersea_scene::Scene;
 
-use crate::frame::{camera_basis, rig_to_world};
+use crate::geometry::{camera_basis, rig_to_world};
 
 type V3 = [f64; 3];
 

@@ -1,0 +1,136 @@
+//! # undersea-world
+//!
+//! The scene resolved into what both renderers see, on the CPU, in f64 and
+//! without a GPU: spectral bands and the optics tables, the sun and the sky
+//! per band (above and just below the surface), the floor and its albedo,
+//! the camera and its housing ([`housing`]), the lights for a camera pose
+//! ([`lights`]), the sensor's band weights ([`sensor`]) and tone mapping
+//! ([`tonemap`]). The real-time renderer (`undersea-render`) packs a
+//! [`World`] into GPU constants; the reference path tracer
+//! (`undersea-reference`) reads it directly.
+
+pub mod geometry;
+pub mod housing;
+pub mod light_field;
+pub mod lights;
+pub mod sensor;
+pub mod sky;
+pub mod terrain;
+pub mod tonemap;
+
+use undersea_optics::colour::SpectralBands;
+use undersea_optics::fresnel;
+use undersea_optics::gpu_tables::{OpticsTables, TableConfig};
+use undersea_optics::model::Case1Water;
+use undersea_optics::phase::ParticlePhase;
+use undersea_scene::Scene;
+
+pub use geometry::{camera_basis, rig_to_world, sun_direction};
+pub use lights::{Lights, PlacedLight};
+pub use sky::{Sky, Sun};
+pub use terrain::Floor;
+
+/// The camera's near plane [m]: both renderers start view rays here.
+pub const NEAR_M: f64 = 0.05;
+
+/// A rock's albedo relative to the floor's (the SDF reef's boulders).
+pub const ROCK_ALBEDO_FACTOR: f64 = 0.45;
+
+/// The view's optical depth beyond which the water is opaque: e^{−14} ≈ 8·10⁻⁷ of what lies behind arrives.
+pub const OPAQUE_TAU: f64 = 14.0;
+
+/// A setting the world cannot be built from (the field and why).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct WorldError {
+    pub field: String,
+    pub message: String,
+}
+
+/// Everything about a scene that does not change per pixel or with the camera pose.
+#[derive(Debug, Clone)]
+pub struct World {
+    pub bands: SpectralBands,
+    pub water: Case1Water,
+    pub particle: ParticlePhase,
+    /// The water column's band IOPs and their depth integrals.
+    pub tables: OpticsTables,
+    /// Index of refraction of the water.
+    pub ior: f64,
+    pub sun: Sun,
+    pub sky: Sky,
+    /// The sky's light just below a flat surface, per band [W/(m²·nm)].
+    pub sky_ed_below: Vec<f64>,
+    /// The floor's band-averaged albedo.
+    pub floor_albedo: Vec<f64>,
+    pub floor: Floor,
+    /// The sensor's band weights (X, Y, Z or the camera's raw response) [nm] and its XYZ → raw matrix.
+    pub sensor_weights: Vec<[f64; 3]>,
+    pub xyz_to_raw: [[f64; 3]; 3],
+    /// CIE x̄ȳz̄ band weights [nm] (the sky's luminance, whatever the sensor).
+    pub cie_weights: Vec<[f64; 3]>,
+    /// The particle phase function's share within `render.forward_scatter_deg` (F: the view's attenuation is c − F b_p).
+    pub forward_share: f64,
+    /// The particle phase function's backscatter share P(Θ > 90°).
+    pub particle_backscatter: f64,
+    /// The flat surface's diffuse reflectance from below (`fresnel::diffuse_reflectance`).
+    pub surface_diffuse_reflectance: f64,
+    /// The distance beyond which every band is opaque (the view's optical depth
+    /// exceeds [`OPAQUE_TAU`] in the clearest band at its clearest depth) [m].
+    pub opaque_distance_m: f64,
+    pub lights: Lights,
+}
+
+impl World {
+    pub fn new(scene: &Scene) -> Result<Self, WorldError> {
+        let optics = &scene.water.optics;
+        let invalid = |e: undersea_validate::ValidationError| WorldError { field: format!("water.optics.{}", e.field()), message: e.to_string() };
+        let bands = optics.bands().map_err(invalid)?;
+        let water = optics.water().map_err(invalid)?;
+        let particle = optics.particle_phase().map_err(invalid)?;
+        let t = &scene.terrain;
+        let max_depth_m = (t.depth_m + t.relief_m + 10.0).max(60.0).max(-scene.camera.position_m[1] + 20.0);
+        let cfg = TableConfig { depth_step_m: 0.25, max_depth_m, sun_zenith_deg: scene.sun.zenith_deg, phase_count: 512, water_ior: scene.water.ior };
+        let tables = OpticsTables::build(&water, &bands, particle, &cfg).map_err(invalid)?;
+        let sky = Sky::new(scene, &bands);
+        let sun = Sun::new(scene, &bands, &sky.shape);
+        let sky_ed_below = sky::sky_ed_below(&sky, scene.water.ior);
+        let nb = bands.count();
+        let floor_albedo = (0..nb).map(|b| bands.band_average(b, |l| t.albedo.at(l))).collect();
+        let (sensor_weights, xyz_to_raw) = scene.camera.sensor.response.band_weights(&bands);
+        let cie_weights = bands.xyz_weights();
+        let forward_share = particle.cdf_angle(scene.render.forward_scatter_deg.to_radians());
+        let particle_backscatter = 1.0 - particle.cdf_angle(std::f64::consts::FRAC_PI_2);
+        let c_min = tables
+            .iops
+            .iter()
+            .map(|i| i.sigma_t_per_m as f64 - forward_share * i.sigma_s_per_m as f64 * (1.0 - i.water_scattering_fraction as f64))
+            .fold(f64::INFINITY, f64::min);
+        let opaque_distance_m = (OPAQUE_TAU / c_min.max(1e-6)).min(1e6);
+        Ok(Self {
+            lights: Lights::new(scene, &bands),
+            bands,
+            water,
+            particle,
+            tables,
+            ior: scene.water.ior,
+            sun,
+            sky,
+            sky_ed_below,
+            floor_albedo,
+            floor: Floor::new(t),
+            sensor_weights,
+            xyz_to_raw,
+            cie_weights,
+            forward_share,
+            particle_backscatter,
+            surface_diffuse_reflectance: fresnel::diffuse_reflectance(scene.water.ior, 1.0),
+            opaque_distance_m,
+        })
+    }
+
+    /// Downwelling irradiance just below a flat surface, sun and sky, per band [W/(m²·nm)].
+    pub fn ed_below(&self) -> Vec<f64> {
+        self.sun.ed_below.iter().zip(&self.sky_ed_below).map(|(a, b)| a + b).collect()
+    }
+}
