@@ -12,6 +12,7 @@
 
 pub mod context;
 pub mod frame;
+pub mod gpu_types;
 pub mod light_field;
 pub mod renderer;
 pub mod passes;

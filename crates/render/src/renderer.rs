@@ -169,7 +169,7 @@ impl FrameResources {
         let limits = ctx.device.limits();
         let mut frame = Frame::new(scene, limits.max_texture_dimension_2d)?;
         let light_field = light_field(&frame)?;
-        frame.params.light_field = [light_field.depth_step_m as f32, light_field.depth_count as f32, light_field.groups as f32, 0.0];
+        frame.params.light_field = crate::gpu_types::LightField { depth_step_m: light_field.depth_step_m as f32, depth_count: light_field.depth_count as u32, groups: light_field.groups as u32, _pad0: 0 };
         let (w, h) = (scene.render.width, scene.render.height);
         let bytes = w as u64 * h as u64 * 16;
         if bytes > limits.max_buffer_size {
@@ -215,7 +215,7 @@ impl FrameResources {
     /// Replaces the light-field table (a background solve finished).
     pub fn set_light_field(&mut self, ctx: &GpuContext, table: std::sync::Arc<crate::light_field::LightFieldTable>) {
         let (view, sampler, irradiance) = upload_light_field(ctx, &table);
-        self.frame.params.light_field = [table.depth_step_m as f32, table.depth_count as f32, table.groups as f32, 0.0];
+        self.frame.params.light_field = crate::gpu_types::LightField { depth_step_m: table.depth_step_m as f32, depth_count: table.depth_count as u32, groups: table.groups as u32, _pad0: 0 };
         (self.light_field_view, self.light_field_sampler, self.light_field_irradiance) = (view, sampler, irradiance);
         self.light_field = table;
     }
@@ -430,7 +430,7 @@ impl RenderSession {
         let k = if history <= 1 { 0 } else { self.frames };
         let alpha = blend_weight(k, history);
         let fade = if history <= 1 { 1.0 } else { 0.0 };
-        self.res.frame.params.jitter = [march_offset(k) as f32, if k == 0 { 0.0 } else { 1.0 }, fade, 0.0];
+        (self.res.frame.params.march.jitter, self.res.frame.params.march.scramble, self.res.frame.params.march.shaft_fade) = (march_offset(k) as f32, if k == 0 { 0.0 } else { 1.0 }, fade);
         let mut timer = GpuTimer::new(&ctx, 16);
         let res = &self.res;
         self.water.prepare(&ctx, &res.frame);

@@ -1,5 +1,7 @@
 //! WGSL composition: `#include "lib/NAME.wgsl"` lines are replaced by the
-//! library file (each included once), so shared code has one definition.
+//! library file (each included once), so shared code has one definition;
+//! `#include "gen/types.wgsl"` is the structs and constants generated from
+//! their Rust definitions (`gpu_types.rs`).
 
 /// The shared WGSL library, embedded at compile time.
 const LIBRARY: &[(&str, &str)] = &[
@@ -13,6 +15,9 @@ const LIBRARY: &[(&str, &str)] = &[
     ("lib/lights.wgsl", include_str!("shaders/lib/lights.wgsl")),
     ("lib/light_field.wgsl", include_str!("shaders/lib/light_field.wgsl")),
 ];
+
+/// The generated prelude of shared structs and constants ([`crate::gpu_types::prelude`]).
+pub const GENERATED_TYPES: &str = "gen/types.wgsl";
 
 /// Expands the includes of `source`. Unknown includes are an error naming the file.
 pub fn compose(source: &str) -> Result<String, String> {
@@ -29,8 +34,12 @@ fn expand(source: &str, done: &mut Vec<&'static str>, depth: usize) -> Result<St
         let t = line.trim();
         if let Some(rest) = t.strip_prefix("#include") {
             let name = rest.trim().trim_matches('"');
-            let (key, body) = LIBRARY.iter().find(|(k, _)| *k == name).ok_or_else(|| format!("unknown WGSL include '{name}'"))?;
-            if !done.contains(key) {
+            let (key, body) = if name == GENERATED_TYPES {
+                (GENERATED_TYPES, crate::gpu_types::prelude())
+            } else {
+                LIBRARY.iter().find(|(k, _)| *k == name).copied().ok_or_else(|| format!("unknown WGSL include '{name}'"))?
+            };
+            if !done.contains(&key) {
                 done.push(key);
                 out.push_str(&expand(body, done, depth + 1)?);
             }

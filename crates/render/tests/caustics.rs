@@ -208,7 +208,7 @@ fn god_rays_fade_along_the_view_as_exp_minus_tau() {
     let (far, _) = signal(x, 20.0);
     for b in 0..3 {
         let t = &frame.world.tables;
-        let f = frame.params.zenith2[3] as f64;
+        let f = frame.world.forward_share;
         let expected = (-(t.view_optical_depth(b, 20.0, f) - t.view_optical_depth(b, 12.0, f))).exp();
         let ratio = far[b] / near[b];
         eprintln!("x = {x} m, band {b} ({:.0} nm): shaft signal {:.3e} at 12 m ({:.1}% of the radiance), {:.3e} at 20 m; ratio {ratio:.4} vs e^-Δτ {expected:.4}", frame.world.bands.centre_nm(b), near[b], 100.0 * near[b] / near_l[b], far[b]);

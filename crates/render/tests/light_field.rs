@@ -27,11 +27,11 @@ fn the_scene_light_field_obeys_gershuns_law() {
     let s = scene(&[]);
     let frame = Frame::new(&s, u32::MAX).unwrap();
     let table = LightFieldTable::build(&s, &frame).unwrap();
-    let cos_w = frame.params.sun_dir_water[3] as f64;
+    let cos_w = frame.world.sun.cos_water;
     for b in [1, 4, 7] {
         let beam = |t: usize| {
             let z = t as f64 * table.depth_step_m;
-            let tau = frame.world.tables.view_optical_depth(b, z, frame.params.zenith2[3] as f64) - irradiance(&table, &frame, b, t)[3];
+            let tau = frame.world.tables.view_optical_depth(b, z, frame.world.forward_share) - irradiance(&table, &frame, b, t)[3];
             frame.band_consts[b].ed_sun_below as f64 / cos_w * (-tau / cos_w).exp()
         };
         // Integral form between 0.5 m and 25 m (Simpson over the table's samples):
@@ -64,7 +64,7 @@ fn single_scattering_keeps_only_the_unscattered_sky() {
             let e = irradiance(&table, &frame, b, t);
             let z = t as f64 * table.depth_step_m;
             // Every stream is at least as slant as the vertical: no more than e^{−c′z} of E_d(0) arrives.
-            let c_z = frame.world.tables.view_optical_depth(b, z, frame.params.zenith2[3] as f64);
+            let c_z = frame.world.tables.view_optical_depth(b, z, frame.world.forward_share);
             assert!(e[0] <= e0 * (-c_z).exp() * 1.001, "band {b} at {z} m");
             assert!(e[1] == 0.0 && e[3] == 0.0, "nothing comes back up, no δ-M deficit");
         }

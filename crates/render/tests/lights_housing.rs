@@ -39,8 +39,8 @@ fn a_light_falls_off_as_inverse_square_times_transmittance_on_a_flat_floor() {
     let Some((points, formation)) = render(&s) else { return };
     let frame = Frame::new(&s, 8192).unwrap();
     let light = frame.lights[0];
-    let p = [light.position[0] as f64, light.position[1] as f64, light.position[2] as f64];
-    let forward = frame.params.zenith2[3] as f64;
+    let p = [light.position_m[0] as f64, light.position_m[1] as f64, light.position_m[2] as f64];
+    let forward = frame.world.forward_share;
     let nb = frame.world.bands.count();
     let (mut worst, mut sum, mut n, mut r_range) = (0.0f64, 0.0, 0, (f64::MAX, 0.0f64));
     for (pt, f) in points.iter().zip(&formation) {
@@ -165,11 +165,11 @@ fn light_scattering_along_a_ray_matches_brute_force_quadrature() {
         let Some((_, formation)) = render(&s) else { return };
         let frame = Frame::new(&s, 8192).unwrap();
         let lg = frame.lights[0];
-        let p = [lg.position[0] as f64, lg.position[1] as f64, lg.position[2] as f64];
+        let p = [lg.position_m[0] as f64, lg.position_m[1] as f64, lg.position_m[2] as f64];
         let axis = [lg.axis[0] as f64, lg.axis[1] as f64, lg.axis[2] as f64];
-        let (cos_inner, cos_outer) = (lg.axis[3] as f64, lg.position[3] as f64);
+        let (cos_inner, cos_outer) = (lg.cos_inner as f64, lg.cos_outer as f64);
         let particle = s.water.optics.particle_phase().unwrap();
-        let forward = frame.params.zenith2[3] as f64;
+        let forward = frame.world.forward_share;
         let nb = frame.world.bands.count();
         let [fwd, _, _] = undersea_world::camera_basis(0.0, 0.0);
         let mut worst = 0.0f64;

@@ -85,8 +85,8 @@ fn floor_darkens_as_the_optics_crate_predicts() {
         let lf = undersea_render::light_field::LightFieldTable::build(&s, &frame).unwrap();
         let top = lf.depth_count - 1;
         assert!((top as f64 * lf.depth_step_m - depth).abs() < 1e-9, "the column ends at the floor");
-        let forward = frame.params.zenith2[3] as f64;
-        let cos_w = frame.params.sun_dir_water[3] as f64;
+        let forward = frame.world.forward_share;
+        let cos_w = frame.world.sun.cos_water;
         let y_pred: f64 = (0..frame.world.bands.count())
             .map(|b| {
                 let bc = &frame.band_consts[b];
@@ -189,7 +189,7 @@ fn shader_lookups_equal_the_optics_tables() {
     for (p, o) in probes.iter().zip(&out) {
         let b = p.band as usize;
         let (a, z2, len) = (p.depth_a_m as f64, p.depth_b_m as f64, p.length_m as f64);
-        let f = frame.params.zenith2[3] as f64;
+        let f = frame.world.forward_share;
         let sigma_p = |d: f64| {
             let i = t.iop_at(b, d);
             i.sigma_s_per_m as f64 * (1.0 - i.water_scattering_fraction as f64)
@@ -224,18 +224,26 @@ fn same_scene_same_image() {
 }
 
 #[test]
-fn frame_uniform_layouts_match_wgsl() {
+fn every_gpu_struct_matches_its_wgsl_layout_member_by_member() {
     let module = naga::front::wgsl::parse_str(&shader_source().unwrap()).unwrap();
-    let size = |name: &str| {
+    // The module validates, uniform address-space layout rules included.
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all()).validate(&module).expect("the water shader validates");
+    let wgsl = |name: &str| {
         let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(name)).unwrap_or_else(|| panic!("{name} in WGSL"));
         match &ty.inner {
-            naga::TypeInner::Struct { span, .. } => *span as usize,
+            naga::TypeInner::Struct { members, span } => (*span as usize, members.iter().map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize)).collect::<Vec<_>>()),
             _ => panic!("{name} is not a struct"),
         }
     };
-    assert_eq!(size("FrameParams"), std::mem::size_of::<undersea_render::frame::FrameParams>());
-    assert_eq!(size("BandConst"), std::mem::size_of::<undersea_render::frame::BandConst>());
-    assert_eq!(size("Probe"), std::mem::size_of::<Probe>());
+    let layouts = undersea_render::gpu_types::layouts();
+    assert!(layouts.len() >= 15, "{} structs", layouts.len());
+    for (name, size, members) in layouts {
+        let (wgsl_size, wgsl_members) = wgsl(name);
+        assert_eq!(wgsl_size, size, "{name}: WGSL {wgsl_size} bytes, Rust {size}");
+        let rust: Vec<(String, usize)> = members.iter().map(|(m, o)| (m.to_string(), *o)).collect();
+        assert_eq!(wgsl_members, rust, "{name}: members (name, offset) differ");
+    }
+    assert_eq!(wgsl("Probe").0, std::mem::size_of::<Probe>());
 }
 
 #[test]

@@ -32,14 +32,17 @@ use crate::passes::layout;
 use crate::shader::{compose_for, create_module};
 use crate::timing::GpuTimer;
 
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct PhotonParams {
-    pub sun_dir: [f32; 4],
-    pub grid: [f32; 4],
-    pub ocean: [f32; 4],
-    pub terrain_a: [f32; 4],
-    pub terrain_b: [f32; 4],
+crate::gpu_struct! {
+    /// The photon and beam grids' uniforms (`photons.wgsl`, `beams.wgsl`).
+    pub struct PhotonParams {
+        /// Toward the sun; w: the water's ior.
+        pub sun_dir: [f32; 4],
+        /// Origin x, z [m], period L [m], photon grid G.
+        pub grid: [f32; 4],
+        /// Ocean texture N, 0, 0, 0.
+        pub ocean: [f32; 4],
+        pub terrain: crate::gpu_types::Terrain,
+    }
 }
 
 #[repr(C)]

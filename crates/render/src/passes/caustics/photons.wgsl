@@ -6,17 +6,7 @@
 #include "lib/photon.wgsl"
 #include "lib/terrain.wgsl"
 
-struct PhotonParams {
-    // toward the sun (w: water ior)
-    sun_dir: vec4<f32>,
-    // origin x, origin z, period L [m], photon grid G
-    grid: vec4<f32>,
-    // ocean texture N, flat surface (1) or not (0), unused, unused
-    ocean: vec4<f32>,
-    terrain_a: vec4<f32>,
-    terrain_b: vec4<f32>,
-}
-
+// PhotonParams: the generated prelude (caustics/mod.rs).
 @group(0) @binding(0) var<uniform> params: PhotonParams;
 @group(0) @binding(1) var ocean_disp: texture_2d<f32>;
 @group(0) @binding(2) var ocean_normal: texture_2d<f32>;
@@ -30,7 +20,7 @@ fn trace_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (gid.x > g || gid.y > g) {
         return;
     }
-    terrain = TerrainParams(params.terrain_a.x, params.terrain_a.y, params.terrain_a.z, params.terrain_a.w, params.terrain_b.x, params.terrain_b.y, u32(params.terrain_b.z), 0u);
+    terrain = params.terrain;
     let l = params.grid.z;
     let x0 = params.grid.xy + vec2<f32>(gid.xy) * (l / f32(g));
     let ph = surface_photon(ocean_disp, ocean_normal, x0, l, i32(params.ocean.x), params.ocean.y > 0.5, params.sun_dir.xyz, params.sun_dir.w);

@@ -6,6 +6,7 @@
 // terrain (sphere-traced SDF, Lambertian, lit by the sun's beam and the light
 // field's diffuse irradiance) and the sky. Spectral in band_count bands until
 // the final XYZ. Equations: docs/rendering.md, docs/light_field.md.
+#include "gen/types.wgsl"
 #include "lib/complex.wgsl"
 #include "lib/optics.wgsl"
 #include "lib/terrain.wgsl"
@@ -15,76 +16,11 @@
 #include "lib/lights.wgsl"
 #include "lib/light_field.wgsl"
 
-const MAX_BANDS: u32 = 32u;
 const PI: f32 = 3.141592653589793;
 
-struct FrameParams {
-    camera_pos: vec4<f32>,
-    camera_fwd: vec4<f32>,
-    camera_right: vec4<f32>,
-    camera_up: vec4<f32>,
-    sun_dir: vec4<f32>,
-    sun_dir_water: vec4<f32>,
-    image: vec4<u32>,
-    counts: vec4<u32>,
-    tables: vec4<f32>,
-    terrain: vec4<f32>,
-    terrain2: vec4<f32>,
-    perez_y: array<vec4<f32>, 2>,
-    perez_x: array<vec4<f32>, 2>,
-    perez_yc: array<vec4<f32>, 2>,
-    zenith: vec4<f32>,
-    zenith2: vec4<f32>,
-    // caustics map: floor origin x, z, period, enabled
-    caustics: vec4<f32>,
-    // volumetric caustics: photon origin x, z, slice spacing, slices (0 = off)
-    caustics_volume: vec4<f32>,
-    // march offset of this frame, per-pixel scramble (0 or 1), shaft fade for
-    // long steps (1: a single frame; 0 under temporal accumulation), unused
-    jitter: vec4<f32>,
-    // port kind (0 none, 1 flat, 2 dome), number of lights, forward-scatter blur (1 on), 0
-    devices: vec4<u32>,
-    // flat: pinhole-to-glass distance (dome: inner radius), glass thickness, glass ior, 0
-    housing: vec4<f32>,
-    // dome centre (world), 0
-    dome_centre: vec4<f32>,
-    // light-field table: depth step [m], depth samples, band groups, 0
-    light_field: vec4<f32>,
-    // the view march: distance beyond which every band is opaque (tau_v > OPAQUE_TAU) [m], 0, 0, 0
-    march: vec4<f32>,
-}
-
-// An artificial light (frame.rs LightGpu): position (w: cos of the outer
-// half-angle, -1 for a point light), unit aim (w: cos of the inner half-angle),
-// axial radiant intensity per band [W/(sr nm)].
-struct LightGpu {
-    position: vec4<f32>,
-    axis: vec4<f32>,
-    intensity: array<vec4<f32>, 8>,
-}
-
-// Per-band constants of the frame.
-struct BandConst {
-    // beam-normal sun irradiance above the surface, sun disk radiance,
-    // downwelling irradiance just below a flat surface from sun and from sky
-    sun_beam: f32,
-    sun_radiance: f32,
-    ed_sun_below: f32,
-    ed_sky_below: f32,
-    albedo: f32,
-    // band XYZ weights [nm]
-    xyz_x: f32,
-    xyz_y: f32,
-    xyz_z: f32,
-    // CIE daylight basis S0, S1, S2 (uniform sky: S0 = its shape)
-    basis0: f32,
-    basis1: f32,
-    basis2: f32,
-    // mean cosine of the refracted sky's unscattered light
-    sky_mean_cos: f32,
-    // the CIE y weight [nm] (xyz_* are the sensor's weights)
-    cie_y: f32,
-}
+// FrameParams (and its parts View, Image, Sun, Sky, Medium, Surface, Terrain,
+// Caustics, March, Housing, LightField), LightGpu and BandConst come from the
+// generated prelude (gpu_types.rs), as do MAX_BANDS, NEAR_M and ROCK_ALBEDO_FACTOR.
 
 @group(0) @binding(0) var<uniform> frame: FrameParams;
 // (sigma_a, sigma_s, sigma_t, b_w/b) per [depth * band_count + band]
@@ -128,11 +64,11 @@ struct BandConst {
 // Beam irradiance at p relative to a flat surface: linear between the slices
 // (1 at the surface, 1 below the deepest slice, where the beams have blurred).
 fn volume_caustic(p: vec3<f32>) -> f32 {
-    let slices = u32(frame.caustics_volume.w);
+    let slices = frame.caustics.slices;
     if (slices == 0u) {
         return 1.0;
     }
-    let spacing = frame.caustics_volume.z;
+    let spacing = frame.caustics.slice_spacing_m;
     let k = max(-p.y, 0.0) / spacing;
     let k0 = u32(floor(k));
     let f = k - f32(k0);
@@ -145,18 +81,18 @@ fn volume_caustic(p: vec3<f32>) -> f32 {
 // p moved along the refracted sun direction to the slice's depth, so shafts
 // stay shafts between slices.
 fn volume_slice(p: vec3<f32>, k: u32) -> f32 {
-    let slices = u32(frame.caustics_volume.w);
+    let slices = frame.caustics.slices;
     if (k == 0u || k > slices) {
         return 1.0;
     }
-    let spacing = frame.caustics_volume.z;
+    let spacing = frame.caustics.slice_spacing_m;
     let z_k = f32(k) * spacing;
-    let cos_w = frame.sun_dir_water.w;
+    let cos_w = frame.sun.cos_water;
     let run = z_k / cos_w;
-    let origin = frame.caustics_volume.xy + frame.sun_dir_water.xz * run;
-    let q = p.xz + frame.sun_dir_water.xz * ((z_k - max(-p.y, 0.0)) / cos_w);
+    let origin = frame.caustics.volume_origin_xz + frame.sun.dir_water.xz * run;
+    let q = p.xz + frame.sun.dir_water.xz * ((z_k - max(-p.y, 0.0)) / cos_w);
     let n = vec2<i32>(textureDimensions(caustics_volume));
-    let uv = (q - origin) / frame.caustics.z * vec2<f32>(n) - 0.5;
+    let uv = (q - origin) / frame.caustics.period_m * vec2<f32>(n) - 0.5;
     let p0 = floor(uv);
     let fr = uv - p0;
     let i = vec2<i32>(p0);
@@ -177,8 +113,8 @@ struct DepthSample {
 }
 
 fn depth_sample(depth_m: f32) -> DepthSample {
-    let n = frame.counts.x;
-    let x = clamp(max(depth_m, 0.0) / frame.tables.x, 0.0, f32(n - 1u));
+    let n = frame.medium.depth_count;
+    let x = clamp(max(depth_m, 0.0) / frame.medium.depth_step_m, 0.0, f32(n - 1u));
     let i0 = min(u32(floor(x)), n - 2u);
     return DepthSample(i0, i0 + 1u, x - f32(i0));
 }
@@ -188,33 +124,33 @@ fn iop_at(depth_m: f32, b: u32) -> vec4<f32> {
 }
 
 fn iop_s(s: DepthSample, b: u32) -> vec4<f32> {
-    let nb = frame.image.z;
+    let nb = frame.image.band_count;
     return mix(iops[s.i0 * nb + b], iops[s.i1 * nb + b], s.f);
 }
 
 // Particle scattering within render.forward_scatter_deg stays on the ray: every
-// attenuation the march applies is by c − F b_p (F = frame.zenith2.w), the
+// attenuation the march applies is by c − F b_p (F = frame.medium.forward_share), the
 // optical depth τ − F ∫ b_p (docs/rendering.md, "forward scattering").
 fn sigma_t_view(io: vec4<f32>) -> f32 {
-    return io.z - frame.zenith2.w * io.y * (1.0 - io.w);
+    return io.z - frame.medium.forward_share * io.y * (1.0 - io.w);
 }
 
 fn view_integral(g: vec4<f32>) -> vec2<f32> {
-    return vec2<f32>(g.x - frame.zenith2.w * g.w, g.y);
+    return vec2<f32>(g.x - frame.medium.forward_share * g.w, g.y);
 }
 
 // The view's optical depth (above) and int K_d at a precomputed depth sample (depth within the table).
 fn integral_s(s: DepthSample, b: u32) -> vec2<f32> {
-    let nb = frame.image.z;
+    let nb = frame.image.band_count;
     return mix(view_integral(integrals[s.i0 * nb + b]), view_integral(integrals[s.i1 * nb + b]), s.f);
 }
 
 // The tables' (tau, int K_d, K_d, int b_p) at depth z, continued linearly
 // below the table with the deepest coefficients.
 fn table_at(depth_m: f32, b: u32) -> vec4<f32> {
-    let nb = frame.image.z;
-    let n = frame.counts.x;
-    let zmax = frame.tables.y;
+    let nb = frame.image.band_count;
+    let n = frame.medium.depth_count;
+    let zmax = frame.medium.max_depth_m;
     if (depth_m > zmax) {
         let last = integrals[(n - 1u) * nb + b];
         let io = iops[(n - 1u) * nb + b];
@@ -235,7 +171,7 @@ fn particle_integral_at(depth_m: f32, b: u32) -> f32 {
 }
 
 fn phase_lookup(cos_theta: f32) -> vec4<f32> {
-    let n = frame.counts.y;
+    let n = frame.medium.phase_count;
     let theta = acos(clamp(cos_theta, -1.0, 1.0));
     let u = sqrt(theta / PI) * f32(n - 1u);
     let i0 = min(u32(floor(u)), n - 2u);
@@ -253,18 +189,18 @@ fn perez(c0: vec4<f32>, c1: vec4<f32>, theta: f32, gamma: f32) -> f32 {
 // Sky (and sun disk) radiance of every band for a direction in air.
 fn sky_spectrum(dir: vec3<f32>, with_sun: bool) -> array<f32, MAX_BANDS> {
     var l: array<f32, MAX_BANDS>;
-    let nb = frame.image.z;
-    if (frame.counts.w == 1u) {
+    let nb = frame.image.band_count;
+    if (frame.sky.uniform == 1u) {
         for (var b = 0u; b < nb; b += 1u) {
-            l[b] = frame.terrain2.z * bands[b].basis0;
+            l[b] = frame.sky.uniform_radiance * bands[b].basis0;
         }
     } else {
         let d = normalize(vec3<f32>(dir.x, max(dir.y, 1e-3), dir.z));
         let theta = acos(clamp(d.y, 0.0, 1.0));
-        let gamma = acos(clamp(dot(d, frame.sun_dir.xyz), -1.0, 1.0));
-        let lum = frame.zenith.x * perez(frame.perez_y[0], frame.perez_y[1], theta, gamma) / frame.zenith.w;
-        let x = frame.zenith.y * perez(frame.perez_x[0], frame.perez_x[1], theta, gamma) / frame.zenith2.x;
-        let y = frame.zenith.z * perez(frame.perez_yc[0], frame.perez_yc[1], theta, gamma) / frame.zenith2.y;
+        let gamma = acos(clamp(dot(d, frame.sun.dir), -1.0, 1.0));
+        let lum = frame.sky.zenith.x * perez(frame.sky.perez_y[0], frame.sky.perez_y[1], theta, gamma) / frame.sky.f0_y;
+        let x = frame.sky.zenith.y * perez(frame.sky.perez_x[0], frame.sky.perez_x[1], theta, gamma) / frame.sky.f0_x;
+        let y = frame.sky.zenith.z * perez(frame.sky.perez_yc[0], frame.sky.perez_yc[1], theta, gamma) / frame.sky.f0_yc;
         let m = 0.0241 + 0.2562 * x - 0.7341 * y;
         let m1 = (-1.3515 - 1.7703 * x + 5.9114 * y) / m;
         let m2 = (0.0300 - 31.4424 * x + 30.0717 * y) / m;
@@ -278,7 +214,7 @@ fn sky_spectrum(dir: vec3<f32>, with_sun: bool) -> array<f32, MAX_BANDS> {
             l[b] *= k;
         }
     }
-    if (with_sun && dot(dir, frame.sun_dir.xyz) > frame.sun_dir.w) {
+    if (with_sun && dot(dir, frame.sun.dir) > frame.sun.cos_radius) {
         for (var b = 0u; b < nb; b += 1u) {
             l[b] += bands[b].sun_radiance;
         }
@@ -289,12 +225,12 @@ fn sky_spectrum(dir: vec3<f32>, with_sun: bool) -> array<f32, MAX_BANDS> {
 // ---- water surface ----------------------------------------------------------
 
 fn ocean_texel(tex: texture_2d<f32>, xz: vec2<f32>) -> vec4<f32> {
-    return ocean_bilinear(tex, xz, frame.tables.w, i32(frame.zenith2.z));
+    return ocean_bilinear(tex, xz, frame.surface.patch_m, i32(frame.surface.resolution));
 }
 
 // Surface height above world (x, z): one fixed-point step inverts the choppy displacement.
 fn surface_height(xz: vec2<f32>) -> f32 {
-    if (frame.tables.w <= 0.0) {
+    if (frame.surface.patch_m <= 0.0) {
         return 0.0;
     }
     let d0 = ocean_texel(ocean_disp, xz);
@@ -303,7 +239,7 @@ fn surface_height(xz: vec2<f32>) -> f32 {
 }
 
 fn surface_normal(xz: vec2<f32>) -> vec3<f32> {
-    if (frame.tables.w <= 0.0) {
+    if (frame.surface.patch_m <= 0.0) {
         return vec3<f32>(0.0, 1.0, 0.0);
     }
     let d0 = ocean_texel(ocean_disp, xz);
@@ -312,13 +248,13 @@ fn surface_normal(xz: vec2<f32>) -> vec3<f32> {
 
 // Distance along the ray to the surface, or INF.
 fn intersect_surface(o: vec3<f32>, d: vec3<f32>) -> f32 {
-    if (frame.tables.w <= 0.0) {
+    if (frame.surface.patch_m <= 0.0) {
         if (abs(d.y) < 1e-6 || o.y * d.y >= 0.0) {
             return INF;
         }
         return -o.y / d.y;
     }
-    let tmax = frame.terrain2.w;
+    let tmax = frame.view.max_ray_m;
     var t0 = 0.0;
     var f0 = o.y - surface_height(o.xz);
     var t = 0.0;
@@ -354,14 +290,10 @@ fn sun_visibility(p: vec3<f32>) -> f32 {
     if (terrain.kind == 0u) {
         return 1.0;
     }
-    let l = -frame.sun_dir_water.xyz;
+    let l = -frame.sun.dir_water;
     let t_top = max(0.0, -p.y) / max(l.y, 1e-3);
     let t = intersect_terrain(p + l * 0.05, l, min(t_top, 60.0));
     return select(1.0, 0.0, t < INF);
-}
-
-fn frame_terrain() -> TerrainParams {
-    return TerrainParams(frame.terrain.x, frame.terrain.y, frame.terrain.z, frame.terrain.w, frame.terrain2.x, frame.terrain2.y, frame.counts.z, 0u);
 }
 
 // ---- water volume --------------------------------------------------------------
@@ -400,7 +332,7 @@ fn light_visibility(x: vec3<f32>, p: vec3<f32>, r: f32) -> f32 {
 
 // Whether the light is in the water (a rig light carried above the surface lights nothing).
 fn light_in_water(li: u32) -> bool {
-    let p = lights[li].position.xyz;
+    let p = lights[li].position_m;
     return p.y < surface_height(p.xz);
 }
 
@@ -410,16 +342,16 @@ fn light_in_water(li: u32) -> bool {
 // the attenuations those of the view (c − F b_p) from the tables.
 fn light_scatter(o: vec3<f32>, d: vec3<f32>, t_end: f32, li: u32, u: f32) -> array<f32, MAX_BANDS> {
     var l: array<f32, MAX_BANDS>;
-    let nb = frame.image.z;
+    let nb = frame.image.band_count;
     for (var b = 0u; b < nb; b += 1u) {
         l[b] = 0.0;
     }
     let light = lights[li];
-    let p = light.position.xyz;
+    let p = light.position_m;
     if (!light_in_water(li)) {
         return l;
     }
-    let span = cone_interval(o, d, t_end, p, light.axis.xyz, light.position.w);
+    let span = cone_interval(o, d, t_end, p, light.axis, light.cos_outer);
     if (span.y <= span.x) {
         return l;
     }
@@ -439,7 +371,7 @@ fn light_scatter(o: vec3<f32>, d: vec3<f32>, t_end: f32, li: u32, u: f32) -> arr
         let x = o + d * t;
         let r = length(x - p);
         let wl = (x - p) / max(r, 1e-6);
-        let w = spot_profile(dot(wl, light.axis.xyz), light.axis.w, light.position.w) * dth / eq.y;
+        let w = spot_profile(dot(wl, light.axis), light.cos_inner, light.cos_outer) * dth / eq.y;
         if (w <= 0.0) {
             continue;
         }
@@ -451,7 +383,7 @@ fn light_scatter(o: vec3<f32>, d: vec3<f32>, t_end: f32, li: u32, u: f32) -> arr
         let z_x = -x.y;
         // One depth look-up for every band.
         let sx = depth_sample(z_x);
-        let inside = z_x <= frame.tables.y;
+        let inside = z_x <= frame.medium.max_depth_m;
         for (var b = 0u; b < nb; b += 1u) {
             let io = iop_s(sx, b);
             var g_x: f32;
@@ -472,13 +404,13 @@ fn light_scatter(o: vec3<f32>, d: vec3<f32>, t_end: f32, li: u32, u: f32) -> arr
 // Irradiance of the floor point q (normal n) from every light: I S cos / r² e^{-τ} V.
 fn light_irradiance(q: vec3<f32>, n: vec3<f32>) -> array<f32, MAX_BANDS> {
     var e: array<f32, MAX_BANDS>;
-    let nb = frame.image.z;
+    let nb = frame.image.band_count;
     for (var b = 0u; b < nb; b += 1u) {
         e[b] = 0.0;
     }
-    for (var li = 0u; li < frame.devices.y; li += 1u) {
+    for (var li = 0u; li < frame.image.light_count; li += 1u) {
         let light = lights[li];
-        let p = light.position.xyz;
+        let p = light.position_m;
         let v = p - q;
         let r = length(v);
         let l = v / max(r, 1e-6);
@@ -486,7 +418,7 @@ fn light_irradiance(q: vec3<f32>, n: vec3<f32>) -> array<f32, MAX_BANDS> {
         if (cos_n <= 0.0 || !light_in_water(li)) {
             continue;
         }
-        let w = spot_profile(dot(-l, light.axis.xyz), light.axis.w, light.position.w) * cos_n / max(r * r, 1e-6);
+        let w = spot_profile(dot(-l, light.axis), light.cos_inner, light.cos_outer) * cos_n / max(r * r, 1e-6);
         if (w <= 0.0) {
             continue;
         }
@@ -533,7 +465,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     seg.floor_n = vec3<f32>(0.0);
     seg.floor_t = 0.0;
     seg.length = t_end;
-    let nb = frame.image.z;
+    let nb = frame.image.band_count;
     for (var b = 0u; b < nb; b += 1u) {
         seg.radiance[b] = 0.0;
         seg.transmittance[b] = 1.0;
@@ -542,14 +474,14 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     // The march ends where every band is opaque (a floor beyond is invisible),
     // and its steps are uniform in s with t = T s²: short near the camera, where
     // the light that arrives comes from when the water is turbid.
-    let t_march = min(t_end, frame.march.x);
-    let floor_seen = hit_floor && t_end <= frame.march.x;
+    let t_march = min(t_end, frame.march.opaque_distance_m);
+    let floor_seen = hit_floor && t_end <= frame.march.opaque_distance_m;
     let ds = 1.0 / f32(steps);
-    let cos_w = frame.sun_dir_water.w;
-    let ph = phase_lookup(dot(frame.sun_dir_water.xyz, -d));
+    let cos_w = frame.sun.cos_water;
+    let ph = phase_lookup(dot(frame.sun.dir_water, -d));
     // The light field's direction toward the camera (the same all along the ray).
     let lf_uv = lf_direction(d);
-    let groups = u32(frame.light_field.z);
+    let groups = frame.light_field.groups;
     var lf: array<vec4<f32>, 8>;
     // tau and int K_d at the start of the current step, per band (carried along).
     var g_prev: array<vec2<f32>, MAX_BANDS>;
@@ -557,7 +489,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
     for (var b = 0u; b < nb; b += 1u) {
         g_prev[b] = integral_at(z_start, b);
     }
-    let zmax = frame.tables.y;
+    let zmax = frame.medium.max_depth_m;
     for (var i = 0u; i <= steps; i += 1u) {
         let sa = max(ds * (f32(i) - 1.0 + u), 0.0);
         let sb = min(ds * (f32(i) + u), 1.0);
@@ -577,7 +509,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         // instead of aliasing into bands.
         // Under temporal accumulation (jitter.z = 0) the jittered steps resolve the
         // shafts over frames instead.
-        let fade = frame.jitter.z * clamp((h - frame.caustics_volume.z) / frame.caustics_volume.z, 0.0, 1.0);
+        let fade = frame.march.shaft_fade * clamp((h - frame.caustics.slice_spacing_m) / frame.caustics.slice_spacing_m, 0.0, 1.0);
         let beam_c = mix(volume_caustic(o + d * (0.5 * (t0 + t1))), 1.0, fade);
         let s1 = depth_sample(z1);
         let inside = z1 <= zmax;
@@ -613,8 +545,8 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             seg.transmittance[b] *= e;
         }
     }
-    if (frame.devices.y > 0u) {
-        for (var li = 0u; li < frame.devices.y; li += 1u) {
+    if (frame.image.light_count > 0u) {
+        for (var li = 0u; li < frame.image.light_count; li += 1u) {
             let ls = light_scatter(o, d, t_end, li, u);
             for (var b = 0u; b < nb; b += 1u) {
                 seg.radiance[b] += ls[b];
@@ -629,20 +561,20 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         let rock = terrain_sdf(p).y;
         let vis = sun_visibility(p);
         var c = 1.0;
-        if (frame.caustics.w > 0.5) {
+        if (frame.caustics.enabled != 0u) {
             // Pixel footprint on the floor: distance × pixel angle / |cos| of the view incidence.
-            let pixel_angle = 2.0 * frame.camera_pos.w / f32(frame.image.y);
+            let pixel_angle = 2.0 * frame.view.tan_half_vfov / f32(frame.image.height);
             let footprint = footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2);
-            c = caustic_factor_filtered(caustics_map, frame.caustics.xy, frame.caustics.z, p.xz, footprint);
+            c = caustic_factor_filtered(caustics_map, frame.caustics.map_origin_xz, frame.caustics.period_m, p.xz, footprint);
         }
         seg.floor_c = c;
         seg.floor_n = n;
         seg.floor_t = footprint_t;
         let z = -p.y;
-        let l_sun = -frame.sun_dir_water.xyz;
+        let l_sun = -frame.sun.dir_water;
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
-            let rho = bands[b].albedo * mix(1.0, 0.45, rock);
+            let rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
             // The sun's beam on the facet, and the diffuse light field's irradiance
             // (E_d on an upward facet, E_u on a downward one, between them by the normal).
             let lfe = diffuse_irradiance(lf_index(z), b);
@@ -655,10 +587,10 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             seg.radiance[b] += seg.transmittance[b] * seg.floor_radiance[b];
         }
         // Artificial lights on the floor (only when there are any: the arrays cost on software devices).
-        if (frame.devices.y > 0u) {
+        if (frame.image.light_count > 0u) {
             let e_lights = light_irradiance(p, n);
             for (var b = 0u; b < nb; b += 1u) {
-                let l_light = bands[b].albedo * mix(1.0, 0.45, rock) / PI * e_lights[b];
+                let l_light = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock) / PI * e_lights[b];
                 seg.floor_radiance[b] += l_light;
                 seg.radiance[b] += seg.transmittance[b] * l_light;
             }
@@ -669,7 +601,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
 
 // A ray that stays in the water: to the floor, to `t_limit`, or until the water is opaque.
 fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32, u: f32) -> Segment {
-    let tmax = min(frame.terrain2.w, t_limit);
+    let tmax = min(frame.view.max_ray_m, t_limit);
     let tg = intersect_terrain(o, d, tmax);
     var t_end = tmax;
     if (tg >= INF && t_limit >= INF && d.y > 1e-3) {
@@ -680,8 +612,6 @@ fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32
 }
 
 // A uniform number in [0, 1) per pixel (integer hash, Jarzynski & Olano 2020 "pcg").
-// Distance of the lens (near plane) from the pinhole [m], as the surface mesh's near plane.
-const NEAR_M: f32 = 0.05;
 
 fn pixel_hash(p: vec2<u32>) -> f32 {
     var v = p.x * 1664525u + p.y * 1013904223u + 374761393u;
@@ -692,7 +622,7 @@ fn pixel_hash(p: vec2<u32>) -> f32 {
 
 fn to_xyz(l: array<f32, MAX_BANDS>) -> vec3<f32> {
     var xyz = vec3<f32>(0.0);
-    for (var b = 0u; b < frame.image.z; b += 1u) {
+    for (var b = 0u; b < frame.image.band_count; b += 1u) {
         xyz += l[b] * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
     }
     return xyz;
@@ -700,35 +630,35 @@ fn to_xyz(l: array<f32, MAX_BANDS>) -> vec3<f32> {
 
 @compute @workgroup_size(8, 8, 1)
 fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let w = frame.image.x;
-    let h = frame.image.y;
+    let w = frame.image.width;
+    let h = frame.image.height;
     if (gid.x >= w || gid.y >= h) {
         return;
     }
-    terrain = frame_terrain();
-    let nb = frame.image.z;
-    let n_w = frame.tables.z;
+    terrain = frame.terrain;
+    let nb = frame.image.band_count;
+    let n_w = frame.medium.ior;
     // This frame's march offset, scrambled per pixel from the second frame on.
-    let march_u = fract(frame.jitter.x + frame.jitter.y * pixel_hash(gid.xy));
+    let march_u = fract(frame.march.jitter + frame.march.scramble * pixel_hash(gid.xy));
     let aspect = f32(w) / f32(h);
     let ndc = vec2<f32>((f32(gid.x) + 0.5) / f32(w) * 2.0 - 1.0, 1.0 - (f32(gid.y) + 0.5) / f32(h) * 2.0);
-    let tan_half = frame.camera_pos.w;
-    var d = normalize(frame.camera_fwd.xyz + ndc.x * tan_half * aspect * frame.camera_right.xyz + ndc.y * tan_half * frame.camera_up.xyz);
+    let tan_half = frame.view.tan_half_vfov;
+    var d = normalize(frame.view.forward + ndc.x * tan_half * aspect * frame.view.right + ndc.y * tan_half * frame.view.up);
     // Each pixel's ray starts on the lens (the near plane, NEAR_M ahead of the
     // pinhole), and is above or below the water by where it starts there: a
     // camera whose lens the waterline crosses sees the split per pixel.
-    var o = frame.camera_pos.xyz + d * (NEAR_M / dot(d, frame.camera_fwd.xyz));
+    var o = frame.view.position_m + d * (NEAR_M / dot(d, frame.view.forward));
     // In a housing the ray leaves the pinhole in air and starts outside the port's glass.
-    let port = frame.devices.x;
+    let port = frame.housing.port;
     let pix0 = vec2<i32>(i32(gid.x), i32(gid.y));
     if (port != 0u) {
-        let c = frame.camera_pos.xyz;
+        let c = frame.view.position_m;
         let n_out = select(1.0, n_w, c.y < surface_height(c.xz));
         var pr: PortRay;
         if (port == 1u) {
-            pr = flat_port(c, d, frame.camera_fwd.xyz, frame.housing.x, frame.housing.y, frame.housing.z, n_out);
+            pr = flat_port(c, d, frame.view.forward, frame.housing.distance_m, frame.housing.glass_thickness_m, frame.housing.glass_ior, n_out);
         } else {
-            pr = dome_port(c, d, frame.dome_centre.xyz, frame.housing.x, frame.housing.y, frame.housing.z, n_out);
+            pr = dome_port(c, d, frame.housing.dome_centre_m, frame.housing.distance_m, frame.housing.glass_thickness_m, frame.housing.glass_ior, n_out);
         }
         if (!pr.ok) {
             // Totally reflected inside the glass: no light from outside reaches this pixel.
@@ -754,7 +684,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     var ts = INF;
     var mesh_normal = vec3<f32>(0.0);
     // (The mesh was rasterised from the pinhole: a port's rays do not use it.)
-    if (frame.tables.w > 0.0 && port == 0u && g.w > 0.5 && dot(g.xyz - o, d) > 0.0) {
+    if (frame.surface.patch_m > 0.0 && port == 0u && g.w > 0.5 && dot(g.xyz - o, d) > 0.0) {
         ts = dot(g.xyz - o, d);
         mesh_normal = textureLoad(surface_normal_tex, vec2<i32>(i32(gid.x), i32(gid.y)), 0).xyz;
         // Near the waterline the first surface crossing decides the side: a ray
@@ -789,7 +719,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         job_d[0] = d;
         job_limit[0] = ts;
         job_weight[0] = 1.0;
-        job_steps[0] = frame.image.w;
+        job_steps[0] = frame.image.march_steps;
         jobs = 1u;
         if (ts < INF && intersect_terrain(o, d, ts) >= INF) {
             let p = o + d * ts;
@@ -809,7 +739,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
                 job_d[1] = refl;
                 job_limit[1] = INF;
                 job_weight[1] = r;
-                job_steps[1] = max(frame.image.w / 2u, 4u);
+                job_steps[1] = max(frame.image.march_steps / 2u, 4u);
                 job_offset[1] = ts;
                 jobs = 2u;
             }
@@ -845,7 +775,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         job_d[0] = into;
         job_limit[0] = INF;
         job_weight[0] = (1.0 - r) / (n_w * n_w);
-        job_steps[0] = frame.image.w;
+        job_steps[0] = frame.image.march_steps;
         job_offset[0] = ts;
         jobs = 1u;
     }
@@ -876,9 +806,9 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let z0 = -job_o[0].y;
                 let z1 = -(job_o[0].y + job_d[0].y * seg.length);
                 for (var b = 0u; b < nb; b += 1u) {
-                    if (frame.devices.z != 0u) {
+                    if (frame.image.forward_blur != 0u) {
                         let io_m = iop_at(0.5 * (z0 + z1), b);
-                        form_fwd[b] = frame.zenith2.w * step_optical_depth(particle_integral_at(z0, b), particle_integral_at(z1, b), io_m.y * (1.0 - io_m.w), z0, z1, seg.length);
+                        form_fwd[b] = frame.medium.forward_share * step_optical_depth(particle_integral_at(z0, b), particle_integral_at(z1, b), io_m.y * (1.0 - io_m.w), z0, z1, seg.length);
                     }
                     form_t[b] = seg.transmittance[b];
                     form_b[b] = seg.radiance[b] - seg.transmittance[b] * seg.floor_radiance[b];

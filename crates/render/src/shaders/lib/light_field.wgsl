@@ -14,7 +14,7 @@ const LF_PHI_COUNT: f32 = 17.0;
 fn lf_direction(d: vec3<f32>) -> vec2<f32> {
     let theta = acos(clamp(d.y, -1.0, 1.0));
     let h = -d.xz;
-    let s = frame.sun_dir_water.xz;
+    let s = frame.sun.dir_water.xz;
     let hs = length(h) * length(s);
     var phi = 0.0;
     if (hs > 1e-8) {
@@ -26,9 +26,9 @@ fn lf_direction(d: vec3<f32>) -> vec2<f32> {
 // The normalised in-scattering of the 4 bands of group g at depth z (linear in
 // depth, angle and azimuth by the sampler; clamped to the table's depths).
 fn lf_group(uv: vec2<f32>, z: f32, g: u32) -> vec4<f32> {
-    let nz = frame.light_field.y;
-    let t = clamp(z / frame.light_field.x, 0.0, nz - 1.0);
-    let w = (f32(g) * nz + t + 0.5) / (nz * frame.light_field.z);
+    let nz = f32(frame.light_field.depth_count);
+    let t = clamp(z / frame.light_field.depth_step_m, 0.0, nz - 1.0);
+    let w = (f32(g) * nz + t + 0.5) / (nz * f32(frame.light_field.groups));
     return textureSampleLevel(light_field_tex, light_field_sampler, vec3<f32>(uv, w), 0.0);
 }
 
@@ -45,20 +45,20 @@ struct LfIndex {
 }
 
 fn lf_index(z: f32) -> LfIndex {
-    let nz = u32(frame.light_field.y);
-    let x = clamp(z / frame.light_field.x, 0.0, f32(nz - 1u));
+    let nz = frame.light_field.depth_count;
+    let x = clamp(z / frame.light_field.depth_step_m, 0.0, f32(nz - 1u));
     let i0 = min(u32(floor(x)), nz - 2u);
     return LfIndex(i0, x - f32(i0));
 }
 
 // (E_d, E_u, E_o) of the diffuse light, normalised, and the delta-M beam's deficit of band b.
 fn diffuse_irradiance(s: LfIndex, b: u32) -> vec4<f32> {
-    let nb = frame.image.z;
+    let nb = frame.image.band_count;
     return mix(light_field_irradiance[s.i0 * nb + b], light_field_irradiance[(s.i0 + 1u) * nb + b], s.f);
 }
 
 // int_0^z f b' dz': the delta-M beam is e^{-(tau' - this)/mu0}.
 fn lf_deficit(s: LfIndex, b: u32) -> f32 {
-    let nb = frame.image.z;
+    let nb = frame.image.band_count;
     return mix(light_field_irradiance[s.i0 * nb + b].w, light_field_irradiance[(s.i0 + 1u) * nb + b].w, s.f);
 }

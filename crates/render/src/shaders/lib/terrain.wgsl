@@ -1,19 +1,10 @@
 // The sea floor: flat, or base depth + fBM relief + smooth rock mounds, as a
 // signed-distance bound for sphere tracing. Shared by every pass that meets the
-// floor; each entry point fills `terrain` from its uniforms first.
+// floor; each entry point fills `terrain` (the generated `Terrain`) from its uniforms first.
 
-struct TerrainParams {
-    depth_m: f32,
-    relief_m: f32,
-    feature_m: f32,
-    rock_density: f32,
-    rock_radius_m: f32,
-    seed: f32,
-    kind: u32,
-    _pad: u32,
-}
+#include "gen/types.wgsl"
 
-var<private> terrain: TerrainParams;
+var<private> terrain: Terrain;
 
 // A miss.
 const INF: f32 = 1e30;

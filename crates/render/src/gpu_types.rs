@@ -1,0 +1,356 @@
+//! Every constant block that crosses to the GPU, defined once in Rust: each
+//! [`gpu_struct!`] is a `#[repr(C)]`, `Pod` Rust struct *and* the WGSL
+//! declaration of the same struct, generated from it. The shaders get them
+//! (and the shared `const`s) from the prelude `#include "gen/types.wgsl"`
+//! ([`prelude`]); a naga test checks every member's offset of every struct
+//! against Rust's (`tests/render_physics.rs`). No value rides in a spare
+//! component: padding is named `_pad*` and is zero.
+
+use std::fmt::Write;
+
+/// A Rust type's WGSL spelling.
+pub trait WgslType {
+    fn wgsl() -> String;
+}
+
+macro_rules! wgsl_scalar {
+    ($($t:ty => $w:expr),* $(,)?) => { $(impl WgslType for $t { fn wgsl() -> String { $w.into() } })* };
+}
+wgsl_scalar!(f32 => "f32", u32 => "u32", i32 => "i32", [f32; 2] => "vec2<f32>", [f32; 3] => "vec3<f32>", [f32; 4] => "vec4<f32>", [u32; 2] => "vec2<u32>", [u32; 4] => "vec4<u32>");
+
+impl<const N: usize> WgslType for [[f32; 4]; N] {
+    fn wgsl() -> String {
+        format!("array<vec4<f32>, {N}>")
+    }
+}
+
+/// A struct shared with the shaders: its WGSL declaration and its members' byte offsets.
+pub trait GpuStruct: bytemuck::Pod {
+    const NAME: &'static str;
+    fn wgsl_declaration() -> String;
+    /// (member, byte offset in the Rust struct).
+    fn members() -> Vec<(&'static str, usize)>;
+}
+
+/// Declares a GPU struct once for Rust and WGSL (see the module doc).
+#[macro_export]
+macro_rules! gpu_struct {
+    ($(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $field:ident : $ty:ty),* $(,)? }) => {
+        $(#[$m])*
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name { $($(#[$fm])* pub $field: $ty),* }
+        impl $crate::gpu_types::GpuStruct for $name {
+            const NAME: &'static str = stringify!($name);
+            fn wgsl_declaration() -> String {
+                let mut s = format!("struct {} {{\n", stringify!($name));
+                $( s += &format!("    {}: {},\n", stringify!($field), <$ty as $crate::gpu_types::WgslType>::wgsl()); )*
+                s += "}\n";
+                s
+            }
+            fn members() -> Vec<(&'static str, usize)> {
+                vec![$((stringify!($field), std::mem::offset_of!($name, $field))),*]
+            }
+        }
+        impl $crate::gpu_types::WgslType for $name {
+            fn wgsl() -> String { stringify!($name).into() }
+        }
+    };
+}
+
+/// Most spectral bands the shaders carry.
+pub const MAX_BANDS: usize = 32;
+
+gpu_struct! {
+    /// The camera (world space).
+    pub struct View {
+        /// The pinhole [m].
+        pub position_m: [f32; 3],
+        /// tan(vfov / 2).
+        pub tan_half_vfov: f32,
+        pub forward: [f32; 3],
+        /// The longest ray the surface search follows [m].
+        pub max_ray_m: f32,
+        pub right: [f32; 3],
+        pub _pad0: f32,
+        pub up: [f32; 3],
+        pub _pad1: f32,
+    }
+}
+
+gpu_struct! {
+    /// The image and what it draws.
+    pub struct Image {
+        pub width: u32,
+        pub height: u32,
+        pub band_count: u32,
+        pub march_steps: u32,
+        /// Artificial lights in the `lights` buffer.
+        pub light_count: u32,
+        /// The forward-scatter blur is on (1): the water pass writes τ_f into the image formation.
+        pub forward_blur: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+    }
+}
+
+gpu_struct! {
+    /// The sun (above water) and its refraction.
+    pub struct Sun {
+        /// Unit vector toward the sun.
+        pub dir: [f32; 3],
+        /// Cosine of the sun's angular radius.
+        pub cos_radius: f32,
+        /// Propagation direction of the refracted sun in water (pointing down).
+        pub dir_water: [f32; 3],
+        /// cos θ_w of the refracted sun.
+        pub cos_water: f32,
+    }
+}
+
+gpu_struct! {
+    /// The sky: Preetham's Perez coefficients A–E for Y, x, y ([A, B, C, D], [E, 0, 0, 0]), or a uniform sky.
+    pub struct Sky {
+        pub perez_y: [[f32; 4]; 2],
+        pub perez_x: [[f32; 4]; 2],
+        pub perez_yc: [[f32; 4]; 2],
+        /// Zenith luminance Y [cd/m²] and chromaticity x, y.
+        pub zenith: [f32; 3],
+        /// F(0, θ_s) for Y, x, y (Perez at the zenith).
+        pub f0_y: f32,
+        pub f0_x: f32,
+        pub f0_yc: f32,
+        /// 1: the uniform sky (or none), 0: Preetham.
+        pub uniform: u32,
+        /// The uniform sky's radiance scale [W/(m²·sr·nm)].
+        pub uniform_radiance: f32,
+    }
+}
+
+gpu_struct! {
+    /// The water column: the optics tables' sampling and the view's forward cut.
+    pub struct Medium {
+        pub depth_step_m: f32,
+        pub max_depth_m: f32,
+        pub depth_count: u32,
+        pub phase_count: u32,
+        /// Index of refraction of the water.
+        pub ior: f32,
+        /// F: the particle phase function's share within `render.forward_scatter_deg` (the view's attenuation is c − F b_p).
+        pub forward_share: f32,
+        pub _pad0: f32,
+        pub _pad1: f32,
+    }
+}
+
+gpu_struct! {
+    /// The sea surface's textures.
+    pub struct Surface {
+        /// Period of the ocean patch [m] (0: a flat surface).
+        pub patch_m: f32,
+        /// Texels per side of the surface textures.
+        pub resolution: u32,
+        pub _pad0: f32,
+        pub _pad1: f32,
+    }
+}
+
+gpu_struct! {
+    /// The sea floor (`lib/terrain.wgsl`): flat, or base depth + fBM relief + rock mounds.
+    pub struct Terrain {
+        pub depth_m: f32,
+        pub relief_m: f32,
+        pub feature_m: f32,
+        pub rock_density: f32,
+        pub rock_radius_m: f32,
+        /// The terrain's seed (as f32: the hash mixes it in float).
+        pub seed: f32,
+        /// 0 flat, 1 SDF reef.
+        pub kind: u32,
+        pub _pad0: u32,
+    }
+}
+
+gpu_struct! {
+    /// The caustics maps: the floor map and the volume's slices.
+    pub struct Caustics {
+        /// Floor map origin x, z [m].
+        pub map_origin_xz: [f32; 2],
+        /// The map's period [m].
+        pub period_m: f32,
+        /// The floor map is on (1).
+        pub enabled: u32,
+        /// Photon-grid origin x, z [m] of the volume slices.
+        pub volume_origin_xz: [f32; 2],
+        pub slice_spacing_m: f32,
+        /// Volume slices (0: off).
+        pub slices: u32,
+    }
+}
+
+gpu_struct! {
+    /// The view march of this frame.
+    pub struct March {
+        /// Offset of the march in [0, 1).
+        pub jitter: f32,
+        /// Per-pixel scramble of the offset (0 or 1).
+        pub scramble: f32,
+        /// Shaft fade for steps longer than the slice spacing (1 without temporal accumulation, else 0).
+        pub shaft_fade: f32,
+        /// The distance beyond which every band is opaque (the view's optical depth exceeds `OPAQUE_TAU`) [m].
+        pub opaque_distance_m: f32,
+    }
+}
+
+gpu_struct! {
+    /// The camera housing's port.
+    pub struct Housing {
+        /// 0 none, 1 flat, 2 dome.
+        pub port: u32,
+        /// Flat: pinhole-to-glass distance [m]; dome: its inner radius [m].
+        pub distance_m: f32,
+        pub glass_thickness_m: f32,
+        pub glass_ior: f32,
+        /// The dome's centre (world) [m].
+        pub dome_centre_m: [f32; 3],
+        pub _pad0: f32,
+    }
+}
+
+gpu_struct! {
+    /// The light-field table (`light_field.rs`).
+    pub struct LightField {
+        pub depth_step_m: f32,
+        pub depth_count: u32,
+        /// Band groups (4 bands per texel).
+        pub groups: u32,
+        pub _pad0: u32,
+    }
+}
+
+gpu_struct! {
+    /// The water pass's frame uniforms.
+    pub struct FrameParams {
+        pub view: View,
+        pub image: Image,
+        pub sun: Sun,
+        pub sky: Sky,
+        pub medium: Medium,
+        pub surface: Surface,
+        pub terrain: Terrain,
+        pub caustics: Caustics,
+        pub march: March,
+        pub housing: Housing,
+        pub light_field: LightField,
+    }
+}
+
+gpu_struct! {
+    /// One artificial light (a storage buffer of at least one entry).
+    pub struct LightGpu {
+        /// World position [m].
+        pub position_m: [f32; 3],
+        /// Cosine of the outer cone half-angle (−1 for a point light).
+        pub cos_outer: f32,
+        /// World unit aim.
+        pub axis: [f32; 3],
+        /// Cosine of the inner cone half-angle.
+        pub cos_inner: f32,
+        /// Axial radiant intensity per band [W/(sr·nm)] (4 bands per vec4).
+        pub intensity: [[f32; 4]; MAX_BANDS / 4],
+    }
+}
+
+gpu_struct! {
+    /// Per-band constants (a storage buffer indexed by band).
+    pub struct BandConst {
+        /// Beam-normal sun irradiance above the surface [W/(m²·nm)].
+        pub sun_beam: f32,
+        /// Sun radiance inside its disk [W/(m²·sr·nm)].
+        pub sun_radiance: f32,
+        /// Downwelling irradiance just below a flat surface from the sun and from the sky [W/(m²·nm)].
+        pub ed_sun_below: f32,
+        pub ed_sky_below: f32,
+        /// The floor's albedo.
+        pub albedo: f32,
+        /// The sensor's band weights [nm].
+        pub xyz_x: f32,
+        pub xyz_y: f32,
+        pub xyz_z: f32,
+        /// Band-averaged CIE daylight basis S0, S1, S2; for the uniform sky S0 is its shape.
+        pub basis0: f32,
+        pub basis1: f32,
+        pub basis2: f32,
+        /// The CIE ȳ weight [nm] (the sky's luminance; xyz_* are the sensor's weights).
+        pub cie_y: f32,
+    }
+}
+
+/// The structs in the prelude, in declaration order, with their members' offsets (for the naga test).
+pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    fn one<T: GpuStruct>() -> (&'static str, usize, Vec<(&'static str, usize)>) {
+        (T::NAME, std::mem::size_of::<T>(), T::members())
+    }
+    vec![
+        one::<View>(),
+        one::<Image>(),
+        one::<Sun>(),
+        one::<Sky>(),
+        one::<Medium>(),
+        one::<Surface>(),
+        one::<Terrain>(),
+        one::<Caustics>(),
+        one::<March>(),
+        one::<Housing>(),
+        one::<LightField>(),
+        one::<FrameParams>(),
+        one::<LightGpu>(),
+        one::<BandConst>(),
+        one::<crate::passes::caustics::PhotonParams>(),
+    ]
+}
+
+/// The generated WGSL prelude: shared constants and every struct of [`layouts`].
+pub fn prelude() -> &'static str {
+    static PRELUDE: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    PRELUDE.get_or_init(|| {
+        let mut s = String::from("// Generated from crates/render/src/gpu_types.rs: edit the Rust definitions, not this text.\n");
+        let _ = writeln!(s, "const MAX_BANDS: u32 = {MAX_BANDS}u;");
+        let _ = writeln!(s, "// The camera's near plane [m] (undersea_world::NEAR_M).\nconst NEAR_M: f32 = {:?};", undersea_world::NEAR_M as f32);
+        let _ = writeln!(s, "// A rock's albedo relative to the floor's (undersea_world::ROCK_ALBEDO_FACTOR).\nconst ROCK_ALBEDO_FACTOR: f32 = {:?};", undersea_world::ROCK_ALBEDO_FACTOR as f32);
+        for decl in [
+            View::wgsl_declaration(),
+            Image::wgsl_declaration(),
+            Sun::wgsl_declaration(),
+            Sky::wgsl_declaration(),
+            Medium::wgsl_declaration(),
+            Surface::wgsl_declaration(),
+            Terrain::wgsl_declaration(),
+            Caustics::wgsl_declaration(),
+            March::wgsl_declaration(),
+            Housing::wgsl_declaration(),
+            LightField::wgsl_declaration(),
+            FrameParams::wgsl_declaration(),
+            LightGpu::wgsl_declaration(),
+            BandConst::wgsl_declaration(),
+            crate::passes::caustics::PhotonParams::wgsl_declaration(),
+        ] {
+            s += &decl;
+        }
+        s
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_struct_is_a_16_byte_multiple_without_hidden_padding() {
+        for (name, size, members) in layouts() {
+            assert_eq!(size % 16, 0, "{name}: {size} bytes");
+            assert!(members.windows(2).all(|w| w[0].1 < w[1].1), "{name}: members out of order");
+        }
+        assert!(prelude().contains("struct FrameParams {\n    view: View,"));
+    }
+}
