@@ -205,11 +205,11 @@ impl World<'_> {
         sum
     }
 
-    /// The floor at `p`: its normal and band albedo (rocks 0.45× the albedo, as in the renderer).
+    /// The floor at `p`: its normal and band albedo (rocks `ROCK_ALBEDO_FACTOR`× the albedo, as in the renderer).
     fn floor_at(&self, band: usize, p: [f64; 3]) -> ([f64; 3], f64) {
         let n = if self.floor.sdf { self.floor.normal(p) } else { [0.0, 1.0, 0.0] };
         let rock = self.floor.surface(p[0], p[2]).1;
-        (n, self.albedo[band] * (1.0 + (0.45 - 1.0) * rock))
+        (n, self.albedo[band] * (1.0 + (undersea_world::ROCK_ALBEDO_FACTOR - 1.0) * rock))
     }
 
     /// The aureole connection from an underwater vertex `p` whose own direction

@@ -229,7 +229,7 @@ impl FrameResources {
         let cam = &scene.camera;
         let basis = undersea_world::camera_basis(cam.yaw_deg, cam.pitch_deg);
         let (w, h) = (scene.render.width, scene.render.height);
-        let m = clip_from_world(cam.position_m, basis, cam.vfov_deg.to_radians(), w as f64 / h as f64, 0.05, 5000.0);
+        let m = clip_from_world(cam.position_m, basis, cam.vfov_deg.to_radians(), w as f64 / h as f64, undersea_world::NEAR_M, 5000.0);
         self.mesh.prepare(ctx, m, [cam.position_m[0], cam.position_m[2]], self.patch_m);
         self.clip = m;
         self.beam_view = BeamView { camera_m: cam.position_m, pixel_angle_rad: pixel_angle_rad(scene) };

@@ -19,7 +19,6 @@ pub mod terrain;
 pub mod tonemap;
 
 use undersea_optics::colour::SpectralBands;
-use undersea_optics::fresnel;
 use undersea_optics::gpu_tables::{OpticsTables, TableConfig};
 use undersea_optics::model::Case1Water;
 use undersea_optics::phase::ParticlePhase;
@@ -71,10 +70,6 @@ pub struct World {
     pub cie_weights: Vec<[f64; 3]>,
     /// The particle phase function's share within `render.forward_scatter_deg` (F: the view's attenuation is c − F b_p).
     pub forward_share: f64,
-    /// The particle phase function's backscatter share P(Θ > 90°).
-    pub particle_backscatter: f64,
-    /// The flat surface's diffuse reflectance from below (`fresnel::diffuse_reflectance`).
-    pub surface_diffuse_reflectance: f64,
     /// The distance beyond which every band is opaque (the view's optical depth
     /// exceeds [`OPAQUE_TAU`] in the clearest band at its clearest depth) [m].
     pub opaque_distance_m: f64,
@@ -100,7 +95,6 @@ impl World {
         let (sensor_weights, xyz_to_raw) = scene.camera.sensor.response.band_weights(&bands);
         let cie_weights = bands.xyz_weights();
         let forward_share = particle.cdf_angle(scene.render.forward_scatter_deg.to_radians());
-        let particle_backscatter = 1.0 - particle.cdf_angle(std::f64::consts::FRAC_PI_2);
         let c_min = tables
             .iops
             .iter()
@@ -123,8 +117,6 @@ impl World {
             xyz_to_raw,
             cie_weights,
             forward_share,
-            particle_backscatter,
-            surface_diffuse_reflectance: fresnel::diffuse_reflectance(scene.water.ior, 1.0),
             opaque_distance_m,
         })
     }
