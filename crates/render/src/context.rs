@@ -1,5 +1,6 @@
 //! The device and queue, created headless.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 /// Why the GPU path could not run.
@@ -25,6 +26,51 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Whether timestamp queries (also inside passes) are enabled.
     pub timestamps: bool,
+    /// GPU objects created through this context so far ([`Self::created`]).
+    counts: Counts,
+}
+
+#[derive(Debug, Default)]
+struct Counts {
+    buffers: AtomicU64,
+    textures: AtomicU64,
+    views: AtomicU64,
+    bind_groups: AtomicU64,
+    samplers: AtomicU64,
+    query_sets: AtomicU64,
+    pipelines: AtomicU64,
+}
+
+/// How many GPU objects of each kind a context has created (all of the
+/// renderer's creations go through [`GpuContext`]'s `create_*` methods).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Created {
+    pub buffers: u64,
+    pub textures: u64,
+    pub views: u64,
+    pub bind_groups: u64,
+    pub samplers: u64,
+    pub query_sets: u64,
+    pub pipelines: u64,
+}
+
+impl Created {
+    /// Objects of every kind created between `earlier` and `self`.
+    pub fn since(&self, earlier: &Created) -> Created {
+        Created {
+            buffers: self.buffers - earlier.buffers,
+            textures: self.textures - earlier.textures,
+            views: self.views - earlier.views,
+            bind_groups: self.bind_groups - earlier.bind_groups,
+            samplers: self.samplers - earlier.samplers,
+            query_sets: self.query_sets - earlier.query_sets,
+            pipelines: self.pipelines - earlier.pipelines,
+        }
+    }
+
+    pub fn total(&self) -> u64 {
+        self.buffers + self.textures + self.views + self.bind_groups + self.samplers + self.query_sets + self.pipelines
+    }
 }
 
 impl GpuContext {
@@ -60,7 +106,7 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| GpuError::NoDevice { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(Arc::new(Self { timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY), adapter, device, queue, info }))
+        Ok(Arc::new(Self { timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY), adapter, device, queue, info, counts: Counts::default() }))
     }
 
     /// Runs `f` inside a validation error scope; a validation error becomes [`GpuError::Validation`].
@@ -76,6 +122,53 @@ impl GpuContext {
     /// Waits for all submitted work.
     pub fn wait(&self) -> Result<(), GpuError> {
         self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(|e| GpuError::Readback(e.to_string()))
+    }
+
+    /// The GPU objects created so far.
+    pub fn created(&self) -> Created {
+        let c = &self.counts;
+        let r = |a: &AtomicU64| a.load(Ordering::Relaxed);
+        Created { buffers: r(&c.buffers), textures: r(&c.textures), views: r(&c.views), bind_groups: r(&c.bind_groups), samplers: r(&c.samplers), query_sets: r(&c.query_sets), pipelines: r(&c.pipelines) }
+    }
+
+    pub fn create_buffer(&self, desc: &wgpu::BufferDescriptor<'_>) -> wgpu::Buffer {
+        self.counts.buffers.fetch_add(1, Ordering::Relaxed);
+        self.device.create_buffer(desc)
+    }
+
+    pub fn create_texture(&self, desc: &wgpu::TextureDescriptor<'_>) -> wgpu::Texture {
+        self.counts.textures.fetch_add(1, Ordering::Relaxed);
+        self.device.create_texture(desc)
+    }
+
+    pub fn create_view(&self, texture: &wgpu::Texture, desc: &wgpu::TextureViewDescriptor<'_>) -> wgpu::TextureView {
+        self.counts.views.fetch_add(1, Ordering::Relaxed);
+        texture.create_view(desc)
+    }
+
+    pub fn create_bind_group(&self, desc: &wgpu::BindGroupDescriptor<'_>) -> wgpu::BindGroup {
+        self.counts.bind_groups.fetch_add(1, Ordering::Relaxed);
+        self.device.create_bind_group(desc)
+    }
+
+    pub fn create_sampler(&self, desc: &wgpu::SamplerDescriptor<'_>) -> wgpu::Sampler {
+        self.counts.samplers.fetch_add(1, Ordering::Relaxed);
+        self.device.create_sampler(desc)
+    }
+
+    pub fn create_query_set(&self, desc: &wgpu::QuerySetDescriptor<'_>) -> wgpu::QuerySet {
+        self.counts.query_sets.fetch_add(1, Ordering::Relaxed);
+        self.device.create_query_set(desc)
+    }
+
+    pub fn create_compute_pipeline(&self, desc: &wgpu::ComputePipelineDescriptor<'_>) -> wgpu::ComputePipeline {
+        self.counts.pipelines.fetch_add(1, Ordering::Relaxed);
+        self.device.create_compute_pipeline(desc)
+    }
+
+    pub fn create_render_pipeline(&self, desc: &wgpu::RenderPipelineDescriptor<'_>) -> wgpu::RenderPipeline {
+        self.counts.pipelines.fetch_add(1, Ordering::Relaxed);
+        self.device.create_render_pipeline(desc)
     }
 
     /// A short description: adapter name, backend and device type.

@@ -19,7 +19,7 @@ pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, G
 /// Reads a 2-D `Rgba32Float` texture as rows of texels.
 /// The bytes of a GPU-only (`COPY_SRC`) buffer, through a staging copy.
 pub fn read_device_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
-    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback staging"), size: buffer.size(), usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+    let staging = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("readback staging"), size: buffer.size(), usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
     let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback copy") });
     enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, buffer.size());
     ctx.queue.submit([enc.finish()]);
@@ -89,7 +89,7 @@ fn read_texel_rows(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer:
     let unpadded = w as u64 * texel_bytes;
     let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
     let padded = unpadded.div_ceil(align) * align;
-    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor { label: Some("texture readback"), size: padded * h as u64, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
+    let buffer = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("texture readback"), size: padded * h as u64, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo { texture, mip_level: level, origin: wgpu::Origin3d { x: 0, y: 0, z: layer }, aspect: wgpu::TextureAspect::All },

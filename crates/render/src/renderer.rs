@@ -42,7 +42,7 @@ pub struct Renderer {
 }
 
 fn buffer_with(ctx: &GpuContext, label: &str, bytes: &[u8]) -> wgpu::Buffer {
-    let b = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+    let b = ctx.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size: bytes.len().max(16) as u64,
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
@@ -92,8 +92,7 @@ impl Renderer {
         let ctx = &*self.ctx;
         let res = FrameResources::new(ctx, scene)?;
         let water = WaterPass::new(ctx, 8, 8)?;
-        let (map, volume) = res.caustics_views();
-        let out = water.probe(ctx, &res.frame, &res.inputs(&map, &volume), probes)?;
+        let out = water.probe(ctx, &res.frame, &res.inputs(), probes)?;
         Ok((out, res.frame))
     }
 }
@@ -101,7 +100,7 @@ impl Renderer {
 /// The light-field table on the GPU: the in-scattering texture's view, its linear sampler, the irradiance buffer.
 fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTable) -> (wgpu::TextureView, wgpu::Sampler, wgpu::Buffer) {
     let [ex, ey, ez] = table.extent();
-    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+    let texture = ctx.create_texture(&wgpu::TextureDescriptor {
         label: Some("light field"),
         size: wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
         mip_level_count: 1,
@@ -117,7 +116,7 @@ fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTa
         wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(ex * 8), rows_per_image: Some(ey) },
         wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
     );
-    let sampler = ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+    let sampler = ctx.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("light field"),
         address_mode_u: wgpu::AddressMode::ClampToEdge,
         address_mode_v: wgpu::AddressMode::ClampToEdge,
@@ -127,15 +126,15 @@ fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTa
         ..Default::default()
     });
     let irradiance = buffer_with(ctx, "light field irradiance", bytemuck::cast_slice(&table.irradiance));
-    (texture.create_view(&Default::default()), sampler, irradiance)
+    (ctx.create_view(&texture, &Default::default()), sampler, irradiance)
 }
 
 /// What a scene uploads once: the frame constants, optics tables and passes.
 pub struct FrameResources {
     pub frame: Frame,
-    pub ocean_pass: OceanFftPass,
-    pub mesh: SurfaceMeshPass,
-    pub caustics: Option<CausticsPass>,
+    pub ocean_pass: Arc<OceanFftPass>,
+    pub mesh: Arc<SurfaceMeshPass>,
+    pub caustics: Option<Arc<CausticsPass>>,
     patch_m: f64,
     /// This frame's camera (clip from world).
     clip: [[f32; 4]; 4],
@@ -150,13 +149,29 @@ pub struct FrameResources {
     gpos: wgpu::TextureView,
     gnrm: wgpu::TextureView,
     /// A 1×1 map read by the water pass when caustics are off (its factor is not applied).
-    no_caustics: wgpu::Texture,
+    /// Views of the caustics map and of its volume slices (2-D array); of `no_caustics` when off.
+    caustics_views: [wgpu::TextureView; 2],
     beam_view: BeamView,
     /// The light field (`light_field.rs`): the in-scattering texture, its sampler and the irradiances.
     pub light_field: std::sync::Arc<crate::light_field::LightFieldTable>,
     light_field_view: wgpu::TextureView,
     light_field_sampler: wgpu::Sampler,
     light_field_irradiance: wgpu::Buffer,
+    /// What the ocean pass, the mesh and the caustics pass were built for (reused while unchanged).
+    ocean_key: OceanSettings,
+    mesh_key: (u32, u32, u32),
+    /// The items of the last build: made or taken over, and their time.
+    pub rebuilt: Vec<RebuiltItem>,
+}
+
+/// One item of a scene's GPU resources in a (re)build.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RebuiltItem {
+    pub item: &'static str,
+    /// Wall time [ms] (≈ 0 when reused).
+    pub ms: f64,
+    /// Taken over from the previous scene (its inputs did not change).
+    pub reused: bool,
 }
 
 impl FrameResources {
@@ -166,9 +181,25 @@ impl FrameResources {
 
     /// [`Self::new`] with the light-field table chosen by `light_field` from the new frame.
     pub fn with_light_field(ctx: &GpuContext, scene: &Scene, light_field: impl FnOnce(&Frame) -> Result<std::sync::Arc<crate::light_field::LightFieldTable>, GpuError>) -> Result<Self, GpuError> {
+        Self::build(ctx, scene, light_field, None)
+    }
+
+    /// The resources of `scene`, taking over from `previous` every item whose
+    /// own inputs did not change (the ocean spectrum and its FFT pass, the
+    /// surface mesh, the caustics pass); [`Self::rebuilt`] says what was made and how long it took.
+    pub fn build(ctx: &GpuContext, scene: &Scene, light_field: impl FnOnce(&Frame) -> Result<std::sync::Arc<crate::light_field::LightFieldTable>, GpuError>, previous: Option<&Self>) -> Result<Self, GpuError> {
+        let mut rebuilt = Vec::new();
+        let mut clock = std::time::Instant::now();
+        let mut lap = |item: &'static str, reused: bool| {
+            let now = std::time::Instant::now();
+            rebuilt.push(RebuiltItem { item, ms: (now - clock).as_secs_f64() * 1e3, reused });
+            clock = now;
+        };
         let limits = ctx.device.limits();
         let mut frame = Frame::new(scene, limits.max_texture_dimension_2d)?;
+        lap("world and optics tables", false);
         let light_field = light_field(&frame)?;
+        lap("light field", false);
         frame.params.light_field = crate::gpu_types::LightField { depth_step_m: light_field.depth_step_m as f32, depth_count: light_field.depth_count as u32, groups: light_field.groups as u32, _pad0: 0 };
         let (w, h) = (scene.render.width, scene.render.height);
         let bytes = w as u64 * h as u64 * 16;
@@ -177,25 +208,68 @@ impl FrameResources {
         }
         let surface: &OceanSettings = &scene.water.surface;
         let invalid = |e: undersea_validate::ValidationError| GpuError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() };
-        let ocean = if surface.wind_mps > 0.0 { surface.ocean().map_err(invalid)? } else { OceanSettings { resolution: 16, cascades: 1, ..surface.clone() }.ocean().map_err(invalid)? };
-        let patch = &ocean.patches[0];
-        let mut ocean_pass = OceanFftPass::new(ctx, patch.n)?;
-        ocean_pass.upload_spectrum(ctx, patch)?;
+        let ocean_settings = if surface.wind_mps > 0.0 { surface.clone() } else { OceanSettings { resolution: 16, cascades: 1, ..surface.clone() } };
+        // The spectrum is synthesised on the CPU only when the ocean settings changed.
+        let kept_ocean = previous.filter(|p| p.ocean_key == ocean_settings).map(|p| (p.ocean_pass.clone(), p.disp_view.clone(), p.normal_view.clone(), p.patch_m));
+        ocean_settings.validate().map_err(invalid)?;
+        let ocean = if kept_ocean.is_none() { Some(ocean_settings.ocean().map_err(invalid)?) } else { None };
+        let (n, patch_m) = match (&ocean, &kept_ocean) {
+            (Some(o), _) => (o.patches[0].n, o.patches[0].patch_m),
+            (None, Some(k)) => (k.0.n, k.3),
+            (None, None) => unreachable!(),
+        };
+        let (w, h) = (scene.render.width, scene.render.height);
+        let ocean_key = ocean_settings;
+        let mesh_key = (n as u32, w, h);
+        let caustics_key = frame.caustics.as_ref().map(|c| c.shape());
+        let old_ocean = kept_ocean.map(|(pass, d, n, _)| (pass, d, n));
+        let (mut old_mesh, mut old_caustics) = (None, None);
+        if let Some(p) = previous {
+            if p.mesh_key == mesh_key {
+                old_mesh = Some((p.mesh.clone(), p.gpos.clone(), p.gnrm.clone()));
+            }
+            if p.caustics.as_ref().map(|c| c.shape) == caustics_key && caustics_key.is_some() {
+                old_caustics = p.caustics.clone();
+            }
+        }
+        let reused = old_ocean.is_some();
+        let (ocean_pass, disp_view, normal_view) = match old_ocean {
+            Some(o) => o,
+            None => {
+                let patch = &ocean.as_ref().expect("the spectrum of changed ocean settings").patches[0];
+                let mut ocean_pass = OceanFftPass::new(ctx, patch.n)?;
+                ocean_pass.upload_spectrum(ctx, patch)?;
+                let disp_view = ctx.create_view(&ocean_pass.textures.displacement, &Default::default());
+                let normal_view = ctx.create_view(&ocean_pass.textures.normal, &Default::default());
+                (Arc::new(ocean_pass), disp_view, normal_view)
+            }
+        };
+        lap("ocean spectrum and FFT", reused);
         let iops = buffer_with(ctx, "optics iops", bytemuck::cast_slice(&frame.world.tables.iops));
         let integrals = buffer_with(ctx, "optics integrals", bytemuck::cast_slice(&frame.world.tables.integrals));
         let phase = buffer_with(ctx, "optics phase", bytemuck::cast_slice(&frame.world.tables.phase));
         let band_consts = buffer_with(ctx, "band constants", bytemuck::cast_slice(&frame.band_consts));
         let lights = buffer_with(ctx, "lights", bytemuck::cast_slice(&frame.lights));
-        let disp_view = ocean_pass.textures.displacement.create_view(&Default::default());
-        let normal_view = ocean_pass.textures.normal.create_view(&Default::default());
-        let mesh = SurfaceMeshPass::new(ctx, patch.n as u32, w, h)?;
-        let gpos = mesh.position.create_view(&Default::default());
-        let gnrm = mesh.normal.create_view(&Default::default());
-        let caustics = match &frame.caustics {
-            Some(setup) => Some(CausticsPass::new(ctx, setup)?),
-            None => None,
+        lap("optics and light buffers", false);
+        let reused = old_mesh.is_some();
+        let (mesh, gpos, gnrm) = match old_mesh {
+            Some(m) => m,
+            None => {
+                let mesh = SurfaceMeshPass::new(ctx, n as u32, w, h)?;
+                let gpos = ctx.create_view(&mesh.position, &Default::default());
+                let gnrm = ctx.create_view(&mesh.normal, &Default::default());
+                (Arc::new(mesh), gpos, gnrm)
+            }
         };
-        let no_caustics = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        lap("surface mesh", reused);
+        let reused = old_caustics.is_some();
+        let caustics = match (&frame.caustics, old_caustics) {
+            (Some(_), Some(c)) => Some(c),
+            (Some(setup), None) => Some(Arc::new(CausticsPass::new(ctx, setup)?)),
+            (None, _) => None,
+        };
+        lap("caustics", reused);
+        let no_caustics = ctx.create_texture(&wgpu::TextureDescriptor {
             label: Some("no caustics"),
             size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
             mip_level_count: 1,
@@ -205,9 +279,15 @@ impl FrameResources {
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
+        let (map, volume) = match &caustics {
+            Some(c) => (&c.map, &c.volume),
+            None => (&no_caustics, &no_caustics),
+        };
+        let caustics_views = [ctx.create_view(map, &Default::default()), ctx.create_view(volume, &wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() })];
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
         let (light_field_view, light_field_sampler, light_field_irradiance) = upload_light_field(ctx, &light_field);
-        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m: patch.patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, no_caustics, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance };
+        lap("light-field upload", false);
+        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
         res.set_view(ctx, scene);
         Ok(res)
     }
@@ -239,17 +319,9 @@ impl FrameResources {
     }
 
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
-    fn inputs<'a>(&'a self, map: &'a wgpu::TextureView, volume: &'a wgpu::TextureView) -> WaterInputs<'a> {
+    fn inputs(&self) -> WaterInputs<'_> {
+        let (map, volume) = (&self.caustics_views[0], &self.caustics_views[1]);
         WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance }
-    }
-
-    /// Views of the current caustics maps (the 1×1 placeholder when off).
-    fn caustics_views(&self) -> (wgpu::TextureView, wgpu::TextureView) {
-        let (map, volume) = match &self.caustics {
-            Some(c) => (&c.map, &c.volume),
-            None => (&self.no_caustics, &self.no_caustics),
-        };
-        (map.create_view(&Default::default()), volume.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() }))
     }
 }
 
@@ -273,11 +345,20 @@ pub struct RenderSession {
     /// drawing with the previous table until it is ready (the viewer); off: solve before the frame.
     background_solves: bool,
     pending: Option<crate::light_field::PendingSolve>,
+    /// The pass timings' queries (made once; read after each frame).
+    timer: GpuTimer,
 }
 
 /// The angle of the central pixel [rad] (2 tan(vfov/2) / height).
 fn pixel_angle_rad(scene: &Scene) -> f64 {
     2.0 * (scene.camera.vfov_deg.to_radians() / 2.0).tan() / scene.render.height as f64
+}
+
+/// The forward-scatter blur's constants for `scene`.
+fn blur_setup(scene: &Scene) -> Result<BlurSetup, GpuError> {
+    let particle = scene.water.optics.particle_phase().map_err(|e| GpuError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
+    let theta2 = crate::passes::forward_blur::forward_mean_square_angle(&particle, scene.render.forward_scatter_deg.to_radians());
+    Ok(BlurSetup { theta2_over_6: theta2 / 6.0, pixel_angle_rad: pixel_angle_rad(scene), max_radius_px: crate::passes::forward_blur::MAX_RADIUS_PX })
 }
 
 /// `scene` without what [`RenderSession::set_scene`] updates in place.
@@ -301,15 +382,9 @@ impl RenderSession {
         let water = WaterPass::new(&ctx, w, h)?;
         let denoise = DenoisePass::new(&ctx, w, h)?;
         let temporal = TemporalPass::new(&ctx, w, h)?;
-        let blur = if scene.render.forward_scatter_blur {
-            let particle = scene.water.optics.particle_phase().map_err(|e| GpuError::Unsupported { field: format!("water.optics.{}", e.field()), message: e.to_string() })?;
-            let theta2 = crate::passes::forward_blur::forward_mean_square_angle(&particle, scene.render.forward_scatter_deg.to_radians());
-            let setup = BlurSetup { theta2_over_6: theta2 / 6.0, pixel_angle_rad: pixel_angle_rad(scene), max_radius_px: crate::passes::forward_blur::MAX_RADIUS_PX };
-            Some((ForwardBlurPass::new(&ctx, w, h)?, setup))
-        } else {
-            None
-        };
-        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, temporal, blur, frames: 0, prev_clip: [[0.0; 4]; 4], background_solves: false, pending: None })
+        let blur = if scene.render.forward_scatter_blur { Some((ForwardBlurPass::new(&ctx, w, h)?, blur_setup(scene)?)) } else { None };
+        let timer = GpuTimer::new(&ctx, 16);
+        Ok(Self { ctx, scene: scene.clone(), res, water, denoise, temporal, blur, frames: 0, prev_clip: [[0.0; 4]; 4], background_solves: false, pending: None, timer })
     }
 
     /// Solve changed light fields in the background (the viewer) instead of before the next frame.
@@ -347,38 +422,62 @@ impl RenderSession {
 
     /// The caustics pass (its maps), when caustics are on.
     pub fn caustics(&self) -> Option<&CausticsPass> {
-        self.res.caustics.as_ref()
+        self.res.caustics.as_deref()
     }
 
-    /// Applies `scene`: camera, time and exposure in place, anything else by rebuilding.
+    /// Applies `scene`: camera, time and exposure in place; anything else
+    /// rebuilds the scene's resources, taking over every item whose own inputs
+    /// did not change ([`Self::last_rebuild`]), and keeps the passes (their
+    /// pipelines and images) while the image size is the same.
     pub fn set_scene(&mut self, scene: &Scene) -> Result<(), GpuError> {
         if structure(scene) != structure(&self.scene) {
-            if !self.background_solves {
-                *self = Self::new(self.ctx.clone(), scene)?;
-                return Ok(());
-            }
-            // The new scene with the cached table, or the current one while its own is solved.
+            let background = self.background_solves;
             let current = self.res.light_field.clone();
             let mut pending = None;
-            let res = FrameResources::with_light_field(&self.ctx, scene, |frame| {
-                let inputs = crate::light_field::LightFieldInputs::new(scene, frame);
-                let key = inputs.key();
-                if current.band_count != frame.world.bands.count() {
-                    // The previous table cannot stand in for other bands: solve now.
-                    return crate::light_field::table_for(scene, frame);
-                }
-                Ok(crate::light_field::cached(&key).unwrap_or_else(|| {
-                    pending = Some(match self.pending.take() {
-                        Some(p) if p.key == key => p,
-                        _ => crate::light_field::PendingSolve::start(inputs),
-                    });
-                    current
-                }))
-            })?;
-            let mut next = Self::with_resources(self.ctx.clone(), scene, res)?;
-            next.background_solves = true;
-            next.pending = pending;
-            *self = next;
+            let res = FrameResources::build(
+                &self.ctx,
+                scene,
+                |frame| {
+                    if !background {
+                        return crate::light_field::table_for(scene, frame);
+                    }
+                    // The new scene with the cached table, or the current one while its own is solved.
+                    let inputs = crate::light_field::LightFieldInputs::new(scene, frame);
+                    let key = inputs.key();
+                    if current.band_count != frame.world.bands.count() {
+                        // The previous table cannot stand in for other bands: solve now.
+                        return crate::light_field::table_for(scene, frame);
+                    }
+                    Ok(crate::light_field::cached(&key).unwrap_or_else(|| {
+                        pending = Some(match self.pending.take() {
+                            Some(p) if p.key == key => p,
+                            _ => crate::light_field::PendingSolve::start(inputs),
+                        });
+                        current
+                    }))
+                },
+                Some(&self.res),
+            )?;
+            let same_size = (scene.render.width, scene.render.height) == (self.scene.render.width, self.scene.render.height);
+            if same_size && scene.render.forward_scatter_blur == self.scene.render.forward_scatter_blur {
+                let start = std::time::Instant::now();
+                self.blur = match self.blur.take() {
+                    Some((pass, _)) => Some((pass, blur_setup(scene)?)),
+                    None => None,
+                };
+                self.res = res;
+                self.res.rebuilt.push(RebuiltItem { item: "passes (pipelines, images)", ms: start.elapsed().as_secs_f64() * 1e3, reused: true });
+                self.scene = scene.clone();
+                self.pending = pending;
+                self.frames = 0;
+            } else {
+                let start = std::time::Instant::now();
+                let mut next = Self::with_resources(self.ctx.clone(), scene, res)?;
+                next.res.rebuilt.push(RebuiltItem { item: "passes (pipelines, images)", ms: start.elapsed().as_secs_f64() * 1e3, reused: false });
+                next.background_solves = background;
+                next.pending = pending;
+                *self = next;
+            }
             return Ok(());
         }
         self.res.set_view(&self.ctx, scene);
@@ -387,6 +486,11 @@ impl RenderSession {
         }
         self.scene = scene.clone();
         Ok(())
+    }
+
+    /// The items of the last scene (re)build: what was made and what was taken over, with their times.
+    pub fn last_rebuild(&self) -> &[RebuiltItem] {
+        &self.res.rebuilt
     }
 
     /// Forgets the history (the next frame starts a new accumulation).
@@ -431,7 +535,7 @@ impl RenderSession {
         let alpha = blend_weight(k, history);
         let fade = if history <= 1 { 1.0 } else { 0.0 };
         (self.res.frame.params.march.jitter, self.res.frame.params.march.scramble, self.res.frame.params.march.shaft_fade) = (march_offset(k) as f32, if k == 0 { 0.0 } else { 1.0 }, fade);
-        let mut timer = GpuTimer::new(&ctx, 16);
+        let timer = &mut self.timer;
         let res = &self.res;
         self.water.prepare(&ctx, &res.frame);
         self.denoise.prepare(&ctx, &self.scene);
@@ -441,17 +545,16 @@ impl RenderSession {
         }
         ctx.checked("frame", || {
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-            res.ocean_pass.encode(&mut enc, Some(&mut timer));
+            res.ocean_pass.encode(&mut enc, Some(&mut *timer));
             if let Some(c) = &res.caustics {
-                c.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut timer));
+                c.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut *timer));
             }
-            res.mesh.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut timer));
-            let (map, volume) = res.caustics_views();
-            self.water.encode(&ctx, &mut enc, &res.inputs(&map, &volume), Some(&mut timer));
-            self.denoise.encode(&ctx, &mut enc, &self.water, Some(&mut timer));
-            self.temporal.encode(&ctx, &mut enc, self.denoise.output(), &self.water.reproject, Some(&mut timer));
+            res.mesh.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut *timer));
+            self.water.encode(&ctx, &mut enc, &res.inputs(), Some(&mut *timer));
+            self.denoise.encode(&ctx, &mut enc, &self.water, Some(&mut *timer));
+            self.temporal.encode(&ctx, &mut enc, self.denoise.output(), &self.water.reproject, Some(&mut *timer));
             if let Some((b, _)) = &self.blur {
-                b.encode(&ctx, &mut enc, self.temporal.output(), &self.water.formation, Some(&mut timer));
+                b.encode(&ctx, &mut enc, self.temporal.output(), &self.water.formation, Some(&mut *timer));
             }
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);

@@ -18,15 +18,15 @@ impl GpuTimer {
             return Self { set: None, resolve: None, read: None, names: Vec::new(), capacity, period_ns: 0.0 };
         }
         let count = 2 * capacity;
-        let set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("pass timings"), ty: wgpu::QueryType::Timestamp, count });
+        let set = ctx.create_query_set(&wgpu::QuerySetDescriptor { label: Some("pass timings"), ty: wgpu::QueryType::Timestamp, count });
         let size = count as u64 * 8;
-        let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        let resolve = ctx.create_buffer(&wgpu::BufferDescriptor {
             label: Some("timestamp resolve"),
             size,
             usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let read = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        let read = ctx.create_buffer(&wgpu::BufferDescriptor {
             label: Some("timestamp read"),
             size,
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,

@@ -25,7 +25,7 @@ fn gpu_tone_mapping_equals_the_cpu_reference() {
             [(y * (0.5 + next())) as f32, y as f32, (y * (0.3 + 1.5 * next())) as f32, 1.0]
         })
         .collect();
-    let tex = undersea_render::passes::layout::upload_rgba32f(&ctx.queue, &ctx.device, "xyz", w, h, &xyz);
+    let tex = undersea_render::passes::layout::upload_rgba32f(&ctx, "xyz", w, h, &xyz);
     let pass = DisplayPass::new(&ctx, w, h).unwrap();
     for ev in [10.0, 12.5, 15.0] {
         pass.prepare(&ctx, ev);

@@ -1,4 +1,5 @@
 //! Render and compute passes, one module each.
+pub mod bind_cache;
 pub mod caustics;
 pub mod caustics_denoise;
 pub mod display;

@@ -294,6 +294,7 @@ impl App {
                 format!("light field: from the cache ({} bands × {} depths)", t.band_count, t.depth_count)
             }
         });
+        let rebuild: Vec<String> = r.full.as_ref().map(|v| v.session.last_rebuild().iter().map(|i| format!("{}: {}", i.item, if i.reused { "kept".to_string() } else { format!("{:.1} ms", i.ms) })).collect()).unwrap_or_default();
         let (profiler, settings_error, status, scene_path, paused) = (&r.profiler, &mut r.settings_error, &mut r.status, &mut r.scene_path, &mut r.paused);
         let mut load: Option<PathBuf> = None;
         let mut save: Option<PathBuf> = None;
@@ -335,6 +336,14 @@ impl App {
                 if let Some(l) = &light_field_status {
                     ui.separator();
                     ui.label(l);
+                }
+                if !rebuild.is_empty() {
+                    ui.separator();
+                    egui::CollapsingHeader::new("last scene change").default_open(false).show(ui, |ui| {
+                        for line in &rebuild {
+                            ui.label(line);
+                        }
+                    });
                 }
             });
             egui::Panel::bottom("status").show(ui, |ui| {
@@ -543,7 +552,7 @@ fn chrono_stamp(t: f64) -> String {
 
 /// A texture like the window's, readable: the screenshot target.
 fn offscreen(ctx: &GpuContext, format: wgpu::TextureFormat, w: u32, h: u32) -> (wgpu::Texture, wgpu::TextureView) {
-    let t = undersea_render::passes::layout::image_2d(&ctx.device, "screenshot", w, h, format, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
+    let t = undersea_render::passes::layout::image_2d(&ctx, "screenshot", w, h, format, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC);
     let v = t.create_view(&Default::default());
     (t, v)
 }

@@ -28,6 +28,9 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::context::{GpuContext, GpuError};
+use std::sync::Arc;
+
+use crate::passes::bind_cache::{Bound, KeyedCache};
 use crate::passes::layout;
 use crate::shader::{compose_for, create_module};
 use crate::timing::GpuTimer;
@@ -117,6 +120,13 @@ pub struct CausticsSetup {
     pub tessellation: u32,
 }
 
+impl CausticsSetup {
+    /// What sizes the pass's buffers and textures (a pass built for one shape serves every setup of that shape).
+    pub fn shape(&self) -> [u32; 6] {
+        [self.photon_grid, self.slices, self.volume_grid, self.tessellation, self.volume_resolution, self.map_resolution]
+    }
+}
+
 /// The camera, for the on-screen size of the beams.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeamView {
@@ -126,6 +136,9 @@ pub struct BeamView {
 }
 
 pub struct CausticsPass {
+    /// The setup shape it was built for ([`CausticsSetup::shape`]).
+    pub shape: [u32; 6],
+    binds: KeyedCache<Arc<CausticsBinds>>,
     setup_grid: u32,
     slices: u32,
     volume_grid: u32,
@@ -165,8 +178,8 @@ pub struct CausticsPass {
     pub volume: wgpu::Texture,
 }
 
-fn texture(d: &wgpu::Device, label: &str, size: u32, layers: u32, mips: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
-    d.create_texture(&wgpu::TextureDescriptor {
+fn texture(ctx: &GpuContext, label: &str, size: u32, layers: u32, mips: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
+    ctx.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: layers },
         mip_level_count: mips,
@@ -179,10 +192,10 @@ fn texture(d: &wgpu::Device, label: &str, size: u32, layers: u32, mips: u32, for
 }
 
 /// A full-viewport raster pipeline writing one channel of `format`, additive or not.
-fn raster_pipeline(d: &wgpu::Device, label: &str, module: &wgpu::ShaderModule, layout: &wgpu::BindGroupLayout, format: wgpu::TextureFormat, additive: bool) -> wgpu::RenderPipeline {
-    let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: &[Some(layout)], immediate_size: 0 });
+fn raster_pipeline(ctx: &GpuContext, label: &str, module: &wgpu::ShaderModule, layout: &wgpu::BindGroupLayout, format: wgpu::TextureFormat, additive: bool) -> wgpu::RenderPipeline {
+    let pl = ctx.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: &[Some(layout)], immediate_size: 0 });
     let add = wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add };
-    d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    ctx.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(label),
         layout: Some(&pl),
         vertex: wgpu::VertexState { module, entry_point: Some("vs"), compilation_options: Default::default(), buffers: &[] },
@@ -211,8 +224,8 @@ fn clear_pass<'e>(enc: &'e mut wgpu::CommandEncoder, label: &str, view: &wgpu::T
     })
 }
 
-fn layer_view(t: &wgpu::Texture, level: u32, layer: u32) -> wgpu::TextureView {
-    t.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2), base_mip_level: level, mip_level_count: Some(1), base_array_layer: layer, array_layer_count: Some(1), ..Default::default() })
+fn layer_view(ctx: &GpuContext, t: &wgpu::Texture, level: u32, layer: u32) -> wgpu::TextureView {
+    ctx.create_view(&t, &wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2), base_mip_level: level, mip_level_count: Some(1), base_array_layer: layer, array_layer_count: Some(1), ..Default::default() })
 }
 
 impl CausticsPass {
@@ -229,22 +242,22 @@ impl CausticsPass {
             let tm = create_module(d, "photons.wgsl", trace_src);
             let trace_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics photons"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::storage(3, c, false), layout::storage(4, c, false)] });
             let tpl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics photons"), bind_group_layouts: &[Some(&trace_layout)], immediate_size: 0 });
-            let compute = |label: &str, module: &wgpu::ShaderModule, entry: &str, pl: &wgpu::PipelineLayout| d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(label), layout: Some(pl), module, entry_point: Some(entry), compilation_options: Default::default(), cache: None });
+            let compute = |label: &str, module: &wgpu::ShaderModule, entry: &str, pl: &wgpu::PipelineLayout| ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(label), layout: Some(pl), module, entry_point: Some(entry), compilation_options: Default::default(), cache: None });
             let trace = compute("caustics photons", &tm, "trace_photons", &tpl);
             let trace_beams = compute("caustics beam photons", &tm, "beam_photons", &tpl);
             let splat_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics splat"), entries: &[layout::uniform(0, v), layout::storage(1, v, true), layout::storage(2, v, true)] });
-            let splat = raster_pipeline(d, "caustics splat", &create_module(d, "splat.wgsl", splat_src), &splat_layout, MAP_FORMAT, true);
+            let splat = raster_pipeline(ctx, "caustics splat", &create_module(d, "splat.wgsl", splat_src), &splat_layout, MAP_FORMAT, true);
             let volume_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics volume"), entries: &[layout::uniform(0, v), layout::storage(1, v, true)] });
             let beams_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics beams"), entries: &[layout::storage(0, c, true), layout::storage(1, c, true), layout::storage(2, c, false), layout::storage(3, c, false), layout::storage(4, c, false)] });
             let bpl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics beams"), bind_group_layouts: &[Some(&beams_layout)], immediate_size: 0 });
             let bm = create_module(d, "beams.wgsl", beams_src);
             let build_beams = compute("caustics beams", &bm, "build_beams", &bpl);
             let finish_beams = compute("caustics beam draws", &bm, "finish_beams", &bpl);
-            let volume_pipeline = raster_pipeline(d, "caustics volume", &create_module(d, "volume.wgsl", volume_src), &volume_layout, MAP_FORMAT, true);
+            let volume_pipeline = raster_pipeline(ctx, "caustics volume", &create_module(d, "volume.wgsl", volume_src), &volume_layout, MAP_FORMAT, true);
             let mip_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics mips"), entries: &[layout::texture(0, wgpu::ShaderStages::FRAGMENT, d2)] });
-            let mip_pipeline = raster_pipeline(d, "caustics mips", &create_module(d, "mips.wgsl", mip_src), &mip_layout, MAP_FORMAT, false);
-            let storage = |label: &str, size: u64| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
-            let ub = |label: &str, size: usize| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: size as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+            let mip_pipeline = raster_pipeline(ctx, "caustics mips", &create_module(d, "mips.wgsl", mip_src), &mip_layout, MAP_FORMAT, false);
+            let storage = |label: &str, size: u64| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+            let ub = |label: &str, size: usize| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: size as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
             let fine = if slices > 0 { vgrid * tess } else { 1 };
             let (vr, layers) = if slices > 0 { (setup.volume_resolution, slices) } else { (1, 1) };
             let res = setup.map_resolution;
@@ -256,8 +269,10 @@ impl CausticsPass {
             // fails, so the result does not depend on the order of the atomics.
             let extra_capacity = if slices > 0 { (base_tris * max_k * max_k).max(4) } else { 1 };
             let nslices = slices.max(1) as u64;
-            let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
+            let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
             Self {
+                shape: setup.shape(),
+                binds: KeyedCache::default(),
                 setup_grid: grid,
                 slices,
                 volume_grid: vgrid,
@@ -288,8 +303,8 @@ impl CausticsPass {
                 max_k,
                 mip_pipeline,
                 mip_layout,
-                map: texture(d, "caustics map", res, 1, mips, MAP_FORMAT, usage),
-                volume: texture(d, "volume caustics", vr, layers, 1, MAP_FORMAT, usage),
+                map: texture(ctx, "caustics map", res, 1, mips, MAP_FORMAT, usage),
+                volume: texture(ctx, "volume caustics", vr, layers, 1, MAP_FORMAT, usage),
             }
         })
     }
@@ -312,8 +327,8 @@ impl CausticsPass {
         }
     }
 
-    fn photon_bind(&self, d: &wgpu::Device, params: &wgpu::Buffer, photons: &wgpu::Buffer, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView) -> wgpu::BindGroup {
-        d.create_bind_group(&wgpu::BindGroupDescriptor {
+    fn photon_bind(&self, ctx: &GpuContext, params: &wgpu::Buffer, photons: &wgpu::Buffer, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView) -> wgpu::BindGroup {
+        ctx.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("caustics photons"),
             layout: &self.trace_layout,
             entries: &[
@@ -326,29 +341,10 @@ impl CausticsPass {
         })
     }
 
-    /// Records steps 1–6 for one frame into [`Self::map`] and [`Self::volume`].
-    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {
-        let d = &ctx.device;
-        let mut timer = timer;
-        let floor_bind = self.photon_bind(d, &self.photon_params, &self.photons, ocean_disp, ocean_normal);
-        let beam_bind = self.photon_bind(d, &self.beam_params, &self.beam_photons, ocean_disp, ocean_normal);
-        {
-            let timestamp_writes = timer.as_deref_mut().and_then(|t| t.compute_scope("caustics_photons"));
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics photons"), timestamp_writes });
-            pass.set_pipeline(&self.trace);
-            pass.set_bind_group(0, &floor_bind, &[]);
-            let groups = (self.setup_grid + 1).div_ceil(8);
-            pass.dispatch_workgroups(groups, groups, 1);
-            if self.slices > 0 {
-                pass.set_pipeline(&self.trace_beams);
-                pass.set_bind_group(0, &beam_bind, &[]);
-                let groups = (self.volume_grid * self.tessellation + 1).div_ceil(8);
-                pass.dispatch_workgroups(groups, groups, 1);
-            }
-        }
-        if self.slices > 0 {
-            enc.clear_buffer(&self.extra_used, 0, None);
-            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+    /// Every bind group and view of [`Self::encode`] (made once per set of ocean textures).
+    fn binds(&self, ctx: &GpuContext, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView) -> Arc<CausticsBinds> {
+        self.binds.get_or(vec![Bound::View(ocean_disp.clone()), Bound::View(ocean_normal.clone())], || {
+            let beams = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("caustics beams"),
                 layout: &self.beams_layout,
                 entries: &[
@@ -359,65 +355,119 @@ impl CausticsPass {
                     wgpu::BindGroupEntry { binding: 4, resource: self.draws.as_entire_binding() },
                 ],
             });
+            let splat = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("caustics splat"),
+                layout: &self.splat_layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: self.splat_params.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: self.photons.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: self.targets.as_entire_binding() },
+                ],
+            });
+            let slices = self
+                .slice_params
+                .iter()
+                .enumerate()
+                .map(|(layer, params)| {
+                    let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("caustics volume"),
+                        layout: &self.volume_layout,
+                        entries: &[wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: self.beam_tris.as_entire_binding() }],
+                    });
+                    (bind, layer_view(ctx, &self.volume, 0, layer as u32))
+                })
+                .collect();
+            let mips = (1..self.map.mip_level_count())
+                .map(|level| {
+                    let src = layer_view(ctx, &self.map, level - 1, 0);
+                    let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("caustics mips"), layout: &self.mip_layout, entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&src) }] });
+                    (bind, layer_view(ctx, &self.map, level, 0))
+                })
+                .collect();
+            Arc::new(CausticsBinds {
+                floor: self.photon_bind(ctx, &self.photon_params, &self.photons, ocean_disp, ocean_normal),
+                beam: self.photon_bind(ctx, &self.beam_params, &self.beam_photons, ocean_disp, ocean_normal),
+                beams,
+                splat,
+                map_view: layer_view(ctx, &self.map, 0, 0),
+                slices,
+                mips,
+            })
+        })
+    }
+
+    /// Records steps 1–6 for one frame into [`Self::map`] and [`Self::volume`].
+    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {
+        let mut timer = timer;
+        let binds = self.binds(ctx, ocean_disp, ocean_normal);
+        {
+            let timestamp_writes = timer.as_deref_mut().and_then(|t| t.compute_scope("caustics_photons"));
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics photons"), timestamp_writes });
+            pass.set_pipeline(&self.trace);
+            pass.set_bind_group(0, &binds.floor, &[]);
+            let groups = (self.setup_grid + 1).div_ceil(8);
+            pass.dispatch_workgroups(groups, groups, 1);
+            if self.slices > 0 {
+                pass.set_pipeline(&self.trace_beams);
+                pass.set_bind_group(0, &binds.beam, &[]);
+                let groups = (self.volume_grid * self.tessellation + 1).div_ceil(8);
+                pass.dispatch_workgroups(groups, groups, 1);
+            }
+        }
+        if self.slices > 0 {
+            enc.clear_buffer(&self.extra_used, 0, None);
             let timestamp_writes = timer.as_deref_mut().and_then(|t| t.compute_scope("caustics_beams"));
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics beams"), timestamp_writes });
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, &binds.beams, &[]);
             pass.set_pipeline(&self.build_beams);
             pass.dispatch_workgroups(self.base_tris.div_ceil(64), self.slices, 1);
             pass.set_pipeline(&self.finish_beams);
             pass.dispatch_workgroups(self.slices.div_ceil(64), 1, 1);
         }
-        let sb = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("caustics splat"),
-            layout: &self.splat_layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.splat_params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: self.photons.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: self.targets.as_entire_binding() },
-            ],
-        });
         {
-            let view = layer_view(&self.map, 0, 0);
             let timestamp_writes = timer.as_deref_mut().and_then(|t| t.render_scope("caustics_splat"));
-            let mut pass = clear_pass(enc, "caustics splat", &view, timestamp_writes);
+            let mut pass = clear_pass(enc, "caustics splat", &binds.map_view, timestamp_writes);
             pass.set_pipeline(&self.splat);
-            pass.set_bind_group(0, &sb, &[]);
+            pass.set_bind_group(0, &binds.splat, &[]);
             pass.draw(0..6 * self.setup_grid * self.setup_grid, 0..4);
         }
         // All volume slices are one timing scope (begin on the first slice's pass, end on the last's).
         let volume_scope = if self.slices > 0 { timer.as_deref_mut().and_then(|t| t.reserve("caustics_volume")).map(|(i, _)| i) } else { None };
         let query_set = timer.as_deref().and_then(|t| t.query_set());
-        for (layer, params) in self.slice_params.iter().enumerate() {
+        for (layer, (bind, view)) in binds.slices.iter().enumerate() {
             let layer = layer as u32;
-            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("caustics volume"),
-                layout: &self.volume_layout,
-                entries: &[wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: self.beam_tris.as_entire_binding() }],
-            });
             let (first, last) = (layer == 0, layer + 1 == self.slices);
             let timestamp_writes = match (query_set, volume_scope) {
                 (Some(qs), Some(i)) if first || last => Some(wgpu::RenderPassTimestampWrites { query_set: qs, beginning_of_pass_write_index: first.then_some(2 * i), end_of_pass_write_index: last.then_some(2 * i + 1) }),
                 _ => None,
             };
-            let view = layer_view(&self.volume, 0, layer);
-            let mut pass = clear_pass(enc, "caustics volume", &view, timestamp_writes);
+            let mut pass = clear_pass(enc, "caustics volume", view, timestamp_writes);
             pass.set_pipeline(&self.volume_pipeline);
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, bind, &[]);
             pass.draw(0..3 * self.base_tris, 0..4);
             pass.draw_indirect(&self.draws, layer as u64 * 16);
         }
         // Prefilter: the mip chain the water pass picks by pixel footprint.
-        let map = &self.map;
-        for level in 1..map.mip_level_count() {
-            let src = layer_view(map, level - 1, 0);
-            let dst = layer_view(map, level, 0);
-            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("caustics mips"), layout: &self.mip_layout, entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&src) }] });
-            let mut pass = clear_pass(enc, "caustics mips", &dst, None);
+        for (bind, dst) in &binds.mips {
+            let mut pass = clear_pass(enc, "caustics mips", dst, None);
             pass.set_pipeline(&self.mip_pipeline);
-            pass.set_bind_group(0, &bg, &[]);
+            pass.set_bind_group(0, bind, &[]);
             pass.draw(0..3, 0..1);
         }
     }
+}
+
+/// The caustics pass's bind groups and views (made once per set of ocean textures).
+struct CausticsBinds {
+    floor: wgpu::BindGroup,
+    beam: wgpu::BindGroup,
+    beams: wgpu::BindGroup,
+    splat: wgpu::BindGroup,
+    map_view: wgpu::TextureView,
+    /// Per volume slice: its bind group and target view.
+    slices: Vec<(wgpu::BindGroup, wgpu::TextureView)>,
+    /// Per mip level above 0: the bind group of the level below and the target view.
+    mips: Vec<(wgpu::BindGroup, wgpu::TextureView)>,
 }
 
 #[cfg(test)]

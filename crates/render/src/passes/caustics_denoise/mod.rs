@@ -10,6 +10,7 @@ use bytemuck::{Pod, Zeroable};
 use undersea_scene::Scene;
 
 use crate::context::{GpuContext, GpuError};
+use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::passes::water::WaterPass;
 use crate::timing::GpuTimer;
@@ -34,6 +35,7 @@ impl DenoiseParams {
 }
 
 pub struct DenoisePass {
+    bind: BindCache,
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
@@ -51,10 +53,10 @@ impl DenoisePass {
                 label: Some("caustics denoise"),
                 entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::texture(3, c, d2), layout::storage_texture_rgba32f(4)],
             });
-            let pipeline = layout::compute_pipeline(d, "caustics denoise", &module, "denoise", &layout);
-            let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("denoise params"), size: std::mem::size_of::<DenoiseParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let output = layout::image_2d(d, "denoised xyz", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
-            Self { pipeline, layout, params, output }
+            let pipeline = layout::compute_pipeline(ctx, "caustics denoise", &module, "denoise", &layout);
+            let params = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("denoise params"), size: std::mem::size_of::<DenoiseParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+            let output = layout::image_2d(ctx, "denoised xyz", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
+            Self { bind: BindCache::default(), pipeline, layout, params, output }
         })
     }
 
@@ -77,7 +79,7 @@ impl DenoisePass {
     /// the GPU side of the test against [`reference`].
     pub fn filter(&self, ctx: &GpuContext, params: &DenoiseParams, inputs: [&[[f32; 4]]; 3]) -> Result<Vec<[f32; 4]>, GpuError> {
         let (w, h) = (self.output.width(), self.output.height());
-        let textures: Vec<wgpu::Texture> = inputs.iter().map(|data| layout::upload_rgba32f(&ctx.queue, &ctx.device, "denoise input", w, h, data)).collect();
+        let textures: Vec<wgpu::Texture> = inputs.iter().map(|data| layout::upload_rgba32f(&ctx, "denoise input", w, h, data)).collect();
         ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
         ctx.checked("caustics denoise", || {
             let mut enc = ctx.device.create_command_encoder(&Default::default());
@@ -88,10 +90,13 @@ impl DenoisePass {
     }
 
     fn encode_textures(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, inputs: [&wgpu::Texture; 3], timer: Option<&mut GpuTimer>) {
-        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-        let (a, b, c, o) = (view(inputs[0]), view(inputs[1]), view(inputs[2]), view(&self.output));
-        let tv = wgpu::BindingResource::TextureView;
-        let bind = layout::bind_in_order(&ctx.device, "caustics denoise", &self.layout, &[self.params.as_entire_binding(), tv(&a), tv(&b), tv(&c), tv(&o)]);
+        let key = inputs.iter().map(|t| Bound::Texture((*t).clone())).collect();
+        let bind = self.bind.get_or(key, || {
+            let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
+            let (a, b, c, o) = (view(inputs[0]), view(inputs[1]), view(inputs[2]), view(&self.output));
+            let tv = wgpu::BindingResource::TextureView;
+            layout::bind_in_order(ctx, "caustics denoise", &self.layout, &[self.params.as_entire_binding(), tv(&a), tv(&b), tv(&c), tv(&o)])
+        });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("caustics_denoise"));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics denoise"), timestamp_writes });
         pass.set_pipeline(&self.pipeline);

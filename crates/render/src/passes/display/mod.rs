@@ -8,6 +8,7 @@ use undersea_optics::colour::linear_srgb_from_xyz_matrix;
 use undersea_optics::sky::LUMINOUS_EFFICACY_LM_W;
 
 use crate::context::{GpuContext, GpuError};
+use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::timing::GpuTimer;
 
@@ -27,6 +28,7 @@ pub struct DisplayPass {
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
     output: wgpu::Texture,
+    bind: BindCache,
 }
 
 impl DisplayPass {
@@ -40,10 +42,10 @@ impl DisplayPass {
                 label: Some("display"),
                 entries: &[layout::uniform(0, c), layout::texture(1, c, wgpu::TextureViewDimension::D2), layout::storage_texture(2, DISPLAY_FORMAT, wgpu::TextureViewDimension::D2)],
             });
-            let pipeline = layout::compute_pipeline(d, "display", &module, "display", &layout);
-            let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("display params"), size: std::mem::size_of::<DisplayParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let output = layout::image_2d(d, "display", width, height, DISPLAY_FORMAT, layout::STORAGE_IMAGE);
-            Self { pipeline, layout, params, output }
+            let pipeline = layout::compute_pipeline(ctx, "display", &module, "display", &layout);
+            let params = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("display params"), size: std::mem::size_of::<DisplayParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+            let output = layout::image_2d(ctx, "display", width, height, DISPLAY_FORMAT, layout::STORAGE_IMAGE);
+            Self { pipeline, layout, params, output, bind: BindCache::default() }
         })
     }
 
@@ -61,9 +63,11 @@ impl DisplayPass {
     }
 
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, xyz: &wgpu::Texture, timer: Option<&mut GpuTimer>) {
-        let a = xyz.create_view(&Default::default());
-        let o = self.output.create_view(&Default::default());
-        let bind = layout::bind_in_order(&ctx.device, "display", &self.layout, &[self.params.as_entire_binding(), wgpu::BindingResource::TextureView(&a), wgpu::BindingResource::TextureView(&o)]);
+        let bind = self.bind.get_or(vec![Bound::Texture(xyz.clone())], || {
+            let a = ctx.create_view(xyz, &Default::default());
+            let o = ctx.create_view(&self.output, &Default::default());
+            layout::bind_in_order(ctx, "display", &self.layout, &[self.params.as_entire_binding(), wgpu::BindingResource::TextureView(&a), wgpu::BindingResource::TextureView(&o)])
+        });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("display"));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("display"), timestamp_writes });
         pass.set_pipeline(&self.pipeline);

@@ -9,6 +9,7 @@ use bytemuck::{Pod, Zeroable};
 use undersea_optics::phase::ParticlePhase;
 
 use crate::context::{GpuContext, GpuError};
+use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::timing::GpuTimer;
 
@@ -102,6 +103,7 @@ pub fn reference(w: usize, h: usize, image: &[[f32; 3]], formation: &[[[f32; 4];
 }
 
 pub struct ForwardBlurPass {
+    bind: BindCache,
     spread: wgpu::ComputePipeline,
     gather: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
@@ -123,12 +125,12 @@ impl ForwardBlurPass {
                 label: Some("forward blur"),
                 entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::storage(2, c, true), layout::storage(3, c, false), layout::storage_texture_rgba32f(4)],
             });
-            let spread = layout::compute_pipeline(d, "forward blur sources", &module, "spread_sources", &layout);
-            let gather = layout::compute_pipeline(d, "forward blur gather", &module, "gather", &layout);
-            let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("forward blur params"), size: std::mem::size_of::<BlurParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let sources = d.create_buffer(&wgpu::BufferDescriptor { label: Some("forward blur sources"), size: (width as u64 * height as u64 * 32).max(32), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
-            let output = layout::image_2d(d, "forward blur", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
-            Self { spread, gather, layout, params, sources, output, width, height }
+            let spread = layout::compute_pipeline(ctx, "forward blur sources", &module, "spread_sources", &layout);
+            let gather = layout::compute_pipeline(ctx, "forward blur gather", &module, "gather", &layout);
+            let params = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("forward blur params"), size: std::mem::size_of::<BlurParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+            let sources = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("forward blur sources"), size: (width as u64 * height as u64 * 32).max(32), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+            let output = layout::image_2d(ctx, "forward blur", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
+            Self { bind: BindCache::default(), spread, gather, layout, params, sources, output, width, height }
         })
     }
 
@@ -139,10 +141,12 @@ impl ForwardBlurPass {
 
     /// Filters `image` with the water pass's `formation` into [`Self::output`].
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, image: &wgpu::Texture, formation: &wgpu::Buffer, timer: Option<&mut GpuTimer>) {
-        let view = image.create_view(&Default::default());
-        let out = self.output.create_view(&Default::default());
-        let tv = wgpu::BindingResource::TextureView;
-        let bind = layout::bind_in_order(&ctx.device, "forward blur", &self.layout, &[self.params.as_entire_binding(), tv(&view), formation.as_entire_binding(), self.sources.as_entire_binding(), tv(&out)]);
+        let bind = self.bind.get_or(vec![Bound::Texture(image.clone()), Bound::Buffer(formation.clone())], || {
+            let view = ctx.create_view(image, &Default::default());
+            let out = ctx.create_view(&self.output, &Default::default());
+            let tv = wgpu::BindingResource::TextureView;
+            layout::bind_in_order(ctx, "forward blur", &self.layout, &[self.params.as_entire_binding(), tv(&view), formation.as_entire_binding(), self.sources.as_entire_binding(), tv(&out)])
+        });
         let timestamp_writes = timer.and_then(|t| t.compute_scope("forward_blur"));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("forward blur"), timestamp_writes });
         pass.set_bind_group(0, &bind, &[]);
@@ -154,8 +158,8 @@ impl ForwardBlurPass {
 
     /// Test access: runs the pass on uploaded `image` and `formation` and reads the result.
     pub fn run(&self, ctx: &GpuContext, s: &BlurSetup, image: &[[f32; 4]], formation: &[[[f32; 4]; 3]]) -> Result<Vec<[f32; 4]>, GpuError> {
-        let tex = layout::upload_rgba32f(&ctx.queue, &ctx.device, "forward blur input", self.width, self.height, image);
-        let buf = ctx.device.create_buffer(&wgpu::BufferDescriptor { label: Some("forward blur formation"), size: (formation.len() * 48).max(48) as u64, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let tex = layout::upload_rgba32f(&ctx, "forward blur input", self.width, self.height, image);
+        let buf = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("forward blur formation"), size: (formation.len() * 48).max(48) as u64, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
         ctx.queue.write_buffer(&buf, 0, bytemuck::cast_slice(formation));
         self.prepare(ctx, s);
         ctx.checked("forward blur", || {

@@ -49,7 +49,7 @@ pub struct OceanTextures {
 pub const MAX_RESOLUTION: usize = 2048;
 
 pub struct OceanFftPass {
-    n: usize,
+    pub(crate) n: usize,
     evolve: wgpu::ComputePipeline,
     fft: wgpu::ComputePipeline,
     assemble: wgpu::ComputePipeline,
@@ -89,7 +89,7 @@ impl OceanFftPass {
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("ocean_fft"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
             let pipe = |entry: &str| {
-                d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(entry),
                     layout: Some(&pl),
                     module: &module,
@@ -100,7 +100,7 @@ impl OceanFftPass {
             };
             let (evolve, fft, assemble) = (pipe("evolve"), pipe("fft_lines"), pipe("assemble"));
             let nn = (n * n) as u64;
-            let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| d.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
+            let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
             let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
             let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
             let params_rows = buf("ocean params (rows)", std::mem::size_of::<OceanFftParams>() as u64, uniform);
@@ -116,11 +116,11 @@ impl OceanFftPass {
                 })
                 .collect();
             ctx.queue.write_buffer(&twiddle, 0, bytemuck::cast_slice(&tw));
-            let tex = |label: &str| layout::image_2d(d, label, n as u32, n as u32, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
+            let tex = |label: &str| layout::image_2d(ctx, label, n as u32, n as u32, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
             let textures = OceanTextures { displacement: tex("ocean displacement"), slopes: tex("ocean slopes"), normal: tex("ocean normal") };
-            let views: Vec<wgpu::TextureView> = [&textures.displacement, &textures.slopes, &textures.normal].iter().map(|t| t.create_view(&Default::default())).collect();
+            let views: Vec<wgpu::TextureView> = [&textures.displacement, &textures.slopes, &textures.normal].iter().map(|t| ctx.create_view(&t, &Default::default())).collect();
             let bind = |params: &wgpu::Buffer, label: &str| {
-                d.create_bind_group(&wgpu::BindGroupDescriptor {
+                ctx.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some(label),
                     layout: &layout,
                     entries: &[

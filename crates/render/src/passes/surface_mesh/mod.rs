@@ -10,6 +10,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::context::{GpuContext, GpuError};
+use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::timing::GpuTimer;
 
@@ -29,6 +30,9 @@ pub const FINE_TILES_PER_SIDE: u32 = 3;
 pub const COARSE_STRIDE: u32 = 4;
 
 pub struct SurfaceMeshPass {
+    /// Views of position, normal, depth (the render targets).
+    views: [wgpu::TextureView; 3],
+    binds: [BindCache; 2],
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     fine: (wgpu::Buffer, u32),
@@ -36,7 +40,6 @@ pub struct SurfaceMeshPass {
     params: Vec<wgpu::Buffer>,
     pub position: wgpu::Texture,
     pub normal: wgpu::Texture,
-    depth: wgpu::Texture,
     n: u32,
 }
 
@@ -90,7 +93,7 @@ impl SurfaceMeshPass {
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("surface_mesh"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
             let target = Some(wgpu::ColorTargetState { format: wgpu::TextureFormat::Rgba32Float, blend: None, write_mask: wgpu::ColorWrites::ALL });
-            let pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            let pipeline = ctx.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("surface_mesh"),
                 layout: Some(&pl),
                 vertex: wgpu::VertexState { module: &module, entry_point: Some("vs"), compilation_options: Default::default(), buffers: &[] },
@@ -109,23 +112,26 @@ impl SurfaceMeshPass {
             });
             let index_buffer = |stride| {
                 let idx = grid_indices(n, stride);
-                let b = d.create_buffer(&wgpu::BufferDescriptor { label: Some("surface grid"), size: (idx.len() * 4) as u64, usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+                let b = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("surface grid"), size: (idx.len() * 4) as u64, usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
                 ctx.queue.write_buffer(&b, 0, bytemuck::cast_slice(&idx));
                 (b, idx.len() as u32)
             };
-            let tex = |label: &str, format| layout::image_2d(d, label, width, height, format, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC);
+            let tex = |label: &str, format| layout::image_2d(ctx, label, width, height, format, wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC);
             let params = (0..2)
-                .map(|_| d.create_buffer(&wgpu::BufferDescriptor { label: Some("mesh params"), size: std::mem::size_of::<MeshParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false }))
+                .map(|_| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("mesh params"), size: std::mem::size_of::<MeshParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false }))
                 .collect();
+            let (position, normal, depth) = (tex("surface position", wgpu::TextureFormat::Rgba32Float), tex("surface normal", wgpu::TextureFormat::Rgba32Float), tex("surface depth", wgpu::TextureFormat::Depth32Float));
+            let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
             Self {
                 pipeline,
                 layout,
                 fine: index_buffer(1),
                 coarse: index_buffer(COARSE_STRIDE),
                 params,
-                position: tex("surface position", wgpu::TextureFormat::Rgba32Float),
-                normal: tex("surface normal", wgpu::TextureFormat::Rgba32Float),
-                depth: tex("surface depth", wgpu::TextureFormat::Depth32Float),
+                views: [view(&position), view(&normal), view(&depth)],
+                binds: Default::default(),
+                position,
+                normal,
                 n,
             }
         })
@@ -142,30 +148,18 @@ impl SurfaceMeshPass {
     }
 
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, disp: &wgpu::TextureView, normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {
-        let bind = |p: &wgpu::Buffer| {
-            ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("surface_mesh"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: p.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(disp) },
-                    wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(normal) },
-                ],
-            })
-        };
-        let (fine_bg, coarse_bg) = (bind(&self.params[0]), bind(&self.params[1]));
-        let pv = self.position.create_view(&Default::default());
-        let nv = self.normal.create_view(&Default::default());
-        let dv = self.depth.create_view(&Default::default());
+        let bind = |k: usize| self.binds[k].in_order(ctx, "surface_mesh", &self.layout, vec![Bound::Buffer(self.params[k].clone()), Bound::View(disp.clone()), Bound::View(normal.clone())]);
+        let (fine_bg, coarse_bg) = (bind(0), bind(1));
+        let [pv, nv, dv] = &self.views;
         let clear = wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.0, g: 0.0, b: 0.0, a: 0.0 }), store: wgpu::StoreOp::Store };
         let timestamp_writes = timer.and_then(|t| t.render_scope("surface_mesh"));
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("surface_mesh"),
             color_attachments: &[
-                Some(wgpu::RenderPassColorAttachment { view: &pv, depth_slice: None, resolve_target: None, ops: clear }),
-                Some(wgpu::RenderPassColorAttachment { view: &nv, depth_slice: None, resolve_target: None, ops: clear }),
+                Some(wgpu::RenderPassColorAttachment { view: pv, depth_slice: None, resolve_target: None, ops: clear }),
+                Some(wgpu::RenderPassColorAttachment { view: nv, depth_slice: None, resolve_target: None, ops: clear }),
             ],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment { view: &dv, depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }), stencil_ops: None }),
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment { view: dv, depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }), stencil_ops: None }),
             timestamp_writes,
             occlusion_query_set: None,
             multiview_mask: None,

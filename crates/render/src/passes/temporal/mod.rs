@@ -9,6 +9,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use crate::context::{GpuContext, GpuError};
+use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::timing::GpuTimer;
 
@@ -31,6 +32,7 @@ pub fn blend_weight(k: u32, n: u32) -> f64 {
 }
 
 pub struct TemporalPass {
+    binds: [BindCache; 2],
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
@@ -47,10 +49,10 @@ impl TemporalPass {
             let module = crate::shader::create_module(d, "temporal.wgsl", src);
             let (c, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::TextureViewDimension::D2);
             let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("temporal"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::texture(3, c, d2), layout::storage_texture_rgba32f(4)] });
-            let pipeline = layout::compute_pipeline(d, "temporal", &module, "temporal", &layout);
-            let params = d.create_buffer(&wgpu::BufferDescriptor { label: Some("temporal params"), size: std::mem::size_of::<TemporalParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let image = || layout::image_2d(d, "temporal history", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE | wgpu::TextureUsages::COPY_DST);
-            Self { pipeline, layout, params, images: [image(), image()], latest: 0 }
+            let pipeline = layout::compute_pipeline(ctx, "temporal", &module, "temporal", &layout);
+            let params = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("temporal params"), size: std::mem::size_of::<TemporalParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+            let image = || layout::image_2d(ctx, "temporal history", width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE | wgpu::TextureUsages::COPY_DST);
+            Self { binds: Default::default(), pipeline, layout, params, images: [image(), image()], latest: 0 }
         })
     }
 
@@ -70,9 +72,9 @@ impl TemporalPass {
     /// into it with weight `alpha` and the previous camera, and reads the result.
     pub fn run(&mut self, ctx: &GpuContext, alpha: f64, prev_clip_from_world: [[f32; 4]; 4], history: &[[f32; 4]], current: &[[f32; 4]], reproject: &[[f32; 4]]) -> Result<Vec<[f32; 4]>, GpuError> {
         let (w, h) = (self.images[0].width(), self.images[0].height());
-        let (cur, rep) = (layout::upload_rgba32f(&ctx.queue, &ctx.device, "temporal current", w, h, current), layout::upload_rgba32f(&ctx.queue, &ctx.device, "temporal reprojection", w, h, reproject));
+        let (cur, rep) = (layout::upload_rgba32f(&ctx, "temporal current", w, h, current), layout::upload_rgba32f(&ctx, "temporal reprojection", w, h, reproject));
         // The history textures are storage outputs; the test history is copied in.
-        let staging = layout::upload_rgba32f(&ctx.queue, &ctx.device, "temporal history in", w, h, history);
+        let staging = layout::upload_rgba32f(&ctx, "temporal history in", w, h, history);
         ctx.checked("temporal", || {
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             enc.copy_texture_to_texture(staging.as_image_copy(), self.images[self.latest].as_image_copy(), wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 });
@@ -90,10 +92,13 @@ impl TemporalPass {
     /// Blends `current` (with its `reproject` points) into the history; afterwards [`Self::output`] is the result.
     pub fn encode(&mut self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, current: &wgpu::Texture, reproject: &wgpu::Texture, timer: Option<&mut GpuTimer>) {
         let next = 1 - self.latest;
-        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-        let (a, b, c, o) = (view(current), view(&self.images[self.latest]), view(reproject), view(&self.images[next]));
-        let tv = wgpu::BindingResource::TextureView;
-        let bind = layout::bind_in_order(&ctx.device, "temporal", &self.layout, &[self.params.as_entire_binding(), tv(&a), tv(&b), tv(&c), tv(&o)]);
+        let key = vec![Bound::Texture(current.clone()), Bound::Texture(reproject.clone())];
+        let bind = self.binds[next].get_or(key, || {
+            let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
+            let (a, b, c, o) = (view(current), view(&self.images[self.latest]), view(reproject), view(&self.images[next]));
+            let tv = wgpu::BindingResource::TextureView;
+            layout::bind_in_order(ctx, "temporal", &self.layout, &[self.params.as_entire_binding(), tv(&a), tv(&b), tv(&c), tv(&o)])
+        });
         {
             let timestamp_writes = timer.and_then(|t| t.compute_scope("temporal"));
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("temporal"), timestamp_writes });

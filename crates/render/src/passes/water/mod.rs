@@ -4,6 +4,7 @@
 //! XYZ (W/(m²·sr); ×683 for cd/m²). One GPU timing scope, "water".
 
 use crate::context::{GpuContext, GpuError};
+use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::frame::{Frame, FrameParams};
 use crate::timing::GpuTimer;
@@ -38,8 +39,103 @@ pub struct WaterPass {
     /// Per pixel 3 × vec4 (the primary segment's image formation I = J·T + B):
     /// transmission T per XYZ channel, backscatter B (XYZ), object radiance J (XYZ).
     pub formation: wgpu::Buffer,
+    /// Views of output, floor_sun, floor_geometry, reproject.
+    views: [wgpu::TextureView; 4],
     width: u32,
     height: u32,
+    bind: BindCache,
+}
+
+/// What each binding of `water.wgsl` holds: the bind-group layout and the
+/// bind group are both built from [`BINDINGS`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Slot {
+    Params,
+    Iops,
+    Integrals,
+    Phase,
+    OceanDisplacement,
+    OceanNormal,
+    OutXyz,
+    Bands,
+    SurfacePosition,
+    SurfaceNormal,
+    CausticsMap,
+    CausticsVolume,
+    FloorSun,
+    FloorGeometry,
+    Reproject,
+    Formation,
+    Lights,
+    LightField,
+    LightFieldSampler,
+    LightFieldIrradiance,
+}
+
+/// (binding, slot) of the water pass, as declared in `water.wgsl`.
+const BINDINGS: [(u32, Slot); 20] = [
+    (0, Slot::Params),
+    (1, Slot::Iops),
+    (2, Slot::Integrals),
+    (3, Slot::Phase),
+    (4, Slot::OceanDisplacement),
+    (5, Slot::OceanNormal),
+    (6, Slot::OutXyz),
+    (7, Slot::Bands),
+    (10, Slot::SurfacePosition),
+    (11, Slot::SurfaceNormal),
+    (12, Slot::CausticsMap),
+    (13, Slot::CausticsVolume),
+    (14, Slot::FloorSun),
+    (15, Slot::FloorGeometry),
+    (16, Slot::Reproject),
+    (17, Slot::Formation),
+    (18, Slot::Lights),
+    (19, Slot::LightField),
+    (20, Slot::LightFieldSampler),
+    (21, Slot::LightFieldIrradiance),
+];
+
+impl Slot {
+    fn layout_entry(self, binding: u32) -> wgpu::BindGroupLayoutEntry {
+        let (c, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::TextureViewDimension::D2);
+        match self {
+            Slot::Params => layout::uniform(binding, c),
+            Slot::Iops | Slot::Integrals | Slot::Phase | Slot::Bands | Slot::Lights | Slot::LightFieldIrradiance => layout::storage(binding, c, true),
+            Slot::Formation => layout::storage(binding, c, false),
+            Slot::OceanDisplacement | Slot::OceanNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap => layout::texture(binding, c, d2),
+            Slot::CausticsVolume => layout::texture(binding, c, wgpu::TextureViewDimension::D2Array),
+            Slot::OutXyz | Slot::FloorSun | Slot::FloorGeometry | Slot::Reproject => layout::storage_texture_rgba32f(binding),
+            Slot::LightField => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
+            Slot::LightFieldSampler => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
+        }
+    }
+
+    fn resource(self, pass: &WaterPass, inputs: &WaterInputs) -> Bound {
+        let (v, b) = (|x: &wgpu::TextureView| Bound::View(x.clone()), |x: &wgpu::Buffer| Bound::Buffer(x.clone()));
+        match self {
+            Slot::Params => b(&pass.params),
+            Slot::Iops => b(inputs.iops),
+            Slot::Integrals => b(inputs.integrals),
+            Slot::Phase => b(inputs.phase),
+            Slot::OceanDisplacement => v(inputs.ocean_displacement),
+            Slot::OceanNormal => v(inputs.ocean_normal),
+            Slot::OutXyz => v(&pass.views[0]),
+            Slot::Bands => b(inputs.band_consts),
+            Slot::SurfacePosition => v(inputs.surface_position),
+            Slot::SurfaceNormal => v(inputs.surface_normal),
+            Slot::CausticsMap => v(inputs.caustics_map),
+            Slot::CausticsVolume => v(inputs.caustics_volume),
+            Slot::FloorSun => v(&pass.views[1]),
+            Slot::FloorGeometry => v(&pass.views[2]),
+            Slot::Reproject => v(&pass.views[3]),
+            Slot::Formation => b(&pass.formation),
+            Slot::Lights => b(inputs.lights),
+            Slot::LightField => v(inputs.light_field),
+            Slot::LightFieldSampler => Bound::Sampler(inputs.light_field_sampler.clone()),
+            Slot::LightFieldIrradiance => b(inputs.light_field_irradiance),
+        }
+    }
 }
 
 /// The inputs of one dispatch.
@@ -71,34 +167,10 @@ impl WaterPass {
         let src = crate::shader::compose_for(include_str!("water.wgsl"), "water.wgsl")?;
         ctx.checked("water pipeline", || {
             let module = crate::shader::create_module(d, "water.wgsl", src);
-            let (c, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::TextureViewDimension::D2);
-            let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("water"),
-                entries: &[
-                    layout::uniform(0, c),
-                    layout::storage(1, c, true),
-                    layout::storage(2, c, true),
-                    layout::storage(3, c, true),
-                    layout::texture(4, c, d2),
-                    layout::texture(5, c, d2),
-                    layout::storage_texture_rgba32f(6),
-                    layout::storage(7, c, true),
-                    layout::texture(10, c, d2),
-                    layout::texture(11, c, d2),
-                    layout::texture(12, c, d2),
-                    layout::texture(13, c, wgpu::TextureViewDimension::D2Array),
-                    layout::storage_texture_rgba32f(14),
-                    layout::storage_texture_rgba32f(15),
-                    layout::storage_texture_rgba32f(16),
-                    layout::storage(17, c, false),
-                    layout::storage(18, c, true),
-                    wgpu::BindGroupLayoutEntry { binding: 19, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
-                    wgpu::BindGroupLayoutEntry { binding: 20, visibility: c, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
-                    layout::storage(21, c, true),
-                ],
-            });
+            let entries: Vec<wgpu::BindGroupLayoutEntry> = BINDINGS.iter().map(|(binding, slot)| slot.layout_entry(*binding)).collect();
+            let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("water"), entries: &entries });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let pipeline = ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some("water render"),
                 layout: Some(&pl),
                 module: &module,
@@ -106,7 +178,7 @@ impl WaterPass {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            let probe_pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let probe_pipeline = ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some("water probe"),
                 layout: None,
                 module: &module,
@@ -114,20 +186,23 @@ impl WaterPass {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            let params = d.create_buffer(&wgpu::BufferDescriptor {
+            let params = ctx.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("frame params"),
                 size: std::mem::size_of::<FrameParams>() as u64,
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let image = |label: &str| layout::image_2d(d, label, width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
-            let formation = d.create_buffer(&wgpu::BufferDescriptor {
+            let image = |label: &str| layout::image_2d(ctx, label, width, height, wgpu::TextureFormat::Rgba32Float, layout::STORAGE_IMAGE);
+            let formation = ctx.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("image formation"),
                 size: (width as u64 * height as u64 * 3 * 16).max(16),
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            Self { pipeline, probe_pipeline, layout, params, output: image("water xyz"), floor_sun: image("floor sun"), floor_geometry: image("floor geometry"), reproject: image("reprojection points"), formation, width, height }
+            let (output, floor_sun, floor_geometry, reproject) = (image("water xyz"), image("floor sun"), image("floor geometry"), image("reprojection points"));
+            let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
+            let views = [view(&output), view(&floor_sun), view(&floor_geometry), view(&reproject)];
+            Self { pipeline, probe_pipeline, layout, params, output, floor_sun, floor_geometry, reproject, views, formation, width, height, bind: BindCache::default() }
         })
     }
 
@@ -140,14 +215,14 @@ impl WaterPass {
     pub fn probe(&self, ctx: &GpuContext, frame: &Frame, inputs: &WaterInputs, probes: &[Probe]) -> Result<Vec<[f32; 4]>, GpuError> {
         self.prepare(ctx, frame);
         let d = &ctx.device;
-        let inb = d.create_buffer(&wgpu::BufferDescriptor { label: Some("probe in"), size: (probes.len().max(1) * 16) as u64, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let inb = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("probe in"), size: (probes.len().max(1) * 16) as u64, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
         ctx.queue.write_buffer(&inb, 0, bytemuck::cast_slice(probes));
         let size = (probes.len().max(1) * 16) as u64;
-        let outb = d.create_buffer(&wgpu::BufferDescriptor { label: Some("probe out"), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
-        let readb = d.create_buffer(&wgpu::BufferDescriptor { label: Some("probe read"), size, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
+        let outb = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("probe out"), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let readb = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("probe read"), size, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
         ctx.checked("water probe", || {
             let layout = self.probe_pipeline.get_bind_group_layout(0);
-            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("water probe"),
                 layout: &layout,
                 entries: &[
@@ -173,36 +248,7 @@ impl WaterPass {
     }
 
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, inputs: &WaterInputs, timer: Option<&mut GpuTimer>) {
-        let out_view = self.output.create_view(&Default::default());
-        let sun_view = self.floor_sun.create_view(&Default::default());
-        let geo_view = self.floor_geometry.create_view(&Default::default());
-        let reproject_view = self.reproject.create_view(&Default::default());
-        let bind = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("water"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: inputs.iops.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: inputs.integrals.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: inputs.phase.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(inputs.ocean_displacement) },
-                wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(inputs.ocean_normal) },
-                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&out_view) },
-                wgpu::BindGroupEntry { binding: 7, resource: inputs.band_consts.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(inputs.surface_position) },
-                wgpu::BindGroupEntry { binding: 11, resource: wgpu::BindingResource::TextureView(inputs.surface_normal) },
-                wgpu::BindGroupEntry { binding: 12, resource: wgpu::BindingResource::TextureView(inputs.caustics_map) },
-                wgpu::BindGroupEntry { binding: 13, resource: wgpu::BindingResource::TextureView(inputs.caustics_volume) },
-                wgpu::BindGroupEntry { binding: 14, resource: wgpu::BindingResource::TextureView(&sun_view) },
-                wgpu::BindGroupEntry { binding: 15, resource: wgpu::BindingResource::TextureView(&geo_view) },
-                wgpu::BindGroupEntry { binding: 16, resource: wgpu::BindingResource::TextureView(&reproject_view) },
-                wgpu::BindGroupEntry { binding: 17, resource: self.formation.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 18, resource: inputs.lights.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 19, resource: wgpu::BindingResource::TextureView(inputs.light_field) },
-                wgpu::BindGroupEntry { binding: 20, resource: wgpu::BindingResource::Sampler(inputs.light_field_sampler) },
-                wgpu::BindGroupEntry { binding: 21, resource: inputs.light_field_irradiance.as_entire_binding() },
-            ],
-        });
+        let bind = self.bind.get(ctx, "water", &self.layout, BINDINGS.iter().map(|(binding, slot)| (*binding, slot.resource(self, inputs))).collect());
         let timestamp_writes = timer.and_then(|t| t.compute_scope("water"));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("water"), timestamp_writes });
         pass.set_pipeline(&self.pipeline);

@@ -1,0 +1,89 @@
+//! The three lifetimes of GPU objects (docs/architecture.md): a camera move
+//! creates nothing on the GPU; a sun-angle or chlorophyll change rebuilds the
+//! items that depend on it and takes over the rest, and the image is the same
+//! as a fresh session's.
+
+mod common;
+
+use common::{context, scene};
+use undersea_render::renderer::RenderSession;
+
+fn sets(extra: &[&str]) -> Vec<String> {
+    ["render.width=40", "render.height=24", "caustics.photon_grid=32", "caustics.map_resolution=64", "caustics.volume_slices=2", "caustics.volume_map_resolution=32", "caustics.volume_photon_grid=16", "render.still_frames=1"]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect()
+}
+
+fn load(extra: &[&str]) -> undersea_scene::Scene {
+    let s = sets(extra);
+    scene(&s.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
+#[test]
+fn a_camera_move_creates_no_gpu_objects() {
+    let Some(ctx) = context() else { return };
+    let mut s = load(&[]);
+    let mut session = RenderSession::new(ctx.clone(), &s).unwrap();
+    // Two frames warm every cache (bind groups are made on first use).
+    session.advance().unwrap();
+    session.advance().unwrap();
+    let before = ctx.created();
+    for k in 0..3 {
+        s.camera.yaw_deg += 7.0;
+        s.camera.position_m[0] += 0.5;
+        s.camera.pitch_deg -= 2.0;
+        s.render.time_s += 0.1 * k as f64;
+        session.set_scene(&s).unwrap();
+        session.advance().unwrap();
+    }
+    let made = ctx.created().since(&before);
+    assert_eq!(made.total(), 0, "a camera move and three frames created GPU objects: {made:?}");
+}
+
+#[test]
+fn a_scene_change_rebuilds_only_what_depends_on_it_and_renders_as_a_fresh_session() {
+    let Some(ctx) = context() else { return };
+    let base = load(&[]);
+    // (change, items that must be taken over)
+    let cases: [(&[&str], &[&str]); 2] = [
+        (&["sun.zenith_deg=50"], &["ocean spectrum and FFT", "surface mesh", "caustics", "passes (pipelines, images)"]),
+        (&["water.optics.chl_mg_m3=2"], &["ocean spectrum and FFT", "surface mesh", "caustics", "passes (pipelines, images)"]),
+    ];
+    for (change, reused) in cases {
+        let mut session = RenderSession::new(ctx.clone(), &base).unwrap();
+        session.render_still().unwrap();
+        let changed = load(change);
+        let before = ctx.created();
+        session.set_scene(&changed).unwrap();
+        let made = ctx.created().since(&before);
+        let report: Vec<String> = session.last_rebuild().iter().map(|r| format!("{} {} {:.1} ms", r.item, if r.reused { "kept" } else { "made" }, r.ms)).collect();
+        eprintln!("{change:?}: {report:?}; created {made:?}");
+        for item in reused {
+            let r = session.last_rebuild().iter().find(|r| r.item == *item).unwrap_or_else(|| panic!("{item} missing from {report:?}"));
+            assert!(r.reused, "{change:?}: {item} was rebuilt ({report:?})");
+        }
+        assert_eq!(made.pipelines, 0, "{change:?}: pipelines were rebuilt: {made:?}");
+        let kept = session.render_still().unwrap();
+        let fresh = RenderSession::new(ctx.clone(), &changed).unwrap().render_still().unwrap();
+        assert!(kept.xyz.iter().zip(&fresh.xyz).all(|(a, b)| a.iter().zip(b).all(|(u, v)| u.to_bits() == v.to_bits())), "{change:?}: the reused session's image differs from a fresh one");
+        // And the change changed the image.
+        let old = RenderSession::new(ctx.clone(), &base).unwrap().render_still().unwrap();
+        assert!(kept.xyz.iter().zip(&old.xyz).any(|(a, b)| a != b), "{change:?} changed nothing");
+    }
+}
+
+#[test]
+fn a_size_change_rebuilds_the_passes() {
+    let Some(ctx) = context() else { return };
+    let mut session = RenderSession::new(ctx.clone(), &load(&[])).unwrap();
+    session.render_still().unwrap();
+    let bigger = load(&["render.width=48"]);
+    session.set_scene(&bigger).unwrap();
+    let mesh = session.last_rebuild().iter().find(|r| r.item == "surface mesh").unwrap();
+    let passes = session.last_rebuild().iter().find(|r| r.item == "passes (pipelines, images)").unwrap();
+    assert!(!mesh.reused && !passes.reused);
+    let out = session.render_still().unwrap();
+    assert_eq!((out.width, out.height, out.xyz.len()), (48, 24, 48 * 24));
+}
