@@ -28,9 +28,40 @@ pub struct BenchRenderArgs {
     /// same run, as the baseline: e.g. `--baseline caustics.surface=false`.
     #[arg(long = "baseline", value_name = "KEY=VALUE", allow_hyphen_values = true)]
     pub baseline: Vec<String>,
+    /// Also time a scene change in the running session: switch to the scene
+    /// with these overrides and back (KEY=VALUE, repeatable), e.g.
+    /// `--scene-change water.optics.chl_mg_m3=2`; each switch is timed to the end of its first frame.
+    #[arg(long = "scene-change", value_name = "KEY=VALUE", allow_hyphen_values = true)]
+    pub scene_change: Vec<String>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A scene change in a running session, to the end of the first frame after it [ms].
+#[derive(Debug, Serialize)]
+pub struct SceneChangeReport {
+    pub sets: Vec<String>,
+    /// The first switch (the changed scene's light field is solved).
+    pub first_ms: f64,
+    /// Median of the later switches, back and forth (both light fields cached).
+    pub cached_ms_median: f64,
+    pub switches: usize,
+}
+
+fn time_scene_change(ctx: &std::sync::Arc<undersea_render::GpuContext>, scene: &undersea_scene::Scene, changed: &undersea_scene::Scene, switches: usize) -> Result<SceneChangeReport, CliError> {
+    let mut session = undersea_render::renderer::RenderSession::new(ctx.clone(), scene).map_err(crate::render_cmd::gpu_error)?;
+    session.render().map_err(crate::render_cmd::gpu_error)?;
+    let mut times = Vec::new();
+    for k in 0..switches {
+        let target = if k % 2 == 0 { changed } else { scene };
+        let t0 = Instant::now();
+        session.set_scene(target).map_err(crate::render_cmd::gpu_error)?;
+        session.render().map_err(crate::render_cmd::gpu_error)?;
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    let first_ms = times[0];
+    Ok(SceneChangeReport { sets: Vec::new(), first_ms, cached_ms_median: percentiles(times[1..].to_vec()).0, switches })
 }
 
 /// Timings of one scene: frames of a running view (one [`RenderSession`], as in the viewer and videos).
@@ -53,6 +84,8 @@ pub struct BenchRenderReport {
     pub baseline: Option<Box<BenchRenderReport>>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub baseline_sets: Vec<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scene_change: Option<SceneChangeReport>,
 }
 
 fn time_scene(ctx: &std::sync::Arc<undersea_render::GpuContext>, scene: &undersea_scene::Scene, frames: usize) -> Result<BenchRenderReport, CliError> {
@@ -84,6 +117,7 @@ fn time_scene(ctx: &std::sync::Arc<undersea_render::GpuContext>, scene: &underse
         clock: if ctx.timestamps { "gpu-timestamp" } else { "wall" },
         baseline: None,
         baseline_sets: Vec::new(),
+        scene_change: None,
     })
 }
 
@@ -101,11 +135,22 @@ fn bench_render(a: &BenchRenderArgs, out: &mut dyn Write) -> Result<(), CliError
         r.baseline = Some(Box::new(time_scene(&ctx, &base, a.frames)?));
         r.baseline_sets = a.baseline.clone();
     }
+    if !a.scene_change.is_empty() {
+        let mut with = crate::render_cmd::SceneArgs { sets: a.scene.sets.clone(), ..a.scene.clone() };
+        with.sets.extend(a.scene_change.iter().cloned());
+        let changed = with.load()?;
+        let mut c = time_scene_change(&ctx, &scene, &changed, 1 + 2 * a.frames.max(2))?;
+        c.sets = a.scene_change.clone();
+        r.scene_change = Some(c);
+    }
     if a.json {
         serde_json::to_writer(&mut *out, &r).context("write JSON")?;
         writeln!(out).context("write")?;
     } else {
         writeln!(out, "render {}x{} on {}: median {:.1} ms, p90 {:.1} ms (wall {:.1} ms); passes {:?}", r.width, r.height, r.adapter, r.frame_ms_median, r.frame_ms_p90, r.wall_ms_median, r.passes).context("write")?;
+        if let Some(c) = &r.scene_change {
+            writeln!(out, "scene change ({}) to the end of its first frame: first {:.1} ms (light field solved), then {:.1} ms median over {} switches back and forth (cached)", c.sets.join(" "), c.first_ms, c.cached_ms_median, c.switches - 1).context("write")?;
+        }
         if let Some(b) = &r.baseline {
             writeln!(out, "baseline ({}): median {:.1} ms, p90 {:.1} ms (wall {:.1} ms); passes {:?}; the scene costs {:+.1} ms ({:.2}×) over it", r.baseline_sets.join(" "), b.frame_ms_median, b.frame_ms_p90, b.wall_ms_median, b.passes, r.frame_ms_median - b.frame_ms_median, r.frame_ms_median / b.frame_ms_median).context("write")?;
         }
