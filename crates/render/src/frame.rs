@@ -170,9 +170,11 @@ impl Frame {
         let surface = &scene.water.surface;
         let t = &scene.terrain;
         params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0 };
-        self.caustics = if scene.caustics.surface && surface.wind_mps > 0.0 {
+        let light = undersea_world::light_surface(scene).filter(|_| scene.caustics.surface);
+        self.caustics = if let Some(light) = light {
             use crate::passes::caustics::{CausticsSetup, PhotonParams, SplatParams, VolumeParams};
-            let l = surface.patch_m;
+            // One period of the light's wave patch (`caustics.light_patch_m`).
+            let l = light.patch_m;
             let origin = [(cam.position_m[0] / l).floor() * l, (cam.position_m[2] / l).floor() * l];
             // A flat surface shifts the pattern by the refracted sun's horizontal run to the base depth.
             let run = t.depth_m / cos_w;
@@ -188,7 +190,7 @@ impl Frame {
             let photon_params = |cells: u32| PhotonParams {
                 sun_dir: sun4,
                 grid: grid(cells),
-                ocean: [surface.resolution as f32, 0.0, 0.0, 0.0],
+                ocean: [light.resolution as f32, 0.0, 0.0, 0.0],
                 terrain: params.terrain,
             };
             let volume_params = (1..=slices)

@@ -133,6 +133,8 @@ fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTa
 pub struct FrameResources {
     pub frame: Frame,
     pub ocean_pass: Arc<OceanFftPass>,
+    /// The wave patch the caustics trace the light through (`undersea_world::light_surface`), when caustics are on.
+    light_ocean: Option<LightOcean>,
     pub mesh: Arc<SurfaceMeshPass>,
     pub caustics: Option<Arc<CausticsPass>>,
     patch_m: f64,
@@ -162,6 +164,28 @@ pub struct FrameResources {
     mesh_key: (u32, u32, u32),
     /// The items of the last build: made or taken over, and their time.
     pub rebuilt: Vec<RebuiltItem>,
+}
+
+/// The light's wave patch on the GPU: its FFT pass and the views the caustics read.
+#[derive(Clone)]
+struct LightOcean {
+    settings: OceanSettings,
+    pass: Arc<OceanFftPass>,
+    displacement: wgpu::TextureView,
+    normal: wgpu::TextureView,
+}
+
+impl LightOcean {
+    fn new(ctx: &GpuContext, settings: OceanSettings) -> Result<Self, GpuError> {
+        let invalid = |e: undersea_validate::ValidationError| GpuError::Unsupported { field: format!("caustics.{}", e.field()), message: e.to_string() };
+        let ocean = settings.ocean().map_err(invalid)?;
+        let patch = &ocean.patches[0];
+        let mut pass = OceanFftPass::new(ctx, patch.n)?;
+        pass.upload_spectrum(ctx, patch)?;
+        let displacement = ctx.create_view(&pass.textures.displacement, &Default::default());
+        let normal = ctx.create_view(&pass.textures.normal, &Default::default());
+        Ok(Self { settings, pass: Arc::new(pass), displacement, normal })
+    }
 }
 
 /// One item of a scene's GPU resources in a (re)build.
@@ -269,6 +293,15 @@ impl FrameResources {
             (None, _) => None,
         };
         lap("caustics", reused);
+        let light_settings = undersea_world::light_surface(scene).filter(|_| caustics.is_some());
+        let kept_light = previous.and_then(|p| p.light_ocean.clone()).filter(|l| Some(&l.settings) == light_settings.as_ref());
+        let reused = kept_light.is_some();
+        let light_ocean = match (light_settings, kept_light) {
+            (Some(_), Some(l)) => Some(l),
+            (Some(settings), None) => Some(LightOcean::new(ctx, settings)?),
+            (None, _) => None,
+        };
+        lap("light's wave patch", reused);
         let no_caustics = ctx.create_texture(&wgpu::TextureDescriptor {
             label: Some("no caustics"),
             size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
@@ -287,7 +320,7 @@ impl FrameResources {
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
         let (light_field_view, light_field_sampler, light_field_irradiance) = upload_light_field(ctx, &light_field);
         lap("light-field upload", false);
-        let mut res = Self { frame, ocean_pass, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
+        let mut res = Self { frame, ocean_pass, light_ocean, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
         res.set_view(ctx, scene);
         Ok(res)
     }
@@ -306,6 +339,9 @@ impl FrameResources {
         ctx.queue.write_buffer(&self.lights, 0, bytemuck::cast_slice(&self.frame.lights));
         let surface = &scene.water.surface;
         self.ocean_pass.prepare(ctx, scene.render.time_s, surface.choppiness);
+        if let Some(l) = &self.light_ocean {
+            l.pass.prepare(ctx, scene.render.time_s, surface.choppiness);
+        }
         let cam = &scene.camera;
         let basis = undersea_world::camera_basis(cam.yaw_deg, cam.pitch_deg);
         let (w, h) = (scene.render.width, scene.render.height);
@@ -510,8 +546,9 @@ impl RenderSession {
         ctx.checked("caustics", || {
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             res.ocean_pass.encode(&mut enc, None);
-            if let Some(c) = &res.caustics {
-                c.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, None);
+            if let (Some(c), Some(l)) = (&res.caustics, &res.light_ocean) {
+                l.pass.encode_as(&mut enc, None, "light_waves");
+                c.encode(&ctx, &mut enc, &l.displacement, &l.normal, None);
             }
             ctx.queue.submit([enc.finish()]);
         })?;
@@ -546,8 +583,9 @@ impl RenderSession {
         ctx.checked("frame", || {
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
             res.ocean_pass.encode(&mut enc, Some(&mut *timer));
-            if let Some(c) = &res.caustics {
-                c.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut *timer));
+            if let (Some(c), Some(l)) = (&res.caustics, &res.light_ocean) {
+                l.pass.encode_as(&mut enc, Some(&mut *timer), "light_waves");
+                c.encode(&ctx, &mut enc, &l.displacement, &l.normal, Some(&mut *timer));
             }
             res.mesh.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut *timer));
             self.water.encode(&ctx, &mut enc, &res.inputs(), Some(&mut *timer));

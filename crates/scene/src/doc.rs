@@ -71,6 +71,8 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("caustics.volume_photon_grid", "photons per side of the coarse beam grid of the god rays (8-2048)"),
     ("caustics.volume_tessellation", "most subdivisions per side of one beam, chosen by compression and on-screen size (1-8; 1 = none)"),
     ("caustics.denoise_radius_px", "radius of the edge-aware (depth/normal) screen filter of the floor caustics (0-8 px; 0 = off)"),
+    ("caustics.light_patch_m", "side of the wave patch the light is traced through [m] (1-2000): resolves waves down to 2 × this / light_resolution, the short waves that focus light near the surface"),
+    ("caustics.light_resolution", "grid size of the light's wave patch (64-1024, a power of two)"),
     ("render.width", "image width [pixels]"),
     ("render.height", "image height [pixels]"),
     ("render.march_steps", "steps of the view-ray integration of the water volume"),

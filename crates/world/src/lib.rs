@@ -126,3 +126,13 @@ impl World {
         self.sun.ed_below.iter().zip(&self.sky_ed_below).map(|(a, b)| a + b).collect()
     }
 }
+
+/// The wave patch the caustics trace the sun's light through: the scene's
+/// sea (spectrum, wind, seed, choppiness) on one patch of side
+/// `caustics.light_patch_m` at `caustics.light_resolution`, every wave from
+/// that side down to its Nyquist (None: a flat sea, or no caustics).
+pub fn light_surface(scene: &Scene) -> Option<undersea_ocean::OceanSettings> {
+    let c = &scene.caustics;
+    let s = &scene.water.surface;
+    ((c.surface || c.volume) && s.wind_mps > 0.0).then(|| undersea_ocean::OceanSettings { patch_m: c.light_patch_m, resolution: c.light_resolution as usize, cascades: 1, ..s.clone() })
+}

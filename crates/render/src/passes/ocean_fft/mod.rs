@@ -166,8 +166,13 @@ impl OceanFftPass {
 
     /// Records the update into `enc` (one compute pass, timed as "ocean_fft").
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder, timer: Option<&mut GpuTimer>) {
-        let timestamp_writes = timer.and_then(|t| t.compute_scope("ocean_fft"));
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("ocean_fft"), timestamp_writes });
+        self.encode_as(enc, timer, "ocean_fft");
+    }
+
+    /// [`Self::encode`] timed as `scope`.
+    pub fn encode_as(&self, enc: &mut wgpu::CommandEncoder, timer: Option<&mut GpuTimer>, scope: &'static str) {
+        let timestamp_writes = timer.and_then(|t| t.compute_scope(scope));
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(scope), timestamp_writes });
         let n = self.n as u32;
         let groups = n.div_ceil(8);
         pass.set_pipeline(&self.evolve);

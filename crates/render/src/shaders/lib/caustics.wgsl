@@ -21,12 +21,20 @@ fn caustic_factor_level(map: texture_2d<f32>, origin_xz: vec2<f32>, size_m: f32,
 
 // Prefiltered: trilinear between the two mip levels whose texels match a pixel
 // footprint of `footprint_m` on the floor (spatial filtering of the caustics).
+// The levels are visited in a loop whose level is the same in every
+// invocation: a mip level that differs between neighbouring invocations of one
+// textureLoad made Mesa's software Vulkan read wrong texels along the level
+// boundaries (rings on the floor around the camera).
 fn caustic_factor_filtered(map: texture_2d<f32>, origin_xz: vec2<f32>, size_m: f32, xz: vec2<f32>, footprint_m: f32) -> f32 {
     let levels = textureNumLevels(map);
     let texel_m = size_m / f32(textureDimensions(map, 0u).x);
     let lod = clamp(log2(max(footprint_m / texel_m, 1.0)), 0.0, f32(levels - 1u));
-    let l0 = u32(floor(lod));
-    let l1 = min(l0 + 1u, levels - 1u);
-    let f = lod - f32(l0);
-    return mix(caustic_factor_level(map, origin_xz, size_m, xz, l0), caustic_factor_level(map, origin_xz, size_m, xz, l1), f);
+    var c = 0.0;
+    for (var level = 0u; level < levels; level += 1u) {
+        let w = 1.0 - abs(lod - f32(level));
+        if (w > 0.0) {
+            c += w * caustic_factor_level(map, origin_xz, size_m, xz, level);
+        }
+    }
+    return c;
 }
