@@ -61,6 +61,18 @@ const PI: f32 = 3.141592653589793;
 // Volumetric caustics: the beams' cross-sections at depths k * spacing, k = 1 … slices.
 @group(0) @binding(13) var caustics_volume: texture_2d_array<f32>;
 
+// The sun's disk blurs a caustic pattern with depth: each point of the floor
+// at depth z sees the refracted disk (angular radius a_w = a cos(theta_a) /
+// (n cos(theta_w)), Snell's law differentiated) through a patch of surface of
+// radius r = z a_w / cos^2(theta_w) on the horizontal. As a box filter of the
+// same variance (a disk's r^2/4 = a box's w^2/12): w = sqrt(3) r [m].
+fn sun_blur_m(depth_m: f32) -> f32 {
+    let a_air = acos(frame.sun.cos_radius);
+    let cos_w = frame.sun.cos_water;
+    let a_w = a_air * max(frame.sun.dir.y, 0.0) / (frame.medium.ior * cos_w);
+    return sqrt(3.0) * max(depth_m, 0.0) * a_w / (cos_w * cos_w);
+}
+
 // Beam irradiance at p relative to a flat surface: linear between the slices
 // (1 at the surface, 1 below the deepest slice, where the beams have blurred).
 fn volume_caustic(p: vec3<f32>) -> f32 {
@@ -564,8 +576,8 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         if (frame.caustics.enabled != 0u) {
             // Pixel footprint on the floor: distance × pixel angle / |cos| of the view incidence.
             let pixel_angle = 2.0 * frame.view.tan_half_vfov / f32(frame.image.height);
-            let footprint = footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2);
-            c = caustic_factor_filtered(caustics_map, frame.caustics.map_origin_xz, frame.caustics.period_m, p.xz, footprint);
+            let pixel_m = footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2);
+            c = caustic_factor_filtered(caustics_map, frame.caustics.map_origin_xz, frame.caustics.period_m, p.xz, sqrt(pixel_m * pixel_m + sun_blur_m(-p.y) * sun_blur_m(-p.y)));
         }
         seg.floor_c = c;
         seg.floor_n = n;
