@@ -18,6 +18,18 @@ pub enum GpuError {
     Unsupported { field: String, message: String },
 }
 
+/// The output of `fut` if it is ready at its first poll (no executor: the
+/// core never blocks on a future; the CLI and viewer `pollster::block_on` the
+/// async constructors).
+pub fn ready_now<F: std::future::Future>(fut: F) -> Option<F::Output> {
+    let mut fut = std::pin::pin!(fut);
+    let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+    match fut.as_mut().poll(&mut cx) {
+        std::task::Poll::Ready(v) => Some(v),
+        std::task::Poll::Pending => None,
+    }
+}
+
 /// One adapter, device and queue.
 pub struct GpuContext {
     pub adapter: wgpu::Adapter,
@@ -74,48 +86,55 @@ impl Created {
 }
 
 impl GpuContext {
-    /// A device without a window. Requests timestamp queries when offered.
-    pub fn new_headless() -> Result<Arc<Self>, GpuError> {
+    /// A device without a window. Requests timestamp queries when offered (async: the
+    /// browser answers adapter and device requests later; natively `pollster::block_on` it).
+    pub async fn new_headless() -> Result<Arc<Self>, GpuError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle().with_env());
-        Self::from_instance(&instance, None)
+        Self::from_instance(&instance, None).await
     }
 
     /// A device that can present to `target` (a window), and the surface.
-    pub fn with_surface(target: impl Into<wgpu::SurfaceTarget<'static>>) -> Result<(Arc<Self>, wgpu::Surface<'static>), GpuError> {
+    pub async fn with_surface(target: impl Into<wgpu::SurfaceTarget<'static>>) -> Result<(Arc<Self>, wgpu::Surface<'static>), GpuError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle().with_env());
         let surface = instance.create_surface(target).map_err(|e| GpuError::NoAdapter(format!("cannot create a window surface: {e}")))?;
-        let ctx = Self::from_instance(&instance, Some(&surface))?;
+        let ctx = Self::from_instance(&instance, Some(&surface)).await?;
         Ok((ctx, surface))
     }
 
-    fn from_instance(instance: &wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Result<Arc<Self>, GpuError> {
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: surface,
-            ..Default::default()
-        }))
-        .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+    async fn from_instance(instance: &wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Result<Arc<Self>, GpuError> {
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: surface,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES | wgpu::Features::FLOAT32_FILTERABLE;
         let features = adapter.features() & wanted;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("undersea"),
-            required_features: features,
-            required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
-            ..Default::default()
-        }))
-        .map_err(|e| GpuError::NoDevice { adapter: info.name.clone(), message: e.to_string() })?;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("undersea"),
+                required_features: features,
+                required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::NoDevice { adapter: info.name.clone(), message: e.to_string() })?;
         Ok(Arc::new(Self { timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY), adapter, device, queue, info, counts: Counts::default() }))
     }
 
     /// Runs `f` inside a validation error scope; a validation error becomes [`GpuError::Validation`].
+    /// (Native wgpu answers the scope at once; where it cannot — a browser —
+    /// the error goes to the device's uncaptured-error handler instead.)
     pub fn checked<T>(&self, context: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let out = f();
-        match pollster::block_on(scope.pop()) {
-            None => Ok(out),
-            Some(e) => Err(GpuError::Validation { context: context.to_string(), message: e.to_string() }),
+        match ready_now(scope.pop()) {
+            Some(Some(e)) => Err(GpuError::Validation { context: context.to_string(), message: e.to_string() }),
+            _ => Ok(out),
         }
     }
 

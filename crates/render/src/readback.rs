@@ -2,21 +2,80 @@
 
 use crate::context::{GpuContext, GpuError};
 
-/// Maps `buffer` (MAP_READ) after all submitted work and returns its bytes.
+/// Maps `buffer` (MAP_READ) after all submitted work and returns its bytes
+/// (natively: waits for the device; see [`read_buffer_async`]).
 pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
-    let slice = buffer.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
+    let mapping = map_read(buffer);
     ctx.wait()?;
-    rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
-    let bytes = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
+    crate::context::ready_now(mapping).ok_or_else(|| GpuError::Readback("the mapping was not done after the device finished".into()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
+    let bytes = buffer.slice(..).get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
     buffer.unmap();
     Ok(bytes)
 }
 
-/// Reads a 2-D `Rgba32Float` texture as rows of texels.
+/// [`read_buffer`] without blocking: the bytes once the GPU has mapped the
+/// buffer (the device is polled without waiting each time the future is polled).
+pub async fn read_buffer_async(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+    let mapping = map_read(buffer);
+    let poll = PollingDevice { device: &ctx.device, inner: mapping };
+    poll.await.map_err(|e| GpuError::Readback(e.to_string()))?;
+    let bytes = buffer.slice(..).get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
+    buffer.unmap();
+    Ok(bytes)
+}
+
+/// The result of a buffer mapping, delivered by wgpu's callback.
+struct Mapping {
+    state: std::sync::Arc<std::sync::Mutex<(Option<Result<(), wgpu::BufferAsyncError>>, Option<std::task::Waker>)>>,
+}
+
+impl std::future::Future for Mapping {
+    type Output = Result<(), wgpu::BufferAsyncError>;
+    fn poll(self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> std::task::Poll<Self::Output> {
+        let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        match s.0.take() {
+            Some(r) => std::task::Poll::Ready(r),
+            None => {
+                s.1 = Some(cx.waker().clone());
+                std::task::Poll::Pending
+            }
+        }
+    }
+}
+
+fn map_read(buffer: &wgpu::Buffer) -> Mapping {
+    let state = std::sync::Arc::new(std::sync::Mutex::new((None, None::<std::task::Waker>)));
+    let s = state.clone();
+    buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        let mut g = s.lock().unwrap_or_else(|e| e.into_inner());
+        g.0 = Some(r);
+        if let Some(w) = g.1.take() {
+            w.wake();
+        }
+    });
+    Mapping { state }
+}
+
+/// Polls the device (without waiting) whenever the inner future is polled, so
+/// that native mappings make progress under any executor.
+struct PollingDevice<'a, F> {
+    device: &'a wgpu::Device,
+    inner: F,
+}
+
+impl<F: std::future::Future + Unpin> std::future::Future for PollingDevice<'_, F> {
+    type Output = F::Output;
+    fn poll(mut self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> std::task::Poll<Self::Output> {
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        let r = std::pin::Pin::new(&mut self.inner).poll(cx);
+        if r.is_pending() {
+            // Natively nothing else would wake us: ask to be polled again.
+            cx.waker().wake_by_ref();
+        }
+        r
+    }
+}
+
 /// The bytes of a GPU-only (`COPY_SRC`) buffer, through a staging copy.
 pub fn read_device_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
     let staging = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("readback staging"), size: buffer.size(), usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
@@ -26,6 +85,7 @@ pub fn read_device_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec
     read_buffer(ctx, &staging)
 }
 
+/// Reads a 2-D `Rgba32Float` texture as rows of texels.
 pub fn read_rgba32f_texture(ctx: &GpuContext, texture: &wgpu::Texture) -> Result<Vec<[f32; 4]>, GpuError> {
     let bytes = read_texel_rows(ctx, texture, 0, 0, 16)?;
     Ok(bytes.chunks_exact(16).map(|c| std::array::from_fn(|k| f32::from_le_bytes([c[4 * k], c[4 * k + 1], c[4 * k + 2], c[4 * k + 3]]))).collect())
@@ -85,6 +145,15 @@ pub fn read_r_at(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u
 
 /// The bytes of one mip level and layer, rows unpadded.
 fn read_texel_rows(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u32, texel_bytes: u64) -> Result<Vec<u8>, GpuError> {
+    if level >= texture.mip_level_count() || layer >= texture.depth_or_array_layers() {
+        return Err(GpuError::Readback(format!(
+            "mip level {level} / layer {layer} of a texture with {} levels and {} layers (allowed: level 0..={}, layer 0..={})",
+            texture.mip_level_count(),
+            texture.depth_or_array_layers(),
+            texture.mip_level_count() - 1,
+            texture.depth_or_array_layers() - 1
+        )));
+    }
     let (w, h) = ((texture.width() >> level).max(1), (texture.height() >> level).max(1));
     let unpadded = w as u64 * texel_bytes;
     let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;

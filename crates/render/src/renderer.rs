@@ -565,8 +565,9 @@ impl RenderSession {
         self.res.caustics.as_ref().map(|c| crate::readback::read_r_at(&self.ctx, &c.volume, 0, layer)).transpose()
     }
 
-    /// Records and submits one frame with history length `history` (1 = none).
-    fn encode_frame(&mut self, history: u32) -> Result<Vec<(&'static str, f64)>, GpuError> {
+    /// Records and submits one frame with history length `history` (1 = none);
+    /// does not wait for the GPU (its timings arrive through [`GpuTimer::collect`]).
+    fn encode_frame(&mut self, history: u32) -> Result<(), GpuError> {
         let ctx = self.ctx.clone();
         let k = if history <= 1 { 0 } else { self.frames };
         let alpha = blend_weight(k, history);
@@ -597,17 +598,19 @@ impl RenderSession {
             timer.resolve(&mut enc);
             ctx.queue.submit([enc.finish()]);
         })?;
-        ctx.wait()?;
+        timer.submitted();
         self.frames = self.frames.saturating_add(1);
         self.prev_clip = res.clip;
-        timer.read(&ctx)
+        Ok(())
     }
 
     /// One frame of a running view (history `render.temporal_frames`), left on
-    /// the GPU in [`Self::output`]; returns the pass timings.
+    /// the GPU in [`Self::output`] without waiting for it; returns the pass
+    /// timings of the newest frame the GPU has finished (a frame or two earlier).
     pub fn advance(&mut self) -> Result<Vec<(&'static str, f64)>, GpuError> {
         self.poll_solve()?;
-        self.encode_frame(self.scene.render.temporal_frames)
+        self.encode_frame(self.scene.render.temporal_frames)?;
+        self.timer.collect(&self.ctx)
     }
 
     /// The world point each pixel saw first in the last frame (w = 1) or its view direction (w = 0).
@@ -633,23 +636,24 @@ impl RenderSession {
 
     /// One frame of a running view (history `render.temporal_frames`) and its XYZ image.
     pub fn render(&mut self) -> Result<RenderOutput, GpuError> {
-        let pass_ms = self.encode_frame(self.scene.render.temporal_frames)?;
-        self.read(pass_ms)
+        self.encode_frame(self.scene.render.temporal_frames)?;
+        self.read()
     }
 
     /// A still: a new history of `render.still_frames` frames at this camera and time.
     pub fn render_still(&mut self) -> Result<RenderOutput, GpuError> {
         self.reset_history();
         let n = self.scene.render.still_frames;
-        let mut pass_ms = Vec::new();
         for _ in 0..n {
-            pass_ms = self.encode_frame(n)?;
+            self.encode_frame(n)?;
         }
-        self.read(pass_ms)
+        self.read()
     }
 
-    fn read(&self, pass_ms: Vec<(&'static str, f64)>) -> Result<RenderOutput, GpuError> {
+    /// The output image once the GPU is done, with the last frame's timings.
+    fn read(&mut self) -> Result<RenderOutput, GpuError> {
         let texels = crate::readback::read_rgba32f_texture(&self.ctx, self.output())?;
+        let pass_ms = self.timer.collect(&self.ctx)?;
         let (w, h) = (self.scene.render.width, self.scene.render.height);
         let mut xyz: Vec<[f32; 3]> = texels.iter().map(|t| [t[0], t[1], t[2]]).collect();
         // The sensor's vignetting and noise (camera.sensor; nothing by default).

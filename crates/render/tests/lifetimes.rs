@@ -87,3 +87,37 @@ fn a_size_change_rebuilds_the_passes() {
     let out = session.render_still().unwrap();
     assert_eq!((out.width, out.height, out.xyz.len()), (48, 24, 48 * 24));
 }
+
+#[test]
+fn frames_do_not_wait_for_their_timings_and_the_timings_arrive_later() {
+    let Some(ctx) = context() else { return };
+    let mut session = RenderSession::new(ctx.clone(), &load(&[])).unwrap();
+    // A still waits for its image, so its own frame's timings are there.
+    let still = session.render_still().unwrap();
+    if !ctx.timestamps {
+        assert!(still.pass_ms.is_empty());
+        return;
+    }
+    let names: Vec<&str> = still.pass_ms.iter().map(|p| p.0).collect();
+    assert!(names.contains(&"water") && names.contains(&"ocean_fft"), "scopes of a still: {names:?}");
+    assert!(still.pass_ms.iter().all(|p| p.1.is_finite() && p.1 >= 0.0));
+    // Running frames return whatever has finished; after a wait the newest
+    // frame's timings are collected and no frame was left untimed for good.
+    for _ in 0..6 {
+        let t = session.advance().unwrap();
+        assert!(t.iter().all(|p| p.1.is_finite() && p.1 >= 0.0));
+    }
+    ctx.wait().unwrap();
+    let after = session.advance().unwrap();
+    assert!(!after.is_empty(), "no timings after the device was idle");
+}
+
+#[test]
+fn reading_a_missing_mip_level_is_an_error_not_a_panic() {
+    let Some(ctx) = context() else { return };
+    let mut session = RenderSession::new(ctx.clone(), &load(&[])).unwrap();
+    session.step_caustics().unwrap();
+    assert!(session.read_caustics_map(0).unwrap().is_some());
+    let err = session.read_caustics_map(40).unwrap_err().to_string();
+    assert!(err.contains("mip level 40") && err.contains("allowed"), "{err}");
+}

@@ -271,7 +271,7 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         writeln!(out, "batch: all {} items of this shard are done in {}", scenes.len(), args.out.display()).context("write")?;
         return Ok(());
     }
-    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     let renderer = Renderer::new(ctx.clone());
     let mut manifest = std::fs::OpenOptions::new().create(true).append(true).open(args.out.join(&manifest_name)).with_context(|| format!("open {manifest_name}"))?;
     let bar = indicatif::ProgressBar::new(todo.len() as u64);

@@ -126,7 +126,7 @@ fn bench_render(a: &BenchRenderArgs, out: &mut dyn Write) -> Result<(), CliError
         return Err(CliError::Usage(format!("--frames: {} is outside the allowed range 1 to 10000", a.frames)));
     }
     let scene = a.scene.load()?;
-    let ctx = undersea_render::GpuContext::new_headless().map_err(crate::render_cmd::gpu_error)?;
+    let ctx = pollster::block_on(undersea_render::GpuContext::new_headless()).map_err(crate::render_cmd::gpu_error)?;
     let mut r = time_scene(&ctx, &scene, a.frames)?;
     if !a.baseline.is_empty() {
         let mut with = crate::render_cmd::SceneArgs { sets: a.scene.sets.clone(), ..a.scene.clone() };

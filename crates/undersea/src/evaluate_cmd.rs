@@ -177,7 +177,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--grid-spp", args.grid_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(64.0, 16384.0, "photons").check("--photons", args.photons as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     std::fs::create_dir_all(&args.out_dir).with_context(|| format!("create {}", args.out_dir.display()))?;
-    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     let device = ctx.describe();
     let renderer = Renderer::new(ctx);
     let size = [format!("render.width={}", args.width), format!("render.height={}", args.height)];

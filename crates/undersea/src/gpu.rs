@@ -18,7 +18,7 @@ fn gpu_error(e: GpuError) -> CliError {
 
 /// One update of `patch` at `time_s` on the GPU, read back.
 pub fn ocean_update(patch: &Patch, time_s: f64) -> Result<PatchFields, CliError> {
-    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     let mut pass = OceanFftPass::new(&ctx, patch.n).map_err(gpu_error)?;
     pass.upload_spectrum(&ctx, patch).map_err(gpu_error)?;
     pass.run(&ctx, time_s, patch.choppiness).map_err(gpu_error)?;
@@ -28,7 +28,7 @@ pub fn ocean_update(patch: &Patch, time_s: f64) -> Result<PatchFields, CliError>
 /// Per-update times [ms]: GPU timestamps of the pass when the adapter has
 /// them, otherwise the wall time of submit + wait.
 pub fn bench_ocean(s: &OceanSettings, iterations: usize) -> Result<(Vec<f64>, &'static str), CliError> {
-    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     let patch = s.single_patch().map_err(|e| CliError::from_validation(e, crate::cli::flag_for))?;
     let mut pass = OceanFftPass::new(&ctx, patch.n).map_err(gpu_error)?;
     pass.upload_spectrum(&ctx, &patch).map_err(gpu_error)?;
@@ -41,9 +41,10 @@ pub fn bench_ocean(s: &OceanSettings, iterations: usize) -> Result<(Vec<f64>, &'
         pass.encode(&mut enc, Some(&mut timer));
         timer.resolve(&mut enc);
         ctx.queue.submit([enc.finish()]);
+        timer.submitted();
         ctx.wait().map_err(gpu_error)?;
         let wall = t0.elapsed().as_secs_f64() * 1e3;
-        let gpu = timer.read(&ctx).map_err(gpu_error)?;
+        let gpu = timer.collect(&ctx).map_err(gpu_error)?;
         if i >= 5 {
             samples.push(gpu.first().map(|(_, ms)| *ms).unwrap_or(wall));
         }

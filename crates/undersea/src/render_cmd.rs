@@ -87,7 +87,7 @@ pub fn gpu_error(e: GpuError) -> CliError {
 
 /// Renders with a fresh headless context.
 pub fn render_scene(scene: &Scene) -> Result<(RenderOutput, String), CliError> {
-    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     let name = ctx.describe();
     let out = Renderer::new(ctx).render(scene).map_err(gpu_error)?;
     Ok((out, name))
@@ -119,7 +119,7 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
     let t0 = std::time::Instant::now();
     let (img, adapter) = match (&aovs, &args.aov_dir) {
         (Some(aovs), Some(dir)) => {
-            let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+            let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
             let name = ctx.describe();
             (crate::aov::render_with(ctx, &scene, dir, aovs)?, name)
         }

@@ -40,7 +40,7 @@ pub fn ffmpeg_available() -> bool {
 
 fn render_frames(args: &VideoArgs, dir: &Path, frames: u32) -> Result<(), CliError> {
     let scene = args.scene.load()?;
-    let ctx = GpuContext::new_headless().map_err(gpu_error)?;
+    let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     // One session: the passes and tables are built once, and the temporal
     // history carries from frame to frame (clamped where the waves moved).
     let mut session = RenderSession::new(ctx, &scene).map_err(gpu_error)?;

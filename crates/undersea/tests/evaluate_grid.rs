@@ -8,7 +8,7 @@ use undersea_render::GpuContext;
 
 #[test]
 fn the_ci_subset_of_the_light_field_grid_meets_the_bars() {
-    let ctx = match GpuContext::new_headless() {
+    let ctx = match pollster::block_on(GpuContext::new_headless()) {
         Ok(c) => c,
         Err(e) if std::env::var_os("CI").is_none() => return eprintln!("skipping GPU test: {e}"),
         Err(e) => panic!("CI must have a GPU adapter: {e}"),

@@ -6,7 +6,7 @@ use undersea_render::GpuContext;
 
 /// The real-time renderer, or a skip when no device exists outside CI (CI installs lavapipe and must not skip).
 pub fn renderer() -> Option<Renderer> {
-    match GpuContext::new_headless() {
+    match pollster::block_on(GpuContext::new_headless()) {
         Ok(c) => Some(Renderer::new(c)),
         Err(e) if std::env::var_os("CI").is_none() => {
             eprintln!("skipping GPU test: {e}");

@@ -6,7 +6,7 @@ use undersea_render::GpuContext;
 
 /// The device, or a skip when none exists outside CI (CI installs lavapipe and must not skip).
 pub fn context() -> Option<std::sync::Arc<GpuContext>> {
-    match GpuContext::new_headless() {
+    match pollster::block_on(GpuContext::new_headless()) {
         Ok(c) => Some(c),
         Err(e) if std::env::var_os("CI").is_none() => {
             eprintln!("skipping GPU test: {e}");

@@ -141,7 +141,7 @@ impl App {
     fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Running, CliError> {
         let attrs = Window::default_attributes().with_title("Undersea").with_inner_size(winit::dpi::PhysicalSize::new(self.window_size.0, self.window_size.1));
         let window = Arc::new(event_loop.create_window(attrs).map_err(|e| runtime(format!("cannot create the window: {e}")))?);
-        let (ctx, surface) = GpuContext::with_surface(window.clone()).map_err(gpu_error)?;
+        let (ctx, surface) = pollster::block_on(GpuContext::with_surface(window.clone())).map_err(gpu_error)?;
         let size = window.inner_size();
         let caps = surface.get_capabilities(&ctx.adapter);
         // egui draws in gamma space: prefer a non-sRGB 8-bit format.
