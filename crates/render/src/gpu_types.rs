@@ -307,6 +307,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         one::<LightGpu>(),
         one::<BandConst>(),
         one::<crate::passes::caustics::PhotonParams>(),
+        one::<crate::passes::display::DisplayParams>(),
     ]
 }
 
@@ -334,6 +335,7 @@ pub fn prelude() -> &'static str {
             LightGpu::wgsl_declaration(),
             BandConst::wgsl_declaration(),
             crate::passes::caustics::PhotonParams::wgsl_declaration(),
+            crate::passes::display::DisplayParams::wgsl_declaration(),
         ] {
             s += &decl;
         }

@@ -3,12 +3,14 @@
 mod common;
 use common::context;
 use undersea_render::passes::display::DisplayPass;
+use undersea_scene::scene::Tonemap;
+use undersea_world::tonemap::Display;
 
 #[test]
 fn gpu_tone_mapping_equals_the_cpu_reference() {
     let Some(ctx) = context() else { return };
     let (w, h) = (33u32, 17u32);
-    // XYZ over five decades around the exposure's mid-grey, and negative/zero values.
+    // XYZ over five decades around the exposure's mid-grey (many outside the sRGB gamut), and zero.
     let mut state = 0x2545_f491_4f6c_dd1du64;
     let mut next = || {
         state ^= state << 13;
@@ -26,17 +28,81 @@ fn gpu_tone_mapping_equals_the_cpu_reference() {
         })
         .collect();
     let tex = undersea_render::passes::layout::upload_rgba32f(&ctx, "xyz", w, h, &xyz);
-    let pass = DisplayPass::new(&ctx, w, h).unwrap();
-    for ev in [10.0, 12.5, 15.0] {
-        pass.prepare(&ctx, ev);
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        pass.encode(&ctx, &mut enc, &tex, None);
-        ctx.queue.submit([enc.finish()]);
-        let gpu = pass.read(&ctx).unwrap();
-        let cpu = undersea_world::tonemap::xyz_to_srgb8(&xyz.iter().map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>(), ev);
-        let worst = gpu.iter().zip(&cpu).flat_map(|(g, c)| (0..3).map(move |k| (g[k] as i32 - c[k] as i32).abs())).max().unwrap();
-        eprintln!("EV {ev}: worst GPU–CPU difference {worst} of 255");
-        assert!(worst <= 1, "EV {ev}: {worst}");
-        assert!(gpu.iter().all(|p| p[3] == 255));
+    let mut pass = DisplayPass::new(&ctx, w, h).unwrap();
+    let plain: Vec<[f32; 3]> = xyz.iter().map(|p| [p[0], p[1], p[2]]).collect();
+    for tonemap in Tonemap::ALL {
+        // Manual exposures, then the meter (with a compensation).
+        for (ev, auto) in [(10.0, false), (12.5, false), (15.0, false), (0.0, true)] {
+            let mut render = undersea_scene::scene::Render { tonemap, exposure_ev: ev, auto_exposure: auto, ..Default::default() };
+            if auto {
+                render.exposure_compensation_ev = 1.5;
+            }
+            pass.prepare(&ctx, &render);
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            pass.encode(&ctx, &mut enc, &tex, None);
+            ctx.queue.submit([enc.finish()]);
+            let gpu = pass.read(&ctx).unwrap();
+            let display = Display::for_image(&render, &plain);
+            if auto {
+                let gpu_ev = pass.read_exposure_ev(&ctx).unwrap();
+                assert!((gpu_ev - display.exposure_ev).abs() < 1e-3, "metered EV: GPU {gpu_ev}, CPU {}", display.exposure_ev);
+            }
+            let cpu = undersea_world::tonemap::xyz_to_srgb8(&plain, &display);
+            let worst = gpu.iter().zip(&cpu).flat_map(|(g, c)| (0..3).map(move |k| (g[k] as i32 - c[k] as i32).abs())).max().unwrap();
+            eprintln!("{tonemap:?} EV {ev} auto {auto}: worst GPU–CPU difference {worst} of 255");
+            assert!(worst <= 1, "{tonemap:?} EV {ev} auto {auto}: {worst}");
+            assert!(gpu.iter().all(|p| p[3] == 255));
+        }
     }
+}
+
+/// CIELAB (D65 white) of an 8-bit sRGB pixel.
+fn lab(p: [u8; 3]) -> [f64; 3] {
+    use undersea_optics::colour::{lab_from_xyz, mul3, xyz_from_linear_srgb_matrix};
+    let decode = |c: u8| {
+        let v = c as f64 / 255.0;
+        if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
+    };
+    let m = xyz_from_linear_srgb_matrix();
+    lab_from_xyz(mul3(&m, p.map(decode)), mul3(&m, [1.0; 3]))
+}
+
+#[test]
+fn the_default_scene_highlights_go_toward_white_and_the_dim_water_keeps_its_hue() {
+    let Some(ctx) = context() else { return };
+    let sets = ["render.width=160", "render.height=90", "caustics.photon_grid=64", "caustics.map_resolution=128", "caustics.volume_slices=4", "caustics.volume_photon_grid=32", "caustics.volume_map_resolution=64"];
+    let scene = common::scene(&sets);
+    assert_eq!(scene.render.tonemap, Tonemap::Agx, "the default transform");
+    let img = undersea_render::renderer::RenderSession::new(ctx, &scene).unwrap().render_still().unwrap();
+    let (w, h) = (img.width as usize, img.height as usize);
+    let shown = |t: Tonemap| -> Vec<[f64; 3]> {
+        let render = undersea_scene::scene::Render { tonemap: t, ..scene.render.clone() };
+        undersea_world::tonemap::to_srgb8(&img.xyz, &render).into_iter().map(lab).collect()
+    };
+    let chroma = |l: &[f64; 3]| l[1].hypot(l[2]);
+    // The brightest 2% of pixels (by the scene's luminance): their mean chroma C*ab.
+    let mut order: Vec<usize> = (0..w * h).collect();
+    order.sort_by(|&a, &b| img.xyz[b][1].total_cmp(&img.xyz[a][1]));
+    let top = &order[..(w * h) / 50];
+    // The lower half (the dim water and floor): the hue of the mean (a*, b*).
+    let lower_hue = |l: &[[f64; 3]]| {
+        let (a, b) = l[w * h / 2..].iter().fold((0.0, 0.0), |s, p| (s.0 + p[1], s.1 + p[2]));
+        b.atan2(a).to_degrees()
+    };
+    let old = shown(Tonemap::AcesFitted);
+    let mut results = Vec::new();
+    for t in Tonemap::ALL {
+        let l = shown(t);
+        let top_chroma = top.iter().map(|&i| chroma(&l[i])).sum::<f64>() / top.len() as f64;
+        let dh = (lower_hue(&l) - lower_hue(&old) + 540.0) % 360.0 - 180.0;
+        eprintln!("{t:?}: brightest 2% mean C*ab {top_chroma:.1}, lower-half hue {:.1}° (aces-fitted {:.1}°, Δ {dh:.1}°)", lower_hue(&l), lower_hue(&old));
+        results.push((t, top_chroma, dh));
+    }
+    // The default transform: highlights at C*ab 25 or less (a pale tint; the
+    // per-channel curve's saturated cyan is about 50), the water's hue within 5°.
+    let (_, c, dh) = results.iter().find(|r| r.0 == Tonemap::Agx).copied().unwrap();
+    assert!(c < 25.0, "the window's highlights keep chroma {c:.1}");
+    assert!(dh.abs() < 5.0, "the dim water's hue moved {dh:.1}°");
+    let (_, c_old, _) = results.iter().find(|r| r.0 == Tonemap::AcesFitted).copied().unwrap();
+    assert!(c_old > c + 10.0, "the old curve's highlights ({c_old:.1}) should be the saturated ones");
 }

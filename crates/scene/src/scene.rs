@@ -190,13 +190,49 @@ pub struct Terrain {
     pub seed: u32,
 }
 
+/// The display transform (docs/display.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tonemap {
+    /// Sobotka's AgX: log2 encoding of an inset gamut, a sigmoid, the outset
+    /// back; bright colours desaturate toward white.
+    Agx,
+    /// The Khronos PBR Neutral curve: linear below 0.76, then a compressing
+    /// shoulder that desaturates toward white.
+    PbrNeutral,
+    /// Narkowicz's (2015) per-channel fit of the ACES filmic curve (the curve
+    /// before AgX; bright saturated colours stay saturated).
+    AcesFitted,
+}
+
+impl Tonemap {
+    pub const ALL: [Tonemap; 3] = [Tonemap::Agx, Tonemap::PbrNeutral, Tonemap::AcesFitted];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Tonemap::Agx => "agx",
+            Tonemap::PbrNeutral => "pbr-neutral",
+            Tonemap::AcesFitted => "aces-fitted",
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Render {
     pub width: u32,
     pub height: u32,
     pub march_steps: u32,
+    /// Exposure EV100 (manual): pixel = luminance / (1.2 · 2^EV).
     pub exposure_ev: f64,
+    /// Meter the exposure from the image (its log-average luminance, as a
+    /// camera's reflected-light meter does) instead of `exposure_ev`; off by
+    /// default so that stills and datasets stay radiometric.
+    pub auto_exposure: bool,
+    /// With `auto_exposure`: stops brighter (+) or darker (−) than metered.
+    pub exposure_compensation_ev: f64,
+    /// The display transform from scene light to the screen (docs/display.md).
+    pub tonemap: Tonemap,
     pub time_s: f64,
     /// Temporal accumulation (frames of history, 1 = off) of a running view
     /// (viewer, video): the view-ray march is jittered per frame and the
@@ -275,7 +311,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true, forward_scatter_blur: false }
+        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, auto_exposure: false, exposure_compensation_ev: 0.0, tonemap: Tonemap::Agx, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true, forward_scatter_blur: false }
     }
 }
 
@@ -308,6 +344,7 @@ pub const ROCK_RADIUS_M: Limit = Limit::above(0.0, 100.0, "m");
 pub const IMAGE_SIZE: Limit = Limit::closed(1.0, 65536.0, "pixels");
 pub const MARCH_STEPS: Limit = Limit::closed(1.0, 1024.0, "steps");
 pub const EXPOSURE_EV: Limit = Limit::closed(-20.0, 30.0, "EV");
+pub const EXPOSURE_COMPENSATION_EV: Limit = Limit::closed(-10.0, 10.0, "EV");
 pub const TIME_S: Limit = Limit::closed(-1e7, 1e7, "s");
 pub const PHOTON_GRID: Limit = Limit::closed(8.0, 2048.0, "photons per side");
 pub const MAP_RESOLUTION: Limit = Limit::closed(16.0, 4096.0, "texels per side");
@@ -389,6 +426,7 @@ impl Scene {
         IMAGE_SIZE.check("render.height", r.height as f64)?;
         MARCH_STEPS.check("render.march_steps", r.march_steps as f64)?;
         EXPOSURE_EV.check("render.exposure_ev", r.exposure_ev)?;
+        EXPOSURE_COMPENSATION_EV.check("render.exposure_compensation_ev", r.exposure_compensation_ev)?;
         TIME_S.check("render.time_s", r.time_s)?;
         TEMPORAL_FRAMES.check("render.temporal_frames", r.temporal_frames as f64)?;
         TEMPORAL_FRAMES.check("render.still_frames", r.still_frames as f64)?;
@@ -462,10 +500,31 @@ pub fn apply_set(root: &mut toml::Table, assignment: &str) -> Result<(), SceneEr
     Ok(())
 }
 
+/// The largest scene or sweep file read [bytes]: a scene is a few kB; more is
+/// not a scene (an endless device such as /dev/urandom, a wrong file).
+pub const MAX_TEXT_FILE_BYTES: u64 = 16 << 20;
+
+/// The text of the scene or sweep file `path`: refused, without reading on,
+/// past [`MAX_TEXT_FILE_BYTES`], and refused in one line when it is not UTF-8.
+pub fn read_text_file(path: &Path) -> Result<String, SceneError> {
+    use std::io::Read;
+    let io = |message: String| SceneError::Io { path: path.display().to_string(), message };
+    if path.is_dir() {
+        return Err(io("is a folder, not a file".into()));
+    }
+    let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_TEXT_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| io(e.to_string()))?;
+    if bytes.len() as u64 > MAX_TEXT_FILE_BYTES {
+        return Err(io(format!("larger than {} MiB: not a scene or sweep file", MAX_TEXT_FILE_BYTES >> 20)));
+    }
+    String::from_utf8(bytes).map_err(|e| io(format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to())))
+}
+
 /// Loads a scene: the file (or the default), then each `--set` in order, then validation.
 pub fn load_scene(path: Option<&Path>, sets: &[String]) -> Result<Scene, SceneError> {
     let (origin, text) = match path {
-        Some(p) => (p.display().to_string(), std::fs::read_to_string(p).map_err(|e| SceneError::Io { path: p.display().to_string(), message: e.to_string() })?),
+        Some(p) => (p.display().to_string(), read_text_file(p)?),
         None => ("default scene".to_string(), Scene::default().to_toml()),
     };
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;

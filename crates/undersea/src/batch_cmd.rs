@@ -246,7 +246,8 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         Some(s) => parse_shard(s)?,
         None => (1, 1),
     };
-    let text = std::fs::read_to_string(&args.sweep).map_err(|e| usage(format!("{}: cannot read: {e}", args.sweep.display())))?;
+    crate::output::check_dir_target("--out", &args.out)?;
+    let text = undersea_scene::read_text_file(&args.sweep).map_err(|e| usage(e.to_string()))?;
     let origin = args.sweep.display().to_string();
     let sweep = parse(&text, &origin)?;
     let all = expand(&sweep, &origin)?;
@@ -286,7 +287,7 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
         };
         let render_ms = t0.elapsed().as_secs_f64() * 1e3;
         let (png, xyz, toml_name) = (format!("{id}.png"), format!("{id}.npy"), format!("{id}.toml"));
-        write_png(&args.out.join(&png), &img, scene.render.exposure_ev)?;
+        write_png(&args.out.join(&png), &img, &scene.render)?;
         let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
         crate::output::write_atomically(&args.out.join(&xyz), |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
         crate::output::write_atomically(&args.out.join(&toml_name), |w| Ok(w.write_all(scene.to_toml().as_bytes())?))?;

@@ -69,6 +69,9 @@ pub struct XyzImage {
 
 /// Reads an XYZ .npy with shape (H, W, 3); errors name the file.
 pub fn read_xyz(path: &std::path::Path) -> Result<XyzImage, CliError> {
+    if !path.is_file() {
+        return Err(CliError::Usage(format!("{}: not a regular file (an .npy image is expected)", path.display())));
+    }
     let bytes = std::fs::read(path).map_err(|e| CliError::Usage(format!("{}: cannot read: {e}", path.display())))?;
     let (shape, data) = crate::npy::read_f32(&bytes).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
     if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
@@ -163,6 +166,7 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> Result<(), CliError> {
         if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
             return Err(CliError::Usage(format!("--diff: '{}' must end in .png", p.display())));
         }
+        crate::output::check_file_target("--diff", p)?;
     }
     let (a, b) = (read_xyz(&args.reference)?, read_xyz(&args.image)?);
     if (a.width, a.height) != (b.width, b.height) {

@@ -124,9 +124,12 @@ pub fn mean_colour_delta_e(reference: &XyzImage, image: &XyzImage) -> f64 {
 }
 
 /// rt | reference | ΔE false colour, each scaled ×2, as one PNG.
-fn write_triptych(path: &Path, rt: &XyzImage, reference: &XyzImage, exposure_ev: f64) -> Result<(), CliError> {
+fn write_triptych(path: &Path, rt: &XyzImage, reference: &XyzImage, render: &undersea_scene::scene::Render) -> Result<(), CliError> {
     let (w, h) = (rt.width, rt.height);
-    let tone = |img: &XyzImage| undersea_world::tonemap::xyz_to_srgb8(&img.xyz.iter().map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect::<Vec<_>>(), exposure_ev);
+    let f32s = |img: &XyzImage| img.xyz.iter().map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect::<Vec<_>>();
+    // Both halves at one exposure (the reference's, when metered).
+    let display = undersea_world::tonemap::Display::for_image(render, &f32s(reference));
+    let tone = |img: &XyzImage| undersea_world::tonemap::xyz_to_srgb8(&f32s(img), &display);
     let (a, b) = (tone(rt), tone(reference));
     let (_, de) = compare(reference, rt);
     let mut out = image::RgbImage::new((3 * w * 2) as u32, (h * 2) as u32);
@@ -176,6 +179,8 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     undersea_validate::Limit::closed(6.0, 1024.0, "pixels").check("--grid-height", args.grid_height as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--grid-spp", args.grid_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(64.0, 16384.0, "photons").check("--photons", args.photons as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    crate::output::check_dir_target("--out-dir", &args.out_dir)?;
+    crate::output::check_file_target("--report", &args.report)?;
     std::fs::create_dir_all(&args.out_dir).with_context(|| format!("create {}", args.out_dir.display()))?;
     let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     let device = ctx.describe();
@@ -193,7 +198,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
         let (report, _) = compare(&rf, &rt);
         let r = CaseResult { name: case.name.clone(), effect: case.effect.clone(), floor: case.floor, mean_colour_de: mean_colour_delta_e(&rf, &rt), pixel_de: report.image.delta_e_mean, luminance_err: report.image.luminance_rel_error, rt_ms, ref_s };
         writeln!(out, "{:<16} ΔE(mean colour) {:5.2}  ΔE(pixels) {:5.2}  luminance {:+6.1}%  real-time {:7.1} ms  reference {:6.1} s", r.name, r.mean_colour_de, r.pixel_de, 100.0 * r.luminance_err, r.rt_ms, r.ref_s).context("write")?;
-        write_triptych(&args.out_dir.join(format!("{}.png", case.name)), &rt, &rf, scene.render.exposure_ev)?;
+        write_triptych(&args.out_dir.join(format!("{}.png", case.name)), &rt, &rf, &scene.render)?;
         if case.name == "floor_10m" {
             // Time to the real-time error: independent low-spp references against this one.
             let mut steps = Vec::new();

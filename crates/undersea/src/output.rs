@@ -7,6 +7,54 @@ use std::path::Path;
 
 use anyhow::Context;
 
+/// Whether a file can be created in the existing folder `dir` (a probe file, removed at once).
+fn accepts_files(dir: &Path) -> Result<(), String> {
+    let probe = dir.join(format!(".undersea-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(format!("cannot write into the folder '{}': {e}", dir.display())),
+    }
+}
+
+/// Checks, before any GPU work, that `path` (given by `flag`) can be written
+/// as a file: its folder exists and accepts files, and it is not a folder.
+pub fn check_file_target(flag: &str, path: &Path) -> Result<(), crate::cli::CliError> {
+    let usage = |m: String| crate::cli::CliError::Usage(format!("{flag}: {m}"));
+    if path.is_dir() {
+        return Err(usage(format!("'{}' is a folder; give a file name", path.display())));
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(usage(format!("the folder '{}' of '{}' does not exist (create it first)", dir.display(), path.display())));
+    }
+    accepts_files(dir).map_err(usage)
+}
+
+/// Checks, before any GPU work, that the folder `dir` (given by `flag`)
+/// exists or can be created: its nearest existing ancestor is a writable folder.
+pub fn check_dir_target(flag: &str, dir: &Path) -> Result<(), crate::cli::CliError> {
+    let usage = |m: String| crate::cli::CliError::Usage(format!("{flag}: {m}"));
+    let mut at = dir;
+    loop {
+        if at.exists() {
+            if !at.is_dir() {
+                return Err(usage(format!("'{}' is a file, so the folder '{}' cannot be made", at.display(), dir.display())));
+            }
+            return accepts_files(at).map_err(usage);
+        }
+        match at.parent() {
+            Some(p) if !p.as_os_str().is_empty() => at = p,
+            _ => return accepts_files(Path::new(".")).map_err(usage),
+        }
+    }
+}
+
 /// Writes `path` atomically with the bytes produced by `fill`.
 pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow::Result<()>) -> anyhow::Result<()> {
     let dir = match path.parent() {
@@ -32,6 +80,22 @@ pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> anyhow
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn output_targets_are_checked_before_any_work() {
+        let dir = std::env::temp_dir().join(format!("undersea-targets-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        assert!(check_file_target("--out", &dir.join("a.png")).is_ok());
+        let e = check_file_target("--out", &dir.join("missing/a.png")).unwrap_err().to_string();
+        assert!(e.starts_with("--out: the folder") && e.contains("does not exist"), "{e}");
+        assert!(check_file_target("--xyz", &dir).unwrap_err().to_string().contains("is a folder"));
+        // A folder that does not exist yet can be made below an existing one, not below a file.
+        assert!(check_dir_target("--aov-dir", &dir.join("new/deeper")).is_ok());
+        std::fs::write(dir.join("file"), b"x").unwrap();
+        assert!(check_dir_target("--out", &dir.join("file/sub")).unwrap_err().to_string().contains("is a file"));
+        assert!(std::fs::read_dir(&dir).unwrap().count() == 1, "the checks left files behind");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn failed_writes_leave_nothing_behind() {

@@ -41,6 +41,7 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
             if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
                 return Err(CliError::Usage(format!("{flag}: '{}' must end in .{ext}", p.display())));
             }
+            crate::output::check_file_target(flag, p)?;
         }
     }
     let scene = args.scene.load()?;
@@ -57,7 +58,7 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
     crate::output::write_atomically(&args.xyz, |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
     if let Some(p) = &args.out {
-        write_png(p, &RenderOutput { width: img.width, height: img.height, xyz: img.xyz.clone(), pass_ms: Vec::new() }, scene.render.exposure_ev)?;
+        write_png(p, &RenderOutput { width: img.width, height: img.height, xyz: img.xyz.clone(), pass_ms: Vec::new() }, &scene.render)?;
     }
     writeln!(out, "reference {}x{} at {} spp (seed {}) on {} CPU threads in {:.1} s -> {}", img.width, img.height, img.spp, args.seed, rayon::current_num_threads(), t0.elapsed().as_secs_f64(), args.xyz.display()).context("write")?;
     Ok(())

@@ -93,8 +93,9 @@ pub fn render_scene(scene: &Scene) -> Result<(RenderOutput, String), CliError> {
     Ok((out, name))
 }
 
-pub fn write_png(path: &std::path::Path, out: &RenderOutput, exposure_ev: f64) -> Result<(), CliError> {
-    let pixels = undersea_world::tonemap::xyz_to_srgb8(&out.xyz, exposure_ev);
+/// The PNG of `out` through the scene's display transform and exposure (metered when `render.auto_exposure`).
+pub fn write_png(path: &std::path::Path, out: &RenderOutput, render: &undersea_scene::scene::Render) -> Result<(), CliError> {
+    let pixels = undersea_world::tonemap::to_srgb8(&out.xyz, render);
     let mut img = image::RgbImage::new(out.width, out.height);
     for (i, p) in pixels.iter().enumerate() {
         img.put_pixel(i as u32 % out.width, i as u32 / out.width, image::Rgb(*p));
@@ -114,6 +115,13 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
     if args.aov.is_some() != args.aov_dir.is_some() {
         return Err(CliError::Usage("--aov LIST and --aov-dir DIR go together (the channels and the folder they are written to)".into()));
     }
+    crate::output::check_file_target("--out", &args.out)?;
+    if let Some(p) = &args.xyz {
+        crate::output::check_file_target("--xyz", p)?;
+    }
+    if let Some(d) = &args.aov_dir {
+        crate::output::check_dir_target("--aov-dir", d)?;
+    }
     let aovs = args.aov.as_deref().map(crate::aov::Aov::parse_list).transpose()?;
     let scene = args.scene.load()?;
     let t0 = std::time::Instant::now();
@@ -125,7 +133,7 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
         }
         _ => render_scene(&scene)?,
     };
-    write_png(&args.out, &img, scene.render.exposure_ev)?;
+    write_png(&args.out, &img, &scene.render)?;
     if let Some(path) = &args.xyz {
         let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
         crate::output::write_atomically(path, |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;

@@ -53,7 +53,7 @@ fn render_frames(args: &VideoArgs, dir: &Path, frames: u32) -> Result<(), CliErr
         s.camera = scene.camera.at(s.render.time_s);
         session.set_scene(&s).map_err(gpu_error)?;
         let img = session.render().map_err(gpu_error)?;
-        write_png(&dir.join(format!("frame_{i:05}.png")), &img, s.render.exposure_ev)?;
+        write_png(&dir.join(format!("frame_{i:05}.png")), &img, &s.render)?;
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -68,6 +68,12 @@ pub fn run(args: &VideoArgs, out: &mut dyn Write) -> Result<(), CliError> {
         return Err(CliError::Usage(format!("--fps: {} is outside the allowed range 1 to 240", args.fps)));
     }
     let frames = (args.seconds * args.fps as f64).ceil().max(1.0) as u32;
+    if let Some(p) = &args.out {
+        crate::output::check_file_target("--out", p)?;
+    }
+    if let Some(d) = &args.frames_dir {
+        crate::output::check_dir_target("--frames-dir", d)?;
+    }
     match (&args.out, &args.frames_dir) {
         (None, None) | (Some(_), Some(_)) => Err(CliError::Usage("give exactly one of --out FILE.mp4 or --frames-dir DIR".into())),
         (None, Some(dir)) => {

@@ -135,3 +135,83 @@ fn bench_render_reports_passes() {
     assert!(v["passes"]["water"].as_f64().is_some() || v["clock"] == "wall");
     assert!(v["adapter"].as_str().is_some());
 }
+
+/// The binary itself (not in-process: its environment and its real stderr).
+fn binary() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_undersea"));
+    // A server: no display, no runtime directory.
+    c.env_remove("XDG_RUNTIME_DIR").env_remove("DISPLAY").env_remove("WAYLAND_DISPLAY");
+    c
+}
+
+#[test]
+fn a_headless_render_prints_one_line_and_nothing_on_stderr() {
+    let d = dir();
+    let png = d.join("quiet.png");
+    let out = binary().args(["render", "--width", "64", "--height", "36", "--out", png.to_str().unwrap()]).output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    if !gpu_available(&stderr) {
+        return;
+    }
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert_eq!(stdout.lines().count(), 1, "stdout: {stdout}");
+    assert!(stdout.starts_with("rendered 64x36"), "{stdout}");
+    assert!(stderr.is_empty(), "stderr of a successful headless render: {stderr}");
+}
+
+#[test]
+fn output_path_errors_exit_2_before_any_gpu_work_and_write_nothing() {
+    let d = dir().join("targets");
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join("a-file"), b"x").unwrap();
+    let missing = d.join("no-such-folder");
+    let (png, npy) = (missing.join("x.png").display().to_string(), missing.join("x.npy").display().to_string());
+    let ok = d.join("ok.png").display().to_string();
+    let under_file = d.join("a-file/aov").display().to_string();
+    let sweep = d.join("sweep.toml");
+    std::fs::write(&sweep, "[params]\n\"sun.zenith_deg\" = [10, 20]\n").unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["render".into(), "--out".into(), png.clone()], "--out"),
+        (vec!["render".into(), "--out".into(), ok.clone(), "--xyz".into(), npy.clone()], "--xyz"),
+        (vec!["render".into(), "--out".into(), ok.clone(), "--aov".into(), "depth".into(), "--aov-dir".into(), under_file.clone()], "--aov-dir"),
+        (vec!["render".into(), "--out".into(), d.display().to_string()], "--out"),
+        (vec!["reference".into(), "--spp".into(), "4".into(), "--xyz".into(), npy.clone()], "--xyz"),
+        (vec!["batch".into(), sweep.display().to_string(), "--out".into(), under_file.clone()], "--out"),
+        (vec!["video".into(), "--out".into(), missing.join("v.mp4").display().to_string()], "--out"),
+    ];
+    for (args, flag) in cases {
+        let t0 = std::time::Instant::now();
+        // No Vulkan driver at all: a command that touched the GPU would fail differently.
+        let out = binary().args(&args).env("VK_ICD_FILENAMES", "/nonexistent.json").env("VK_DRIVER_FILES", "/nonexistent.json").output().unwrap();
+        let s = t0.elapsed().as_secs_f64();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        eprintln!("{args:?}: exit {:?} in {s:.2} s: {}", out.status.code(), stderr.trim());
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(flag) && !stderr.contains("GPU"), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+        assert!(s < 5.0, "{args:?} took {s:.1} s");
+    }
+    assert!(!missing.exists() && !d.join("ok.png").exists(), "an output appeared");
+    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 2, "files left in {}", d.display());
+}
+
+#[test]
+fn an_endless_or_binary_scene_file_is_refused_at_once() {
+    let d = dir();
+    let binary_file = d.join("binary.toml");
+    std::fs::write(&binary_file, [0xff, 0xfe, 0x00, 0x80, b'\n', 0xc3]).unwrap();
+    for (path, expect) in [("/dev/urandom", "larger than 16 MiB"), ("/dev/zero", "larger than 16 MiB"), (binary_file.to_str().unwrap(), "not UTF-8")] {
+        for args in [vec!["render", "--scene", path, "--out", "x.png"], vec!["batch", path, "--out", d.join("b").to_str().unwrap()]] {
+            let t0 = std::time::Instant::now();
+            let out = binary().args(&args).output().unwrap();
+            let s = t0.elapsed().as_secs_f64();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            eprintln!("{args:?}: exit {:?} in {s:.2} s: {}", out.status.code(), stderr.trim());
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+            assert!(stderr.contains(expect), "{args:?}: {stderr}");
+            assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+            assert!(s < 5.0, "{args:?} took {s:.1} s");
+        }
+    }
+    assert!(!std::path::Path::new("x.png").exists());
+}

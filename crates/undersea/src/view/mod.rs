@@ -420,7 +420,7 @@ impl App {
             r.last_full_ms = render_ms;
         }
         let t_present = Instant::now();
-        view.display.prepare(&r.ctx, self.scene.render.exposure_ev);
+        view.display.prepare(&r.ctx, &self.scene.render);
         r.shown = Some((view.id, view.display.output().width(), view.display.output().height()));
         let (display, session) = (&view.display, &view.session);
 
@@ -473,7 +473,7 @@ impl App {
         }
         r.egui_state.handle_platform_output(&r.window, full.platform_output);
         let present_ms = t_present.elapsed().as_secs_f64() * 1e3;
-        let cpu = [("gui", gui_ms), ("scene update", update_ms), ("render + GPU wait", render_ms), ("display + egui + present", present_ms)];
+        let cpu = [("gui", gui_ms), ("scene update", update_ms), ("render (record + submit)", render_ms), ("display + egui + present", present_ms)];
         r.profiler.record(r.start.elapsed().as_secs_f64(), &cpu, &passes);
 
         if let Some((texture, _)) = shot {

@@ -19,6 +19,7 @@ fn choices(path: &str) -> Option<Vec<&'static str>> {
         "camera.sensor.response" => Some(vec!["cie-xyz", "canon-5d-mark-ii", "nikon-d5100", "point-grey-grasshopper2"]),
         "sky.spectrum" => Some(vec!["d65", "flat"]),
         "terrain.kind" => Some(vec!["flat", "sdf"]),
+        "render.tonemap" => Some(undersea_scene::scene::Tonemap::ALL.iter().map(|t| t.name()).collect()),
         "water.optics.phytoplankton" => Some(vec!["morel", "bricaud"]),
         "water.optics.particle_phase" => Some(vec!["petzold", "henyey-greenstein"]),
         "water.surface.spectrum" => Some(vec!["phillips", "jonswap"]),
