@@ -24,6 +24,17 @@ impl<const N: usize> WgslType for [[f32; 4]; N] {
     }
 }
 
+/// A column-major 4×4 matrix (WGSL `mat4x4<f32>`).
+#[repr(transparent)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Mat4(pub [[f32; 4]; 4]);
+
+impl WgslType for Mat4 {
+    fn wgsl() -> String {
+        "mat4x4<f32>".into()
+    }
+}
+
 /// A struct shared with the shaders: its WGSL declaration and its members' byte offsets.
 pub trait GpuStruct: bytemuck::Pod {
     const NAME: &'static str;
@@ -308,6 +319,14 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         one::<BandConst>(),
         one::<crate::passes::caustics::PhotonParams>(),
         one::<crate::passes::display::DisplayParams>(),
+        one::<crate::passes::forward_blur::BlurParams>(),
+        one::<crate::passes::caustics::SplatParams>(),
+        one::<crate::passes::caustics::SliceParams>(),
+        one::<crate::passes::caustics::VolumeParams>(),
+        one::<crate::passes::surface_mesh::MeshParams>(),
+        one::<crate::passes::temporal::TemporalParams>(),
+        one::<crate::passes::ocean_fft::OceanFftParams>(),
+        one::<crate::passes::caustics_denoise::DenoiseParams>(),
     ]
 }
 
@@ -336,6 +355,14 @@ pub fn prelude() -> &'static str {
             BandConst::wgsl_declaration(),
             crate::passes::caustics::PhotonParams::wgsl_declaration(),
             crate::passes::display::DisplayParams::wgsl_declaration(),
+            crate::passes::forward_blur::BlurParams::wgsl_declaration(),
+            crate::passes::caustics::SplatParams::wgsl_declaration(),
+            crate::passes::caustics::SliceParams::wgsl_declaration(),
+            crate::passes::caustics::VolumeParams::wgsl_declaration(),
+            crate::passes::surface_mesh::MeshParams::wgsl_declaration(),
+            crate::passes::temporal::TemporalParams::wgsl_declaration(),
+            crate::passes::ocean_fft::OceanFftParams::wgsl_declaration(),
+            crate::passes::caustics_denoise::DenoiseParams::wgsl_declaration(),
         ] {
             s += &decl;
         }

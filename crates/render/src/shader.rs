@@ -1,5 +1,6 @@
-//! WGSL composition: `#include "lib/NAME.wgsl"` lines are replaced by the
-//! library file (each included once), so shared code has one definition;
+//! WGSL composition: `#include "lib/NAME.wgsl"` (and a pass's parts,
+//! `#include "water/NAME.wgsl"`) lines are replaced by the library file (each
+//! included once), so shared code has one definition;
 //! `#include "gen/types.wgsl"` is the structs and constants generated from
 //! their Rust definitions (`gpu_types.rs`).
 
@@ -14,6 +15,11 @@ const LIBRARY: &[(&str, &str)] = &[
     ("lib/housing.wgsl", include_str!("shaders/lib/housing.wgsl")),
     ("lib/lights.wgsl", include_str!("shaders/lib/lights.wgsl")),
     ("lib/light_field.wgsl", include_str!("shaders/lib/light_field.wgsl")),
+    // The water pass in parts (its bindings first; water.wgsl and probe.wgsl include them).
+    ("water/bindings.wgsl", include_str!("passes/water/bindings.wgsl")),
+    ("water/tables.wgsl", include_str!("passes/water/tables.wgsl")),
+    ("water/sky.wgsl", include_str!("passes/water/sky.wgsl")),
+    ("water/surface.wgsl", include_str!("passes/water/surface.wgsl")),
 ];
 
 /// The generated prelude of shared structs and constants ([`crate::gpu_types::prelude`]).

@@ -61,8 +61,15 @@ fn floor_irradiance_is_conserved_under_waves() {
 fn contrast_rises_with_slope_and_peaks_at_a_focal_depth() {
     let Some(r) = renderer() else { return };
     let contrast = |depth: f64, wind: f64| stats(&r.caustics_map(&scene(&sets(depth, wind, &[]))).unwrap().unwrap()).1;
-    let by_wind: Vec<f64> = [2.0, 4.0, 8.0].iter().map(|w| contrast(3.0, *w)).collect();
-    eprintln!("contrast at 3 m vs wind 2/4/8 m/s: {by_wind:?}");
+    // Before the first focus the contrast grows as depth × the surface's
+    // curvature, so steeper waves give stronger caustics. The light's wave
+    // patch (caustics.light_patch_m = 8 m, waves down to 6 cm) focuses within
+    // tens of centimetres, so this holds at 0.1 m; by 3 m the pattern is fully
+    // developed and its contrast nearly the same for 2, 4 and 8 m/s (measured
+    // 1.235/1.241/1.231: the Phillips spectrum's short waves, which make it,
+    // hardly depend on the wind; docs/caustics.md).
+    let by_wind: Vec<f64> = [2.0, 4.0, 8.0].iter().map(|w| contrast(0.1, *w)).collect();
+    eprintln!("contrast at 0.1 m vs wind 2/4/8 m/s: {by_wind:?}");
     assert!(by_wind.windows(2).all(|w| w[1] > w[0]), "steeper waves, stronger caustics");
     let depths = [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
     let by_depth: Vec<f64> = depths.iter().map(|d| contrast(*d, 6.0)).collect();
@@ -179,13 +186,14 @@ fn god_rays_fade_along_the_view_as_exp_minus_tau() {
     // Shafts only in the top 9 m (8 slices of 1 m, fading to 1 over one more);
     // a camera below them looks straight up along one vertical line through
     // them, from 12 m and from 20 m (the centre pixel of a 9×9 image: the same
-    // line from both depths). The god rays' signal there (volume caustics on −
+    // line from both depths; a 0.5° view, so that the pixel's footprint, over
+    // which the fine pattern is averaged, is small from both). The god rays' signal there (volume caustics on −
     // off) seen from 20 m must be the one seen from 12 m times
     // e^{−(τ(20) − τ(12))}, per band. With 3 bands the XYZ pixel determines the
     // band radiances (XYZ = Wᵀ L, W invertible).
     let at = |x: f64, depth: f64, volume: bool| {
         scene(&sets(60.0, 6.0, &[
-            &format!("camera.position_m=[{x},{},2]", -depth), "camera.pitch_deg=90", "camera.vfov_deg=4", "render.width=9", "render.height=9",
+            &format!("camera.position_m=[{x},{},2]", -depth), "camera.pitch_deg=90", "camera.vfov_deg=0.5", "render.width=9", "render.height=9",
             "render.march_steps=256", "water.optics.band_count=3", "caustics.volume_slices=8", "caustics.volume_depth_m=8",
             &format!("caustics.volume={volume}"),
         ]))

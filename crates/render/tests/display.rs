@@ -95,7 +95,8 @@ fn the_default_scene_highlights_go_toward_white_and_the_dim_water_keeps_its_hue(
         let l = shown(t);
         let top_chroma = top.iter().map(|&i| chroma(&l[i])).sum::<f64>() / top.len() as f64;
         let dh = (lower_hue(&l) - lower_hue(&old) + 540.0) % 360.0 - 180.0;
-        eprintln!("{t:?}: brightest 2% mean C*ab {top_chroma:.1}, lower-half hue {:.1}° (aces-fitted {:.1}°, Δ {dh:.1}°)", lower_hue(&l), lower_hue(&old));
+        let lower_chroma = l[w * h / 2..].iter().map(chroma).sum::<f64>() / (w * h - w * h / 2) as f64;
+        eprintln!("{t:?}: brightest 2% mean C*ab {top_chroma:.1}, lower half mean C*ab {lower_chroma:.1}, hue {:.1}° (aces-fitted {:.1}°, Δ {dh:.1}°)", lower_hue(&l), lower_hue(&old));
         results.push((t, top_chroma, dh));
     }
     // The default transform: highlights at C*ab 25 or less (a pale tint; the

@@ -180,7 +180,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--grid-spp", args.grid_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(64.0, 16384.0, "photons").check("--photons", args.photons as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     crate::output::check_dir_target("--out-dir", &args.out_dir)?;
-    crate::output::check_file_target("--report", &args.report)?;
+    crate::output::check_file_target_in("--report", &args.report, &[args.out_dir.as_path()])?;
     std::fs::create_dir_all(&args.out_dir).with_context(|| format!("create {}", args.out_dir.display()))?;
     let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
     let device = ctx.describe();

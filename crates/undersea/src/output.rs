@@ -22,6 +22,13 @@ fn accepts_files(dir: &Path) -> Result<(), String> {
 /// Checks, before any GPU work, that `path` (given by `flag`) can be written
 /// as a file: its folder exists and accepts files, and it is not a folder.
 pub fn check_file_target(flag: &str, path: &Path) -> Result<(), crate::cli::CliError> {
+    check_file_target_in(flag, path, &[])
+}
+
+/// [`check_file_target`] where the command itself makes the folders `made`
+/// first (`--aov-dir`, `--out-dir`, with their parents): a file in one of
+/// them needs only that the folder can be made.
+pub fn check_file_target_in(flag: &str, path: &Path, made: &[&Path]) -> Result<(), crate::cli::CliError> {
     let usage = |m: String| crate::cli::CliError::Usage(format!("{flag}: {m}"));
     if path.is_dir() {
         return Err(usage(format!("'{}' is a folder; give a file name", path.display())));
@@ -30,6 +37,9 @@ pub fn check_file_target(flag: &str, path: &Path) -> Result<(), crate::cli::CliE
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    if !dir.is_dir() && made.iter().any(|m| dir.starts_with(m) || m.starts_with(dir)) {
+        return check_dir_target(flag, dir);
+    }
     if !dir.is_dir() {
         return Err(usage(format!("the folder '{}' of '{}' does not exist (create it first)", dir.display(), path.display())));
     }
@@ -89,6 +99,9 @@ mod tests {
         let e = check_file_target("--out", &dir.join("missing/a.png")).unwrap_err().to_string();
         assert!(e.starts_with("--out: the folder") && e.contains("does not exist"), "{e}");
         assert!(check_file_target("--xyz", &dir).unwrap_err().to_string().contains("is a folder"));
+        // A file in a folder the command makes first.
+        assert!(check_file_target_in("--out", &dir.join("made/a.png"), &[&dir.join("made")]).is_ok());
+        assert!(check_file_target_in("--out", &dir.join("other/a.png"), &[&dir.join("made")]).is_err());
         // A folder that does not exist yet can be made below an existing one, not below a file.
         assert!(check_dir_target("--aov-dir", &dir.join("new/deeper")).is_ok());
         std::fs::write(dir.join("file"), b"x").unwrap();

@@ -115,9 +115,10 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
     if args.aov.is_some() != args.aov_dir.is_some() {
         return Err(CliError::Usage("--aov LIST and --aov-dir DIR go together (the channels and the folder they are written to)".into()));
     }
-    crate::output::check_file_target("--out", &args.out)?;
+    let made: Vec<&std::path::Path> = args.aov_dir.iter().map(|d| d.as_path()).collect();
+    crate::output::check_file_target_in("--out", &args.out, &made)?;
     if let Some(p) = &args.xyz {
-        crate::output::check_file_target("--xyz", p)?;
+        crate::output::check_file_target_in("--xyz", p, &made)?;
     }
     if let Some(d) = &args.aov_dir {
         crate::output::check_dir_target("--aov-dir", d)?;

@@ -15,20 +15,10 @@
 // its memory budget), so allocation never fails and the result does not
 // depend on the order of the atomics; should it fail, the beam stays
 // untessellated and no flux is dropped. The records are splatted by volume.wgsl.
+#include "gen/types.wgsl"
 #include "lib/photon.wgsl"
 
-struct VolumeParams {
-    // toward the sun; w: Fresnel transmittance of a flat surface for the sun
-    sun_dir: vec4<f32>,
-    // photon origin x, z, period L [m], coarse grid G
-    grid: vec4<f32>,
-    // most tessellation K (power of two), max compression, slice depth [m], slice texel [m]
-    tess: vec4<f32>,
-    // slice map origin x, z [m], pixel angle [rad], extra-region capacity (triangles)
-    map: vec4<f32>,
-    // camera position [m], most subdivisions per side in use (≤ K, memory budget)
-    camera: vec4<f32>,
-}
+// VolumeParams comes from the generated prelude (its Rust definition in caustics/mod.rs).
 
 struct DrawArgs {
     vertex_count: u32,

@@ -25,7 +25,6 @@
 //!    with a jittered photon grid was tried and measured worse (docs/caustics.md):
 //!    triangle splatting has no sampling noise, so jitter only blurs.
 
-use bytemuck::{Pod, Zeroable};
 
 use crate::context::{GpuContext, GpuError};
 use std::sync::Arc;
@@ -48,34 +47,39 @@ crate::gpu_struct! {
     }
 }
 
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct SplatParams {
-    pub sun_dir: [f32; 4],
-    pub grid: [f32; 4],
-    pub limits: [f32; 4],
+crate::gpu_struct! {
+    pub struct SplatParams {
+        /// toward the sun; w: Fresnel transmittance of a flat surface for the sun
+        pub sun_dir: [f32; 4],
+        /// origin x, origin z, period L [m], photon grid G
+        pub grid: [f32; 4],
+        /// max compression (clamp), map origin x, map origin z, map texel [m]
+        pub limits: [f32; 4],
+    }
 }
 
-/// WGSL `VolumeParams` of volume.wgsl (one per slice).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct VolumeParams {
-    pub sun_dir: [f32; 4],
-    /// photon origin x, z, period, coarse grid
-    pub grid: [f32; 4],
-    /// most tessellation K, max compression, slice depth [m], slice texel [m]
-    pub tess: [f32; 4],
-    /// slice map origin x, z, pixel angle [rad], extra-region capacity [triangles]
-    pub map: [f32; 4],
-    /// camera position [m], most subdivisions per side in use
-    pub camera: [f32; 4],
+crate::gpu_struct! {
+    /// WGSL `VolumeParams` of volume.wgsl (one per slice).
+    pub struct VolumeParams {
+        /// toward the sun; w: Fresnel transmittance of a flat surface for the sun
+        pub sun_dir: [f32; 4],
+        /// photon origin x, z, period, coarse grid
+        pub grid: [f32; 4],
+        /// most tessellation K, max compression, slice depth [m], slice texel [m]
+        pub tess: [f32; 4],
+        /// slice map origin x, z, pixel angle [rad], extra-region capacity [triangles]
+        pub map: [f32; 4],
+        /// camera position [m], most subdivisions per side in use
+        pub camera: [f32; 4],
+    }
 }
 
-/// WGSL `SliceParams` of volume.wgsl: map origin x, z, period, first record.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-struct SliceParams {
-    map: [f32; 4],
+crate::gpu_struct! {
+    /// WGSL `SliceParams` of volume.wgsl: map origin x, z, period, first record.
+    pub struct SliceParams {
+        /// slice map origin x, z [m], period L [m], first record of this slice
+        pub map: [f32; 4],
+    }
 }
 
 /// Bytes of one beam record (WGSL `BeamTri`).

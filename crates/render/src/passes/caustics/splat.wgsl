@@ -4,16 +4,10 @@
 // transmittance and relative to a flat surface, is splatted over the caustic
 // triangle by rasterisation with additive blending. A flat surface maps each
 // grid triangle to a translated copy: C = 1 everywhere. Overlaps (folds) add up.
+#include "gen/types.wgsl"
 #include "lib/photon.wgsl"
 
-struct SplatParams {
-    // toward the sun; w: Fresnel transmittance of a flat surface for the sun
-    sun_dir: vec4<f32>,
-    // origin x, origin z, period L [m], photon grid G
-    grid: vec4<f32>,
-    // max compression (clamp), map origin x, map origin z, map texel [m]
-    limits: vec4<f32>,
-}
+// SplatParams comes from the generated prelude (its Rust definition in caustics/mod.rs).
 
 @group(0) @binding(0) var<uniform> params: SplatParams;
 @group(0) @binding(1) var<storage, read> photons: array<Photon>;

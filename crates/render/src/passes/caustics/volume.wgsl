@@ -1,12 +1,10 @@
 // Volumetric caustics, step 5 (raster): the beam records of one slice
 // (beams.wgsl) splatted into that slice's map with additive blending, at the
 // 4 periodic offsets. Vertex v is corner v % 3 of record v / 3 of the slice.
+#include "gen/types.wgsl"
 #include "lib/photon.wgsl"
 
-struct SliceParams {
-    // slice map origin x, z [m], period L [m], first record of this slice
-    map: vec4<f32>,
-}
+// SliceParams comes from the generated prelude (its Rust definition in caustics/mod.rs).
 
 @group(0) @binding(0) var<uniform> params: SliceParams;
 @group(0) @binding(1) var<storage, read> tris: array<BeamTri>;

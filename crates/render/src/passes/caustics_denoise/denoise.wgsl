@@ -7,10 +7,8 @@
 // a rock with the sand behind it. Only the caustic part changes:
 // L' = L + L_sun_floor (C' - C), with L_sun_floor the floor's sun term without
 // caustics (from the water pass).
-struct DenoiseParams {
-    // radius [px], sigma_px, sigma_depth (relative), normal power
-    kernel: vec4<f32>,
-}
+#include "gen/types.wgsl"
+// DenoiseParams comes from the generated prelude (its Rust definition in caustics_denoise/mod.rs).
 
 @group(0) @binding(0) var<uniform> params: DenoiseParams;
 @group(0) @binding(1) var image: texture_2d<f32>;

@@ -6,7 +6,6 @@
 //! geometry ([`WaterPass`]); output: the final `Rgba32Float` XYZ image.
 //! One GPU timing scope, "caustics_denoise". The CPU reference is [`reference`].
 
-use bytemuck::{Pod, Zeroable};
 use undersea_scene::Scene;
 
 use crate::context::{GpuContext, GpuError};
@@ -20,17 +19,17 @@ pub const SIGMA_DEPTH: f32 = 0.02;
 /// Exponent of the normal weight max(0, n_p · n_q)^p.
 pub const NORMAL_POWER: f32 = 32.0;
 
-/// The filter settings (WGSL `DenoiseParams`).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct DenoiseParams {
-    /// radius [px], sigma [px], sigma_depth (relative), normal power
-    pub filter: [f32; 4],
+crate::gpu_struct! {
+    /// The filter settings (WGSL `DenoiseParams`).
+    pub struct DenoiseParams {
+        /// radius [px], sigma [px], sigma_depth (relative), normal power
+        pub kernel: [f32; 4],
+    }
 }
 
 impl DenoiseParams {
     pub fn new(radius_px: u32) -> Self {
-        Self { filter: [radius_px as f32, (radius_px as f32 * 0.5).max(0.5), SIGMA_DEPTH, NORMAL_POWER] }
+        Self { kernel: [radius_px as f32, (radius_px as f32 * 0.5).max(0.5), SIGMA_DEPTH, NORMAL_POWER] }
     }
 }
 
@@ -108,7 +107,7 @@ impl DenoisePass {
 /// CPU reference of the filter: per pixel (image XYZW, floor sun XYZ + C,
 /// floor normal + distance) → filtered XYZW, row-major `width` × `height`.
 pub fn reference(params: &DenoiseParams, width: usize, height: usize, image: &[[f32; 4]], floor_sun: &[[f32; 4]], geometry: &[[f32; 4]]) -> Vec<[f32; 4]> {
-    let [radius, sigma, sigma_depth, power] = params.filter;
+    let [radius, sigma, sigma_depth, power] = params.kernel;
     let r = radius as i64;
     let mut out = image.to_vec();
     for y in 0..height as i64 {

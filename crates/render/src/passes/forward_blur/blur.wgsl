@@ -12,12 +12,8 @@
 // Each source pixel's share is spread by a Gaussian normalised over the image
 // (energy is kept, up to float rounding), gathered per output pixel.
 // CPU reference: passes::forward_blur::reference.
-struct BlurParams {
-    // width, height, largest radius [px], 0
-    size: vec4<u32>,
-    // <theta^2>_F / 6 [rad^2], pixel angle [rad], 0, 0
-    spread: vec4<f32>,
-}
+#include "gen/types.wgsl"
+// BlurParams comes from the generated prelude (its Rust definition in forward_blur/mod.rs).
 
 @group(0) @binding(0) var<uniform> params: BlurParams;
 @group(0) @binding(1) var image: texture_2d<f32>;

@@ -5,7 +5,6 @@
 //! of σ² = τ_f ⟨θ²⟩_F / (6 (1 − e^{−τ_f})) (equations in `blur.wgsl` and
 //! docs/rendering.md). [`reference`] is the CPU reference of the same filter.
 
-use bytemuck::{Pod, Zeroable};
 use undersea_optics::phase::ParticlePhase;
 
 use crate::context::{GpuContext, GpuError};
@@ -16,11 +15,13 @@ use crate::timing::GpuTimer;
 /// Largest kernel radius [px] (3σ beyond it is truncated, and renormalised).
 pub const MAX_RADIUS_PX: u32 = 16;
 
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-struct BlurParams {
-    size: [u32; 4],
-    spread: [f32; 4],
+crate::gpu_struct! {
+    pub struct BlurParams {
+        /// width, height, largest radius [px], 0
+        pub size: [u32; 4],
+        /// <theta^2>_F / 6 [rad^2], pixel angle [rad], 0, 0
+        pub spread: [f32; 4],
+    }
 }
 
 /// ⟨θ²⟩ [rad²] of the particle phase function's scattering within `forward_rad`

@@ -11,7 +11,6 @@
 //! then of the N columns (radix-2 in 16 KiB of workgroup memory, N ≤ 2048),
 //! assemble. The CPU reference is `undersea_ocean::Patch::update`.
 
-use bytemuck::{Pod, Zeroable};
 use undersea_ocean::patch::PatchFields;
 use undersea_ocean::Patch;
 
@@ -19,18 +18,19 @@ use crate::context::{GpuContext, GpuError};
 use crate::passes::layout;
 use crate::timing::GpuTimer;
 
-/// Uniforms of the pass (WGSL `OceanFftParams`; layout checked against naga in tests).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct OceanFftParams {
-    pub n: u32,
-    pub log2_n: u32,
-    pub line_stride: u32,
-    pub elem_stride: u32,
-    pub patch_m: f32,
-    pub choppiness: f32,
-    pub time_s: f32,
-    pub _pad: f32,
+crate::gpu_struct! {
+    /// Uniforms of the pass (WGSL `OceanFftParams`; layout checked against naga in tests).
+    pub struct OceanFftParams {
+        pub n: u32,
+        pub log2_n: u32,
+        /// Element (line, j) of a field lives at line * line_stride + j * elem_stride.
+        pub line_stride: u32,
+        pub elem_stride: u32,
+        pub patch_m: f32,
+        pub choppiness: f32,
+        pub time_s: f32,
+        pub _pad: f32,
+    }
 }
 
 /// The WGSL source after include expansion.

@@ -2,19 +2,10 @@
 // and columns (radix-2, in workgroup memory), assembly of displacement,
 // slopes, normal and Jacobian. Mirrors undersea_ocean::patch (its CPU
 // reference); conventions and equations are documented there and in docs/ocean.md.
+#include "gen/types.wgsl"
 #include "lib/complex.wgsl"
 
-struct OceanFftParams {
-    n: u32,
-    log2_n: u32,
-    // Element (line, j) of a field lives at line * line_stride + j * elem_stride.
-    line_stride: u32,
-    elem_stride: u32,
-    patch_m: f32,
-    choppiness: f32,
-    time_s: f32,
-    _pad: f32,
-}
+// OceanFftParams comes from the generated prelude (its Rust definition in ocean_fft/mod.rs).
 
 const TAU: f32 = 6.283185307179586;
 const MAX_N: u32 = 2048u;

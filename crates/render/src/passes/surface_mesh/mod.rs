@@ -7,20 +7,21 @@
 //! (where a crack between the two leaves no fragment, the water pass falls back
 //! to its height-field intersection). GPU timing scope "surface_mesh".
 
-use bytemuck::{Pod, Zeroable};
 
 use crate::context::{GpuContext, GpuError};
 use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::timing::GpuTimer;
 
-/// WGSL `MeshParams`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct MeshParams {
-    pub clip_from_world: [[f32; 4]; 4],
-    pub grid: [f32; 4],
-    pub tiles: [f32; 4],
+crate::gpu_struct! {
+    /// WGSL `MeshParams`.
+    pub struct MeshParams {
+        pub clip_from_world: crate::gpu_types::Mat4,
+        /// patch side [m], grid N, tiles per side, first tile index (x)
+        pub grid: [f32; 4],
+        /// first tile index (z), vertex stride (LOD), tile offset of this draw, unused
+        pub tiles: [f32; 4],
+    }
 }
 
 /// Tiles per side of the whole mesh and of its full-resolution centre.
@@ -142,7 +143,7 @@ impl SurfaceMeshPass {
         let k = TILES_PER_SIDE as f64;
         let cx = (camera_xz[0] / patch_m).floor() - (k - 1.0) / 2.0;
         let cz = (camera_xz[1] / patch_m).floor() - (k - 1.0) / 2.0;
-        let base = MeshParams { clip_from_world, grid: [patch_m as f32, self.n as f32, TILES_PER_SIDE as f32, cx as f32], tiles: [cz as f32, 1.0, 0.0, 0.0] };
+        let base = MeshParams { clip_from_world: crate::gpu_types::Mat4(clip_from_world), grid: [patch_m as f32, self.n as f32, TILES_PER_SIDE as f32, cx as f32], tiles: [cz as f32, 1.0, 0.0, 0.0] };
         ctx.queue.write_buffer(&self.params[0], 0, bytemuck::bytes_of(&base));
         ctx.queue.write_buffer(&self.params[1], 0, bytemuck::bytes_of(&MeshParams { tiles: [cz as f32, COARSE_STRIDE as f32, 0.0, 0.0], ..base }));
     }

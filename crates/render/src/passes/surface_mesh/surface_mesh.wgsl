@@ -2,13 +2,8 @@
 // (x + u Dx, h, z + u Dz), tiled periodically around the camera, rasterised
 // into a G-buffer of world position and normal that the water pass reads.
 
-struct MeshParams {
-    clip_from_world: mat4x4<f32>,
-    // patch side [m], grid N, tiles per side, first tile index (x)
-    grid: vec4<f32>,
-    // first tile index (z), vertex stride (LOD), tile offset of this draw, unused
-    tiles: vec4<f32>,
-}
+#include "gen/types.wgsl"
+// MeshParams comes from the generated prelude (its Rust definition in surface_mesh/mod.rs).
 
 @group(0) @binding(0) var<uniform> mesh: MeshParams;
 @group(0) @binding(1) var ocean_disp: texture_2d<f32>;

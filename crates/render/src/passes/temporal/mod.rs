@@ -6,18 +6,19 @@
 //! continuous volume integral; reprojection and the neighbourhood clamp keep a
 //! moving camera and moving caustics from ghosting.
 
-use bytemuck::{Pod, Zeroable};
 
 use crate::context::{GpuContext, GpuError};
 use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::timing::GpuTimer;
 
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-struct TemporalParams {
-    prev_clip_from_world: [[f32; 4]; 4],
-    blend: [f32; 4],
+crate::gpu_struct! {
+    pub struct TemporalParams {
+        /// previous frame: clip from world (column-major)
+        pub prev_clip_from_world: crate::gpu_types::Mat4,
+        /// α (1: no history), history valid (1) or not, unused ×2
+        pub blend: [f32; 4],
+    }
 }
 
 /// The march offset of frame `k` in [0, 1): the golden-ratio (Weyl) sequence,
@@ -63,7 +64,7 @@ impl TemporalPass {
 
     /// `alpha`: this frame's weight (1 = no history); `prev_clip_from_world`: the previous frame's camera.
     pub fn prepare(&self, ctx: &GpuContext, alpha: f64, prev_clip_from_world: [[f32; 4]; 4]) {
-        let p = TemporalParams { prev_clip_from_world, blend: [alpha as f32, if alpha < 1.0 { 1.0 } else { 0.0 }, 0.0, 0.0] };
+        let p = TemporalParams { prev_clip_from_world: crate::gpu_types::Mat4(prev_clip_from_world), blend: [alpha as f32, if alpha < 1.0 { 1.0 } else { 0.0 }, 0.0, 0.0] };
         ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
     }
 

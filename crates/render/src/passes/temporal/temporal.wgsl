@@ -6,12 +6,8 @@
 // direction otherwise — then clamped to the range of this frame's 3×3
 // neighbourhood, so moving caustics and disocclusions do not ghost or smear:
 // h ← clamp(h) + α (c − clamp(h)).
-struct TemporalParams {
-    // previous frame: clip from world (column-major)
-    prev_clip_from_world: mat4x4<f32>,
-    // α (1: no history), history valid (1) or not, unused ×2
-    blend: vec4<f32>,
-}
+#include "gen/types.wgsl"
+// TemporalParams comes from the generated prelude (its Rust definition in temporal/mod.rs).
 
 @group(0) @binding(0) var<uniform> params: TemporalParams;
 @group(0) @binding(1) var current: texture_2d<f32>;

@@ -26,7 +26,8 @@ pub struct Probe {
 
 pub struct WaterPass {
     pipeline: wgpu::ComputePipeline,
-    probe_pipeline: wgpu::ComputePipeline,
+    /// The probe's pipeline (its own shader, probe.wgsl), made on first use.
+    probe_pipeline: std::sync::OnceLock<wgpu::ComputePipeline>,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
     pub output: wgpu::Texture,
@@ -178,14 +179,6 @@ impl WaterPass {
                 compilation_options: Default::default(),
                 cache: None,
             });
-            let probe_pipeline = ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("water probe"),
-                layout: None,
-                module: &module,
-                entry_point: Some("probe"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
             let params = ctx.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("frame params"),
                 size: std::mem::size_of::<FrameParams>() as u64,
@@ -202,7 +195,7 @@ impl WaterPass {
             let (output, floor_sun, floor_geometry, reproject) = (image("water xyz"), image("floor sun"), image("floor geometry"), image("reprojection points"));
             let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
             let views = [view(&output), view(&floor_sun), view(&floor_geometry), view(&reproject)];
-            Self { pipeline, probe_pipeline, layout, params, output, floor_sun, floor_geometry, reproject, views, formation, width, height, bind: BindCache::default() }
+            Self { pipeline, probe_pipeline: std::sync::OnceLock::new(), layout, params, output, floor_sun, floor_geometry, reproject, views, formation, width, height, bind: BindCache::default() }
         })
     }
 
@@ -220,8 +213,13 @@ impl WaterPass {
         let size = (probes.len().max(1) * 16) as u64;
         let outb = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("probe out"), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
         let readb = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("probe read"), size, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
+        let src = crate::shader::compose_for(include_str!("probe.wgsl"), "probe.wgsl")?;
         ctx.checked("water probe", || {
-            let layout = self.probe_pipeline.get_bind_group_layout(0);
+            let pipeline = self.probe_pipeline.get_or_init(|| {
+                let module = crate::shader::create_module(d, "probe.wgsl", src);
+                ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("water probe"), layout: None, module: &module, entry_point: Some("probe"), compilation_options: Default::default(), cache: None })
+            });
+            let layout = pipeline.get_bind_group_layout(0);
             let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("water probe"),
                 layout: &layout,
@@ -236,7 +234,7 @@ impl WaterPass {
             let mut enc = d.create_command_encoder(&Default::default());
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("water probe"), timestamp_writes: None });
-                pass.set_pipeline(&self.probe_pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 pass.dispatch_workgroups((probes.len() as u32).div_ceil(64), 1, 1);
             }

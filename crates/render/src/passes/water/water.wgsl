@@ -15,51 +15,11 @@
 #include "lib/housing.wgsl"
 #include "lib/lights.wgsl"
 #include "lib/light_field.wgsl"
+#include "water/bindings.wgsl"
+#include "water/tables.wgsl"
+#include "water/sky.wgsl"
+#include "water/surface.wgsl"
 
-const PI: f32 = 3.141592653589793;
-
-// FrameParams (and its parts View, Image, Sun, Sky, Medium, Surface, Terrain,
-// Caustics, March, Housing, LightField), LightGpu and BandConst come from the
-// generated prelude (gpu_types.rs), as do MAX_BANDS, NEAR_M and ROCK_ALBEDO_FACTOR.
-
-@group(0) @binding(0) var<uniform> frame: FrameParams;
-// (sigma_a, sigma_s, sigma_t, b_w/b) per [depth * band_count + band]
-@group(0) @binding(1) var<storage, read> iops: array<vec4<f32>>;
-// (tau, int K_d, K_d, int b_p) per [depth * band_count + band]
-@group(0) @binding(2) var<storage, read> integrals: array<vec4<f32>>;
-// (p_particle, p_water, the same averaged over the refracted sky's cone per unit
-// of its planar irradiance) at theta = pi u^2 (the sky's: from straight down)
-@group(0) @binding(3) var<storage, read> phase_table: array<vec4<f32>>;
-@group(0) @binding(4) var ocean_disp: texture_2d<f32>;
-@group(0) @binding(5) var ocean_normal: texture_2d<f32>;
-@group(0) @binding(6) var out_xyz: texture_storage_2d<rgba32float, write>;
-// For the caustics denoiser: the primary floor's sun term without caustics (XYZ)
-// and the factor applied (w); the floor normal and its distance (w, 0 = none).
-@group(0) @binding(14) var out_floor_sun: texture_storage_2d<rgba32float, write>;
-@group(0) @binding(15) var out_floor_geometry: texture_storage_2d<rgba32float, write>;
-// For the temporal pass: the world point seen first (w = 1) or the view direction (w = 0).
-@group(0) @binding(16) var out_reproject: texture_storage_2d<rgba32float, write>;
-// Per pixel (3 entries) the image formation of the primary view segment,
-// I = J T + B (Akkaynak & Treibitz 2018): T per XYZ channel (the band
-// transmittances weighted by J's spectrum and the bands' XYZ weights), B the backscatter (XYZ),
-// J the radiance leaving the first object toward the camera (XYZ).
-@group(0) @binding(17) var<storage, read_write> out_formation: array<vec4<f32>>;
-@group(0) @binding(7) var<storage, read> bands: array<BandConst>;
-@group(0) @binding(18) var<storage, read> lights: array<LightGpu>;
-// The light field (light_field.rs): in-scattering J / (E0 e^{-int K_d}) per
-// (azimuth, zenith, group * depth) for 4 bands, its sampler, and per
-// [depth * band_count + band] (E_d, E_u, E_o of the diffuse light normalised
-// the same way, the delta-M beam's optical-depth deficit).
-@group(0) @binding(19) var light_field_tex: texture_3d<f32>;
-@group(0) @binding(20) var light_field_sampler: sampler;
-@group(0) @binding(21) var<storage, read> light_field_irradiance: array<vec4<f32>>;
-// G-buffer of the rasterised surface mesh: world position (w = 1 where hit) and normal.
-@group(0) @binding(10) var surface_position: texture_2d<f32>;
-@group(0) @binding(11) var surface_normal_tex: texture_2d<f32>;
-// The surface caustics map (caustics pass): sun irradiance on the floor relative to a flat surface.
-@group(0) @binding(12) var caustics_map: texture_2d<f32>;
-// Volumetric caustics: the beams' cross-sections at depths k * spacing, k = 1 … slices.
-@group(0) @binding(13) var caustics_volume: texture_2d_array<f32>;
 
 // The sun's disk blurs a caustic pattern with depth: each point of the floor
 // at depth z sees the refracted disk (angular radius a_w = a cos(theta_a) /
@@ -116,185 +76,6 @@ fn volume_slice(p: vec3<f32>, k: u32) -> f32 {
     return mix(mix(a, b, fr.x), mix(c, d, fr.x), fr.y);
 }
 
-// ---- optics tables -------------------------------------------------------
-
-struct DepthSample {
-    i0: u32,
-    i1: u32,
-    f: f32,
-}
-
-fn depth_sample(depth_m: f32) -> DepthSample {
-    let n = frame.medium.depth_count;
-    let x = clamp(max(depth_m, 0.0) / frame.medium.depth_step_m, 0.0, f32(n - 1u));
-    let i0 = min(u32(floor(x)), n - 2u);
-    return DepthSample(i0, i0 + 1u, x - f32(i0));
-}
-
-fn iop_at(depth_m: f32, b: u32) -> vec4<f32> {
-    return iop_s(depth_sample(depth_m), b);
-}
-
-fn iop_s(s: DepthSample, b: u32) -> vec4<f32> {
-    let nb = frame.image.band_count;
-    return mix(iops[s.i0 * nb + b], iops[s.i1 * nb + b], s.f);
-}
-
-// Particle scattering within render.forward_scatter_deg stays on the ray: every
-// attenuation the march applies is by c − F b_p (F = frame.medium.forward_share), the
-// optical depth τ − F ∫ b_p (docs/rendering.md, "forward scattering").
-fn sigma_t_view(io: vec4<f32>) -> f32 {
-    return io.z - frame.medium.forward_share * io.y * (1.0 - io.w);
-}
-
-fn view_integral(g: vec4<f32>) -> vec2<f32> {
-    return vec2<f32>(g.x - frame.medium.forward_share * g.w, g.y);
-}
-
-// The view's optical depth (above) and int K_d at a precomputed depth sample (depth within the table).
-fn integral_s(s: DepthSample, b: u32) -> vec2<f32> {
-    let nb = frame.image.band_count;
-    return mix(view_integral(integrals[s.i0 * nb + b]), view_integral(integrals[s.i1 * nb + b]), s.f);
-}
-
-// The tables' (tau, int K_d, K_d, int b_p) at depth z, continued linearly
-// below the table with the deepest coefficients.
-fn table_at(depth_m: f32, b: u32) -> vec4<f32> {
-    let nb = frame.image.band_count;
-    let n = frame.medium.depth_count;
-    let zmax = frame.medium.max_depth_m;
-    if (depth_m > zmax) {
-        let last = integrals[(n - 1u) * nb + b];
-        let io = iops[(n - 1u) * nb + b];
-        return last + vec4<f32>(io.z, last.z, 0.0, io.y * (1.0 - io.w)) * (depth_m - zmax);
-    }
-    let s = depth_sample(depth_m);
-    return mix(integrals[s.i0 * nb + b], integrals[s.i1 * nb + b], s.f);
-}
-
-// The view's tau(z) (x) and int_0^z K_d (y); linear continuation below the table.
-fn integral_at(depth_m: f32, b: u32) -> vec2<f32> {
-    return view_integral(table_at(depth_m, b));
-}
-
-// Particle scattering depth int_0^z b_p (the tables' w).
-fn particle_integral_at(depth_m: f32, b: u32) -> f32 {
-    return table_at(depth_m, b).w;
-}
-
-fn phase_lookup(cos_theta: f32) -> vec4<f32> {
-    let n = frame.medium.phase_count;
-    let theta = acos(clamp(cos_theta, -1.0, 1.0));
-    let u = sqrt(theta / PI) * f32(n - 1u);
-    let i0 = min(u32(floor(u)), n - 2u);
-    let f = u - f32(i0);
-    return mix(phase_table[i0], phase_table[i0 + 1u], f);
-}
-
-// ---- sky -----------------------------------------------------------------
-
-fn perez(c0: vec4<f32>, c1: vec4<f32>, theta: f32, gamma: f32) -> f32 {
-    let cos_t = max(cos(theta), 1e-3);
-    return (1.0 + c0.x * exp(c0.y / cos_t)) * (1.0 + c0.z * exp(c0.w * gamma) + c1.x * cos(gamma) * cos(gamma));
-}
-
-// Sky (and sun disk) radiance of every band for a direction in air.
-fn sky_spectrum(dir: vec3<f32>, with_sun: bool) -> array<f32, MAX_BANDS> {
-    var l: array<f32, MAX_BANDS>;
-    let nb = frame.image.band_count;
-    if (frame.sky.uniform == 1u) {
-        for (var b = 0u; b < nb; b += 1u) {
-            l[b] = frame.sky.uniform_radiance * bands[b].basis0;
-        }
-    } else {
-        let d = normalize(vec3<f32>(dir.x, max(dir.y, 1e-3), dir.z));
-        let theta = acos(clamp(d.y, 0.0, 1.0));
-        let gamma = acos(clamp(dot(d, frame.sun.dir), -1.0, 1.0));
-        let lum = frame.sky.zenith.x * perez(frame.sky.perez_y[0], frame.sky.perez_y[1], theta, gamma) / frame.sky.f0_y;
-        let x = frame.sky.zenith.y * perez(frame.sky.perez_x[0], frame.sky.perez_x[1], theta, gamma) / frame.sky.f0_x;
-        let y = frame.sky.zenith.z * perez(frame.sky.perez_yc[0], frame.sky.perez_yc[1], theta, gamma) / frame.sky.f0_yc;
-        let m = 0.0241 + 0.2562 * x - 0.7341 * y;
-        let m1 = (-1.3515 - 1.7703 * x + 5.9114 * y) / m;
-        let m2 = (0.0300 - 31.4424 * x + 30.0717 * y) / m;
-        var norm = 0.0;
-        for (var b = 0u; b < nb; b += 1u) {
-            l[b] = max(bands[b].basis0 + m1 * bands[b].basis1 + m2 * bands[b].basis2, 0.0);
-            norm += l[b] * bands[b].cie_y;
-        }
-        let k = lum / max(683.0 * norm, 1e-20);
-        for (var b = 0u; b < nb; b += 1u) {
-            l[b] *= k;
-        }
-    }
-    if (with_sun && dot(dir, frame.sun.dir) > frame.sun.cos_radius) {
-        for (var b = 0u; b < nb; b += 1u) {
-            l[b] += bands[b].sun_radiance;
-        }
-    }
-    return l;
-}
-
-// ---- water surface ----------------------------------------------------------
-
-fn ocean_texel(tex: texture_2d<f32>, xz: vec2<f32>) -> vec4<f32> {
-    return ocean_bilinear(tex, xz, frame.surface.patch_m, i32(frame.surface.resolution));
-}
-
-// Surface height above world (x, z): one fixed-point step inverts the choppy displacement.
-fn surface_height(xz: vec2<f32>) -> f32 {
-    if (frame.surface.patch_m <= 0.0) {
-        return 0.0;
-    }
-    let d0 = ocean_texel(ocean_disp, xz);
-    let d1 = ocean_texel(ocean_disp, xz - d0.xz);
-    return d1.y;
-}
-
-fn surface_normal(xz: vec2<f32>) -> vec3<f32> {
-    if (frame.surface.patch_m <= 0.0) {
-        return vec3<f32>(0.0, 1.0, 0.0);
-    }
-    let d0 = ocean_texel(ocean_disp, xz);
-    return normalize(ocean_texel(ocean_normal, xz - d0.xz).xyz);
-}
-
-// Distance along the ray to the surface, or INF.
-fn intersect_surface(o: vec3<f32>, d: vec3<f32>) -> f32 {
-    if (frame.surface.patch_m <= 0.0) {
-        if (abs(d.y) < 1e-6 || o.y * d.y >= 0.0) {
-            return INF;
-        }
-        return -o.y / d.y;
-    }
-    let tmax = frame.view.max_ray_m;
-    var t0 = 0.0;
-    var f0 = o.y - surface_height(o.xz);
-    var t = 0.0;
-    for (var i = 0; i < 96; i += 1) {
-        let step = clamp(abs(f0) / max(abs(d.y), 0.15) * 0.6, 0.05, 8.0);
-        t = t0 + step;
-        if (t > tmax) {
-            return INF;
-        }
-        let p = o + d * t;
-        let f = p.y - surface_height(p.xz);
-        if (f * f0 <= 0.0) {
-            var lo = t0;
-            var hi = t;
-            for (var k = 0; k < 10; k += 1) {
-                let mid = 0.5 * (lo + hi);
-                let pm = o + d * mid;
-                let fm = pm.y - surface_height(pm.xz);
-                if (fm * f0 <= 0.0) { hi = mid; } else { lo = mid; }
-            }
-            return 0.5 * (lo + hi);
-        }
-        t0 = t;
-        f0 = f;
-    }
-    return INF;
-}
-
 // ---- terrain -----------------------------------------------------------------
 
 // 1 if the refracted sun reaches p, 0 if the terrain blocks it.
@@ -306,17 +87,6 @@ fn sun_visibility(p: vec3<f32>) -> f32 {
     let t_top = max(0.0, -p.y) / max(l.y, 1e-3);
     let t = intersect_terrain(p + l * 0.05, l, min(t_top, 60.0));
     return select(1.0, 0.0, t < INF);
-}
-
-// ---- water volume --------------------------------------------------------------
-
-// Optical depth of a straight step from depth z0 to z1 of length len (SPEC
-// correction 6): |tau(z1) - tau(z0)| len / |z1 - z0|, or sigma_t len when level.
-fn step_optical_depth(tau0: f32, tau1: f32, sigma_t_mid: f32, z0: f32, z1: f32, len: f32) -> f32 {
-    if (abs(z1 - z0) > 1e-4 * len) {
-        return abs(tau1 - tau0) * len / abs(z1 - z0);
-    }
-    return sigma_t_mid * len;
 }
 
 // ---- artificial lights (docs/rendering.md, "artificial lights") ---------------
@@ -890,32 +660,4 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         seen = vec4<f32>(o + d * aux_geo.w, 1.0);
     }
     textureStore(out_reproject, pix, seen);
-}
-
-// ---- probe: the table look-ups above, exposed for tests against the CPU -------
-
-struct Probe {
-    depth_a_m: f32,
-    depth_b_m: f32,
-    length_m: f32,
-    band: u32,
-}
-
-@group(0) @binding(8) var<storage, read> probe_in: array<Probe>;
-@group(0) @binding(9) var<storage, read_write> probe_out: array<vec4<f32>>;
-
-// (the view's tau(a), int K_d(a), the view's sigma_t(a), transmittance of the segment a -> b)
-@compute @workgroup_size(64, 1, 1)
-fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    if (i >= arrayLength(&probe_in)) {
-        return;
-    }
-    let q = probe_in[i];
-    let ga = integral_at(q.depth_a_m, q.band);
-    let gb = integral_at(q.depth_b_m, q.band);
-    let io_a = iop_at(q.depth_a_m, q.band);
-    let io_m = iop_at(0.5 * (q.depth_a_m + q.depth_b_m), q.band);
-    let tau = step_optical_depth(ga.x, gb.x, sigma_t_view(io_m), q.depth_a_m, q.depth_b_m, q.length_m);
-    probe_out[i] = vec4<f32>(ga.x, ga.y, sigma_t_view(io_a), exp(-tau));
 }
