@@ -7,7 +7,7 @@
 mod common;
 use common::{renderer, scene};
 use undersea_optics::colour::{cie1931_cmf, SRGB_WHITE_XY};
-use undersea_render::passes::water::{shader_source, Probe};
+use undersea_render::passes::water::{probe_source, shader_source, Probe};
 use undersea_render::renderer::RenderOutput;
 
 fn luminance(img: &RenderOutput, x: u32, y: u32) -> f64 {
@@ -243,7 +243,14 @@ fn every_gpu_struct_matches_its_wgsl_layout_member_by_member() {
         let rust: Vec<(String, usize)> = members.iter().map(|(m, o)| (m.to_string(), *o)).collect();
         assert_eq!(wgsl_members, rust, "{name}: members (name, offset) differ");
     }
-    assert_eq!(wgsl("Probe").0, std::mem::size_of::<Probe>());
+    // The probe's request struct, in its own shader (which must validate too).
+    let probe = naga::front::wgsl::parse_str(&probe_source().unwrap()).unwrap();
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all()).validate(&probe).expect("the probe shader validates");
+    let (_, ty) = probe.types.iter().find(|(_, t)| t.name.as_deref() == Some("Probe")).expect("Probe in probe.wgsl");
+    match &ty.inner {
+        naga::TypeInner::Struct { span, .. } => assert_eq!(*span as usize, std::mem::size_of::<Probe>()),
+        _ => panic!("Probe is not a struct"),
+    }
 }
 
 #[test]

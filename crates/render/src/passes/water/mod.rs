@@ -14,6 +14,11 @@ pub fn shader_source() -> Result<String, String> {
     crate::shader::compose(include_str!("water.wgsl"))
 }
 
+/// The probe shader's WGSL after include expansion.
+pub fn probe_source() -> Result<String, String> {
+    crate::shader::compose(include_str!("probe.wgsl"))
+}
+
 /// A look-up request for [`WaterPass::probe`] (WGSL `Probe`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
