@@ -30,8 +30,8 @@ fn gpu_caustics_match_cpu_light_tracing() {
     let mut cases = vec![("floor 8 m", gpu(r.caustics_map(&scene).unwrap().unwrap()), cpu(8.0, setup.map_origin_xz))];
     for layer in [0u32, 2] {
         let v = &setup.volume_params[layer as usize];
-        let depth = v.tess[2] as f64;
-        cases.push((if layer == 0 { "slice 2 m" } else { "slice 6 m" }, gpu(r.caustics_volume_slice(&scene, layer).unwrap().unwrap()), cpu(depth, [v.map[0] as f64, v.map[1] as f64])));
+        let depth = v.depth_m as f64;
+        cases.push((if layer == 0 { "slice 2 m" } else { "slice 6 m" }, gpu(r.caustics_volume_slice(&scene, layer).unwrap().unwrap()), cpu(depth, [v.map_origin_xz_m[0] as f64, v.map_origin_xz_m[1] as f64])));
     }
     for (label, g, c) in cases {
         let m = compare_maps(&g, &c);

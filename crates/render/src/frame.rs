@@ -172,7 +172,7 @@ impl Frame {
         params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0 };
         let light = undersea_world::light_surface(scene).filter(|_| scene.caustics.surface);
         self.caustics = if let Some(light) = light {
-            use crate::passes::caustics::{CausticsSetup, PhotonParams, SplatParams, VolumeParams};
+            use crate::passes::caustics::{CausticsSetup, PhotonGrid, PhotonParams, SplatParams, VolumeParams};
             // One period of the light's wave patch (`caustics.light_patch_m`).
             let l = light.patch_m;
             let origin = [(cam.position_m[0] / l).floor() * l, (cam.position_m[2] / l).floor() * l];
@@ -180,17 +180,21 @@ impl Frame {
             let run = t.depth_m / cos_w;
             let map_origin = [origin[0] + sun_w[0] * run, origin[1] + sun_w[2] * run];
             (params.caustics.map_origin_xz, params.caustics.period_m, params.caustics.enabled) = ([map_origin[0] as f32, map_origin[1] as f32], l as f32, 1);
-            let sun4 = [sun[0] as f32, sun[1] as f32, sun[2] as f32, n_w as f32];
+            let toward_sun = [sun[0] as f32, sun[1] as f32, sun[2] as f32];
             let t_flat = (1.0 - r_sun) as f32;
             let c = &scene.caustics;
             let slices = if c.volume { c.volume_slices } else { 0 };
             let spacing = c.volume_depth_m / c.volume_slices.max(1) as f64;
             (params.caustics.volume_origin_xz, params.caustics.slice_spacing_m, params.caustics.slices) = ([origin[0] as f32, origin[1] as f32], spacing as f32, slices);
-            let grid = |cells: u32| [origin[0] as f32, origin[1] as f32, l as f32, cells as f32];
+            let grid = |cells: u32| PhotonGrid { origin_xz_m: [origin[0] as f32, origin[1] as f32], period_m: l as f32, cells };
             let photon_params = |cells: u32| PhotonParams {
-                sun_dir: sun4,
+                toward_sun,
+                ior_water: n_w as f32,
                 grid: grid(cells),
-                ocean: [light.resolution as f32, 0.0, 0.0, 0.0],
+                ocean_n: light.resolution as u32,
+                _pad0: 0,
+                _pad1: 0,
+                _pad2: 0,
                 terrain: params.terrain,
             };
             let volume_params = (1..=slices)
@@ -198,17 +202,32 @@ impl Frame {
                     let depth = k as f64 * spacing;
                     let run = depth / cos_w;
                     VolumeParams {
-                        sun_dir: [sun4[0], sun4[1], sun4[2], t_flat],
+                        toward_sun,
+                        flat_transmittance: t_flat,
                         grid: grid(c.volume_photon_grid),
-                        tess: [c.volume_tessellation as f32, c.max_compression as f32, depth as f32, (l / c.volume_map_resolution as f64) as f32],
-                        map: [(origin[0] + sun_w[0] * run) as f32, (origin[1] + sun_w[2] * run) as f32, 0.0, 0.0],
-                        camera: [0.0; 4],
+                        max_tessellation: c.volume_tessellation,
+                        max_compression: c.max_compression as f32,
+                        depth_m: depth as f32,
+                        texel_m: (l / c.volume_map_resolution as f64) as f32,
+                        map_origin_xz_m: [(origin[0] + sun_w[0] * run) as f32, (origin[1] + sun_w[2] * run) as f32],
+                        // The camera's part is written per frame (CausticsPass::prepare).
+                        pixel_angle_rad: 0.0,
+                        extra_capacity: 0,
+                        camera_m: [0.0; 3],
+                        max_subdivisions: 0,
                     }
                 })
                 .collect();
             Some(CausticsSetup {
                 photon_params: photon_params(c.photon_grid),
-                splat_params: SplatParams { sun_dir: [sun4[0], sun4[1], sun4[2], t_flat], grid: grid(c.photon_grid), limits: [c.max_compression as f32, map_origin[0] as f32, map_origin[1] as f32, (l / c.map_resolution as f64) as f32] },
+                splat_params: SplatParams {
+                    toward_sun,
+                    flat_transmittance: t_flat,
+                    grid: grid(c.photon_grid),
+                    map_origin_xz_m: [map_origin[0] as f32, map_origin[1] as f32],
+                    map_texel_m: (l / c.map_resolution as f64) as f32,
+                    max_compression: c.max_compression as f32,
+                },
                 beam_params: photon_params(c.volume_photon_grid * c.volume_tessellation),
                 volume_params,
                 map_origin_xz: map_origin,

@@ -317,6 +317,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         one::<FrameParams>(),
         one::<LightGpu>(),
         one::<BandConst>(),
+        one::<crate::passes::caustics::PhotonGrid>(),
         one::<crate::passes::caustics::PhotonParams>(),
         one::<crate::passes::display::DisplayParams>(),
         one::<crate::passes::forward_blur::BlurParams>(),
@@ -353,6 +354,7 @@ pub fn prelude() -> &'static str {
             FrameParams::wgsl_declaration(),
             LightGpu::wgsl_declaration(),
             BandConst::wgsl_declaration(),
+            crate::passes::caustics::PhotonGrid::wgsl_declaration(),
             crate::passes::caustics::PhotonParams::wgsl_declaration(),
             crate::passes::display::DisplayParams::wgsl_declaration(),
             crate::passes::forward_blur::BlurParams::wgsl_declaration(),
@@ -381,5 +383,16 @@ mod tests {
             assert!(members.windows(2).all(|w| w[0].1 < w[1].1), "{name}: members out of order");
         }
         assert!(prelude().contains("struct FrameParams {\n    view: View,"));
+    }
+
+    #[test]
+    fn no_struct_packs_unrelated_values_in_a_vec4() {
+        // A 4-vector member is allowed only where its four lanes are one
+        // quantity (a polynomial's coefficients); everything else is named.
+        let allowed = ["agx_sigmoid_lo", "agx_sigmoid_hi"];
+        for line in prelude().lines().filter(|l| l.ends_with(": vec4<f32>,") || l.ends_with(": vec4<u32>,")) {
+            let name = line.trim().split(':').next().unwrap();
+            assert!(allowed.contains(&name), "`{}` packs values in a vec4: give them names", line.trim());
+        }
     }
 }

@@ -37,7 +37,7 @@ fn gpu_tone_mapping_equals_the_cpu_reference() {
             if auto {
                 render.exposure_compensation_ev = 1.5;
             }
-            pass.prepare(&ctx, &render);
+            pass.prepare(&ctx, &render, None);
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             pass.encode(&ctx, &mut enc, &tex, None);
             ctx.queue.submit([enc.finish()]);
@@ -54,6 +54,40 @@ fn gpu_tone_mapping_equals_the_cpu_reference() {
             assert!(gpu.iter().all(|p| p[3] == 255));
         }
     }
+}
+
+#[test]
+fn the_gpu_exposure_adapts_like_the_cpu_reference() {
+    let Some(ctx) = context() else { return };
+    let (w, h) = (8u32, 4u32);
+    // A uniform field, then one 16× (4 stops) brighter; frames 1/30 s apart, τ = 0.2 s.
+    let field = |y: f32| undersea_render::passes::layout::upload_rgba32f(&ctx, "xyz", w, h, &vec![[y, y, y, 1.0]; (w * h) as usize]);
+    let (dark, bright) = (field(1e-3), field(16e-3));
+    let render = undersea_scene::scene::Render { auto_exposure: true, exposure_adaptation_s: 0.2, ..Default::default() };
+    let mut pass = DisplayPass::new(&ctx, w, h).unwrap();
+    let mut frame = |tex: &wgpu::Texture, dt: Option<f64>| {
+        pass.prepare(&ctx, &render, dt);
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        pass.encode(&ctx, &mut enc, tex, None);
+        ctx.queue.submit([enc.finish()]);
+        pass.read_exposure_ev(&ctx).unwrap()
+    };
+    let plain = |y: f32| vec![[y; 3]; (w * h) as usize];
+    // Even with a dt, the first metered frame jumps (nothing to adapt from).
+    let mut gpu = frame(&dark, Some(1.0 / 30.0));
+    let mut cpu = Display::for_image(&render, &plain(1e-3)).exposure_ev;
+    assert!((gpu - cpu).abs() < 1e-3, "first frame: GPU {gpu}, CPU {cpu}");
+    let start = cpu;
+    for k in 1..=12 {
+        gpu = frame(&bright, Some(1.0 / 30.0));
+        cpu = Display::for_frame(&render, &plain(16e-3), Some(cpu), 1.0 / 30.0).exposure_ev;
+        assert!((gpu - cpu).abs() < 1e-3, "frame {k}: GPU {gpu}, CPU {cpu}");
+    }
+    // 12 frames = 0.4 s = 2τ: 1 − e^(−2) of the 4 stops.
+    assert!(((gpu - start) / 4.0 - (1.0 - (-2.0f64).exp())).abs() < 1e-3, "{gpu} from {start}");
+    // A still (no dt) meters at once.
+    gpu = frame(&bright, None);
+    assert!((gpu - start - 4.0).abs() < 1e-3, "{gpu}");
 }
 
 /// CIELAB (D65 white) of an 8-bit sRGB pixel.

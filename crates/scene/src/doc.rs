@@ -79,6 +79,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("render.exposure_ev", "exposure EV100: pixel = luminance / (1.2 * 2^EV) before tone mapping (manual; see auto_exposure)"),
     ("render.auto_exposure", "meter the exposure from the image's log-average luminance (EV100 = log2(L_avg * 100 / 12.5), a reflected-light meter) instead of exposure_ev; true or false (default false: radiometric stills)"),
     ("render.exposure_compensation_ev", "with auto_exposure: stops brighter (+) or darker (-) than metered, -10 to 10"),
+    ("render.exposure_adaptation_s", "with auto_exposure, in the viewer and videos: time constant of the exposure following the meter (0-60 s; 0 = at once)"),
     ("render.tonemap", "display transform: agx (default: log encoding and sigmoid, highlights desaturate to white), pbr-neutral (Khronos PBR Neutral), aces-fitted (Narkowicz's per-channel ACES fit, the curve before 2026-12)"),
     ("render.time_s", "time of the waves [s]"),
     ("render.temporal_frames", "history length of the temporal accumulation in the viewer and videos (1-256; 1 = off)"),

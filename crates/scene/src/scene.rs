@@ -231,6 +231,10 @@ pub struct Render {
     pub auto_exposure: bool,
     /// With `auto_exposure`: stops brighter (+) or darker (−) than metered.
     pub exposure_compensation_ev: f64,
+    /// With `auto_exposure`, in the viewer and videos: the time constant [s]
+    /// with which the exposure follows the meter (EV_t moves 1 − e^(−Δt/τ) of
+    /// the way to the metered EV per frame; 0 = at once, which flickers).
+    pub exposure_adaptation_s: f64,
     /// The display transform from scene light to the screen (docs/display.md).
     pub tonemap: Tonemap,
     pub time_s: f64,
@@ -311,7 +315,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, auto_exposure: false, exposure_compensation_ev: 0.0, tonemap: Tonemap::Agx, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true, forward_scatter_blur: false }
+        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, auto_exposure: false, exposure_compensation_ev: 0.0, exposure_adaptation_s: 0.5, tonemap: Tonemap::Agx, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true, forward_scatter_blur: false }
     }
 }
 
@@ -345,6 +349,7 @@ pub const IMAGE_SIZE: Limit = Limit::closed(1.0, 65536.0, "pixels");
 pub const MARCH_STEPS: Limit = Limit::closed(1.0, 1024.0, "steps");
 pub const EXPOSURE_EV: Limit = Limit::closed(-20.0, 30.0, "EV");
 pub const EXPOSURE_COMPENSATION_EV: Limit = Limit::closed(-10.0, 10.0, "EV");
+pub const EXPOSURE_ADAPTATION_S: Limit = Limit::closed(0.0, 60.0, "s");
 pub const TIME_S: Limit = Limit::closed(-1e7, 1e7, "s");
 pub const PHOTON_GRID: Limit = Limit::closed(8.0, 2048.0, "photons per side");
 pub const MAP_RESOLUTION: Limit = Limit::closed(16.0, 4096.0, "texels per side");
@@ -427,6 +432,7 @@ impl Scene {
         MARCH_STEPS.check("render.march_steps", r.march_steps as f64)?;
         EXPOSURE_EV.check("render.exposure_ev", r.exposure_ev)?;
         EXPOSURE_COMPENSATION_EV.check("render.exposure_compensation_ev", r.exposure_compensation_ev)?;
+        EXPOSURE_ADAPTATION_S.check("render.exposure_adaptation_s", r.exposure_adaptation_s)?;
         TIME_S.check("render.time_s", r.time_s)?;
         TEMPORAL_FRAMES.check("render.temporal_frames", r.temporal_frames as f64)?;
         TEMPORAL_FRAMES.check("render.still_frames", r.still_frames as f64)?;

@@ -268,7 +268,7 @@ fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapCompar
         for layer in [0u32, 2] {
             let v = &setup.volume_params[layer as usize];
             let map = r.caustics_volume_slice(&scene, layer).map_err(gpu_error)?.unwrap_or_default();
-            out.push((format!("slice {} m, beam grid {grid}", v.tess[2]), compare_maps(&gpu(map, 256), &cpu(v.tess[2] as f64, [v.map[0] as f64, v.map[1] as f64], 256))));
+            out.push((format!("slice {} m, beam grid {grid}", v.depth_m), compare_maps(&gpu(map, 256), &cpu(v.depth_m as f64, [v.map_origin_xz_m[0] as f64, v.map_origin_xz_m[1] as f64], 256))));
         }
     }
     Ok(out)

@@ -95,7 +95,12 @@ pub fn render_scene(scene: &Scene) -> Result<(RenderOutput, String), CliError> {
 
 /// The PNG of `out` through the scene's display transform and exposure (metered when `render.auto_exposure`).
 pub fn write_png(path: &std::path::Path, out: &RenderOutput, render: &undersea_scene::scene::Render) -> Result<(), CliError> {
-    let pixels = undersea_world::tonemap::to_srgb8(&out.xyz, render);
+    write_png_displayed(path, out, &undersea_world::tonemap::Display::for_image(render, &out.xyz))
+}
+
+/// The PNG of `out` through `display` (its transform at its exposure).
+pub fn write_png_displayed(path: &std::path::Path, out: &RenderOutput, display: &undersea_world::tonemap::Display) -> Result<(), CliError> {
+    let pixels = undersea_world::tonemap::xyz_to_srgb8(&out.xyz, display);
     let mut img = image::RgbImage::new(out.width, out.height);
     for (i, p) in pixels.iter().enumerate() {
         img.put_pixel(i as u32 % out.width, i as u32 / out.width, image::Rgb(*p));

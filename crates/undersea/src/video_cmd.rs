@@ -13,7 +13,8 @@ use undersea_render::renderer::RenderSession;
 use undersea_render::GpuContext;
 
 use crate::cli::CliError;
-use crate::render_cmd::{gpu_error, write_png, SceneArgs};
+use crate::render_cmd::{gpu_error, write_png_displayed, SceneArgs};
+use undersea_world::tonemap::Display;
 
 #[derive(Debug, Args)]
 pub struct VideoArgs {
@@ -46,6 +47,8 @@ fn render_frames(args: &VideoArgs, dir: &Path, frames: u32) -> Result<(), CliErr
     let mut session = RenderSession::new(ctx, &scene).map_err(gpu_error)?;
     let bar = indicatif::ProgressBar::new(frames as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+    // With auto exposure the exposure adapts from frame to frame (render.exposure_adaptation_s).
+    let mut exposure_ev = None;
     for i in 0..frames {
         let mut s = scene.clone();
         s.render.time_s = scene.render.time_s + i as f64 / args.fps as f64;
@@ -53,7 +56,9 @@ fn render_frames(args: &VideoArgs, dir: &Path, frames: u32) -> Result<(), CliErr
         s.camera = scene.camera.at(s.render.time_s);
         session.set_scene(&s).map_err(gpu_error)?;
         let img = session.render().map_err(gpu_error)?;
-        write_png(&dir.join(format!("frame_{i:05}.png")), &img, &s.render)?;
+        let display = Display::for_frame(&s.render, &img.xyz, exposure_ev, 1.0 / args.fps as f64);
+        exposure_ev = Some(display.exposure_ev);
+        write_png_displayed(&dir.join(format!("frame_{i:05}.png")), &img, &display)?;
         bar.inc(1);
     }
     bar.finish_and_clear();

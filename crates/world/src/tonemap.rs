@@ -78,10 +78,29 @@ impl Display {
         Self { tonemap: render.tonemap, exposure_ev: ev }
     }
 
+    /// One frame of a moving picture (video, viewer): like [`Self::for_image`],
+    /// but with `render.auto_exposure` the exposure moves from the previous
+    /// frame's `previous_ev` toward the metered EV by [`adaptation_weight`]
+    /// (`None`: the first frame, metered at once).
+    pub fn for_frame(render: &Render, xyz: &[[f32; 3]], previous_ev: Option<f64>, dt_s: f64) -> Self {
+        let mut d = Self::for_image(render, xyz);
+        if let (true, Some(prev)) = (render.auto_exposure, previous_ev) {
+            d.exposure_ev = prev + (d.exposure_ev - prev) * adaptation_weight(dt_s, render.exposure_adaptation_s);
+        }
+        d
+    }
+
     /// Linear sRGB per unit XYZ [W/(m²·sr)]: 683 / (1.2 · 2^EV).
     pub fn scale(&self) -> f64 {
         exposure_scale(self.exposure_ev)
     }
+}
+
+/// The share 1 − e^(−Δt/τ) of the way to the metered EV an adapting exposure
+/// moves in a frame of `dt_s` (τ = `render.exposure_adaptation_s`; 1 when
+/// τ = 0). Exponential in EV (log luminance), as the eye and cameras adapt.
+pub fn adaptation_weight(dt_s: f64, tau_s: f64) -> f64 {
+    if tau_s <= 0.0 { 1.0 } else { 1.0 - (-dt_s.max(0.0) / tau_s).exp() }
 }
 
 /// 683 / (1.2 · 2^EV): exposed value per unit Y [W/(m²·sr)].
@@ -227,6 +246,37 @@ mod tests {
         // Compensation +1 EV brightens (a lower EV), clamped to the manual range.
         assert_eq!(auto_ev(ev, 1.0), ev - 1.0);
         assert_eq!(auto_ev(100.0, 0.0), EXPOSURE_EV.max);
+    }
+
+    #[test]
+    fn an_adapting_exposure_follows_a_step_with_its_time_constant() {
+        // A scene 4 stops brighter from t = 0 (metered at once on the first frame).
+        let dark = [[1e-3f32; 3]; 16];
+        let bright = [[16e-3f32; 3]; 16];
+        let render = Render { auto_exposure: true, exposure_adaptation_s: 0.5, ..Default::default() };
+        let first = Display::for_frame(&render, &dark, None, 1.0 / 30.0).exposure_ev;
+        assert_eq!(first, Display::for_image(&render, &dark).exposure_ev);
+        let target = Display::for_image(&render, &bright).exposure_ev;
+        assert!((target - first - 4.0).abs() < 1e-9);
+        // Frame by frame at 30 fps: after τ, 1 − 1/e of the way; after 5τ, within 1%;
+        // the same at 60 fps (the response depends on time, not on the frame count).
+        for fps in [30.0, 60.0] {
+            let mut ev = first;
+            let at = |t_s: f64, ev: &mut f64| {
+                for _ in 0..(t_s * fps) as usize {
+                    *ev = Display::for_frame(&render, &bright, Some(*ev), 1.0 / fps).exposure_ev;
+                }
+            };
+            at(0.5, &mut ev);
+            assert!(((ev - first) / 4.0 - (1.0 - (-1.0f64).exp())).abs() < 1e-9, "{fps}: {ev}");
+            at(2.0, &mut ev);
+            assert!((target - ev) / 4.0 < 0.01 && ev < target, "{fps}: {ev}");
+        }
+        // τ = 0 and manual exposure do not adapt.
+        let now = Render { exposure_adaptation_s: 0.0, ..render.clone() };
+        assert_eq!(Display::for_frame(&now, &bright, Some(first), 1.0 / 30.0).exposure_ev, target);
+        let manual = Render { auto_exposure: false, ..render };
+        assert_eq!(Display::for_frame(&manual, &bright, Some(first), 1.0 / 30.0).exposure_ev, manual.exposure_ev);
     }
 
     #[test]

@@ -126,6 +126,10 @@ struct Running {
     /// Frames rendered since the scene last changed: at `render.temporal_frames`
     /// the image has converged and the viewer stops re-rendering it (the GUI stays live).
     still: u32,
+    /// When the display last metered (auto exposure adapts over the time since),
+    /// and until when it keeps metering a converged image (5 τ: the exposure settles).
+    metered_at: Option<Instant>,
+    adapt_until: Instant,
 }
 
 fn runtime(message: String) -> CliError {
@@ -179,6 +183,8 @@ impl App {
             minimised: size.width == 0 || size.height == 0,
             screenshot_requested: false,
             still: 0,
+            metered_at: None,
+            adapt_until: now,
         })
     }
 }
@@ -420,7 +426,17 @@ impl App {
             r.last_full_ms = render_ms;
         }
         let t_present = Instant::now();
-        view.display.prepare(&r.ctx, &self.scene.render);
+        // The display runs for every new image, and with auto exposure until it has settled.
+        let now = Instant::now();
+        let show = !converged || (self.scene.render.auto_exposure && now < r.adapt_until);
+        if show {
+            let dt = if rebuilt { None } else { r.metered_at.map(|t| now.duration_since(t).as_secs_f64()) };
+            view.display.prepare(&r.ctx, &self.scene.render, dt);
+            r.metered_at = Some(now);
+        }
+        if !converged {
+            r.adapt_until = now + std::time::Duration::from_secs_f64(5.0 * self.scene.render.exposure_adaptation_s);
+        }
         r.shown = Some((view.id, view.display.output().width(), view.display.output().height()));
         let (display, session) = (&view.display, &view.session);
 
@@ -448,7 +464,7 @@ impl App {
         let want_shot = r.screenshot_requested || (self.frames.is_some_and(|n| self.frames_done + 1 >= n) && self.screenshot.is_some());
         let shot = want_shot.then(|| offscreen(&r.ctx, r.config.format, r.config.width, r.config.height));
         let mut enc = r.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("viewer") });
-        if !converged {
+        if show {
             display.encode(&r.ctx, &mut enc, session.output(), None);
         }
         let mut cmds = r.egui_renderer.update_buffers(&r.ctx.device, &r.ctx.queue, &mut enc, &jobs, &screen);

@@ -62,18 +62,18 @@ fn area2(a: vec2<f32>, b: vec2<f32>, c: vec2<f32>) -> f32 {
 
 // The record of beam triangle (a, b, c) with horizontal grid area a_grid, moved into the period.
 fn beam_tri(p: VolumeParams, a: Crossing, b: Crossing, c: Crossing, a_grid: f32) -> BeamTri {
-    let s = p.sun_dir.xyz;
+    let s = p.toward_sun;
     let a_perp = abs(dot(cross(b.surface.xyz - a.surface.xyz, c.surface.xyz - a.surface.xyz), s)) * 0.5;
     let a_caustic = area2(a.q.xy, b.q.xy, c.q.xy);
     let t = (a.surface.w + b.surface.w + c.surface.w) / 3.0;
     let landed = a.q.z * b.q.z * c.q.z;
-    let flux = beam_flux(t, a_perp, a_grid, p.sun_dir.w, s.y);
-    let snap = snapped(flux, a_grid, a_caustic, p.tess.w);
-    let factor = beam_factor(flux, a_grid, a_caustic, snap, p.tess.w, p.tess.y) * landed;
-    let shift = period_shift(min(a.q.xy, min(b.q.xy, c.q.xy)), p.map.xy, p.grid.z);
+    let flux = beam_flux(t, a_perp, a_grid, p.flat_transmittance, s.y);
+    let snap = snapped(flux, a_grid, a_caustic, p.texel_m);
+    let factor = beam_factor(flux, a_grid, a_caustic, snap, p.texel_m, p.max_compression) * landed;
+    let shift = period_shift(min(a.q.xy, min(b.q.xy, c.q.xy)), p.map_origin_xz_m, p.grid.period_m);
     if (snap) {
         let centroid = (a.q.xy + b.q.xy + c.q.xy) / 3.0 + shift;
-        return BeamTri(snap_corner(centroid, 0u, p.map.xy, p.tess.w), snap_corner(centroid, 1u, p.map.xy, p.tess.w), snap_corner(centroid, 2u, p.map.xy, p.tess.w), factor, 0.0);
+        return BeamTri(snap_corner(centroid, 0u, p.map_origin_xz_m, p.texel_m), snap_corner(centroid, 1u, p.map_origin_xz_m, p.texel_m), snap_corner(centroid, 2u, p.map_origin_xz_m, p.texel_m), factor, 0.0);
     }
     return BeamTri(a.q.xy + shift, b.q.xy + shift, c.q.xy + shift, factor, 0.0);
 }
@@ -85,12 +85,12 @@ fn beam_tri(p: VolumeParams, a: Crossing, b: Crossing, c: Crossing, a_grid: f32)
 // subdivisions, but never sub-beams narrower (unfocused width, one coarse
 // cell) than ~2 pixels on screen or one texel of the slice map.
 fn tessellation(p: VolumeParams, factor: f32, centre: vec2<f32>) -> u32 {
-    let kmax = u32(p.camera.w);
-    let width_m = p.grid.z / p.grid.w;
-    let dist = max(distance(vec3<f32>(centre.x, -p.tess.z, centre.y), p.camera.xyz), 0.1);
-    let width_px = width_m / (dist * p.map.z);
+    let kmax = p.max_subdivisions;
+    let width_m = p.grid.period_m / f32(p.grid.cells);
+    let dist = max(distance(vec3<f32>(centre.x, -p.depth_m, centre.y), p.camera_m), 0.1);
+    let width_px = width_m / (dist * p.pixel_angle_rad);
     let focus = sqrt(max(factor, 1.0 / max(factor, 1e-6)));
-    let want = min(focus, min(width_px * 0.5, width_m / p.tess.w));
+    let want = min(focus, min(width_px * 0.5, width_m / p.texel_m));
     var k = 1u;
     while (k < kmax && f32(k) < want) {
         k *= 2u;
@@ -101,16 +101,16 @@ fn tessellation(p: VolumeParams, factor: f32, centre: vec2<f32>) -> u32 {
 @compute @workgroup_size(64, 1, 1)
 fn build_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = slices[gid.y];
-    let g = u32(p.grid.w);
-    let kmax = u32(p.tess.x);
+    let g = p.grid.cells;
+    let kmax = p.max_tessellation;
     let base_count = 2u * g * g;
     let tri = gid.x;
     if (tri >= base_count) {
         return;
     }
     let gf = g * kmax;
-    let depth = p.tess.z;
-    let cap = u32(p.map.w);
+    let depth = p.depth_m;
+    let cap = p.extra_capacity;
     let slice_base = gid.y * (base_count + cap);
     let cell = tri / 2u;
     // Coarse corners in fine-grid units: origin A and edge steps AB, AC.
@@ -127,7 +127,7 @@ fn build_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ca = crossing(a0, depth, gf);
     let cb = crossing(a0 + ab, depth, gf);
     let cc = crossing(a0 + ac, depth, gf);
-    let cell_m = p.grid.z / f32(g);
+    let cell_m = p.grid.period_m / f32(g);
     let a_grid = 0.5 * cell_m * cell_m;
     let coarse = beam_tri(p, ca, cb, cc, a_grid);
     var k = 1u;
@@ -172,8 +172,8 @@ fn finish_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let p = slices[gid.x];
-    let g = u32(p.grid.w);
-    let cap = u32(p.map.w);
+    let g = p.grid.cells;
+    let cap = p.extra_capacity;
     let used = min(atomicLoad(&extra_used[gid.x]), cap);
     draws[gid.x] = DrawArgs(3u * used, 4u, 3u * (2u * g * g), 0u);
 }

@@ -35,50 +35,90 @@ use crate::shader::{compose_for, create_module};
 use crate::timing::GpuTimer;
 
 crate::gpu_struct! {
-    /// The photon and beam grids' uniforms (`photons.wgsl`, `beams.wgsl`).
+    /// A photon grid over one period of the light's wave patch.
+    pub struct PhotonGrid {
+        /// Its corner (x, z) [m].
+        pub origin_xz_m: [f32; 2],
+        /// The period L [m] it covers.
+        pub period_m: f32,
+        /// Photons per side G.
+        pub cells: u32,
+    }
+}
+
+crate::gpu_struct! {
+    /// The photon and beam grids' uniforms (`photons.wgsl`).
     pub struct PhotonParams {
-        /// Toward the sun; w: the water's ior.
-        pub sun_dir: [f32; 4],
-        /// Origin x, z [m], period L [m], photon grid G.
-        pub grid: [f32; 4],
-        /// Ocean texture N, 0, 0, 0.
-        pub ocean: [f32; 4],
+        /// Unit vector toward the sun (in air).
+        pub toward_sun: [f32; 3],
+        /// The water's refractive index.
+        pub ior_water: f32,
+        pub grid: PhotonGrid,
+        /// Texels per side of the light's ocean textures.
+        pub ocean_n: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+        pub _pad2: u32,
         pub terrain: crate::gpu_types::Terrain,
     }
 }
 
 crate::gpu_struct! {
+    /// The floor map's splat (`splat.wgsl`).
     pub struct SplatParams {
-        /// toward the sun; w: Fresnel transmittance of a flat surface for the sun
-        pub sun_dir: [f32; 4],
-        /// origin x, origin z, period L [m], photon grid G
-        pub grid: [f32; 4],
-        /// max compression (clamp), map origin x, map origin z, map texel [m]
-        pub limits: [f32; 4],
+        /// Unit vector toward the sun (in air).
+        pub toward_sun: [f32; 3],
+        /// Fresnel transmittance of a flat surface for the sun.
+        pub flat_transmittance: f32,
+        pub grid: PhotonGrid,
+        /// The map's corner (x, z) [m].
+        pub map_origin_xz_m: [f32; 2],
+        /// One map texel [m].
+        pub map_texel_m: f32,
+        /// Largest compression ratio splatted (a clamp).
+        pub max_compression: f32,
     }
 }
 
 crate::gpu_struct! {
-    /// WGSL `VolumeParams` of volume.wgsl (one per slice).
+    /// WGSL `VolumeParams` of beams.wgsl (one per slice).
     pub struct VolumeParams {
-        /// toward the sun; w: Fresnel transmittance of a flat surface for the sun
-        pub sun_dir: [f32; 4],
-        /// photon origin x, z, period, coarse grid
-        pub grid: [f32; 4],
-        /// most tessellation K, max compression, slice depth [m], slice texel [m]
-        pub tess: [f32; 4],
-        /// slice map origin x, z, pixel angle [rad], extra-region capacity [triangles]
-        pub map: [f32; 4],
-        /// camera position [m], most subdivisions per side in use
-        pub camera: [f32; 4],
+        /// Unit vector toward the sun (in air).
+        pub toward_sun: [f32; 3],
+        /// Fresnel transmittance of a flat surface for the sun.
+        pub flat_transmittance: f32,
+        /// The coarse beam grid.
+        pub grid: PhotonGrid,
+        /// Most sub-beams per side K of one coarse beam.
+        pub max_tessellation: u32,
+        /// Largest compression ratio splatted (a clamp).
+        pub max_compression: f32,
+        /// This slice's depth [m].
+        pub depth_m: f32,
+        /// One slice texel [m].
+        pub texel_m: f32,
+        /// The slice map's corner (x, z) [m].
+        pub map_origin_xz_m: [f32; 2],
+        /// One pixel's angle [rad] (the beams' size on screen).
+        pub pixel_angle_rad: f32,
+        /// Room for sub-beams per slice [triangles].
+        pub extra_capacity: u32,
+        /// The camera's position [m].
+        pub camera_m: [f32; 3],
+        /// Most subdivisions per side in use (≤ max_tessellation).
+        pub max_subdivisions: u32,
     }
 }
 
 crate::gpu_struct! {
-    /// WGSL `SliceParams` of volume.wgsl: map origin x, z, period, first record.
+    /// WGSL `SliceParams` of volume.wgsl.
     pub struct SliceParams {
-        /// slice map origin x, z [m], period L [m], first record of this slice
-        pub map: [f32; 4],
+        /// The slice map's corner (x, z) [m].
+        pub map_origin_xz_m: [f32; 2],
+        /// Its period L [m].
+        pub period_m: f32,
+        /// This slice's first beam record.
+        pub first_record: u32,
     }
 }
 
@@ -107,7 +147,7 @@ pub struct CausticsSetup {
     pub photon_params: PhotonParams,
     /// The floor map.
     pub splat_params: SplatParams,
-    /// The fine beam grid's photons (grid.w = coarse grid × tessellation).
+    /// The fine beam grid's photons (grid.cells = coarse grid × tessellation).
     pub beam_params: PhotonParams,
     /// One per volume slice k = 1 … slices (depth k · spacing).
     pub volume_params: Vec<VolumeParams>,
@@ -320,14 +360,14 @@ impl CausticsPass {
         q.write_buffer(&self.photon_params, 0, bytemuck::bytes_of(&setup.photon_params));
         q.write_buffer(&self.splat_params, 0, bytemuck::bytes_of(&setup.splat_params));
         q.write_buffer(&self.beam_params, 0, bytemuck::bytes_of(&setup.beam_params));
-        let cam = [view.camera_m[0] as f32, view.camera_m[1] as f32, view.camera_m[2] as f32, 0.0];
-        let volume: Vec<VolumeParams> = setup.volume_params.iter().map(|p| VolumeParams { map: [p.map[0], p.map[1], view.pixel_angle_rad as f32, self.extra_capacity as f32], camera: [cam[0], cam[1], cam[2], self.max_k as f32], ..*p }).collect();
+        let cam = [view.camera_m[0] as f32, view.camera_m[1] as f32, view.camera_m[2] as f32];
+        let volume: Vec<VolumeParams> = setup.volume_params.iter().map(|p| VolumeParams { pixel_angle_rad: view.pixel_angle_rad as f32, extra_capacity: self.extra_capacity, camera_m: cam, max_subdivisions: self.max_k, ..*p }).collect();
         if !volume.is_empty() {
             q.write_buffer(&self.volume_params, 0, bytemuck::cast_slice(&volume));
         }
         for (k, (b, p)) in self.slice_params.iter().zip(&setup.volume_params).enumerate() {
             let first = k as u32 * (self.base_tris + self.extra_capacity);
-            q.write_buffer(b, 0, bytemuck::bytes_of(&SliceParams { map: [p.map[0], p.map[1], l as f32, first as f32] }));
+            q.write_buffer(b, 0, bytemuck::bytes_of(&SliceParams { map_origin_xz_m: p.map_origin_xz_m, period_m: l as f32, first_record: first }));
         }
     }
 

@@ -16,14 +16,14 @@
 
 @compute @workgroup_size(8, 8, 1)
 fn trace_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let g = u32(params.grid.w);
+    let g = params.grid.cells;
     if (gid.x > g || gid.y > g) {
         return;
     }
     terrain = params.terrain;
-    let l = params.grid.z;
-    let x0 = params.grid.xy + vec2<f32>(gid.xy) * (l / f32(g));
-    let ph = surface_photon(ocean_disp, ocean_normal, x0, l, i32(params.ocean.x), params.ocean.y > 0.5, params.sun_dir.xyz, params.sun_dir.w);
+    let l = params.grid.period_m;
+    let x0 = params.grid.origin_xz_m + vec2<f32>(gid.xy) * (l / f32(g));
+    let ph = surface_photon(ocean_disp, ocean_normal, x0, l, i32(params.ocean_n), params.toward_sun, params.ior_water);
     let t = intersect_terrain(ph.p, ph.dir, 400.0);
     var out: Photon;
     out.surface = vec4<f32>(ph.p, ph.transmittance);
@@ -44,13 +44,13 @@ fn trace_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
 // (volume.wgsl).
 @compute @workgroup_size(8, 8, 1)
 fn beam_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let g = u32(params.grid.w);
+    let g = params.grid.cells;
     if (gid.x > g || gid.y > g) {
         return;
     }
-    let l = params.grid.z;
-    let x0 = params.grid.xy + vec2<f32>(gid.xy) * (l / f32(g));
-    let ph = surface_photon(ocean_disp, ocean_normal, x0, l, i32(params.ocean.x), params.ocean.y > 0.5, params.sun_dir.xyz, params.sun_dir.w);
+    let l = params.grid.period_m;
+    let x0 = params.grid.origin_xz_m + vec2<f32>(gid.xy) * (l / f32(g));
+    let ph = surface_photon(ocean_disp, ocean_normal, x0, l, i32(params.ocean_n), params.toward_sun, params.ior_water);
     var out: Photon;
     out.surface = vec4<f32>(ph.p, ph.transmittance);
     out.dir = vec4<f32>(ph.dir, 0.0);

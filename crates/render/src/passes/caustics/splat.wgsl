@@ -30,7 +30,7 @@ fn photon_index(cell: u32, corner: u32, g: u32) -> u32 {
 
 @vertex
 fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VertexOut {
-    let g = u32(params.grid.w);
+    let g = params.grid.cells;
     let cell = vi / 6u;
     let corner = vi % 6u;
     let first = corner - corner % 3u;
@@ -44,10 +44,10 @@ fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> Verte
     let qb = targets[ib];
     let qc = targets[ic];
     let me = targets[photon_index(cell, corner, g)];
-    let l = params.grid.z;
+    let l = params.grid.period_m;
     // Specular triangle projected on the plane perpendicular to the sun, and the
     // horizontal area of the grid triangle (what a flat surface would have).
-    let s = params.sun_dir.xyz;
+    let s = params.toward_sun;
     let a_perp = abs(dot(cross(b.surface.xyz - a.surface.xyz, c.surface.xyz - a.surface.xyz), s)) * 0.5;
     let cell_m = l / f32(g);
     let a_grid = 0.5 * cell_m * cell_m;
@@ -57,17 +57,17 @@ fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> Verte
     let t = (a.surface.w + b.surface.w + c.surface.w) / 3.0;
     let landed = qa.z * qb.z * qc.z;
     var out: VertexOut;
-    let texel = params.limits.w;
-    let flux = beam_flux(t, a_perp, a_grid, params.sun_dir.w, s.y);
+    let texel = params.map_texel_m;
+    let flux = beam_flux(t, a_perp, a_grid, params.flat_transmittance, s.y);
     let snap = snapped(flux, a_grid, a_caustic, texel);
-    out.factor = beam_factor(flux, a_grid, a_caustic, snap, texel, params.limits.x) * landed;
+    out.factor = beam_factor(flux, a_grid, a_caustic, snap, texel, params.max_compression) * landed;
     // Periodic map: the triangle moved into the period, drawn at 4 offsets.
-    let shift = period_shift(min(qa.xy, min(qb.xy, qc.xy)), params.limits.yz, l);
+    let shift = period_shift(min(qa.xy, min(qb.xy, qc.xy)), params.map_origin_xz_m, l);
     var pos = me.xy + shift;
     if (snap) {
-        pos = snap_corner((qa.xy + qb.xy + qc.xy) / 3.0 + shift, corner % 3u, params.limits.yz, texel);
+        pos = snap_corner((qa.xy + qb.xy + qc.xy) / 3.0 + shift, corner % 3u, params.map_origin_xz_m, texel);
     }
-    let uv = (pos + wrap_offset(ii, l) - params.limits.yz) / l;
+    let uv = (pos + wrap_offset(ii, l) - params.map_origin_xz_m) / l;
     out.clip = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
     if (landed < 0.5) {
         out.clip = vec4<f32>(-2.0, -2.0, 0.0, 1.0);

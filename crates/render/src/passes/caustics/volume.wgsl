@@ -16,10 +16,10 @@ struct VertexOut {
 
 @vertex
 fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VertexOut {
-    let t = tris[u32(params.map.w) + vi / 3u];
+    let t = tris[params.first_record + vi / 3u];
     var corners = array<vec2<f32>, 3>(t.a, t.b, t.c);
-    let l = params.map.z;
-    let uv = (corners[vi % 3u] + wrap_offset(ii, l) - params.map.xy) / l;
+    let l = params.period_m;
+    let uv = (corners[vi % 3u] + wrap_offset(ii, l) - params.map_origin_xz_m) / l;
     var out: VertexOut;
     out.factor = t.factor;
     out.clip = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);

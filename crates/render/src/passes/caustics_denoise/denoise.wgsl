@@ -20,10 +20,10 @@ fn bilateral_weight(dx: i32, dy: i32, g_p: vec4<f32>, g_q: vec4<f32>) -> f32 {
     if (g_q.w <= 0.0) {
         return 0.0;
     }
-    let s = params.kernel.y;
+    let s = params.sigma_px;
     let spatial = exp(-f32(dx * dx + dy * dy) / (2.0 * s * s));
-    let depth = exp(-abs(g_q.w - g_p.w) / (params.kernel.z * g_p.w));
-    let normal = pow(max(dot(g_p.xyz, g_q.xyz), 0.0), params.kernel.w);
+    let depth = exp(-abs(g_q.w - g_p.w) / (params.sigma_depth * g_p.w));
+    let normal = pow(max(dot(g_p.xyz, g_q.xyz), 0.0), params.normal_power);
     return spatial * depth * normal;
 }
 
@@ -37,7 +37,7 @@ fn denoise(@builtin(global_invocation_id) gid: vec3<u32>) {
     let l = textureLoad(image, p, 0);
     let sun_p = textureLoad(floor_sun, p, 0);
     let g_p = textureLoad(floor_geometry, p, 0);
-    let r = i32(params.kernel.x);
+    let r = i32(params.radius_px);
     if (g_p.w <= 0.0 || r == 0) {
         textureStore(result, p, l);
         return;

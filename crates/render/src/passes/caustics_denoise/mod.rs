@@ -22,14 +22,20 @@ pub const NORMAL_POWER: f32 = 32.0;
 crate::gpu_struct! {
     /// The filter settings (WGSL `DenoiseParams`).
     pub struct DenoiseParams {
-        /// radius [px], sigma [px], sigma_depth (relative), normal power
-        pub kernel: [f32; 4],
+        /// The kernel's radius [px].
+        pub radius_px: u32,
+        /// The Gaussian's σ [px].
+        pub sigma_px: f32,
+        /// Relative distance difference at which a neighbour's weight falls to 1/e.
+        pub sigma_depth: f32,
+        /// Exponent p of the normal weight max(0, n_p · n_q)^p.
+        pub normal_power: f32,
     }
 }
 
 impl DenoiseParams {
     pub fn new(radius_px: u32) -> Self {
-        Self { kernel: [radius_px as f32, (radius_px as f32 * 0.5).max(0.5), SIGMA_DEPTH, NORMAL_POWER] }
+        Self { radius_px, sigma_px: (radius_px as f32 * 0.5).max(0.5), sigma_depth: SIGMA_DEPTH, normal_power: NORMAL_POWER }
     }
 }
 
@@ -107,8 +113,8 @@ impl DenoisePass {
 /// CPU reference of the filter: per pixel (image XYZW, floor sun XYZ + C,
 /// floor normal + distance) → filtered XYZW, row-major `width` × `height`.
 pub fn reference(params: &DenoiseParams, width: usize, height: usize, image: &[[f32; 4]], floor_sun: &[[f32; 4]], geometry: &[[f32; 4]]) -> Vec<[f32; 4]> {
-    let [radius, sigma, sigma_depth, power] = params.kernel;
-    let r = radius as i64;
+    let DenoiseParams { radius_px, sigma_px: sigma, sigma_depth, normal_power: power } = *params;
+    let r = radius_px as i64;
     let mut out = image.to_vec();
     for y in 0..height as i64 {
         for x in 0..width as i64 {

@@ -42,7 +42,9 @@ fn meter(@builtin(local_invocation_index) i: u32) {
     }
     if (i == 0u) {
         let l_avg = exp(log_sums[0] / f32(max(n, 1u)));
-        let ev = clamp(log2(l_avg * params.meter_iso / params.meter_k) - params.compensation_ev, params.ev_min, params.ev_max);
+        let metered = clamp(log2(l_avg * params.meter_iso / params.meter_k) - params.compensation_ev, params.ev_min, params.ev_max);
+        // Adapting (viewer): part of the way from the previous frame's EV.
+        let ev = mix(exposure.ev, metered, params.adaptation_weight);
         exposure.ev = ev;
         exposure.scale = params.luminous_efficacy / (1.2 * exp2(ev));
     }

@@ -46,6 +46,12 @@ gpu_struct! {
         pub meter_floor_cd_m2: f32,
         pub meter_k: f32,
         pub meter_iso: f32,
+        /// The share of the way from the previous frame's EV to the metered one
+        /// (undersea_world::tonemap::adaptation_weight; 1: at once).
+        pub adaptation_weight: f32,
+        pub _pad0: f32,
+        pub _pad1: f32,
+        pub _pad2: f32,
     }
 }
 
@@ -83,6 +89,10 @@ pub fn display_params(render: &Render) -> DisplayParams {
         meter_floor_cd_m2: tm::METER_FLOOR_CD_M2 as f32,
         meter_k: tm::METER_K as f32,
         meter_iso: tm::METER_ISO as f32,
+        adaptation_weight: 1.0,
+        _pad0: 0.0,
+        _pad1: 0.0,
+        _pad2: 0.0,
     }
 }
 
@@ -94,6 +104,8 @@ pub struct DisplayPass {
     /// [scale, EV, 0, 0]: written by `prepare` (manual) or by the meter (auto).
     exposure: wgpu::Buffer,
     auto: bool,
+    /// Whether the exposure buffer holds a metered EV to adapt from.
+    metered: bool,
     output: wgpu::Texture,
     bind: BindCache,
 }
@@ -114,7 +126,7 @@ impl DisplayPass {
             let params = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("display params"), size: std::mem::size_of::<DisplayParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
             let exposure = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("display exposure"), size: 16, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
             let output = layout::image_2d(ctx, "display", width, height, DISPLAY_FORMAT, layout::STORAGE_IMAGE);
-            Self { pipeline, meter, layout, params, exposure, auto: false, output, bind: BindCache::default() }
+            Self { pipeline, meter, layout, params, exposure, auto: false, metered: false, output, bind: BindCache::default() }
         })
     }
 
@@ -124,10 +136,17 @@ impl DisplayPass {
     }
 
     /// The transform and exposure of `render` for the next [`Self::encode`]
-    /// (uniform writes only).
-    pub fn prepare(&mut self, ctx: &GpuContext, render: &Render) {
-        ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&display_params(render)));
+    /// (uniform writes only). With auto exposure, `dt_s` is the time since the
+    /// previous frame this pass metered: the exposure adapts from it
+    /// (`render.exposure_adaptation_s`); `None` (a still, a first frame) meters at once.
+    pub fn prepare(&mut self, ctx: &GpuContext, render: &Render, dt_s: Option<f64>) {
+        let mut p = display_params(render);
+        if let (true, Some(dt)) = (self.metered && render.auto_exposure, dt_s) {
+            p.adaptation_weight = tm::adaptation_weight(dt, render.exposure_adaptation_s) as f32;
+        }
+        ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
         self.auto = render.auto_exposure;
+        self.metered = self.auto;
         if !self.auto {
             let e = [tm::exposure_scale(render.exposure_ev) as f32, render.exposure_ev as f32, 0.0, 0.0];
             ctx.queue.write_buffer(&self.exposure, 0, bytemuck::cast_slice(&e));

@@ -29,8 +29,8 @@ fn kernel(dx: i32, dy: i32, sigma: f32) -> f32 {
 
 @compute @workgroup_size(8, 8, 1)
 fn spread_sources(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let w = params.size.x;
-    let h = params.size.y;
+    let w = params.width;
+    let h = params.height;
     if (gid.x >= w || gid.y >= h) {
         return;
     }
@@ -42,7 +42,7 @@ fn spread_sources(@builtin(global_invocation_id) gid: vec3<u32>) {
     var sigma = 0.0;
     if (tau > 1e-6) {
         let share = 1.0 - exp(-tau);
-        sigma = sqrt(tau * params.spread.x / share) / params.spread.y;
+        sigma = sqrt(tau * params.theta2_over_6_rad2 / share) / params.pixel_angle_rad;
         f = j * t.xyz * share;
     }
     // Below half a pixel the spread stays in its pixel.
@@ -51,7 +51,7 @@ fn spread_sources(@builtin(global_invocation_id) gid: vec3<u32>) {
         sources[2u * i + 1u] = vec4<f32>(0.0);
         return;
     }
-    let r = i32(min(ceil(3.0 * sigma), f32(params.size.z)));
+    let r = i32(min(ceil(3.0 * sigma), f32(params.max_radius_px)));
     var norm = 0.0;
     for (var dy = -r; dy <= r; dy += 1) {
         for (var dx = -r; dx <= r; dx += 1) {
@@ -68,15 +68,15 @@ fn spread_sources(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 @compute @workgroup_size(8, 8, 1)
 fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let w = params.size.x;
-    let h = params.size.y;
+    let w = params.width;
+    let h = params.height;
     if (gid.x >= w || gid.y >= h) {
         return;
     }
     let p = vec2<i32>(i32(gid.x), i32(gid.y));
     let own = sources[2u * (gid.y * w + gid.x)];
     var acc = textureLoad(image, p, 0).xyz - own.xyz;
-    let rmax = i32(params.size.z);
+    let rmax = i32(params.max_radius_px);
     for (var dy = -rmax; dy <= rmax; dy += 1) {
         for (var dx = -rmax; dx <= rmax; dx += 1) {
             let q = p + vec2<i32>(dx, dy);

@@ -17,10 +17,18 @@ pub const MAX_RADIUS_PX: u32 = 16;
 
 crate::gpu_struct! {
     pub struct BlurParams {
-        /// width, height, largest radius [px], 0
-        pub size: [u32; 4],
-        /// <theta^2>_F / 6 [rad^2], pixel angle [rad], 0, 0
-        pub spread: [f32; 4],
+        /// The image's size [px].
+        pub width: u32,
+        pub height: u32,
+        /// Largest kernel radius [px].
+        pub max_radius_px: u32,
+        pub _pad0: u32,
+        /// ⟨θ²⟩ of the forward cone / 6 [rad²].
+        pub theta2_over_6_rad2: f32,
+        /// One pixel's angle [rad].
+        pub pixel_angle_rad: f32,
+        pub _pad1: f32,
+        pub _pad2: f32,
     }
 }
 
@@ -136,7 +144,7 @@ impl ForwardBlurPass {
     }
 
     pub fn prepare(&self, ctx: &GpuContext, s: &BlurSetup) {
-        let p = BlurParams { size: [self.width, self.height, s.max_radius_px, 0], spread: [s.theta2_over_6 as f32, s.pixel_angle_rad as f32, 0.0, 0.0] };
+        let p = BlurParams { width: self.width, height: self.height, max_radius_px: s.max_radius_px, _pad0: 0, theta2_over_6_rad2: s.theta2_over_6 as f32, pixel_angle_rad: s.pixel_angle_rad as f32, _pad1: 0.0, _pad2: 0.0 };
         ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
     }
 

@@ -17,10 +17,19 @@ crate::gpu_struct! {
     /// WGSL `MeshParams`.
     pub struct MeshParams {
         pub clip_from_world: crate::gpu_types::Mat4,
-        /// patch side [m], grid N, tiles per side, first tile index (x)
-        pub grid: [f32; 4],
-        /// first tile index (z), vertex stride (LOD), tile offset of this draw, unused
-        pub tiles: [f32; 4],
+        /// The ocean patch's side [m].
+        pub patch_m: f32,
+        /// FFT grid points per side N.
+        pub grid_n: u32,
+        /// Tiles per side of the whole mesh (the instance index runs over their squares).
+        pub tiles_per_side: u32,
+        /// Vertex stride of this draw's level of detail (1: every grid point).
+        pub vertex_stride: u32,
+        /// The first tile's index along x and z (patch periods from the origin).
+        pub first_tile_x: i32,
+        pub first_tile_z: i32,
+        pub _pad0: u32,
+        pub _pad1: u32,
     }
 }
 
@@ -143,9 +152,9 @@ impl SurfaceMeshPass {
         let k = TILES_PER_SIDE as f64;
         let cx = (camera_xz[0] / patch_m).floor() - (k - 1.0) / 2.0;
         let cz = (camera_xz[1] / patch_m).floor() - (k - 1.0) / 2.0;
-        let base = MeshParams { clip_from_world: crate::gpu_types::Mat4(clip_from_world), grid: [patch_m as f32, self.n as f32, TILES_PER_SIDE as f32, cx as f32], tiles: [cz as f32, 1.0, 0.0, 0.0] };
+        let base = MeshParams { clip_from_world: crate::gpu_types::Mat4(clip_from_world), patch_m: patch_m as f32, grid_n: self.n, tiles_per_side: TILES_PER_SIDE, vertex_stride: 1, first_tile_x: cx as i32, first_tile_z: cz as i32, _pad0: 0, _pad1: 0 };
         ctx.queue.write_buffer(&self.params[0], 0, bytemuck::bytes_of(&base));
-        ctx.queue.write_buffer(&self.params[1], 0, bytemuck::bytes_of(&MeshParams { tiles: [cz as f32, COARSE_STRIDE as f32, 0.0, 0.0], ..base }));
+        ctx.queue.write_buffer(&self.params[1], 0, bytemuck::bytes_of(&MeshParams { vertex_stride: COARSE_STRIDE, ..base }));
     }
 
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, disp: &wgpu::TextureView, normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {

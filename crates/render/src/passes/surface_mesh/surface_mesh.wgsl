@@ -17,16 +17,16 @@ struct VertexOut {
 
 @vertex
 fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> VertexOut {
-    let n = u32(mesh.grid.y);
-    let stride = u32(mesh.tiles.y);
+    let n = mesh.grid_n;
+    let stride = mesh.vertex_stride;
     let per_side = n / stride + 1u;
     let ix = (vi % per_side) * stride;
     let iz = (vi / per_side) * stride;
-    let k = u32(mesh.grid.z);
-    let tile = ii + u32(mesh.tiles.z);
-    let tx = mesh.grid.w + f32(tile % k);
-    let tz = mesh.tiles.x + f32(tile / k);
-    let l = mesh.grid.x;
+    let k = mesh.tiles_per_side;
+    let tile = ii;
+    let tx = f32(mesh.first_tile_x) + f32(tile % k);
+    let tz = f32(mesh.first_tile_z) + f32(tile / k);
+    let l = mesh.patch_m;
     let texel = vec2<i32>(i32(ix % n), i32(iz % n));
     let d = textureLoad(ocean_disp, texel, 0);
     let nrm = textureLoad(ocean_normal, texel, 0);

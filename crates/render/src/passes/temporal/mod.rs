@@ -16,8 +16,12 @@ crate::gpu_struct! {
     pub struct TemporalParams {
         /// previous frame: clip from world (column-major)
         pub prev_clip_from_world: crate::gpu_types::Mat4,
-        /// α (1: no history), history valid (1) or not, unused ×2
-        pub blend: [f32; 4],
+        /// Weight α of this frame (1: no history).
+        pub alpha: f32,
+        /// 1 when the history is valid (same image, camera known), else 0.
+        pub history_valid: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
     }
 }
 
@@ -64,7 +68,7 @@ impl TemporalPass {
 
     /// `alpha`: this frame's weight (1 = no history); `prev_clip_from_world`: the previous frame's camera.
     pub fn prepare(&self, ctx: &GpuContext, alpha: f64, prev_clip_from_world: [[f32; 4]; 4]) {
-        let p = TemporalParams { prev_clip_from_world: crate::gpu_types::Mat4(prev_clip_from_world), blend: [alpha as f32, if alpha < 1.0 { 1.0 } else { 0.0 }, 0.0, 0.0] };
+        let p = TemporalParams { prev_clip_from_world: crate::gpu_types::Mat4(prev_clip_from_world), alpha: alpha as f32, history_valid: (alpha < 1.0) as u32, _pad0: 0, _pad1: 0 };
         ctx.queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
     }
 

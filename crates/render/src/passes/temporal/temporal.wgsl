@@ -52,7 +52,7 @@ fn temporal(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let c = textureLoad(current, p, 0);
-    if (params.blend.y < 0.5) {
+    if (params.history_valid == 0u) {
         textureStore(result, p, c);
         return;
     }
@@ -78,5 +78,5 @@ fn temporal(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     let h = clamp(history_at(px, size), lo, hi);
-    textureStore(result, p, h + params.blend.x * (c - h));
+    textureStore(result, p, h + params.alpha * (c - h));
 }

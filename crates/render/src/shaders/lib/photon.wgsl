@@ -31,15 +31,12 @@ struct SurfacePhoton {
 }
 
 // `to_sun` is the unit vector toward the sun, `ior` the water's index; the
-// ocean textures have n texels over period_m; flat_surface skips them.
-fn surface_photon(disp: texture_2d<f32>, nrm: texture_2d<f32>, x0: vec2<f32>, period_m: f32, n: i32, flat_surface: bool, to_sun: vec3<f32>, ior: f32) -> SurfacePhoton {
-    var p = vec3<f32>(x0.x, 0.0, x0.y);
-    var nn = vec3<f32>(0.0, 1.0, 0.0);
-    if (!flat_surface) {
-        let d = ocean_bilinear(disp, x0, period_m, n);
-        p = vec3<f32>(x0.x + d.x, d.y, x0.y + d.z);
-        nn = normalize(ocean_bilinear(nrm, x0, period_m, n).xyz);
-    }
+// ocean textures have n texels over period_m (a flat sea has no caustics:
+// undersea_world::light_surface).
+fn surface_photon(disp: texture_2d<f32>, nrm: texture_2d<f32>, x0: vec2<f32>, period_m: f32, n: i32, to_sun: vec3<f32>, ior: f32) -> SurfacePhoton {
+    let d = ocean_bilinear(disp, x0, period_m, n);
+    let p = vec3<f32>(x0.x + d.x, d.y, x0.y + d.z);
+    let nn = normalize(ocean_bilinear(nrm, x0, period_m, n).xyz);
     let cos_i = max(dot(to_sun, nn), 0.0);
     let eta = 1.0 / ior;
     let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
