@@ -3,7 +3,7 @@
 
 use bytemuck::Zeroable;
 use undersea_scene::devices::PortKind;
-use undersea_scene::scene::{SkyModel, TerrainKind};
+use undersea_scene::scene::SkyModel;
 use undersea_scene::Scene;
 use undersea_world::geometry::{camera_basis, rig_to_world};
 use undersea_world::World;
@@ -17,18 +17,10 @@ pub use undersea_world::OPAQUE_TAU;
 /// The longest ray the water pass's surface search follows [m].
 pub const MAX_RAY_M: f64 = 400.0;
 
-/// The floor's GPU constants (shared by the water pass and the caustics photons).
-pub fn terrain_gpu(t: &undersea_scene::scene::Terrain) -> Terrain {
-    Terrain {
-        depth_m: t.depth_m as f32,
-        relief_m: t.relief_m as f32,
-        feature_m: t.feature_size_m as f32,
-        rock_density: t.rock_density as f32,
-        rock_radius_m: t.rock_radius_m as f32,
-        seed: t.seed as f32,
-        kind: (t.kind == TerrainKind::Sdf) as u32,
-        _pad0: 0,
-    }
+/// The floor's GPU constants (shared by the water pass and the caustics
+/// photons): the world's [`undersea_world::Floor`], the reference's floor, packed.
+pub fn terrain_gpu(f: &undersea_world::Floor) -> Terrain {
+    Terrain { depth_m: f.depth_m, relief_m: f.relief_m, feature_m: f.feature_m, rock_density: f.rock_density, rock_radius_m: f.rock_radius_m, seed: f.seed, kind: f.sdf as u32, _pad0: 0 }
 }
 
 /// CPU-side frame description: the scene's [`World`] and its GPU packing.
@@ -64,7 +56,6 @@ impl Frame {
         }
         let tables = &world.tables;
         let (sun, sky) = (&world.sun, &world.sky);
-        let t = &scene.terrain;
         let n_w = world.ior;
         let [basis0, basis1, basis2] = sky.basis();
         let preetham = &sky.preetham;
@@ -107,7 +98,7 @@ impl Frame {
                 _pad1: 0.0,
             },
             surface: Surface { patch_m: if surface.wind_mps > 0.0 { surface.patch_m as f32 } else { 0.0 }, resolution: surface.resolution as u32, _pad0: 0.0, _pad1: 0.0 },
-            terrain: terrain_gpu(t),
+            terrain: terrain_gpu(&world.floor),
             caustics: Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0 },
             march: March { jitter: 0.0, scramble: 0.0, shaft_fade: 0.0, opaque_distance_m: world.opaque_distance_m as f32 },
             housing: Housing { port: scene.camera.housing.port as u32, distance_m: 0.0, glass_thickness_m: 0.0, glass_ior: 0.0, dome_centre_m: [0.0; 3], _pad0: 0.0 },
