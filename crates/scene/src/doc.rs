@@ -21,7 +21,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("camera.sensor.full_well_e", "electrons at the exposure's white (sets the shot noise)"),
     ("camera.sensor.read_noise_e", "read noise [electrons rms]"),
     ("camera.sensor.seed", "seed of the noise"),
-    ("camera.path", "optional [[camera.path]] keys (time_s, position_m, yaw_deg, pitch_deg) that undersea video follows"),
+    ("camera.path", "optional [[camera.path]] keys (time_s, position_m, yaw_deg, pitch_deg): video frames and stills at render.time_s put the camera on it"),
     ("sun.zenith_deg", "solar zenith angle above the surface (0 = overhead, up to 89)"),
     ("sun.azimuth_deg", "direction toward the sun: 0 = +x, 90 = +z"),
     ("sun.irradiance", "sky.model = \"uniform\" only: beam-normal sun irradiance above the surface (relative units)"),

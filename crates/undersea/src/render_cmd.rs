@@ -32,6 +32,7 @@ pub struct SceneArgs {
 
 impl SceneArgs {
     /// The scene: file or default, then --width/--height/--time-s, then each --set; validated.
+    /// A camera with a path stands on it at `render.time_s` (as frame `render.time_s` of a video).
     pub fn load(&self) -> Result<Scene, CliError> {
         let mut sets = Vec::new();
         if let Some(w) = self.width {
@@ -44,9 +45,11 @@ impl SceneArgs {
             sets.push(format!("render.time_s={}", if t.is_finite() { format!("{t:?}") } else { "nan".into() }));
         }
         sets.extend(self.sets.iter().cloned());
-        load_scene(self.scene.as_deref(), &sets).map_err(|e| match e {
+        let mut scene = load_scene(self.scene.as_deref(), &sets).map_err(|e| match e {
             SceneError::Io { .. } | SceneError::Parse { .. } | SceneError::Invalid(_) | SceneError::Set(_) => CliError::Usage(e.to_string()),
-        })
+        })?;
+        scene.camera = scene.camera.at(scene.render.time_s);
+        Ok(scene)
     }
 }
 

@@ -215,3 +215,22 @@ fn an_endless_or_binary_scene_file_is_refused_at_once() {
     }
     assert!(!std::path::Path::new("x.png").exists());
 }
+
+#[test]
+fn a_still_puts_a_pathed_camera_on_its_path_at_its_time() {
+    // scenes/dive.toml keys the camera at 0, 2.5, 4 and 8 s; the scene a still
+    // renders (what `undersea scene` prints) has it on the key at 4 s and held
+    // at the last key after 8 s, like the video's frames.
+    let dive = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/dive.toml");
+    let position = |t: &str| -> Vec<f64> {
+        let (code, out, err) = run(&["scene", "--scene", dive, "--time-s", t]);
+        assert_eq!(code, 0, "{err}");
+        let v: toml::Value = toml::from_str(&out).unwrap();
+        v["camera"]["position_m"].as_array().unwrap().iter().map(|x| x.as_float().unwrap()).collect()
+    };
+    assert_eq!(position("4"), vec![0.0, -1.5, 0.0]);
+    assert_eq!(position("20"), vec![6.0, -9.0, 1.0]);
+    let (code, out, _) = run(&["scene", "--scene", dive, "--time-s", "20"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("[[camera.path]]"), "the path stays in the scene");
+}
