@@ -232,18 +232,26 @@ video_default() {
 video_dive() {
   log video_dive
   # = undersea video --scene scenes/dive.toml --seconds 8 --fps 15 --width 480 --height 270 --out docs/demo_dive_480x270.mp4
+  # (about 40 s a frame on the 2-core VM: over an hour)
   "$B" video --scene scenes/dive.toml --seconds 8 --fps 15 --width 480 --height 270 --frames-dir "$T/dive_frames"
   encode "$T/dive_frames" docs/demo_dive_480x270.mp4
-  # 0, 3, 4 and 7 s at 15 fps, 2 x 2
-  local f="$T/dive_frames/frame_"
-  ff -i "${f}00000.png" -i "${f}00045.png" -i "${f}00060.png" -i "${f}00105.png" \
+}
+
+dive_frames() {
+  log dive_frames
+  # Stills of the dive at 0, 3, 4 and 7 s (a still puts the pathed camera on its path
+  # at render.time_s: the video's frame at that time, without its temporal history), 2 x 2.
+  for t in 0 3 4 7; do
+    "$B" render --scene scenes/dive.toml --width 480 --height 270 --time-s $t --out "$T/dive_$t.png" >/dev/null
+  done
+  ff -i "$T/dive_0.png" -i "$T/dive_3.png" -i "$T/dive_4.png" -i "$T/dive_7.png" \
      -filter_complex "[0][1]hstack=2[top];[2][3]hstack=2[bot];[top][bot]vstack" -pred sub $I/demo_dive_frames.png
 }
 
-steps=(plots render_default scenes tonemaps caustics god_rays forward_blur deep_sea housings sensors aov batch viewer video_default video_dive)
+steps=(plots render_default scenes tonemaps caustics god_rays forward_blur deep_sea housings sensors aov batch viewer dive_frames video_default video_dive)
 [ $# -gt 0 ] && steps=("$@")
 for s in "${steps[@]}"; do
-  declare -F "$s" >/dev/null || { echo "make.sh: no step $s (steps: plots render_default scenes tonemaps caustics god_rays forward_blur deep_sea housings sensors aov batch viewer video_default video_dive)" >&2; exit 2; }
+  declare -F "$s" >/dev/null || { echo "make.sh: no step $s (steps: plots render_default scenes tonemaps caustics god_rays forward_blur deep_sea housings sensors aov batch viewer dive_frames video_default video_dive)" >&2; exit 2; }
 done
 for s in "${steps[@]}"; do "$s"; done
 log done
