@@ -430,7 +430,8 @@ impl App {
         let now = Instant::now();
         let show = !converged || (self.scene.render.auto_exposure && now < r.adapt_until);
         if show {
-            let dt = if rebuilt { None } else { r.metered_at.map(|t| now.duration_since(t).as_secs_f64()) };
+            // A new view's display pass has nothing to adapt from and meters at once by itself.
+            let dt = r.metered_at.map(|t| now.duration_since(t).as_secs_f64());
             view.display.prepare(&r.ctx, &self.scene.render, dt);
             r.metered_at = Some(now);
         }
