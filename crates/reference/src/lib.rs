@@ -31,8 +31,9 @@
 //! Deterministic: pixel (x, y), sample s and the seed fix every random number.
 
 pub mod caustics;
+pub mod light_tracer;
 pub mod medium;
 pub mod surface;
 pub mod tracer;
 
-pub use tracer::{Reference, ReferenceError};
+pub use tracer::{LightTracedSun, Options, Reference, ReferenceError, SunMethod};

@@ -56,7 +56,7 @@ fn normalize(v: [f64; 3]) -> [f64; 3] {
 }
 
 /// A unit vector with cosine `cos_t` to `axis` at azimuth `phi`.
-fn around(axis: [f64; 3], cos_t: f64, phi: f64) -> [f64; 3] {
+pub(crate) fn around(axis: [f64; 3], cos_t: f64, phi: f64) -> [f64; 3] {
     let s = (1.0 - cos_t * cos_t).max(0.0).sqrt();
     let helper = if axis[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
     let u = normalize([axis[1] * helper[2] - axis[2] * helper[1], axis[2] * helper[0] - axis[0] * helper[2], axis[0] * helper[1] - axis[1] * helper[0]]);
@@ -99,6 +99,28 @@ pub struct World<'a> {
     /// Artificial point and spot lights (world space), each met by next-event
     /// estimation only (a point light is a delta: no path reaches it by chance).
     pub lights: Vec<RefLight>,
+    /// Which sunlit paths the light tracer makes ([`crate::light_tracer`]);
+    /// this tracer then leaves exactly those out.
+    pub light_traced_sun: LightTracedSun,
+}
+
+/// The share of the sun's light made by the light tracer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LightTracedSun {
+    /// None: the sun by next-event estimation through the flat mean surface.
+    Off,
+    /// The direct beam at the first vertex from the camera (a scattering or
+    /// floor vertex lit straight through the surface: the caustics and the
+    /// shafts). This tracer drops the sun's NEE at that vertex and the sun
+    /// reached straight from it; from the second vertex on it keeps the
+    /// flat-surface NEE (multiply scattered sunlight, in which the waves'
+    /// focusing has averaged out).
+    FirstEvent,
+    /// Every path whose first vertex from the camera is a scattering or floor
+    /// vertex (unbiased under any surface; this tracer's sun NEE is off and it
+    /// drops the sun on those paths). The light tracer's estimate of the
+    /// multiply scattered part is heavy-tailed near the camera (docs/reference.md).
+    AllEvents,
 }
 
 /// An artificial light in the reference (from `undersea_world::Lights::placed`).
@@ -206,7 +228,7 @@ impl World<'_> {
     }
 
     /// The floor at `p`: its normal and band albedo (rocks `ROCK_ALBEDO_FACTOR`× the albedo, as in the renderer).
-    fn floor_at(&self, band: usize, p: [f64; 3]) -> ([f64; 3], f64) {
+    pub(crate) fn floor_at(&self, band: usize, p: [f64; 3]) -> ([f64; 3], f64) {
         let n = if self.floor.sdf { self.floor.normal(p) } else { [0.0, 1.0, 0.0] };
         let rock = self.floor.surface(p[0], p[2]).1;
         (n, self.albedo[band] * (1.0 + (undersea_world::ROCK_ALBEDO_FACTOR - 1.0) * rock))
@@ -275,17 +297,31 @@ impl World<'_> {
         // The MIS share of the next vertex's sun NEE left by the last vertex's
         // aureole connections (1 after the camera or the surface).
         let mut nee_share = 1.0;
+        // Whether the path's first vertex from the camera scattered (medium or floor): None before it.
+        let mut first_diffuse: Option<bool> = None;
+        // Whether the path runs straight from its first, diffuse vertex (the direct beam there, when the light tracer makes it).
+        let mut straight_from_first = false;
         for bounce in 0..MAX_BOUNCES {
             let t_surf = self.surface.intersect(p, d, 1e5);
             if !in_water {
                 match t_surf {
                     Some(t) => {
+                        first_diffuse.get_or_insert(false);
+                        straight_from_first = false;
                         p = add(p, d, t);
                         self.interface(&mut p, &mut d, &mut in_water, &mut beta, rng);
                     }
                     None => {
                         if d[1] > 0.0 {
                             let mut sun = self.sun_in(d, band);
+                            let light_traced = match self.light_traced_sun {
+                                LightTracedSun::Off => false,
+                                LightTracedSun::FirstEvent => straight_from_first,
+                                LightTracedSun::AllEvents => first_diffuse == Some(true),
+                            };
+                            if light_traced {
+                                sun = 0.0;
+                            }
                             if sun > 0.0 && !specular_only && self.sun_nee {
                                 // MIS: the NEE would have picked this direction with p_nee.
                                 let p_nee = self.sun_nee_pdf(exit_cos_w, d[1]);
@@ -301,13 +337,17 @@ impl World<'_> {
                 let t_max = t_surf.unwrap_or(f64::INFINITY).min(t_floor).min(1e5);
                 match medium.fly(p, d, t_max, rng) {
                     Flight::Collision(t) => {
+                        let first = first_diffuse.is_none();
+                        first_diffuse.get_or_insert(true);
+                        straight_from_first = first && self.light_traced_sun == LightTracedSun::FirstEvent;
                         p = add(p, d, t);
                         let c = medium.at(-p[1]);
                         beta *= c.sigma_s_per_m / c.sigma_t_per_m;
                         let phase = medium.phase(-p[1]);
                         let dd = d;
                         let eval = |s: [f64; 3]| phase.eval(dot(dd, s));
-                        l += beta * (nee_share * self.sun_nee(band, p, eval, eval, rng) + self.lights_nee(band, p, eval, rng));
+                        let sun = if straight_from_first { 0.0 } else { nee_share * self.sun_nee(band, p, eval, eval, rng) };
+                        l += beta * (sun + self.lights_nee(band, p, eval, rng));
                         events += 1;
                         if events >= self.max_events {
                             break;
@@ -324,10 +364,14 @@ impl World<'_> {
                         specular_only = false;
                     }
                     Flight::Through if t_max == t_floor => {
+                        let first = first_diffuse.is_none();
+                        first_diffuse.get_or_insert(true);
+                        straight_from_first = first && self.light_traced_sun == LightTracedSun::FirstEvent;
                         p = add(p, d, t_floor);
                         let (n, rho) = self.floor_at(band, p);
                         let cosine = |s: [f64; 3]| dot(n, s).max(0.0) / std::f64::consts::PI;
-                        l += beta * (nee_share * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) + self.lights_nee(band, p, |s| rho * cosine(s), rng));
+                        let sun = if straight_from_first { 0.0 } else { nee_share * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) };
+                        l += beta * (sun + self.lights_nee(band, p, |s| rho * cosine(s), rng));
                         events += 1;
                         if events >= self.max_events {
                             break;
@@ -347,11 +391,14 @@ impl World<'_> {
                         specular_only = false;
                     }
                     Flight::Through if t_surf.is_some_and(|t| t == t_max) => {
+                        first_diffuse.get_or_insert(false);
                         p = add(p, d, t_max);
                         exit_cos_w = d[1].abs();
                         // The aureole connection covers only vertices reached straight along its direction.
                         nee_share = 1.0;
                         self.interface(&mut p, &mut d, &mut in_water, &mut beta, rng);
+                        // Reflected back down: no longer the direct beam's path.
+                        straight_from_first &= !in_water;
                     }
                     Flight::Through => break,
                 }
@@ -373,7 +420,7 @@ impl World<'_> {
     /// At a surface point: reflect with probability R (exact Fresnel, 1 under
     /// total internal reflection), else refract; radiance scales by (n₁/n₂)²
     /// for the camera-side index n₁.
-    fn interface(&self, p: &mut [f64; 3], d: &mut [f64; 3], in_water: &mut bool, beta: &mut f64, rng: &mut Rng) {
+    pub(crate) fn interface(&self, p: &mut [f64; 3], d: &mut [f64; 3], in_water: &mut bool, beta: &mut f64, rng: &mut Rng) {
         let n_up = self.surface.normal(p[0], p[2]);
         let (n1, n2) = if *in_water { (self.ior, 1.0) } else { (1.0, self.ior) };
         // Normal on the incident side.
@@ -424,6 +471,65 @@ pub struct ReferenceImage {
     pub height: u32,
     pub xyz: Vec<[f32; 3]>,
     pub spp: u32,
+    /// How the sun's light was estimated.
+    pub sun: SunMethod,
+}
+
+/// How the reference estimates the sun's light.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SunMethod {
+    /// No sun (below the horizon or dark).
+    None,
+    /// Next-event estimation of the refracted disk (a flat sea).
+    FlatNee,
+    /// Light tracing through the waves with this many photons ([`crate::light_tracer`]), of the direct beam or of every order.
+    LightTraced { photons: u64, orders: LightTracedSun },
+    /// Only the camera paths that reach the disk by chance (why light tracing is impossible).
+    PathsOnly { why: &'static str },
+}
+
+impl std::fmt::Display for SunMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::None => write!(f, "no sun"),
+            Self::FlatNee => write!(f, "sun by next-event estimation (flat sea)"),
+            Self::LightTraced { photons, orders: LightTracedSun::AllEvents } => write!(f, "sun under the waves light-traced with {photons} photons, every order (unbiased; the multiply scattered part is noisy near the camera)"),
+            Self::LightTraced { photons, .. } => write!(f, "sun under the waves: its direct beam light-traced with {photons} photons (caustics, shafts), multiply scattered sunlight by next-event estimation through the mean surface"),
+            Self::PathsOnly { why } => write!(f, "sun under the waves reached by the camera paths alone (very noisy: {why})"),
+        }
+    }
+}
+
+/// Photons per camera sample (per pixel and spp) when [`Options::photons`] is not given.
+pub const DEFAULT_PHOTONS_PER_SAMPLE: u64 = 4;
+
+/// Everything [`Reference::render_options`] takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    pub spp: u32,
+    pub seed: u64,
+    /// Most scattering or floor events per path ([`MAX_BOUNCES`]).
+    pub max_events: u32,
+    /// Light-tracer photons (None: [`DEFAULT_PHOTONS_PER_SAMPLE`] × spp × pixels).
+    pub photons: Option<u64>,
+    /// Light-trace the sun under a flat sea too (the tests' check of the light tracer against the exact NEE).
+    pub light_trace_flat: bool,
+    /// Light-trace every order of the sun's light, not only its direct beam ([`LightTracedSun::AllEvents`]).
+    pub light_trace_all: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self { spp: 64, seed: 1, max_events: MAX_BOUNCES, photons: None, light_trace_flat: false, light_trace_all: false }
+    }
+}
+
+/// Half-size of the largest square the light tracer starts photons in: 12
+/// attenuation lengths of the clearest band's surface water (e^−12 ≈ 6·10⁻⁶ of
+/// the light entering further away reaches the view), between 20 and 400 m.
+pub fn light_reach_m(world: &World) -> f64 {
+    let c_min = world.media.iter().map(|m| m.at(0.0).sigma_t_per_m).fold(f64::INFINITY, f64::min);
+    (12.0 / c_min.max(1e-6)).clamp(20.0, 400.0)
 }
 
 /// Renders `scene` with `spp` samples per pixel (the bands stratified over
@@ -437,10 +543,49 @@ impl Reference {
 
     /// [`Reference::render`] with at most `max_events` scattering or floor events per path (1 = single scattering).
     pub fn render_with(scene: &Scene, spp: u32, seed: u64, max_events: u32, progress: &(dyn Fn(u32) + Sync)) -> Result<ReferenceImage, ReferenceError> {
+        Self::render_options(scene, &Options { spp, seed, max_events, ..Options::default() }, progress, &|_| {})
+    }
+
+    /// The reference image with every option; `rows(done)` as the path tracer's
+    /// rows finish, `photons(done)` as the light tracer's photons do.
+    pub fn render_options(scene: &Scene, opts: &Options, rows: &(dyn Fn(u32) + Sync), photons: &(dyn Fn(u64) + Sync)) -> Result<ReferenceImage, ReferenceError> {
         let scene_world = undersea_world::World::new(scene).map_err(|e| ReferenceError::Unsupported { field: e.field, message: e.message })?;
         let mut world = Self::world(scene, &scene_world)?;
-        world.max_events = max_events;
-        Ok(render_world(&world, scene, &scene_world.bands, spp, seed, progress))
+        world.max_events = opts.max_events;
+        let sun = Self::sun_method(scene, &world, opts);
+        if let SunMethod::LightTraced { orders, .. } = sun {
+            world.sun_nee = orders == LightTracedSun::FirstEvent;
+            world.light_traced_sun = orders;
+        }
+        let mut img = render_world(&world, scene, &scene_world.bands, opts.spp, opts.seed, rows);
+        if let SunMethod::LightTraced { photons: n, .. } = sun {
+            let reach = light_reach_m(&world);
+            let setup = crate::light_tracer::LightSetup::for_scene(scene, &world, reach, n, opts.seed ^ 0x5eed_1e55);
+            let light = crate::light_tracer::trace(&world, scene, &scene_world.bands, &setup, photons);
+            for (p, l) in img.xyz.iter_mut().zip(light) {
+                for k in 0..3 {
+                    p[k] += l[k] as f32;
+                }
+            }
+        }
+        img.sun = sun;
+        Ok(img)
+    }
+
+    /// How the sun's light is estimated for `scene` with `opts`.
+    fn sun_method(scene: &Scene, world: &World, opts: &Options) -> SunMethod {
+        let photons = opts.photons.unwrap_or((DEFAULT_PHOTONS_PER_SAMPLE * opts.spp as u64).saturating_mul(scene.render.width as u64 * scene.render.height as u64));
+        if world.sun_radiance.iter().all(|l| *l <= 0.0) || world.sun_dir[1] <= 0.0 {
+            return SunMethod::None;
+        }
+        let flat = matches!(world.surface, Surface::Flat);
+        if flat && !opts.light_trace_flat {
+            return SunMethod::FlatNee;
+        }
+        match crate::light_tracer::unsupported(scene, &world.surface) {
+            Some(why) => SunMethod::PathsOnly { why },
+            None => SunMethod::LightTraced { photons, orders: if opts.light_trace_all { LightTracedSun::AllEvents } else { LightTracedSun::FirstEvent } },
+        }
     }
 
     /// The path tracer's world of `scene` from its CPU world (`scene_world = undersea_world::World::new(scene)`).
@@ -457,9 +602,7 @@ impl Reference {
         let sky = &scene_world.sky;
         let surface = if scene.water.surface.wind_mps > 0.0 {
             let ocean = scene.water.surface.ocean().map_err(|e| ReferenceError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() })?;
-            let mut state = ocean.update(scene.render.time_s);
-            state.fields.truncate(1);
-            Surface::waves(state)
+            Surface::waves(ocean.update(scene.render.time_s))
         } else {
             Surface::Flat
         };
@@ -487,6 +630,7 @@ impl Reference {
                 cos_outer: l.cos_outer,
                 intensity: l.intensity_w_sr_nm,
             }).collect(),
+            light_traced_sun: LightTracedSun::Off,
         };
         Ok(world)
     }
@@ -525,5 +669,5 @@ pub fn render_world(world: &World, scene: &Scene, bands: &SpectralBands, spp: u3
             row
         })
         .collect();
-    ReferenceImage { width: w, height: h, xyz: rows.into_iter().flatten().collect(), spp }
+    ReferenceImage { width: w, height: h, xyz: rows.into_iter().flatten().collect(), spp, sun: if world.sun_nee { SunMethod::FlatNee } else { SunMethod::PathsOnly { why: "the surface is not flat" } } }
 }

@@ -27,6 +27,7 @@ fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'s
         max_events: undersea_reference::tracer::MAX_BOUNCES,
         aureole_share: undersea_reference::tracer::AUREOLE_SHARE,
         lights: Vec::new(),
+        light_traced_sun: undersea_reference::tracer::LightTracedSun::Off,
     }
 }
 
