@@ -211,10 +211,7 @@ pub fn trace(world: &World, scene: &Scene, bands: &SpectralBands, setup: &LightS
     let nb = bands.count();
     let weights = bands.xyz_weights();
     let omega = std::f64::consts::TAU * (1.0 - world.sun_cos_radius);
-    let top = match &world.surface {
-        Surface::Flat => 0.0,
-        Surface::Waves { y_range_m, .. } => y_range_m[1],
-    };
+    let top = world.surface.y_range_m()[1];
     // Chunks of photons, each with its own image (merged at the end) and random stream.
     const CHUNK: u64 = 1 << 14;
     let chunks = setup.photons.div_ceil(CHUNK);

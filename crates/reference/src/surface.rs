@@ -8,6 +8,10 @@ pub enum Surface {
     Flat,
     /// The height field and the band [y_min, y_max] its heights lie in.
     Waves { state: OceanState, y_range_m: [f64; 2] },
+    /// One long-crested wave y = A cos(k x), k = 2π/λ: a lens of known focus
+    /// (the crest's curvature κ = A k² focuses the sun at n/((n − 1) κ) below it),
+    /// for the tests.
+    Sine { amplitude_m: f64, wavelength_m: f64 },
 }
 
 impl Surface {
@@ -27,6 +31,7 @@ impl Surface {
         match self {
             Self::Flat => 0.0,
             Self::Waves { state, .. } => state.sample_world(x, z).displacement_m[1],
+            Self::Sine { amplitude_m, wavelength_m } => amplitude_m * (std::f64::consts::TAU * x / wavelength_m).cos(),
         }
     }
 
@@ -35,6 +40,21 @@ impl Surface {
         match self {
             Self::Flat => [0.0, 1.0, 0.0],
             Self::Waves { state, .. } => state.sample_world(x, z).normal,
+            Self::Sine { amplitude_m, wavelength_m } => {
+                let k = std::f64::consts::TAU / wavelength_m;
+                let slope = -amplitude_m * k * (k * x).sin();
+                let l = (1.0 + slope * slope).sqrt();
+                [-slope / l, 1.0 / l, 0.0]
+            }
+        }
+    }
+
+    /// The band [y_min, y_max] [m] the surface's heights lie in.
+    pub fn y_range_m(&self) -> [f64; 2] {
+        match self {
+            Self::Flat => [0.0, 0.0],
+            Self::Waves { y_range_m, .. } => *y_range_m,
+            Self::Sine { amplitude_m, .. } => [-amplitude_m.abs() - 1e-4, amplitude_m.abs() + 1e-4],
         }
     }
 
@@ -53,10 +73,11 @@ impl Surface {
                 let t = -o[1] / d[1];
                 (t > 0.0 && t <= t_max).then_some(t)
             }
-            Self::Waves { y_range_m: [y0, y1], .. } => {
+            Self::Waves { .. } | Self::Sine { .. } => {
+                let [y0, y1] = self.y_range_m();
                 // Only the part of the ray inside the band of heights can cross.
                 let (ta, tb) = if d[1].abs() < 1e-12 {
-                    if o[1] < *y0 || o[1] > *y1 {
+                    if o[1] < y0 || o[1] > y1 {
                         return None;
                     }
                     (0.0, t_max)
@@ -82,7 +103,8 @@ impl Surface {
                     let f1 = f(t1);
                     if f0 * f1 <= 0.0 {
                         let (mut lo, mut hi) = (t0, t1);
-                        for _ in 0..40 {
+                        // To a micrometre along the ray (at most 22 halvings of a 4 m step).
+                        while hi - lo > 1e-6 {
                             let mid = 0.5 * (lo + hi);
                             if f(mid) * f0 <= 0.0 {
                                 hi = mid;

@@ -30,6 +30,21 @@ pub struct ReferenceArgs {
     /// Most scattering or floor events per path (1 = single scattering, for diagnosis; default: unlimited).
     #[arg(long)]
     pub max_events: Option<u32>,
+    /// Photons of the light tracer that carries the sun under waves (default: 4 per pixel sample; 1 to 10^11).
+    #[arg(long)]
+    pub photons: Option<u64>,
+    /// Under waves, which of the sun's light the light tracer carries: `direct` (its direct beam: the caustics and
+    /// shafts; multiply scattered sunlight by next-event estimation through the mean surface) or `all` (every
+    /// order, unbiased, noisy near the camera).
+    #[arg(long, value_enum, default_value_t = LightTrace::Direct)]
+    pub light_trace: LightTrace,
+}
+
+/// `--light-trace`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LightTrace {
+    Direct,
+    All,
 }
 
 pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -53,13 +68,41 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
             return Err(CliError::Usage(format!("--max-events: {n} is outside the allowed range 1 to {}", undersea_reference::tracer::MAX_BOUNCES)));
         }
     }
-    let img = undersea_reference::Reference::render_with(&scene, args.spp, args.seed, args.max_events.unwrap_or(undersea_reference::tracer::MAX_BOUNCES), &|rows| bar.set_position(rows as u64)).map_err(|e| CliError::Usage(e.to_string()))?;
+    if let Some(n) = args.photons {
+        if !(1..=100_000_000_000).contains(&n) {
+            return Err(CliError::Usage(format!("--photons: {n} is outside the allowed range 1 to 100000000000")));
+        }
+    }
+    let opts = undersea_reference::Options {
+        spp: args.spp,
+        seed: args.seed,
+        max_events: args.max_events.unwrap_or(undersea_reference::tracer::MAX_BOUNCES),
+        photons: args.photons,
+        light_trace_flat: false,
+        light_trace_all: args.light_trace == LightTrace::All,
+    };
+    let total_photons = args.photons.unwrap_or((undersea_reference::tracer::DEFAULT_PHOTONS_PER_SAMPLE * args.spp as u64).saturating_mul(scene.render.width as u64 * scene.render.height as u64));
+    let light_bar = std::sync::OnceLock::new();
+    let img = undersea_reference::Reference::render_options(&scene, &opts, &|rows| bar.set_position(rows as u64), &|done| {
+        let b = light_bar.get_or_init(|| {
+            bar.finish_and_clear();
+            let b = indicatif::ProgressBar::new(total_photons);
+            b.set_style(indicatif::ProgressStyle::with_template("light tracing {bar:40} {human_pos}/{human_len} photons, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+            b
+        });
+        b.set_position(done);
+    })
+    .map_err(|e| CliError::Usage(e.to_string()))?;
     bar.finish_and_clear();
+    if let Some(b) = light_bar.get() {
+        b.finish_and_clear();
+    }
     let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
     crate::output::write_atomically(&args.xyz, |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
     if let Some(p) = &args.out {
         write_png(p, &RenderOutput { width: img.width, height: img.height, xyz: img.xyz.clone(), pass_ms: Vec::new() }, &scene.render)?;
     }
+    writeln!(out, "{}", img.sun).context("write")?;
     writeln!(out, "reference {}x{} at {} spp (seed {}) on {} CPU threads in {:.1} s -> {}", img.width, img.height, img.spp, args.seed, rayon::current_num_threads(), t0.elapsed().as_secs_f64(), args.xyz.display()).context("write")?;
     Ok(())
 }
