@@ -15,8 +15,8 @@
 //!   and Petzold by its inverse CDF, or Henyey–Greenstein; Petzold's scattering
 //!   within 3° treated as unscattered, [`medium::ForwardCut`]), multiple
 //!   scattering to any order with Russian roulette;
-//! - the surface: flat, or the first FFT cascade at `render.time_s` (the patch
-//!   the renderer draws) as a height field, exact unpolarised Fresnel chosen
+//! - the surface: flat, or every FFT cascade at `render.time_s` summed as a
+//!   height field, exact unpolarised Fresnel chosen
 //!   stochastically (reflect with probability R), refraction, total internal
 //!   reflection, radiance scaled by n² across the interface;
 //! - the floor: Lambertian with the band albedo (flat terrain);
@@ -26,7 +26,8 @@
 //!   direction is then unique and the estimate exact), with aureole connections
 //!   (the sun NEE one vertex further along a direction drawn from the particle
 //!   peak about the sun, MIS against the path's own); over waves the sun is
-//!   reached by the paths alone (unbiased, noisier).
+//!   light-traced from its disk through the exact surface and connected to
+//!   the camera ([`light_tracer`]: its direct beam, or every order).
 //!
 //! Deterministic: pixel (x, y), sample s and the seed fix every random number.
 
