@@ -87,14 +87,27 @@ impl OceanState {
         SurfaceSample { displacement_m: d, normal: n.map(f64::from), jacobian: j as f64 }
     }
 
-    /// The surface point above (or below) world (x, z): inverts the horizontal
-    /// displacement by fixed-point iteration x₀ ← x − D(x₀) and returns the
-    /// sample at x₀ (converges where the surface is not folded, J > 0).
-    pub fn sample_world(&self, x: f64, z: f64) -> SurfaceSample {
+    /// Displacement [m] (x, y, z) at the undisplaced world position (x, z): the
+    /// first three fields of [`OceanState::sample`], summed the same way.
+    pub fn displacement(&self, x: f64, z: f64) -> [f64; 3] {
+        let mut d = [0.0; 3];
+        for f in &self.fields {
+            let b = |v: &[f32]| bilinear(v, f.n, f.patch_m, x, z);
+            d[0] += b(&f.disp_x_m);
+            d[1] += b(&f.height_m);
+            d[2] += b(&f.disp_z_m);
+        }
+        d
+    }
+
+    /// The undisplaced position (x₀, z₀) whose surface point lies above (or
+    /// below) world (x, z): the horizontal displacement inverted by fixed-point
+    /// iteration x₀ ← x − D(x₀) (converges where the surface is not folded, J > 0).
+    pub fn undisplaced(&self, x: f64, z: f64) -> (f64, f64) {
         let (mut x0, mut z0) = (x, z);
         for _ in 0..16 {
-            let s = self.sample(x0, z0);
-            let (nx, nz) = (x - s.displacement_m[0], z - s.displacement_m[2]);
+            let d = self.displacement(x0, z0);
+            let (nx, nz) = (x - d[0], z - d[2]);
             let done = (nx - x0).abs() + (nz - z0).abs() < 1e-6;
             x0 = nx;
             z0 = nz;
@@ -102,6 +115,19 @@ impl OceanState {
                 break;
             }
         }
+        (x0, z0)
+    }
+
+    /// The surface point above (or below) world (x, z): the sample at
+    /// [`OceanState::undisplaced`].
+    pub fn sample_world(&self, x: f64, z: f64) -> SurfaceSample {
+        let (x0, z0) = self.undisplaced(x, z);
         self.sample(x0, z0)
+    }
+
+    /// Height [m] of the surface above world (x, z) ([`OceanState::sample_world`]'s, without the slopes).
+    pub fn height_world(&self, x: f64, z: f64) -> f64 {
+        let (x0, z0) = self.undisplaced(x, z);
+        self.displacement(x0, z0)[1]
     }
 }

@@ -30,7 +30,7 @@ impl Surface {
     pub fn height(&self, x: f64, z: f64) -> f64 {
         match self {
             Self::Flat => 0.0,
-            Self::Waves { state, .. } => state.sample_world(x, z).displacement_m[1],
+            Self::Waves { state, .. } => state.height_world(x, z),
             Self::Sine { amplitude_m, wavelength_m } => amplitude_m * (std::f64::consts::TAU * x / wavelength_m).cos(),
         }
     }
