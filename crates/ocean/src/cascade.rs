@@ -104,7 +104,13 @@ impl OceanState {
     /// below) world (x, z): the horizontal displacement inverted by fixed-point
     /// iteration x₀ ← x − D(x₀) (converges where the surface is not folded, J > 0).
     pub fn undisplaced(&self, x: f64, z: f64) -> (f64, f64) {
-        let (mut x0, mut z0) = (x, z);
+        self.undisplaced_from(x, z, (x, z))
+    }
+
+    /// [`OceanState::undisplaced`] with the iteration started at `start` (a
+    /// nearby point's answer converges in fewer steps).
+    pub fn undisplaced_from(&self, x: f64, z: f64, start: (f64, f64)) -> (f64, f64) {
+        let (mut x0, mut z0) = start;
         for _ in 0..16 {
             let d = self.displacement(x0, z0);
             let (nx, nz) = (x - d[0], z - d[2]);

@@ -61,6 +61,10 @@ fn world_sampling_inverts_the_displacement_and_is_periodic() {
         assert!((x0 + back.displacement_m[0] - x).abs() < 1e-3 && (z0 + back.displacement_m[2] - z).abs() < 1e-3);
         let n = s.normal;
         assert!(((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() - 1.0).abs() < 1e-5 && n[1] > 0.0);
+        // The height alone is the sample's; an iteration started elsewhere near finds the same point.
+        assert_eq!(state.height_world(x, z), s.displacement_m[1]);
+        let (u, v) = state.undisplaced_from(x, z, (x0 + 0.3, z0 - 0.2));
+        assert!((u - x0).abs() < 1e-5 && (v - z0).abs() < 1e-5, "({u}, {v}) vs ({x0}, {z0})");
     }
     // Period of the whole sea: the smallest common period of the cascades is not
     // a multiple of the largest patch (ratio 7.3), so the sum does not repeat at L.

@@ -89,9 +89,20 @@ impl Surface {
                     return None;
                 }
                 let t_max = tb;
+                // Along the ray the displacement inversion starts from the previous point's offset.
+                let offset = std::cell::Cell::new((0.0, 0.0));
                 let f = |t: f64| {
                     let p = [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
-                    p[1] - self.height(p[0], p[2])
+                    let h = match self {
+                        Self::Waves { state, .. } => {
+                            let (dx, dz) = offset.get();
+                            let (x0, z0) = state.undisplaced_from(p[0], p[2], (p[0] + dx, p[2] + dz));
+                            offset.set((x0 - p[0], z0 - p[2]));
+                            state.displacement(x0, z0)[1]
+                        }
+                        _ => self.height(p[0], p[2]),
+                    };
+                    p[1] - h
                 };
                 let start = ta.max(1e-6);
                 let (mut t0, mut f0) = (start, f(start));
