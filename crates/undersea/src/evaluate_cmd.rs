@@ -339,7 +339,7 @@ Left:
 - Snell's window: the edge sits where the reference has it (per-pixel ΔE ≈ 3 inside the window); the mean luminance is dominated by the sun's refracted image, one pixel at this resolution (the red pixel of the ΔE map), which the two renderers put into pixels differently.
 - Caustics: the floor map agrees with light tracing (correlation ≈ 0.98, contrast within a few %) since focused sub-texel caustic triangles snap to one texel; before, point-sampled slivers made the map's contrast 1.4× too high (correlation 0.73). The volume slices at the default beam grid (64) lose fine shafts (contrast 10–15% low); grid 128 brings them within 7%.
 - Artificial light (rig_light): the real-time renderer has the lights' single scattering only (within a few % of the reference's, the split table) and no multiple scattering of them, which the reference puts at about 40% of the image here (the lit water's glow, the floor lit by the lit water); docs/robotics.md.
-- Not evaluated: full images under waves (the reference has no sun estimator through a wavy surface; the caustic maps are compared instead) and the SDF reef.
+- Not evaluated here: full images under waves (the reference light-traces the sun through the waves, docs/reference.md, but an image converges in minutes, not in this report's budget; the caustic maps are compared instead, and docs/caustics.md has the floor-caustic grid against the light-traced reference) and the SDF reef.
 "#;
 
 #[cfg(test)]
