@@ -12,14 +12,14 @@ use undersea_scene::load_scene;
 #[test]
 fn gpu_caustics_match_cpu_light_tracing() {
     let Some(r) = renderer() else { return };
-    let sets: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=8", "water.surface.wind_mps=6", "water.surface.patch_m=40", "water.surface.resolution=128", "caustics.light_patch_m=40", "caustics.light_resolution=128", "sun.zenith_deg=25", "sun.azimuth_deg=30", "render.width=8", "render.height=8", "caustics.map_resolution=256", "caustics.volume_map_resolution=256", "caustics.volume_slices=4", "caustics.volume_depth_m=8", "caustics.volume_photon_grid=128"]
+    let sets: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=8", "water.surface.wind_mps=6", "water.surface.patch_m=40", "water.surface.resolution=128", "water.surface.cascades=1", "sun.zenith_deg=25", "sun.azimuth_deg=30", "render.width=8", "render.height=8", "caustics.map_resolution=256", "caustics.volume_map_resolution=256", "caustics.volume_slices=4", "caustics.volume_depth_m=8", "caustics.volume_photon_grid=128"]
         .iter()
         .map(|s| s.to_string())
         .collect();
     let scene = load_scene(None, &sets).unwrap();
     let frame = Frame::new(&scene, u32::MAX).unwrap();
     let setup = frame.caustics.clone().expect("caustics on");
-    let state = undersea_world::light_surface(&scene).unwrap().ocean().unwrap().update(scene.render.time_s);
+    let state = undersea_world::light_ocean(&scene).unwrap().update(scene.render.time_s);
     let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
     let cpu = |depth_m: f64, origin_xz: [f64; 2]| {
         let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: 256, photons_per_side: 2048, seed: 7 });
@@ -51,13 +51,13 @@ fn the_floor_map_converges_to_light_tracing_with_the_photon_grid() {
     let Some(r) = renderer() else { return };
     // A flat floor 5 m below a 6 m/s sea, the 512² map at photon grids 64 … 512
     // against 2048² light-traced photons, compared at 0.625 m bins.
-    let base: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=5", "water.surface.wind_mps=6", "water.surface.patch_m=40", "water.surface.resolution=128", "caustics.light_patch_m=40", "caustics.light_resolution=128", "sun.zenith_deg=20", "render.width=8", "render.height=8", "caustics.map_resolution=512", "caustics.volume=false"]
+    let base: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=5", "water.surface.wind_mps=6", "water.surface.patch_m=40", "water.surface.resolution=128", "water.surface.cascades=1", "sun.zenith_deg=20", "render.width=8", "render.height=8", "caustics.map_resolution=512", "caustics.volume=false"]
         .iter()
         .map(|s| s.to_string())
         .collect();
     let scene = load_scene(None, &base).unwrap();
     let setup = Frame::new(&scene, u32::MAX).unwrap().caustics.unwrap();
-    let state = undersea_world::light_surface(&scene).unwrap().ocean().unwrap().update(0.0);
+    let state = undersea_world::light_ocean(&scene).unwrap().update(0.0);
     let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
     let cpu = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m: 5.0, origin_xz: setup.map_origin_xz, period_m: setup.period_m, resolution: 512, photons_per_side: 2048, seed: 3 });
     let cpu = downsample(&cpu.factor, 512, 64);

@@ -14,6 +14,9 @@ pub use crate::gpu_types::{BandConst, FrameParams, LightGpu, MAX_BANDS};
 use crate::gpu_types::{Caustics, Housing, Image, LightField, March, Medium, Sky, Sun, Surface, Terrain, View};
 pub use undersea_world::OPAQUE_TAU;
 
+/// Most cascades of the sea the GPU surface and caustics sum (the coarse one and the fine one).
+pub const MAX_GPU_CASCADES: usize = 2;
+
 /// The longest ray the water pass's surface search follows [m].
 pub const MAX_RAY_M: f64 = 400.0;
 
@@ -62,6 +65,9 @@ impl Frame {
         let f0 = |c: &[f64; 5]| undersea_optics::sky::perez(c, 0.0, preetham.sun_zenith_rad);
         let pz = |c: &[f64; 5]| [[c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32], [c[4] as f32, 0.0, 0.0, 0.0]];
         let surface = &scene.water.surface;
+        if surface.cascades > MAX_GPU_CASCADES {
+            return Err(GpuError::Unsupported { field: "water.surface.cascades".into(), message: format!("the real-time renderer draws 1 to {MAX_GPU_CASCADES} cascades (the reference traces up to 4), got {}", surface.cascades) });
+        }
         let f32x3 = |v: [f64; 3]| v.map(|x| x as f32);
         let params = FrameParams {
             view: View { position_m: [0.0; 3], tan_half_vfov: 0.0, forward: [0.0; 3], max_ray_m: MAX_RAY_M as f32, right: [0.0; 3], _pad0: 0.0, up: [0.0; 3], _pad1: 0.0 },
@@ -97,7 +103,12 @@ impl Frame {
                 _pad0: 0.0,
                 _pad1: 0.0,
             },
-            surface: Surface { patch_m: if surface.wind_mps > 0.0 { surface.patch_m as f32 } else { 0.0 }, resolution: surface.resolution as u32, _pad0: 0.0, _pad1: 0.0 },
+            surface: Surface {
+                patch_m: if surface.wind_mps > 0.0 { surface.patch_m as f32 } else { 0.0 },
+                resolution: surface.resolution as u32,
+                fine_patch_m: if surface.wind_mps > 0.0 && surface.cascades == 2 { (surface.patch_m / surface.cascade_ratio) as f32 } else { 0.0 },
+                fine_resolution: surface.resolution as u32,
+            },
             terrain: terrain_gpu(&world.floor),
             caustics: Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0 },
             march: March { jitter: 0.0, scramble: 0.0, shaft_fade: 0.0, opaque_distance_m: world.opaque_distance_m as f32 },
@@ -161,10 +172,11 @@ impl Frame {
         let surface = &scene.water.surface;
         let t = &scene.terrain;
         params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0 };
-        let light = undersea_world::light_surface(scene).filter(|_| scene.caustics.surface);
+        let light = undersea_world::light_ocean(scene).filter(|_| scene.caustics.surface);
         self.caustics = if let Some(light) = light {
+            let light = &light.patches[0];
             use crate::passes::caustics::{CausticsSetup, PhotonGrid, PhotonParams, SplatParams, VolumeParams};
-            // One period of the light's wave patch (`caustics.light_patch_m`).
+            // One period of the sea's finest cascade (`undersea_world::light_ocean`).
             let l = light.patch_m;
             let origin = [(cam.position_m[0] / l).floor() * l, (cam.position_m[2] / l).floor() * l];
             // A flat surface shifts the pattern by the refracted sun's horizontal run to the base depth.
@@ -182,7 +194,7 @@ impl Frame {
                 toward_sun,
                 ior_water: n_w as f32,
                 grid: grid(cells),
-                ocean_n: light.resolution as u32,
+                ocean_n: light.n as u32,
                 _pad0: 0,
                 _pad1: 0,
                 _pad2: 0,

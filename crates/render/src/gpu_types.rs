@@ -161,8 +161,10 @@ gpu_struct! {
         pub patch_m: f32,
         /// Texels per side of the surface textures.
         pub resolution: u32,
-        pub _pad0: f32,
-        pub _pad1: f32,
+        /// Period of the fine cascade [m] (the sea's second; 0: none).
+        pub fine_patch_m: f32,
+        /// Texels per side of the fine cascade's textures.
+        pub fine_resolution: u32,
     }
 }
 

@@ -1,7 +1,7 @@
 //! The frame: one function that lists the passes in order, and the session
 //! that keeps them (and the caustics history) from frame to frame.
 //!
-//! 1. `ocean_fft` — the surface at `render.time_s` (first cascade).
+//! 1. `ocean_fft` — the surface at `render.time_s` (the coarse cascade and the fine one).
 //! 2. `caustics` — photons traced to the floor and the beams' slices, splatted.
 //! 3. `surface_mesh` — the displaced surface rasterised into a G-buffer.
 //! 4. `water` — camera rays through surface, water volume, terrain and sky → XYZ
@@ -133,8 +133,9 @@ fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTa
 pub struct FrameResources {
     pub frame: Frame,
     pub ocean_pass: Arc<OceanFftPass>,
-    /// The wave patch the caustics trace the light through (`undersea_world::light_surface`), when caustics are on.
-    light_ocean: Option<LightOcean>,
+    /// The sea's fine cascade (its second, `water.surface.cascades = 2`): drawn on the
+    /// coarse one and the patch the caustics' periodic map traces the light through.
+    fine: Option<FineCascade>,
     pub mesh: Arc<SurfaceMeshPass>,
     pub caustics: Option<Arc<CausticsPass>>,
     patch_m: f64,
@@ -166,25 +167,22 @@ pub struct FrameResources {
     pub rebuilt: Vec<RebuiltItem>,
 }
 
-/// The light's wave patch on the GPU: its FFT pass and the views the caustics read.
+/// The sea's fine cascade on the GPU: its FFT pass and the views the surface and the caustics read.
 #[derive(Clone)]
-struct LightOcean {
-    settings: OceanSettings,
+struct FineCascade {
     pass: Arc<OceanFftPass>,
     displacement: wgpu::TextureView,
     normal: wgpu::TextureView,
+    patch_m: f64,
 }
 
-impl LightOcean {
-    fn new(ctx: &GpuContext, settings: OceanSettings) -> Result<Self, GpuError> {
-        let invalid = |e: undersea_validate::ValidationError| GpuError::Unsupported { field: format!("caustics.{}", e.field()), message: e.to_string() };
-        let ocean = settings.ocean().map_err(invalid)?;
-        let patch = &ocean.patches[0];
+impl FineCascade {
+    fn new(ctx: &GpuContext, patch: &undersea_ocean::patch::Patch) -> Result<Self, GpuError> {
         let mut pass = OceanFftPass::new(ctx, patch.n)?;
         pass.upload_spectrum(ctx, patch)?;
         let displacement = ctx.create_view(&pass.textures.displacement, &Default::default());
         let normal = ctx.create_view(&pass.textures.normal, &Default::default());
-        Ok(Self { settings, pass: Arc::new(pass), displacement, normal })
+        Ok(Self { pass: Arc::new(pass), displacement, normal, patch_m: patch.patch_m })
     }
 }
 
@@ -234,7 +232,7 @@ impl FrameResources {
         let invalid = |e: undersea_validate::ValidationError| GpuError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() };
         let ocean_settings = if surface.wind_mps > 0.0 { surface.clone() } else { OceanSettings { resolution: 16, cascades: 1, ..surface.clone() } };
         // The spectrum is synthesised on the CPU only when the ocean settings changed.
-        let kept_ocean = previous.filter(|p| p.ocean_key == ocean_settings).map(|p| (p.ocean_pass.clone(), p.disp_view.clone(), p.normal_view.clone(), p.patch_m));
+        let kept_ocean = previous.filter(|p| p.ocean_key == ocean_settings).map(|p| (p.ocean_pass.clone(), p.disp_view.clone(), p.normal_view.clone(), p.patch_m, p.fine.clone()));
         ocean_settings.validate().map_err(invalid)?;
         let ocean = if kept_ocean.is_none() { Some(ocean_settings.ocean().map_err(invalid)?) } else { None };
         let (n, patch_m) = match (&ocean, &kept_ocean) {
@@ -246,7 +244,7 @@ impl FrameResources {
         let ocean_key = ocean_settings;
         let mesh_key = (n as u32, w, h);
         let caustics_key = frame.caustics.as_ref().map(|c| c.shape());
-        let old_ocean = kept_ocean.map(|(pass, d, n, _)| (pass, d, n));
+        let old_ocean = kept_ocean.map(|(pass, d, n, _, fine)| (pass, d, n, fine));
         let (mut old_mesh, mut old_caustics) = (None, None);
         if let Some(p) = previous {
             if p.mesh_key == mesh_key {
@@ -257,15 +255,17 @@ impl FrameResources {
             }
         }
         let reused = old_ocean.is_some();
-        let (ocean_pass, disp_view, normal_view) = match old_ocean {
+        let (ocean_pass, disp_view, normal_view, fine) = match old_ocean {
             Some(o) => o,
             None => {
-                let patch = &ocean.as_ref().expect("the spectrum of changed ocean settings").patches[0];
+                let patches = &ocean.as_ref().expect("the spectrum of changed ocean settings").patches;
+                let patch = &patches[0];
                 let mut ocean_pass = OceanFftPass::new(ctx, patch.n)?;
                 ocean_pass.upload_spectrum(ctx, patch)?;
                 let disp_view = ctx.create_view(&ocean_pass.textures.displacement, &Default::default());
                 let normal_view = ctx.create_view(&ocean_pass.textures.normal, &Default::default());
-                (Arc::new(ocean_pass), disp_view, normal_view)
+                let fine = patches.get(1).map(|p| FineCascade::new(ctx, p)).transpose()?;
+                (Arc::new(ocean_pass), disp_view, normal_view, fine)
             }
         };
         lap("ocean spectrum and FFT", reused);
@@ -293,15 +293,6 @@ impl FrameResources {
             (None, _) => None,
         };
         lap("caustics", reused);
-        let light_settings = undersea_world::light_surface(scene).filter(|_| caustics.is_some());
-        let kept_light = previous.and_then(|p| p.light_ocean.clone()).filter(|l| Some(&l.settings) == light_settings.as_ref());
-        let reused = kept_light.is_some();
-        let light_ocean = match (light_settings, kept_light) {
-            (Some(_), Some(l)) => Some(l),
-            (Some(settings), None) => Some(LightOcean::new(ctx, settings)?),
-            (None, _) => None,
-        };
-        lap("light's wave patch", reused);
         let no_caustics = ctx.create_texture(&wgpu::TextureDescriptor {
             label: Some("no caustics"),
             size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
@@ -320,7 +311,7 @@ impl FrameResources {
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
         let (light_field_view, light_field_sampler, light_field_irradiance) = upload_light_field(ctx, &light_field);
         lap("light-field upload", false);
-        let mut res = Self { frame, ocean_pass, light_ocean, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
+        let mut res = Self { frame, ocean_pass, fine, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
         res.set_view(ctx, scene);
         Ok(res)
     }
@@ -339,14 +330,15 @@ impl FrameResources {
         ctx.queue.write_buffer(&self.lights, 0, bytemuck::cast_slice(&self.frame.lights));
         let surface = &scene.water.surface;
         self.ocean_pass.prepare(ctx, scene.render.time_s, surface.choppiness);
-        if let Some(l) = &self.light_ocean {
+        if let Some(l) = &self.fine {
             l.pass.prepare(ctx, scene.render.time_s, surface.choppiness);
         }
         let cam = &scene.camera;
         let basis = undersea_world::camera_basis(cam.yaw_deg, cam.pitch_deg);
         let (w, h) = (scene.render.width, scene.render.height);
         let m = clip_from_world(cam.position_m, basis, cam.vfov_deg.to_radians(), w as f64 / h as f64, undersea_world::NEAR_M, 5000.0);
-        self.mesh.prepare(ctx, m, [cam.position_m[0], cam.position_m[2]], self.patch_m);
+        let fine = self.fine.as_ref().map_or((0.0, 0), |f| (f.patch_m, f.pass.n as u32));
+        self.mesh.prepare(ctx, m, [cam.position_m[0], cam.position_m[2]], self.patch_m, fine);
         self.clip = m;
         self.beam_view = BeamView { camera_m: cam.position_m, pixel_angle_rad: pixel_angle_rad(scene) };
         if let (Some(c), Some(setup)) = (&self.caustics, &self.frame.caustics) {
@@ -354,10 +346,15 @@ impl FrameResources {
         }
     }
 
+    /// The fine cascade's displacement and normal views (the coarse cascade's when the sea has one).
+    fn fine_views(&self) -> (&wgpu::TextureView, &wgpu::TextureView) {
+        self.fine.as_ref().map_or((&self.disp_view, &self.normal_view), |f| (&f.displacement, &f.normal))
+    }
+
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
     fn inputs(&self) -> WaterInputs<'_> {
         let (map, volume) = (&self.caustics_views[0], &self.caustics_views[1]);
-        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance }
+        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, fine_displacement: self.fine_views().0, fine_normal: self.fine_views().1, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance }
     }
 }
 
@@ -546,9 +543,12 @@ impl RenderSession {
         ctx.checked("caustics", || {
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             res.ocean_pass.encode(&mut enc, None);
-            if let (Some(c), Some(l)) = (&res.caustics, &res.light_ocean) {
-                l.pass.encode_as(&mut enc, None, "light_waves");
-                c.encode(&ctx, &mut enc, &l.displacement, &l.normal, None);
+            if let Some(f) = &res.fine {
+                f.pass.encode_as(&mut enc, None, "ocean_fft_fine");
+            }
+            if let Some(c) = &res.caustics {
+                let (d, n) = res.fine_views();
+                c.encode(&ctx, &mut enc, d, n, None);
             }
             ctx.queue.submit([enc.finish()]);
         })?;
@@ -584,11 +584,14 @@ impl RenderSession {
         ctx.checked("frame", || {
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
             res.ocean_pass.encode(&mut enc, Some(&mut *timer));
-            if let (Some(c), Some(l)) = (&res.caustics, &res.light_ocean) {
-                l.pass.encode_as(&mut enc, Some(&mut *timer), "light_waves");
-                c.encode(&ctx, &mut enc, &l.displacement, &l.normal, Some(&mut *timer));
+            if let Some(f) = &res.fine {
+                f.pass.encode_as(&mut enc, Some(&mut *timer), "ocean_fft_fine");
             }
-            res.mesh.encode(&ctx, &mut enc, &res.disp_view, &res.normal_view, Some(&mut *timer));
+            if let Some(c) = &res.caustics {
+                let (d, n) = res.fine_views();
+                c.encode(&ctx, &mut enc, d, n, Some(&mut *timer));
+            }
+            res.mesh.encode(&ctx, &mut enc, (&res.disp_view, &res.normal_view), res.fine_views(), Some(&mut *timer));
             self.water.encode(&ctx, &mut enc, &res.inputs(), Some(&mut *timer));
             self.denoise.encode(&ctx, &mut enc, &self.water, Some(&mut *timer));
             self.temporal.encode(&ctx, &mut enc, self.denoise.output(), &self.water.reproject, Some(&mut *timer));

@@ -63,7 +63,7 @@ fn contrast_rises_with_slope_and_peaks_at_a_focal_depth() {
     let contrast = |depth: f64, wind: f64| stats(&r.caustics_map(&scene(&sets(depth, wind, &[]))).unwrap().unwrap()).1;
     // Before the first focus the contrast grows as depth × the surface's
     // curvature, so steeper waves give stronger caustics. The light's wave
-    // patch (caustics.light_patch_m = 8 m, waves down to 6 cm) focuses within
+    // cascade (water.surface: 8 m, waves 2 m down to 6 cm) focuses within
     // tens of centimetres, so this holds at 0.1 m; by 3 m the pattern is fully
     // developed and its contrast nearly the same for 2, 4 and 8 m/s (measured
     // 1.235/1.241/1.231: the Phillips spectrum's short waves, which make it,
@@ -195,6 +195,8 @@ fn god_rays_fade_along_the_view_as_exp_minus_tau() {
         scene(&sets(60.0, 6.0, &[
             &format!("camera.position_m=[{x},{},2]", -depth), "camera.pitch_deg=90", "camera.vfov_deg=0.5", "render.width=9", "render.height=9",
             "render.march_steps=256", "water.optics.band_count=3", "caustics.volume_slices=8", "caustics.volume_depth_m=8",
+            // One 40 m cascade: shafts of metre-wide waves, wide against the pixel from both depths.
+            "water.surface.cascades=1",
             &format!("caustics.volume={volume}"),
         ]))
     };

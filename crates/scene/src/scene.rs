@@ -55,18 +55,11 @@ pub struct Caustics {
     /// Edge-aware (depth/normal) spatial filter of the floor caustics on
     /// screen: radius in pixels (0 = off).
     pub denoise_radius_px: u32,
-    /// Side of the wave patch the light goes through [m]: the caustics are
-    /// traced through a patch of the same sea (same spectrum, wind and
-    /// seed) this size, resolving waves down to 2 × light_patch_m /
-    /// light_resolution — the short waves that focus light in the top metres.
-    pub light_patch_m: f64,
-    /// Grid size of the light's wave patch (a power of two, 64–1024).
-    pub light_resolution: u32,
 }
 
 impl Default for Caustics {
     fn default() -> Self {
-        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, denoise_radius_px: 0, light_patch_m: 8.0, light_resolution: 256 }
+        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, denoise_radius_px: 0 }
     }
 }
 
@@ -301,7 +294,7 @@ impl Default for Water {
     fn default() -> Self {
         Self {
             ior: undersea_optics::fresnel::SEAWATER_IOR,
-            surface: OceanSettings { wind_mps: 4.0, patch_m: 120.0, resolution: 256, cascades: 1, choppiness: 0.8, ..Default::default() },
+            surface: OceanSettings { wind_mps: 4.0, patch_m: 120.0, resolution: 256, cascades: 2, cascade_ratio: 15.0, choppiness: 0.8, ..Default::default() },
             optics: WaterOpticsSettings { preset: Some("deep-chlorophyll-maximum".into()), ..Default::default() },
         }
     }
@@ -359,8 +352,6 @@ pub const VIEWER_SCALE: Limit = Limit::closed(0.1, 1.0, "");
 pub const FORWARD_SCATTER_DEG: Limit = Limit::closed(0.0, 20.0, "deg");
 pub const TEMPORAL_FRAMES: Limit = Limit::closed(1.0, 256.0, "frames");
 pub const DENOISE_RADIUS_PX: Limit = Limit::closed(0.0, 8.0, "pixels");
-pub const LIGHT_PATCH_M: Limit = Limit::closed(1.0, 2000.0, "m");
-pub const LIGHT_RESOLUTION: Limit = Limit::closed(64.0, 1024.0, "grid points per side");
 pub const VOLUME_SLICES: Limit = Limit::closed(1.0, 64.0, "slices");
 pub const VOLUME_DEPTH_M: Limit = Limit::above(0.0, 1000.0, "m");
 
@@ -421,11 +412,6 @@ impl Scene {
             return Err(ValidationError::Invalid { field: "caustics.volume_tessellation".into(), message: format!("must be 1, 2, 4 or 8 (a power of two), got {}", self.caustics.volume_tessellation) });
         }
         DENOISE_RADIUS_PX.check("caustics.denoise_radius_px", self.caustics.denoise_radius_px as f64)?;
-        LIGHT_PATCH_M.check("caustics.light_patch_m", self.caustics.light_patch_m)?;
-        LIGHT_RESOLUTION.check("caustics.light_resolution", self.caustics.light_resolution as f64)?;
-        if !self.caustics.light_resolution.is_power_of_two() {
-            return Err(ValidationError::Invalid { field: "caustics.light_resolution".into(), message: format!("must be a power of two from 64 to 1024, got {}", self.caustics.light_resolution) });
-        }
         let r = &self.render;
         IMAGE_SIZE.check("render.width", r.width as f64)?;
         IMAGE_SIZE.check("render.height", r.height as f64)?;

@@ -253,8 +253,8 @@ fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapCompar
         let scene = load_scene(None, &sets).map_err(|e| CliError::Usage(e.to_string()))?;
         let frame = Frame::new(&scene, u32::MAX).map_err(gpu_error)?;
         let setup = frame.caustics.clone().ok_or_else(|| CliError::Usage("caustics are off in the evaluation scene".into()))?;
-        let light = undersea_world::light_surface(&scene).ok_or_else(|| CliError::Usage("caustics are off in the evaluation scene".into()))?;
-        let state = light.ocean().map_err(|e| CliError::Usage(e.to_string()))?.update(scene.render.time_s);
+        let light = undersea_world::light_ocean(&scene).ok_or_else(|| CliError::Usage("caustics are off in the evaluation scene".into()))?;
+        let state = light.update(scene.render.time_s);
         let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
         let cpu = |depth_m: f64, origin_xz: [f64; 2], res: usize| {
             let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: res, photons_per_side: photons, seed: 5 });

@@ -127,12 +127,29 @@ impl World {
     }
 }
 
-/// The wave patch the caustics trace the sun's light through: the scene's
-/// sea (spectrum, wind, seed, choppiness) on one patch of side
-/// `caustics.light_patch_m` at `caustics.light_resolution`, every wave from
-/// that side down to its Nyquist (None: a flat sea, or no caustics).
-pub fn light_surface(scene: &Scene) -> Option<undersea_ocean::OceanSettings> {
+/// The wave patch the caustics' periodic (far-field) map traces the sun's
+/// light through: the sea's finest cascade alone (its own band of
+/// wavenumbers, side `patch_m / cascade_ratio^(cascades − 1)`), None for a
+/// flat sea or with the caustics off. Near the camera the caustics trace the
+/// whole sea, every cascade ([`sea_cascades`]).
+pub fn light_ocean(scene: &Scene) -> Option<undersea_ocean::cascade::Ocean> {
     let c = &scene.caustics;
     let s = &scene.water.surface;
-    ((c.surface || c.volume) && s.wind_mps > 0.0).then(|| undersea_ocean::OceanSettings { patch_m: c.light_patch_m, resolution: c.light_resolution as usize, cascades: 1, ..s.clone() })
+    if !((c.surface || c.volume) && s.wind_mps > 0.0) {
+        return None;
+    }
+    let mut ocean = s.ocean().ok()?;
+    let last = ocean.patches.len() - 1;
+    ocean.patches.swap(0, last);
+    ocean.bands.swap(0, last);
+    ocean.patches.truncate(1);
+    ocean.bands.truncate(1);
+    Some(ocean)
+}
+
+/// Side [m] of each cascade of the scene's sea, largest first (what the
+/// camera, the caustics and the reference all see).
+pub fn sea_cascades(scene: &Scene) -> Vec<f64> {
+    let s = &scene.water.surface;
+    (0..s.cascades).map(|c| s.patch_m / s.cascade_ratio.powi(c as i32)).collect()
 }

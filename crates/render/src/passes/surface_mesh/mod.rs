@@ -28,8 +28,9 @@ crate::gpu_struct! {
         /// The first tile's index along x and z (patch periods from the origin).
         pub first_tile_x: i32,
         pub first_tile_z: i32,
-        pub _pad0: u32,
-        pub _pad1: u32,
+        /// The sea's fine cascade: its side [m] (0: none) and grid points per side.
+        pub fine_cascade_m: f32,
+        pub fine_cascade_n: u32,
     }
 }
 
@@ -96,9 +97,11 @@ impl SurfaceMeshPass {
             let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("surface_mesh"),
                 entries: &[
-                    layout::uniform(0, wgpu::ShaderStages::VERTEX),
+                    layout::uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
                     layout::texture(1, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2),
                     layout::texture(2, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2),
+                    layout::texture(3, wgpu::ShaderStages::VERTEX_FRAGMENT, wgpu::TextureViewDimension::D2),
+                    layout::texture(4, wgpu::ShaderStages::VERTEX_FRAGMENT, wgpu::TextureViewDimension::D2),
                 ],
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("surface_mesh"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -147,18 +150,21 @@ impl SurfaceMeshPass {
         })
     }
 
-    /// Writes the camera and tile placement: tiles centred on the camera's patch.
-    pub fn prepare(&self, ctx: &GpuContext, clip_from_world: [[f32; 4]; 4], camera_xz: [f64; 2], patch_m: f64) {
+    /// Writes the camera and tile placement: tiles centred on the camera's
+    /// patch; `fine_cascade` the fine cascade's side [m] and grid (side 0: none).
+    pub fn prepare(&self, ctx: &GpuContext, clip_from_world: [[f32; 4]; 4], camera_xz: [f64; 2], patch_m: f64, fine_cascade: (f64, u32)) {
         let k = TILES_PER_SIDE as f64;
         let cx = (camera_xz[0] / patch_m).floor() - (k - 1.0) / 2.0;
         let cz = (camera_xz[1] / patch_m).floor() - (k - 1.0) / 2.0;
-        let base = MeshParams { clip_from_world: crate::gpu_types::Mat4(clip_from_world), patch_m: patch_m as f32, grid_n: self.n, tiles_per_side: TILES_PER_SIDE, vertex_stride: 1, first_tile_x: cx as i32, first_tile_z: cz as i32, _pad0: 0, _pad1: 0 };
+        let base = MeshParams { clip_from_world: crate::gpu_types::Mat4(clip_from_world), patch_m: patch_m as f32, grid_n: self.n, tiles_per_side: TILES_PER_SIDE, vertex_stride: 1, first_tile_x: cx as i32, first_tile_z: cz as i32, fine_cascade_m: fine_cascade.0 as f32, fine_cascade_n: fine_cascade.1 };
         ctx.queue.write_buffer(&self.params[0], 0, bytemuck::bytes_of(&base));
         ctx.queue.write_buffer(&self.params[1], 0, bytemuck::bytes_of(&MeshParams { vertex_stride: COARSE_STRIDE, ..base }));
     }
 
-    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, disp: &wgpu::TextureView, normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {
-        let bind = |k: usize| self.binds[k].in_order(ctx, "surface_mesh", &self.layout, vec![Bound::Buffer(self.params[k].clone()), Bound::View(disp.clone()), Bound::View(normal.clone())]);
+    /// Draws the mesh of the coarse cascade `(displacement, normal)` with the fine cascade's `fine` on it.
+    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, coarse: (&wgpu::TextureView, &wgpu::TextureView), fine: (&wgpu::TextureView, &wgpu::TextureView), timer: Option<&mut GpuTimer>) {
+        let views = [coarse.0, coarse.1, fine.0, fine.1].map(|v| Bound::View(v.clone()));
+        let bind = |k: usize| self.binds[k].in_order(ctx, "surface_mesh", &self.layout, std::iter::once(Bound::Buffer(self.params[k].clone())).chain(views.iter().cloned()).collect());
         let (fine_bg, coarse_bg) = (bind(0), bind(1));
         let [pv, nv, dv] = &self.views;
         let clear = wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.0, g: 0.0, b: 0.0, a: 0.0 }), store: wgpu::StoreOp::Store };

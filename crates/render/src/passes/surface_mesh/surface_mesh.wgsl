@@ -3,11 +3,16 @@
 // into a G-buffer of world position and normal that the water pass reads.
 
 #include "gen/types.wgsl"
+#include "lib/ocean.wgsl"
 // MeshParams comes from the generated prelude (its Rust definition in surface_mesh/mod.rs).
 
 @group(0) @binding(0) var<uniform> mesh: MeshParams;
 @group(0) @binding(1) var ocean_disp: texture_2d<f32>;
 @group(0) @binding(2) var ocean_normal: texture_2d<f32>;
+// The sea's fine cascade (mesh.fine_cascade_m; 0: none): its displacement
+// moves the vertices, its normal (finer than the mesh) is added per fragment.
+@group(0) @binding(3) var fine_disp: texture_2d<f32>;
+@group(0) @binding(4) var fine_normal: texture_2d<f32>;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
@@ -28,9 +33,12 @@ fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> Verte
     let tz = f32(mesh.first_tile_z) + f32(tile / k);
     let l = mesh.patch_m;
     let texel = vec2<i32>(i32(ix % n), i32(iz % n));
-    let d = textureLoad(ocean_disp, texel, 0);
+    var d = textureLoad(ocean_disp, texel, 0).xyz;
     let nrm = textureLoad(ocean_normal, texel, 0);
     let x0 = vec2<f32>(tx * l + f32(ix) * l / f32(n), tz * l + f32(iz) * l / f32(n));
+    if (mesh.fine_cascade_m > 0.0) {
+        d += ocean_bilinear(fine_disp, x0, mesh.fine_cascade_m, i32(mesh.fine_cascade_n)).xyz;
+    }
     var out: VertexOut;
     out.world = vec3<f32>(x0.x + d.x, d.y, x0.y + d.z);
     out.normal = nrm.xyz;
@@ -47,6 +55,12 @@ struct GBuffer {
 fn fs(v: VertexOut) -> GBuffer {
     var g: GBuffer;
     g.position = vec4<f32>(v.world, 1.0);
-    g.normal = vec4<f32>(normalize(v.normal), 0.0);
+    var nrm = normalize(v.normal);
+    if (mesh.fine_cascade_m > 0.0) {
+        // At the fragment's world point; the fine cascade's own horizontal
+        // displacement (centimetres) is not inverted here.
+        nrm = compose_normals(nrm, ocean_bilinear(fine_normal, v.world.xz, mesh.fine_cascade_m, i32(mesh.fine_cascade_n)).xyz);
+    }
+    g.normal = vec4<f32>(nrm, 0.0);
     return g;
 }

@@ -17,6 +17,9 @@ const PI: f32 = 3.141592653589793;
 @group(0) @binding(3) var<storage, read> phase_table: array<vec4<f32>>;
 @group(0) @binding(4) var ocean_disp: texture_2d<f32>;
 @group(0) @binding(5) var ocean_normal: texture_2d<f32>;
+// The sea's fine cascade (frame.surface.fine_patch_m; the coarse one's again when there is none).
+@group(0) @binding(8) var fine_disp: texture_2d<f32>;
+@group(0) @binding(9) var fine_normal: texture_2d<f32>;
 @group(0) @binding(6) var out_xyz: texture_storage_2d<rgba32float, write>;
 // For the caustics denoiser: the primary floor's sun term without caustics (XYZ)
 // and the factor applied (w); the floor normal and its distance (w, 0 = none).

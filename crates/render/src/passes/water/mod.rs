@@ -62,6 +62,8 @@ enum Slot {
     Phase,
     OceanDisplacement,
     OceanNormal,
+    FineDisplacement,
+    FineNormal,
     OutXyz,
     Bands,
     SurfacePosition,
@@ -79,7 +81,7 @@ enum Slot {
 }
 
 /// (binding, slot) of the water pass, as declared in `water.wgsl`.
-const BINDINGS: [(u32, Slot); 20] = [
+const BINDINGS: [(u32, Slot); 22] = [
     (0, Slot::Params),
     (1, Slot::Iops),
     (2, Slot::Integrals),
@@ -88,6 +90,8 @@ const BINDINGS: [(u32, Slot); 20] = [
     (5, Slot::OceanNormal),
     (6, Slot::OutXyz),
     (7, Slot::Bands),
+    (8, Slot::FineDisplacement),
+    (9, Slot::FineNormal),
     (10, Slot::SurfacePosition),
     (11, Slot::SurfaceNormal),
     (12, Slot::CausticsMap),
@@ -109,7 +113,7 @@ impl Slot {
             Slot::Params => layout::uniform(binding, c),
             Slot::Iops | Slot::Integrals | Slot::Phase | Slot::Bands | Slot::Lights | Slot::LightFieldIrradiance => layout::storage(binding, c, true),
             Slot::Formation => layout::storage(binding, c, false),
-            Slot::OceanDisplacement | Slot::OceanNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap => layout::texture(binding, c, d2),
+            Slot::OceanDisplacement | Slot::OceanNormal | Slot::FineDisplacement | Slot::FineNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap => layout::texture(binding, c, d2),
             Slot::CausticsVolume => layout::texture(binding, c, wgpu::TextureViewDimension::D2Array),
             Slot::OutXyz | Slot::FloorSun | Slot::FloorGeometry | Slot::Reproject => layout::storage_texture_rgba32f(binding),
             Slot::LightField => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
@@ -126,6 +130,8 @@ impl Slot {
             Slot::Phase => b(inputs.phase),
             Slot::OceanDisplacement => v(inputs.ocean_displacement),
             Slot::OceanNormal => v(inputs.ocean_normal),
+            Slot::FineDisplacement => v(inputs.fine_displacement),
+            Slot::FineNormal => v(inputs.fine_normal),
             Slot::OutXyz => v(&pass.views[0]),
             Slot::Bands => b(inputs.band_consts),
             Slot::SurfacePosition => v(inputs.surface_position),
@@ -151,6 +157,9 @@ pub struct WaterInputs<'a> {
     pub phase: &'a wgpu::Buffer,
     pub ocean_displacement: &'a wgpu::TextureView,
     pub ocean_normal: &'a wgpu::TextureView,
+    /// The sea's fine cascade (the coarse one's textures again when it has none).
+    pub fine_displacement: &'a wgpu::TextureView,
+    pub fine_normal: &'a wgpu::TextureView,
     pub band_consts: &'a wgpu::Buffer,
     /// The lights (`Frame::lights`, at least one entry; `FrameParams::devices[1]` of them are used).
     pub lights: &'a wgpu::Buffer,

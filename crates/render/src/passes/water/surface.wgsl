@@ -7,22 +7,38 @@ fn ocean_texel(tex: texture_2d<f32>, xz: vec2<f32>) -> vec4<f32> {
     return ocean_bilinear(tex, xz, frame.surface.patch_m, i32(frame.surface.resolution));
 }
 
+fn fine_texel(tex: texture_2d<f32>, xz: vec2<f32>) -> vec4<f32> {
+    return ocean_bilinear(tex, xz, frame.surface.fine_patch_m, i32(frame.surface.fine_resolution));
+}
+
+// Displacement (x, y, z) [m] of the sea (every cascade drawn) at the undisplaced (x, z).
+fn sea_displacement(xz: vec2<f32>) -> vec3<f32> {
+    var d = ocean_texel(ocean_disp, xz).xyz;
+    if (frame.surface.fine_patch_m > 0.0) {
+        d += fine_texel(fine_disp, xz).xyz;
+    }
+    return d;
+}
+
 // Surface height above world (x, z): one fixed-point step inverts the choppy displacement.
 fn surface_height(xz: vec2<f32>) -> f32 {
     if (frame.surface.patch_m <= 0.0) {
         return 0.0;
     }
-    let d0 = ocean_texel(ocean_disp, xz);
-    let d1 = ocean_texel(ocean_disp, xz - d0.xz);
-    return d1.y;
+    let d0 = sea_displacement(xz);
+    return sea_displacement(xz - d0.xz).y;
 }
 
 fn surface_normal(xz: vec2<f32>) -> vec3<f32> {
     if (frame.surface.patch_m <= 0.0) {
         return vec3<f32>(0.0, 1.0, 0.0);
     }
-    let d0 = ocean_texel(ocean_disp, xz);
-    return normalize(ocean_texel(ocean_normal, xz - d0.xz).xyz);
+    let x0 = xz - sea_displacement(xz).xz;
+    let n0 = normalize(ocean_texel(ocean_normal, x0).xyz);
+    if (frame.surface.fine_patch_m <= 0.0) {
+        return n0;
+    }
+    return compose_normals(n0, fine_texel(fine_normal, x0).xyz);
 }
 
 // Distance along the ray to the surface, or INF.
