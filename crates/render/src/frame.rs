@@ -110,7 +110,7 @@ impl Frame {
                 fine_resolution: surface.resolution as u32,
             },
             terrain: terrain_gpu(&world.floor),
-            caustics: Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0 },
+            caustics: Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0 },
             march: March { jitter: 0.0, scramble: 0.0, shaft_fade: 0.0, opaque_distance_m: world.opaque_distance_m as f32 },
             housing: Housing { port: scene.camera.housing.port as u32, distance_m: 0.0, glass_thickness_m: 0.0, glass_ior: 0.0, dome_centre_m: [0.0; 3], _pad0: 0.0 },
             light_field: LightField { depth_step_m: 0.0, depth_count: 0, groups: 0, _pad0: 0 },
@@ -171,7 +171,7 @@ impl Frame {
         let n_w = scene.water.ior;
         let surface = &scene.water.surface;
         let t = &scene.terrain;
-        params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0 };
+        params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0 };
         let light = undersea_world::light_ocean(scene).filter(|_| scene.caustics.surface);
         self.caustics = if let Some(light) = light {
             let light = &light.patches[0];
@@ -195,11 +195,36 @@ impl Frame {
                 ior_water: n_w as f32,
                 grid: grid(cells),
                 ocean_n: light.n as u32,
+                with_coarse: 0,
+                coarse_patch_m: surface.patch_m as f32,
+                coarse_n: surface.resolution as u32,
+                fine_patch_m: l as f32,
                 _pad0: 0,
                 _pad1: 0,
                 _pad2: 0,
                 terrain: params.terrain,
             };
+            // The near map: a window of side `near_map_m` about the camera over
+            // the whole sea (every cascade, not tiled). Its photons start a
+            // quarter of the side wider (the runs to floor points off the base
+            // depth), on a lattice fixed in the world so that the pattern stays
+            // put as the camera moves; the map lies where a flat surface would
+            // put them at the base depth.
+            let near = (c.near_map_m > 0.0).then(|| {
+                let side = c.near_map_m;
+                let spacing_m = side / c.photon_grid as f64;
+                let cells = c.photon_grid + c.photon_grid / 4;
+                let shift = [sun_w[0] * run, sun_w[2] * run];
+                let half = cells as f64 * spacing_m / 2.0;
+                let start = [((cam.position_m[0] - shift[0] - half) / spacing_m).floor() * spacing_m, ((cam.position_m[2] - shift[1] - half) / spacing_m).floor() * spacing_m];
+                let margin = (cells - c.photon_grid) as f64 * spacing_m / 2.0;
+                let near_origin = [start[0] + shift[0] + margin, start[1] + shift[1] + margin];
+                let grid = PhotonGrid { origin_xz_m: [start[0] as f32, start[1] as f32], period_m: (cells as f64 * spacing_m) as f32, cells };
+                (params.caustics.near_origin_xz, params.caustics.near_size_m, params.caustics.near_enabled) = ([near_origin[0] as f32, near_origin[1] as f32], side as f32, 1);
+                let trace = PhotonParams { grid, with_coarse: (surface.cascades > 1) as u32, ..photon_params(cells) };
+                let splat = SplatParams { toward_sun, flat_transmittance: t_flat, grid, map_origin_xz_m: [near_origin[0] as f32, near_origin[1] as f32], map_texel_m: (side / c.map_resolution as f64) as f32, max_compression: c.max_compression as f32, map_size_m: side as f32, periodic: 0, _pad0: 0, _pad1: 0 };
+                (trace, splat)
+            });
             let volume_params = (1..=slices)
                 .map(|k| {
                     let depth = k as f64 * spacing;
@@ -230,7 +255,12 @@ impl Frame {
                     map_origin_xz_m: [map_origin[0] as f32, map_origin[1] as f32],
                     map_texel_m: (l / c.map_resolution as f64) as f32,
                     max_compression: c.max_compression as f32,
+                    map_size_m: l as f32,
+                    periodic: 1,
+                    _pad0: 0,
+                    _pad1: 0,
                 },
+                near,
                 beam_params: photon_params(c.volume_photon_grid * c.volume_tessellation),
                 volume_params,
                 map_origin_xz: map_origin,

@@ -198,6 +198,10 @@ gpu_struct! {
         pub slice_spacing_m: f32,
         /// Volume slices (0: off).
         pub slices: u32,
+        /// The camera-centred floor map (every cascade): its corner x, z [m], side [m], on (1).
+        pub near_origin_xz: [f32; 2],
+        pub near_size_m: f32,
+        pub near_enabled: u32,
     }
 }
 

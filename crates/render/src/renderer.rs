@@ -78,6 +78,11 @@ impl Renderer {
         self.caustics_texture(scene, |s| s.read_volume_slice(layer))
     }
 
+    /// The camera-centred near map (level 0, row-major; `None` when caustics or the near map are off).
+    pub fn caustics_near_map(&self, scene: &Scene) -> Result<Option<Vec<f32>>, GpuError> {
+        self.caustics_texture(scene, |s| s.read_near_map())
+    }
+
     fn caustics_texture(&self, scene: &Scene, read: impl Fn(&RenderSession) -> Result<Option<Vec<f32>>, GpuError>) -> Result<Option<Vec<f32>>, GpuError> {
         let mut s = RenderSession::new(self.ctx.clone(), scene)?;
         if s.caustics().is_none() {
@@ -149,11 +154,12 @@ pub struct FrameResources {
     lights: wgpu::Buffer,
     disp_view: wgpu::TextureView,
     normal_view: wgpu::TextureView,
+    slopes_view: wgpu::TextureView,
     gpos: wgpu::TextureView,
     gnrm: wgpu::TextureView,
     /// A 1×1 map read by the water pass when caustics are off (its factor is not applied).
-    /// Views of the caustics map and of its volume slices (2-D array); of `no_caustics` when off.
-    caustics_views: [wgpu::TextureView; 2],
+    /// Views of the caustics map, of its volume slices (2-D array) and of the near map; of `no_caustics` when off.
+    caustics_views: [wgpu::TextureView; 3],
     beam_view: BeamView,
     /// The light field (`light_field.rs`): the in-scattering texture, its sampler and the irradiances.
     pub light_field: std::sync::Arc<crate::light_field::LightFieldTable>,
@@ -173,6 +179,7 @@ struct FineCascade {
     pass: Arc<OceanFftPass>,
     displacement: wgpu::TextureView,
     normal: wgpu::TextureView,
+    slopes: wgpu::TextureView,
     patch_m: f64,
 }
 
@@ -182,7 +189,8 @@ impl FineCascade {
         pass.upload_spectrum(ctx, patch)?;
         let displacement = ctx.create_view(&pass.textures.displacement, &Default::default());
         let normal = ctx.create_view(&pass.textures.normal, &Default::default());
-        Ok(Self { pass: Arc::new(pass), displacement, normal, patch_m: patch.patch_m })
+        let slopes = ctx.create_view(&pass.textures.slopes, &Default::default());
+        Ok(Self { pass: Arc::new(pass), displacement, normal, slopes, patch_m: patch.patch_m })
     }
 }
 
@@ -232,19 +240,19 @@ impl FrameResources {
         let invalid = |e: undersea_validate::ValidationError| GpuError::Unsupported { field: format!("water.surface.{}", e.field()), message: e.to_string() };
         let ocean_settings = if surface.wind_mps > 0.0 { surface.clone() } else { OceanSettings { resolution: 16, cascades: 1, ..surface.clone() } };
         // The spectrum is synthesised on the CPU only when the ocean settings changed.
-        let kept_ocean = previous.filter(|p| p.ocean_key == ocean_settings).map(|p| (p.ocean_pass.clone(), p.disp_view.clone(), p.normal_view.clone(), p.patch_m, p.fine.clone()));
+        let kept_ocean = previous.filter(|p| p.ocean_key == ocean_settings).map(|p| (p.ocean_pass.clone(), (p.disp_view.clone(), p.normal_view.clone(), p.slopes_view.clone()), p.patch_m, p.fine.clone()));
         ocean_settings.validate().map_err(invalid)?;
         let ocean = if kept_ocean.is_none() { Some(ocean_settings.ocean().map_err(invalid)?) } else { None };
         let (n, patch_m) = match (&ocean, &kept_ocean) {
             (Some(o), _) => (o.patches[0].n, o.patches[0].patch_m),
-            (None, Some(k)) => (k.0.n, k.3),
+            (None, Some(k)) => (k.0.n, k.2),
             (None, None) => unreachable!(),
         };
         let (w, h) = (scene.render.width, scene.render.height);
         let ocean_key = ocean_settings;
         let mesh_key = (n as u32, w, h);
         let caustics_key = frame.caustics.as_ref().map(|c| c.shape());
-        let old_ocean = kept_ocean.map(|(pass, d, n, _, fine)| (pass, d, n, fine));
+        let old_ocean = kept_ocean.map(|(pass, views, _, fine)| (pass, views, fine));
         let (mut old_mesh, mut old_caustics) = (None, None);
         if let Some(p) = previous {
             if p.mesh_key == mesh_key {
@@ -255,7 +263,7 @@ impl FrameResources {
             }
         }
         let reused = old_ocean.is_some();
-        let (ocean_pass, disp_view, normal_view, fine) = match old_ocean {
+        let (ocean_pass, (disp_view, normal_view, slopes_view), fine) = match old_ocean {
             Some(o) => o,
             None => {
                 let patches = &ocean.as_ref().expect("the spectrum of changed ocean settings").patches;
@@ -264,8 +272,9 @@ impl FrameResources {
                 ocean_pass.upload_spectrum(ctx, patch)?;
                 let disp_view = ctx.create_view(&ocean_pass.textures.displacement, &Default::default());
                 let normal_view = ctx.create_view(&ocean_pass.textures.normal, &Default::default());
+                let slopes_view = ctx.create_view(&ocean_pass.textures.slopes, &Default::default());
                 let fine = patches.get(1).map(|p| FineCascade::new(ctx, p)).transpose()?;
-                (Arc::new(ocean_pass), disp_view, normal_view, fine)
+                (Arc::new(ocean_pass), (disp_view, normal_view, slopes_view), fine)
             }
         };
         lap("ocean spectrum and FFT", reused);
@@ -303,15 +312,15 @@ impl FrameResources {
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
-        let (map, volume) = match &caustics {
-            Some(c) => (&c.map, &c.volume),
-            None => (&no_caustics, &no_caustics),
+        let (map, volume, near) = match &caustics {
+            Some(c) => (&c.map, &c.volume, &c.near_map),
+            None => (&no_caustics, &no_caustics, &no_caustics),
         };
-        let caustics_views = [ctx.create_view(map, &Default::default()), ctx.create_view(volume, &wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() })];
+        let caustics_views = [ctx.create_view(map, &Default::default()), ctx.create_view(volume, &wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() }), ctx.create_view(near, &Default::default())];
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
         let (light_field_view, light_field_sampler, light_field_irradiance) = upload_light_field(ctx, &light_field);
         lap("light-field upload", false);
-        let mut res = Self { frame, ocean_pass, fine, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
+        let mut res = Self { frame, ocean_pass, fine, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, slopes_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
         res.set_view(ctx, scene);
         Ok(res)
     }
@@ -351,10 +360,17 @@ impl FrameResources {
         self.fine.as_ref().map_or((&self.disp_view, &self.normal_view), |f| (&f.displacement, &f.normal))
     }
 
+    /// The cascades' textures the caustics trace the light through.
+    fn sea_views(&self) -> crate::passes::caustics::SeaViews<'_> {
+        let coarse = [&self.disp_view, &self.normal_view, &self.slopes_view];
+        let fine = self.fine.as_ref().map_or(coarse, |f| [&f.displacement, &f.normal, &f.slopes]);
+        crate::passes::caustics::SeaViews { fine, coarse }
+    }
+
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
     fn inputs(&self) -> WaterInputs<'_> {
         let (map, volume) = (&self.caustics_views[0], &self.caustics_views[1]);
-        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, fine_displacement: self.fine_views().0, fine_normal: self.fine_views().1, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance }
+        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, fine_displacement: self.fine_views().0, fine_normal: self.fine_views().1, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_near: &self.caustics_views[2], caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance }
     }
 }
 
@@ -547,8 +563,7 @@ impl RenderSession {
                 f.pass.encode_as(&mut enc, None, "ocean_fft_fine");
             }
             if let Some(c) = &res.caustics {
-                let (d, n) = res.fine_views();
-                c.encode(&ctx, &mut enc, d, n, None);
+                c.encode(&ctx, &mut enc, &res.sea_views(), None);
             }
             ctx.queue.submit([enc.finish()]);
         })?;
@@ -558,6 +573,12 @@ impl RenderSession {
     /// The floor caustics map at mip `level` (row-major), `None` when caustics are off.
     pub fn read_caustics_map(&self, level: u32) -> Result<Option<Vec<f32>>, GpuError> {
         self.res.caustics.as_ref().map(|c| crate::readback::read_r_at(&self.ctx, &c.map, level, 0)).transpose()
+    }
+
+    /// The near map's level 0 (row-major), `None` when caustics or the near map are off.
+    pub fn read_near_map(&self) -> Result<Option<Vec<f32>>, GpuError> {
+        let near = self.res.frame.caustics.as_ref().is_some_and(|c| c.near.is_some());
+        self.res.caustics.as_ref().filter(|_| near).map(|c| crate::readback::read_r_at(&self.ctx, &c.near_map, 0, 0)).transpose()
     }
 
     /// Volume slice `layer` (0-based), `None` when caustics are off.
@@ -588,8 +609,7 @@ impl RenderSession {
                 f.pass.encode_as(&mut enc, Some(&mut *timer), "ocean_fft_fine");
             }
             if let Some(c) = &res.caustics {
-                let (d, n) = res.fine_views();
-                c.encode(&ctx, &mut enc, d, n, Some(&mut *timer));
+                c.encode(&ctx, &mut enc, &res.sea_views(), Some(&mut *timer));
             }
             res.mesh.encode(&ctx, &mut enc, (&res.disp_view, &res.normal_view), res.fine_views(), Some(&mut *timer));
             self.water.encode(&ctx, &mut enc, &res.inputs(), Some(&mut *timer));

@@ -62,6 +62,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("terrain.seed", "sdf: seed of the relief and rocks"),
     ("caustics.surface", "surface caustics on the floor: true or false"),
     ("caustics.photon_grid", "photons per side of the photon grid over one wave period (8-2048)"),
+    ("caustics.near_map_m", "side of the camera-centred floor caustics map traced through every cascade [m] (0-256; 0 = none): map_resolution texels, the filaments a near camera resolves"),
     ("caustics.map_resolution", "texels per side of the caustics map over one floor period (16-4096)"),
     ("caustics.max_compression", "largest compression ratio a caustic triangle may carry (focal points)"),
     ("caustics.volume", "volumetric caustics (god rays) from the same photons: true or false"),

@@ -55,11 +55,16 @@ pub struct Caustics {
     /// Edge-aware (depth/normal) spatial filter of the floor caustics on
     /// screen: radius in pixels (0 = off).
     pub denoise_radius_px: u32,
+    /// Side of the camera-centred floor map traced through the whole sea
+    /// (every cascade, not tiled) [m]; 0 = none. Its `map_resolution` texels
+    /// resolve the caustic filaments a near camera sees (1.6 cm at 8 m); the
+    /// periodic map of the finest cascade covers the floor beyond it.
+    pub near_map_m: f64,
 }
 
 impl Default for Caustics {
     fn default() -> Self {
-        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, denoise_radius_px: 0 }
+        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, denoise_radius_px: 0, near_map_m: 8.0 }
     }
 }
 
@@ -345,6 +350,7 @@ pub const EXPOSURE_COMPENSATION_EV: Limit = Limit::closed(-10.0, 10.0, "EV");
 pub const EXPOSURE_ADAPTATION_S: Limit = Limit::closed(0.0, 60.0, "s");
 pub const TIME_S: Limit = Limit::closed(-1e7, 1e7, "s");
 pub const PHOTON_GRID: Limit = Limit::closed(8.0, 2048.0, "photons per side");
+pub const NEAR_MAP_M: Limit = Limit::closed(0.0, 256.0, "m");
 pub const MAP_RESOLUTION: Limit = Limit::closed(16.0, 4096.0, "texels per side");
 pub const MAX_COMPRESSION: Limit = Limit::closed(1.0, 10000.0, "");
 pub const VOLUME_TESSELLATION: Limit = Limit::closed(1.0, 8.0, "subdivisions per side");
@@ -412,6 +418,7 @@ impl Scene {
             return Err(ValidationError::Invalid { field: "caustics.volume_tessellation".into(), message: format!("must be 1, 2, 4 or 8 (a power of two), got {}", self.caustics.volume_tessellation) });
         }
         DENOISE_RADIUS_PX.check("caustics.denoise_radius_px", self.caustics.denoise_radius_px as f64)?;
+        NEAR_MAP_M.check("caustics.near_map_m", self.caustics.near_map_m)?;
         let r = &self.render;
         IMAGE_SIZE.check("render.width", r.width as f64)?;
         IMAGE_SIZE.check("render.height", r.height as f64)?;

@@ -54,8 +54,15 @@ crate::gpu_struct! {
         /// The water's refractive index.
         pub ior_water: f32,
         pub grid: PhotonGrid,
-        /// Texels per side of the light's ocean textures.
+        /// Texels per side of the fine (light's) cascade's textures.
         pub ocean_n: u32,
+        /// The coarse cascade added to the fine one (1: the near map's whole
+        /// sea; 0: the fine cascade alone, periodic), its side [m] and texels.
+        pub with_coarse: u32,
+        pub coarse_patch_m: f32,
+        pub coarse_n: u32,
+        /// The fine cascade's side [m] (its period).
+        pub fine_patch_m: f32,
         pub _pad0: u32,
         pub _pad1: u32,
         pub _pad2: u32,
@@ -77,6 +84,12 @@ crate::gpu_struct! {
         pub map_texel_m: f32,
         /// Largest compression ratio splatted (a clamp).
         pub max_compression: f32,
+        /// The map's side [m] (the period when periodic).
+        pub map_size_m: f32,
+        /// Periodic (1: the tiled map of the fine cascade) or not (0: the near map).
+        pub periodic: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
     }
 }
 
@@ -147,6 +160,8 @@ pub struct CausticsSetup {
     pub photon_params: PhotonParams,
     /// The floor map.
     pub splat_params: SplatParams,
+    /// The camera-centred near map (every cascade), when `caustics.near_map_m` > 0.
+    pub near: Option<(PhotonParams, SplatParams)>,
     /// The fine beam grid's photons (grid.cells = coarse grid × tessellation).
     pub beam_params: PhotonParams,
     /// One per volume slice k = 1 … slices (depth k · spacing).
@@ -166,9 +181,17 @@ pub struct CausticsSetup {
 
 impl CausticsSetup {
     /// What sizes the pass's buffers and textures (a pass built for one shape serves every setup of that shape).
-    pub fn shape(&self) -> [u32; 6] {
-        [self.photon_grid, self.slices, self.volume_grid, self.tessellation, self.volume_resolution, self.map_resolution]
+    pub fn shape(&self) -> [u32; 7] {
+        [self.photon_grid, self.slices, self.volume_grid, self.tessellation, self.volume_resolution, self.map_resolution, self.near.as_ref().map_or(0, |n| n.0.grid.cells)]
     }
+}
+
+/// The sea's textures the photons are traced through: (displacement, normal,
+/// slopes) of the fine cascade (the light's periodic patch) and of the coarse one
+/// (the same textures when the sea has one cascade).
+pub struct SeaViews<'a> {
+    pub fine: [&'a wgpu::TextureView; 3],
+    pub coarse: [&'a wgpu::TextureView; 3],
 }
 
 /// The camera, for the on-screen size of the beams.
@@ -181,7 +204,7 @@ pub struct BeamView {
 
 pub struct CausticsPass {
     /// The setup shape it was built for ([`CausticsSetup::shape`]).
-    pub shape: [u32; 6],
+    pub shape: [u32; 7],
     binds: KeyedCache<Arc<CausticsBinds>>,
     setup_grid: u32,
     slices: u32,
@@ -195,6 +218,8 @@ pub struct CausticsPass {
     beam_photons: wgpu::Buffer,
     photon_params: wgpu::Buffer,
     beam_params: wgpu::Buffer,
+    /// The near map's photons (cells per side, photons, targets, photon and splat uniforms), when on.
+    near: Option<NearBuffers>,
     splat: wgpu::RenderPipeline,
     splat_layout: wgpu::BindGroupLayout,
     splat_params: wgpu::Buffer,
@@ -220,6 +245,16 @@ pub struct CausticsPass {
     /// The floor map (mip chain) and the volume slices (one layer each; a 1-layer dummy when off).
     pub map: wgpu::Texture,
     pub volume: wgpu::Texture,
+    /// The camera-centred near map (mip chain; 1×1 when off).
+    pub near_map: wgpu::Texture,
+}
+
+struct NearBuffers {
+    cells: u32,
+    photons: wgpu::Buffer,
+    targets: wgpu::Buffer,
+    photon_params: wgpu::Buffer,
+    splat_params: wgpu::Buffer,
 }
 
 fn texture(ctx: &GpuContext, label: &str, size: u32, layers: u32, mips: u32, format: wgpu::TextureFormat, usage: wgpu::TextureUsages) -> wgpu::Texture {
@@ -284,7 +319,7 @@ impl CausticsPass {
         ctx.checked("caustics pipelines", || {
             let (c, v, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2);
             let tm = create_module(d, "photons.wgsl", trace_src);
-            let trace_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics photons"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::storage(3, c, false), layout::storage(4, c, false)] });
+            let trace_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics photons"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::storage(3, c, false), layout::storage(4, c, false), layout::texture(5, c, d2), layout::texture(6, c, d2), layout::texture(7, c, d2), layout::texture(8, c, d2)] });
             let tpl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics photons"), bind_group_layouts: &[Some(&trace_layout)], immediate_size: 0 });
             let compute = |label: &str, module: &wgpu::ShaderModule, entry: &str, pl: &wgpu::PipelineLayout| ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(label), layout: Some(pl), module, entry_point: Some(entry), compilation_options: Default::default(), cache: None });
             let trace = compute("caustics photons", &tm, "trace_photons", &tpl);
@@ -312,6 +347,17 @@ impl CausticsPass {
             // Room for every beam at the most subdivision: allocation never
             // fails, so the result does not depend on the order of the atomics.
             let extra_capacity = if slices > 0 { (base_tris * max_k * max_k).max(4) } else { 1 };
+            let near = setup.near.as_ref().map(|(p, _)| {
+                let cells = p.grid.cells;
+                NearBuffers {
+                    cells,
+                    photons: storage("near photons", ((cells + 1) as u64).pow(2) * 32),
+                    targets: storage("near photon targets", ((cells + 1) as u64).pow(2) * 16),
+                    photon_params: ub("near photon params", std::mem::size_of::<PhotonParams>()),
+                    splat_params: ub("near splat params", std::mem::size_of::<SplatParams>()),
+                }
+            });
+            let (near_res, near_mips) = if near.is_some() { (res, mips) } else { (1, 1) };
             let nslices = slices.max(1) as u64;
             let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
             Self {
@@ -329,6 +375,7 @@ impl CausticsPass {
                 beam_photons: storage("beam photons", ((fine + 1) as u64).pow(2) * 32),
                 photon_params: ub("photon params", std::mem::size_of::<PhotonParams>()),
                 beam_params: ub("beam photon params", std::mem::size_of::<PhotonParams>()),
+                near,
                 splat,
                 splat_layout,
                 splat_params: ub("splat params", std::mem::size_of::<SplatParams>()),
@@ -349,6 +396,7 @@ impl CausticsPass {
                 mip_layout,
                 map: texture(ctx, "caustics map", res, 1, mips, MAP_FORMAT, usage),
                 volume: texture(ctx, "volume caustics", vr, layers, 1, MAP_FORMAT, usage),
+                near_map: texture(ctx, "near caustics map", near_res, 1, near_mips, MAP_FORMAT, usage),
             }
         })
     }
@@ -360,6 +408,10 @@ impl CausticsPass {
         q.write_buffer(&self.photon_params, 0, bytemuck::bytes_of(&setup.photon_params));
         q.write_buffer(&self.splat_params, 0, bytemuck::bytes_of(&setup.splat_params));
         q.write_buffer(&self.beam_params, 0, bytemuck::bytes_of(&setup.beam_params));
+        if let (Some(b), Some((p, sp))) = (&self.near, &setup.near) {
+            q.write_buffer(&b.photon_params, 0, bytemuck::bytes_of(p));
+            q.write_buffer(&b.splat_params, 0, bytemuck::bytes_of(sp));
+        }
         let cam = [view.camera_m[0] as f32, view.camera_m[1] as f32, view.camera_m[2] as f32];
         let volume: Vec<VolumeParams> = setup.volume_params.iter().map(|p| VolumeParams { pixel_angle_rad: view.pixel_angle_rad as f32, extra_capacity: self.extra_capacity, camera_m: cam, max_subdivisions: self.max_k, ..*p }).collect();
         if !volume.is_empty() {
@@ -371,23 +423,54 @@ impl CausticsPass {
         }
     }
 
-    fn photon_bind(&self, ctx: &GpuContext, params: &wgpu::Buffer, photons: &wgpu::Buffer, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView) -> wgpu::BindGroup {
+    fn photon_bind(&self, ctx: &GpuContext, params: &wgpu::Buffer, photons: &wgpu::Buffer, targets: &wgpu::Buffer, sea: &SeaViews) -> wgpu::BindGroup {
+        fn tex<'v>(binding: u32, v: &'v wgpu::TextureView) -> wgpu::BindGroupEntry<'v> {
+            wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(v) }
+        }
         ctx.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("caustics photons"),
             layout: &self.trace_layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(ocean_disp) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(ocean_normal) },
+                tex(1, sea.fine[0]),
+                tex(2, sea.fine[1]),
                 wgpu::BindGroupEntry { binding: 3, resource: photons.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: self.targets.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: targets.as_entire_binding() },
+                tex(5, sea.coarse[0]),
+                tex(6, sea.coarse[1]),
+                tex(7, sea.fine[2]),
+                tex(8, sea.coarse[2]),
             ],
         })
     }
 
+    fn splat_bind(&self, ctx: &GpuContext, params: &wgpu::Buffer, photons: &wgpu::Buffer, targets: &wgpu::Buffer) -> wgpu::BindGroup {
+        ctx.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("caustics splat"),
+            layout: &self.splat_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: photons.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: targets.as_entire_binding() },
+            ],
+        })
+    }
+
+    /// The mip chain's bind groups and target views of `map`.
+    fn mip_binds(&self, ctx: &GpuContext, map: &wgpu::Texture) -> Vec<(wgpu::BindGroup, wgpu::TextureView)> {
+        (1..map.mip_level_count())
+            .map(|level| {
+                let src = layer_view(ctx, map, level - 1, 0);
+                let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("caustics mips"), layout: &self.mip_layout, entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&src) }] });
+                (bind, layer_view(ctx, map, level, 0))
+            })
+            .collect()
+    }
+
     /// Every bind group and view of [`Self::encode`] (made once per set of ocean textures).
-    fn binds(&self, ctx: &GpuContext, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView) -> Arc<CausticsBinds> {
-        self.binds.get_or(vec![Bound::View(ocean_disp.clone()), Bound::View(ocean_normal.clone())], || {
+    fn binds(&self, ctx: &GpuContext, sea: &SeaViews) -> Arc<CausticsBinds> {
+        let key = sea.fine.iter().chain(&sea.coarse).map(|v| Bound::View((*v).clone())).collect();
+        self.binds.get_or(key, || {
             let beams = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("caustics beams"),
                 layout: &self.beams_layout,
@@ -399,15 +482,7 @@ impl CausticsPass {
                     wgpu::BindGroupEntry { binding: 4, resource: self.draws.as_entire_binding() },
                 ],
             });
-            let splat = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("caustics splat"),
-                layout: &self.splat_layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: self.splat_params.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: self.photons.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: self.targets.as_entire_binding() },
-                ],
-            });
+            let splat = self.splat_bind(ctx, &self.splat_params, &self.photons, &self.targets);
             let slices = self
                 .slice_params
                 .iter()
@@ -421,16 +496,15 @@ impl CausticsPass {
                     (bind, layer_view(ctx, &self.volume, 0, layer as u32))
                 })
                 .collect();
-            let mips = (1..self.map.mip_level_count())
-                .map(|level| {
-                    let src = layer_view(ctx, &self.map, level - 1, 0);
-                    let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("caustics mips"), layout: &self.mip_layout, entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&src) }] });
-                    (bind, layer_view(ctx, &self.map, level, 0))
-                })
-                .collect();
+            let mut mips = self.mip_binds(ctx, &self.map);
+            let near = self.near.as_ref().map(|b| {
+                mips.extend(self.mip_binds(ctx, &self.near_map));
+                NearBinds { trace: self.photon_bind(ctx, &b.photon_params, &b.photons, &b.targets, sea), splat: self.splat_bind(ctx, &b.splat_params, &b.photons, &b.targets), map_view: layer_view(ctx, &self.near_map, 0, 0) }
+            });
             Arc::new(CausticsBinds {
-                floor: self.photon_bind(ctx, &self.photon_params, &self.photons, ocean_disp, ocean_normal),
-                beam: self.photon_bind(ctx, &self.beam_params, &self.beam_photons, ocean_disp, ocean_normal),
+                floor: self.photon_bind(ctx, &self.photon_params, &self.photons, &self.targets, sea),
+                beam: self.photon_bind(ctx, &self.beam_params, &self.beam_photons, &self.targets, sea),
+                near,
                 beams,
                 splat,
                 map_view: layer_view(ctx, &self.map, 0, 0),
@@ -441,9 +515,9 @@ impl CausticsPass {
     }
 
     /// Records steps 1–6 for one frame into [`Self::map`] and [`Self::volume`].
-    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, ocean_disp: &wgpu::TextureView, ocean_normal: &wgpu::TextureView, timer: Option<&mut GpuTimer>) {
+    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, sea: &SeaViews, timer: Option<&mut GpuTimer>) {
         let mut timer = timer;
-        let binds = self.binds(ctx, ocean_disp, ocean_normal);
+        let binds = self.binds(ctx, sea);
         {
             let timestamp_writes = timer.as_deref_mut().and_then(|t| t.compute_scope("caustics_photons"));
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("caustics photons"), timestamp_writes });
@@ -451,6 +525,11 @@ impl CausticsPass {
             pass.set_bind_group(0, &binds.floor, &[]);
             let groups = (self.setup_grid + 1).div_ceil(8);
             pass.dispatch_workgroups(groups, groups, 1);
+            if let (Some(b), Some(n)) = (&self.near, &binds.near) {
+                pass.set_bind_group(0, &n.trace, &[]);
+                let groups = (b.cells + 1).div_ceil(8);
+                pass.dispatch_workgroups(groups, groups, 1);
+            }
             if self.slices > 0 {
                 pass.set_pipeline(&self.trace_beams);
                 pass.set_bind_group(0, &binds.beam, &[]);
@@ -474,6 +553,12 @@ impl CausticsPass {
             pass.set_pipeline(&self.splat);
             pass.set_bind_group(0, &binds.splat, &[]);
             pass.draw(0..6 * self.setup_grid * self.setup_grid, 0..4);
+        }
+        if let (Some(b), Some(n)) = (&self.near, &binds.near) {
+            let mut pass = clear_pass(enc, "caustics near splat", &n.map_view, None);
+            pass.set_pipeline(&self.splat);
+            pass.set_bind_group(0, &n.splat, &[]);
+            pass.draw(0..6 * b.cells * b.cells, 0..1);
         }
         // All volume slices are one timing scope (begin on the first slice's pass, end on the last's).
         let volume_scope = if self.slices > 0 { timer.as_deref_mut().and_then(|t| t.reserve("caustics_volume")).map(|(i, _)| i) } else { None };
@@ -505,13 +590,21 @@ impl CausticsPass {
 struct CausticsBinds {
     floor: wgpu::BindGroup,
     beam: wgpu::BindGroup,
+    near: Option<NearBinds>,
     beams: wgpu::BindGroup,
     splat: wgpu::BindGroup,
     map_view: wgpu::TextureView,
     /// Per volume slice: its bind group and target view.
     slices: Vec<(wgpu::BindGroup, wgpu::TextureView)>,
-    /// Per mip level above 0: the bind group of the level below and the target view.
+    /// Per mip level above 0 (the floor map's, then the near map's): the bind group of the level below and the target view.
     mips: Vec<(wgpu::BindGroup, wgpu::TextureView)>,
+}
+
+/// The near map's photon trace, splat and target.
+struct NearBinds {
+    trace: wgpu::BindGroup,
+    splat: wgpu::BindGroup,
+    map_view: wgpu::TextureView,
 }
 
 #[cfg(test)]

@@ -61,13 +61,16 @@ fn vs(@builtin(vertex_index) vi: u32, @builtin(instance_index) ii: u32) -> Verte
     let flux = beam_flux(t, a_perp, a_grid, params.flat_transmittance, s.y);
     let snap = snapped(flux, a_grid, a_caustic, texel);
     out.factor = beam_factor(flux, a_grid, a_caustic, snap, texel, params.max_compression) * landed;
-    // Periodic map: the triangle moved into the period, drawn at 4 offsets.
-    let shift = period_shift(min(qa.xy, min(qb.xy, qc.xy)), params.map_origin_xz_m, l);
+    // Periodic map: the triangle moved into the period, drawn at 4 offsets;
+    // the near map is drawn once where it lands.
+    let periodic = params.periodic != 0u;
+    let shift = select(vec2<f32>(0.0), period_shift(min(qa.xy, min(qb.xy, qc.xy)), params.map_origin_xz_m, l), periodic);
     var pos = me.xy + shift;
     if (snap) {
         pos = snap_corner((qa.xy + qb.xy + qc.xy) / 3.0 + shift, corner % 3u, params.map_origin_xz_m, texel);
     }
-    let uv = (pos + wrap_offset(ii, l) - params.map_origin_xz_m) / l;
+    let offset = select(vec2<f32>(0.0), wrap_offset(ii, l), periodic);
+    let uv = (pos + offset - params.map_origin_xz_m) / params.map_size_m;
     out.clip = vec4<f32>(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
     if (landed < 0.5) {
         out.clip = vec4<f32>(-2.0, -2.0, 0.0, 1.0);

@@ -46,5 +46,7 @@ const PI: f32 = 3.141592653589793;
 @group(0) @binding(11) var surface_normal_tex: texture_2d<f32>;
 // The surface caustics map (caustics pass): sun irradiance on the floor relative to a flat surface.
 @group(0) @binding(12) var caustics_map: texture_2d<f32>;
+// The camera-centred near map over every cascade (frame.caustics.near_*).
+@group(0) @binding(22) var caustics_near: texture_2d<f32>;
 // Volumetric caustics: the beams' cross-sections at depths k * spacing, k = 1 … slices.
 @group(0) @binding(13) var caustics_volume: texture_2d_array<f32>;

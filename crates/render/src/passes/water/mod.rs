@@ -69,6 +69,7 @@ enum Slot {
     SurfacePosition,
     SurfaceNormal,
     CausticsMap,
+    CausticsNear,
     CausticsVolume,
     FloorSun,
     FloorGeometry,
@@ -81,7 +82,7 @@ enum Slot {
 }
 
 /// (binding, slot) of the water pass, as declared in `water.wgsl`.
-const BINDINGS: [(u32, Slot); 22] = [
+const BINDINGS: [(u32, Slot); 23] = [
     (0, Slot::Params),
     (1, Slot::Iops),
     (2, Slot::Integrals),
@@ -104,6 +105,7 @@ const BINDINGS: [(u32, Slot); 22] = [
     (19, Slot::LightField),
     (20, Slot::LightFieldSampler),
     (21, Slot::LightFieldIrradiance),
+    (22, Slot::CausticsNear),
 ];
 
 impl Slot {
@@ -113,7 +115,7 @@ impl Slot {
             Slot::Params => layout::uniform(binding, c),
             Slot::Iops | Slot::Integrals | Slot::Phase | Slot::Bands | Slot::Lights | Slot::LightFieldIrradiance => layout::storage(binding, c, true),
             Slot::Formation => layout::storage(binding, c, false),
-            Slot::OceanDisplacement | Slot::OceanNormal | Slot::FineDisplacement | Slot::FineNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap => layout::texture(binding, c, d2),
+            Slot::OceanDisplacement | Slot::OceanNormal | Slot::FineDisplacement | Slot::FineNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap | Slot::CausticsNear => layout::texture(binding, c, d2),
             Slot::CausticsVolume => layout::texture(binding, c, wgpu::TextureViewDimension::D2Array),
             Slot::OutXyz | Slot::FloorSun | Slot::FloorGeometry | Slot::Reproject => layout::storage_texture_rgba32f(binding),
             Slot::LightField => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
@@ -137,6 +139,7 @@ impl Slot {
             Slot::SurfacePosition => v(inputs.surface_position),
             Slot::SurfaceNormal => v(inputs.surface_normal),
             Slot::CausticsMap => v(inputs.caustics_map),
+            Slot::CausticsNear => v(inputs.caustics_near),
             Slot::CausticsVolume => v(inputs.caustics_volume),
             Slot::FloorSun => v(&pass.views[1]),
             Slot::FloorGeometry => v(&pass.views[2]),
@@ -168,6 +171,8 @@ pub struct WaterInputs<'a> {
     pub surface_normal: &'a wgpu::TextureView,
     /// The caustics map (a 1×1 texture holding 1 when caustics are off).
     pub caustics_map: &'a wgpu::TextureView,
+    /// The camera-centred near map (frame.caustics.near_enabled).
+    pub caustics_near: &'a wgpu::TextureView,
     /// Volumetric caustics slices (2-D array view).
     pub caustics_volume: &'a wgpu::TextureView,
     /// The light field's in-scattering (3-D `Rgba16Float`), its linear sampler and the irradiances (`light_field.rs`).

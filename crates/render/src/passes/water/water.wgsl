@@ -33,6 +33,24 @@ fn sun_blur_m(depth_m: f32) -> f32 {
     return sqrt(3.0) * max(depth_m, 0.0) * a_w / (cos_w * cos_w);
 }
 
+// Fraction of the outer edge of the near map over which it hands over to the periodic map.
+const NEAR_FADE: f32 = 0.15;
+
+// The floor's caustic factor at xz, prefiltered over `footprint_m`: the
+// camera-centred near map (every cascade) where it lies, handing over to the
+// periodic map of the finest cascade over its outer NEAR_FADE.
+fn floor_caustic(xz: vec2<f32>, footprint_m: f32) -> f32 {
+    let far = caustic_factor_filtered(caustics_map, frame.caustics.map_origin_xz, frame.caustics.period_m, xz, footprint_m);
+    if (frame.caustics.near_enabled == 0u) {
+        return far;
+    }
+    let u = (xz - frame.caustics.near_origin_xz) / frame.caustics.near_size_m;
+    let edge = min(min(u.x, 1.0 - u.x), min(u.y, 1.0 - u.y));
+    let w = clamp(edge / NEAR_FADE, 0.0, 1.0);
+    let near = caustic_factor_filtered(caustics_near, frame.caustics.near_origin_xz, frame.caustics.near_size_m, xz, footprint_m);
+    return mix(far, near, w);
+}
+
 // Beam irradiance at p relative to a flat surface: linear between the slices
 // (1 at the surface, 1 below the deepest slice, where the beams have blurred).
 fn volume_caustic(p: vec3<f32>) -> f32 {
@@ -347,7 +365,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
             // Pixel footprint on the floor: distance × pixel angle / |cos| of the view incidence.
             let pixel_angle = 2.0 * frame.view.tan_half_vfov / f32(frame.image.height);
             let pixel_m = footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2);
-            c = caustic_factor_filtered(caustics_map, frame.caustics.map_origin_xz, frame.caustics.period_m, p.xz, sqrt(pixel_m * pixel_m + sun_blur_m(-p.y) * sun_blur_m(-p.y)));
+            c = floor_caustic(p.xz, sqrt(pixel_m * pixel_m + sun_blur_m(-p.y) * sun_blur_m(-p.y)));
         }
         seg.floor_c = c;
         seg.floor_n = n;

@@ -36,7 +36,11 @@ struct SurfacePhoton {
 fn surface_photon(disp: texture_2d<f32>, nrm: texture_2d<f32>, x0: vec2<f32>, period_m: f32, n: i32, to_sun: vec3<f32>, ior: f32) -> SurfacePhoton {
     let d = ocean_bilinear(disp, x0, period_m, n);
     let p = vec3<f32>(x0.x + d.x, d.y, x0.y + d.z);
-    let nn = normalize(ocean_bilinear(nrm, x0, period_m, n).xyz);
+    return refracted_photon(p, normalize(ocean_bilinear(nrm, x0, period_m, n).xyz), to_sun, ior);
+}
+
+// The sun's light entering the water at surface point p with normal nn.
+fn refracted_photon(p: vec3<f32>, nn: vec3<f32>, to_sun: vec3<f32>, ior: f32) -> SurfacePhoton {
     let cos_i = max(dot(to_sun, nn), 0.0);
     let eta = 1.0 / ior;
     let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
