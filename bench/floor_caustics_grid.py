@@ -30,6 +30,20 @@ def luminance(path):
     return np.load(path)[..., 1].astype(np.float64)
 
 
+def figure(q, ref, path, scale=6):
+    """real time | reference | difference, each a ratio image, upscaled (nearest)."""
+    from PIL import Image
+
+    def grey(v):
+        return np.clip(v * 255.0, 0, 255).astype(np.uint8)
+
+    gap = np.full((q.shape[0], 2), 255, np.uint8)
+    row = np.hstack([grey(q / 2.5), gap, grey(ref / 2.5), gap, grey(0.5 + 0.5 * (q - ref))])
+    img = Image.fromarray(row).resize((row.shape[1] * scale, row.shape[0] * scale), Image.NEAREST)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    img.save(path)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--undersea", default="target/release/undersea")
@@ -40,11 +54,14 @@ def main():
     ap.add_argument("--flat-spp", type=int, default=1024)
     ap.add_argument("--out", default="/tmp/floor_caustics_grid")
     ap.add_argument("--set", action="append", default=[], help="extra scene overrides for both renderers")
+    ap.add_argument("--depths", type=float, nargs="+", default=DEPTHS, help="floor depths [m]")
+    ap.add_argument("--figures", help="folder for a figure per depth: real time | reference | difference (ratios, grey 0-2.5; difference ±1 about mid grey)")
+    ap.add_argument("--reuse-reference", action="store_true", help="keep reference images already in --out (the real-time ones are always rendered)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     print("| floor depth | reference CV (noise) | real-time CV | RT / ref | correlation |")
     print("|---|---|---|---|---|")
-    for depth in DEPTHS:
+    for depth in a.depths:
         base = [
             "terrain.kind=flat", f"terrain.depth_m={depth}", f"camera.position_m=[0,{-(depth - 1.0)},0]",
             "camera.pitch_deg=-90", "camera.vfov_deg=60", "water.surface.wind_mps=5", "sun.zenith_deg=30",
@@ -56,9 +73,13 @@ def main():
         def run(args):
             subprocess.run([a.undersea] + args, check=True, stdout=subprocess.DEVNULL)
 
-        run(["reference"] + sets(["water.surface.wind_mps=0"]) + ["--spp", str(a.flat_spp), "--xyz", f"{tag}_flat.npy"])
+        def reference(path, args):
+            if not (a.reuse_reference and os.path.exists(path)):
+                run(["reference"] + args + ["--xyz", path])
+
+        reference(f"{tag}_flat.npy", sets(["water.surface.wind_mps=0"]) + ["--spp", str(a.flat_spp)])
         for k in (1, 2):
-            run(["reference"] + sets([]) + ["--spp", str(a.spp), "--photons", str(a.photons), "--seed", str(k), "--xyz", f"{tag}_ref{k}.npy"])
+            reference(f"{tag}_ref{k}.npy", sets([]) + ["--spp", str(a.spp), "--photons", str(a.photons), "--seed", str(k)])
         for on in ("true", "false"):
             run(["render"] + sets([f"caustics.surface={on}"]) + ["--out", f"{tag}_rt_{on}.png", "--xyz", f"{tag}_rt_{on}.npy"])
         flat = luminance(f"{tag}_flat.npy")
@@ -72,6 +93,8 @@ def main():
         cv_rt = q.std() / q.mean()
         signal_cov = np.mean((r1 - r1.mean()) * (r2 - r2.mean()))
         corr = np.mean((q - q.mean()) * (rm - rm.mean())) / np.sqrt(q.var() * max(signal_cov, 1e-30))
+        if a.figures:
+            figure(q, rm, f"{a.figures}/floor_caustics_{depth:g}m.png")
         print(f"| {depth:g} m | {cv_ref:.3f} ({cv_noise:.3f}) | {cv_rt:.3f} | {cv_rt / max(cv_ref, 1e-9):.2f} | {corr:.2f} |", flush=True)
 
 

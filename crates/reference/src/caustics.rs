@@ -45,9 +45,14 @@ pub struct PhotonSetup {
     pub origin_xz: [f64; 2],
     pub period_m: f64,
     pub resolution: usize,
-    /// Photons per side of the (jittered) lattice over one period.
+    /// Photons per side of the (jittered) lattice over one period (or over the window).
     pub photons_per_side: usize,
     pub seed: u64,
+    /// None: a periodic map (photons over one period from the origin (0, 0),
+    /// landing points wrapped into the map). Some((corner, side)): photons start
+    /// over that square of the surface [m] and the map is a window (the
+    /// renderer's near map): photons landing outside it are dropped.
+    pub photon_window: Option<([f64; 2], f64)>,
 }
 
 /// Traces the photons of `setup` through `state` (its cascades summed; pass
@@ -56,7 +61,8 @@ pub fn trace(state: &OceanState, setup: &PhotonSetup) -> CausticMap {
     let s = setup.sun_dir;
     let t_flat = 1.0 - fresnel::reflectance(s[1], 1.0, setup.ior);
     let (g, l, res) = (setup.photons_per_side, setup.period_m, setup.resolution);
-    let cell = l / g as f64;
+    let (start, side) = setup.photon_window.unwrap_or(([0.0, 0.0], l));
+    let cell = side / g as f64;
     let eps = cell * 0.25;
     let rows: Vec<Vec<f64>> = (0..g)
         .into_par_iter()
@@ -64,7 +70,7 @@ pub fn trace(state: &OceanState, setup: &PhotonSetup) -> CausticMap {
             let mut bins = vec![0.0; res * res];
             let mut rng = Rng::new(setup.seed ^ (j as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15));
             for i in 0..g {
-                let (x0, z0) = ((i as f64 + uniform(&mut rng)) * cell, (j as f64 + uniform(&mut rng)) * cell);
+                let (x0, z0) = (start[0] + (i as f64 + uniform(&mut rng)) * cell, start[1] + (j as f64 + uniform(&mut rng)) * cell);
                 let p = |x: f64, z: f64| {
                     let d = state.sample(x, z).displacement_m;
                     [x + d[0], d[1], z + d[2]]
@@ -91,8 +97,12 @@ pub fn trace(state: &OceanState, setup: &PhotonSetup) -> CausticMap {
                     continue;
                 }
                 let (x, z) = (q[0] + dir[0] * travel, q[2] + dir[2] * travel);
-                let u = ((x - setup.origin_xz[0]) / l).rem_euclid(1.0);
-                let v = ((z - setup.origin_xz[1]) / l).rem_euclid(1.0);
+                let (mut u, mut v) = ((x - setup.origin_xz[0]) / l, (z - setup.origin_xz[1]) / l);
+                if setup.photon_window.is_none() {
+                    (u, v) = (u.rem_euclid(1.0), v.rem_euclid(1.0));
+                } else if !(0.0..1.0).contains(&u) || !(0.0..1.0).contains(&v) {
+                    continue;
+                }
                 let (bi, bj) = (((u * res as f64) as usize).min(res - 1), ((v * res as f64) as usize).min(res - 1));
                 bins[bj * res + bi] += area * t / t_flat;
             }
@@ -105,8 +115,8 @@ pub fn trace(state: &OceanState, setup: &PhotonSetup) -> CausticMap {
             *f += b;
         }
     }
-    // A flat sea puts g² / res² photons of weight 1 in every bin.
-    let per_bin = (g * g) as f64 / (res * res) as f64;
+    // A flat sea puts (g / side)² (l / res)² photons of weight 1 in every bin.
+    let per_bin = ((g as f64 / side) * (l / res as f64)).powi(2);
     factor.iter_mut().for_each(|f| *f /= per_bin);
     CausticMap { resolution: res, origin_xz: setup.origin_xz, period_m: l, factor }
 }

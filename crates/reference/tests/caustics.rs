@@ -22,7 +22,7 @@ fn gpu_caustics_match_cpu_light_tracing() {
     let state = undersea_world::light_ocean(&scene).unwrap().update(scene.render.time_s);
     let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
     let cpu = |depth_m: f64, origin_xz: [f64; 2]| {
-        let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: 256, photons_per_side: 2048, seed: 7 });
+        let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: 256, photons_per_side: 2048, seed: 7, photon_window: None });
         downsample(&m.factor, 256, 64)
     };
     let gpu = |m: Vec<f32>| downsample(&m.iter().map(|v| *v as f64).collect::<Vec<_>>(), 256, 64);
@@ -59,7 +59,7 @@ fn the_floor_map_converges_to_light_tracing_with_the_photon_grid() {
     let setup = Frame::new(&scene, u32::MAX).unwrap().caustics.unwrap();
     let state = undersea_world::light_ocean(&scene).unwrap().update(0.0);
     let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
-    let cpu = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m: 5.0, origin_xz: setup.map_origin_xz, period_m: setup.period_m, resolution: 512, photons_per_side: 2048, seed: 3 });
+    let cpu = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m: 5.0, origin_xz: setup.map_origin_xz, period_m: setup.period_m, resolution: 512, photons_per_side: 2048, seed: 3, photon_window: None });
     let cpu = downsample(&cpu.factor, 512, 64);
     let mut last = f64::INFINITY;
     for g in [64u32, 128, 256, 512] {
@@ -77,4 +77,35 @@ fn the_floor_map_converges_to_light_tracing_with_the_photon_grid() {
             assert!(m.rms_rel < 0.05 && m.correlation > 0.98, "default grid: {m:?}");
         }
     }
+}
+
+#[test]
+fn the_near_map_matches_light_tracing_through_every_cascade() {
+    let Some(r) = renderer() else { return };
+    // The default sea (120 m and 8 m cascades) at 6 m/s over a flat floor at
+    // 5 m; the camera-centred near map (8 m, 512²) against photons traced on
+    // the CPU through both cascades summed (OceanState::sample), started over
+    // the same window and binned without wrapping, compared at 64² bins
+    // (12.5 cm). Bars as for the periodic map above.
+    let sets: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=5", "water.surface.wind_mps=6", "sun.zenith_deg=25", "sun.azimuth_deg=30", "camera.position_m=[3.7,-2,-1.2]", "render.width=8", "render.height=8", "caustics.volume=false"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let scene = load_scene(None, &sets).unwrap();
+    let frame = Frame::new(&scene, u32::MAX).unwrap();
+    let (photons, splat) = frame.caustics.clone().expect("caustics on").near.expect("the near map is on by default");
+    let state = scene.water.surface.ocean().unwrap().update(scene.render.time_s);
+    assert_eq!(state.fields.len(), 2, "the default sea has two cascades");
+    let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
+    let res = scene.caustics.map_resolution as usize;
+    let window = ([photons.grid.origin_xz_m[0] as f64, photons.grid.origin_xz_m[1] as f64], photons.grid.period_m as f64);
+    let origin = [splat.map_origin_xz_m[0] as f64, splat.map_origin_xz_m[1] as f64];
+    let cpu = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m: 5.0, origin_xz: origin, period_m: splat.map_size_m as f64, resolution: res, photons_per_side: 2560, seed: 11, photon_window: Some(window) });
+    let gpu = r.caustics_near_map(&scene).unwrap().expect("near map");
+    let m = compare_maps(&downsample(&gpu.iter().map(|v| *v as f64).collect::<Vec<_>>(), res, 64), &downsample(&cpu.factor, res, 64));
+    eprintln!("near map vs CPU light tracing through both cascades: {m:?}");
+    assert!((m.mean_rt - m.mean_ref).abs() < 0.01 * m.mean_ref, "mean {m:?}");
+    assert!(m.correlation > 0.93, "pattern {m:?}");
+    assert!((m.std_rt / m.std_ref - 1.0).abs() < 0.1, "contrast {m:?}");
+    assert!(m.rms_rel < 0.12, "difference {m:?}");
 }

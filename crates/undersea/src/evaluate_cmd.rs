@@ -257,7 +257,7 @@ fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapCompar
         let state = light.update(scene.render.time_s);
         let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
         let cpu = |depth_m: f64, origin_xz: [f64; 2], res: usize| {
-            let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: res, photons_per_side: photons, seed: 5 });
+            let m = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m, origin_xz, period_m: setup.period_m, resolution: res, photons_per_side: photons, seed: 5, photon_window: None });
             downsample(&m.factor, res, 64)
         };
         let gpu = |m: Vec<f32>, res: usize| downsample(&m.iter().map(|v| *v as f64).collect::<Vec<_>>(), res, 64);

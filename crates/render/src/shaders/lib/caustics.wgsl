@@ -19,8 +19,13 @@ fn caustic_factor_level(map: texture_2d<f32>, origin_xz: vec2<f32>, size_m: f32,
     return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
 
-// Prefiltered: trilinear between the two mip levels whose texels match a pixel
-// footprint of `footprint_m` on the floor (spatial filtering of the caustics).
+// Prefiltered: trilinear between the two mip levels whose filter matches a
+// box of the pixel's footprint `footprint_m` on the floor (spatial filtering
+// of the caustics). A texel of level L is a box of side t_L and the bilinear
+// look-up adds a tent of the same side: variance t_L²/12 + t_L²/6 = t_L²/4,
+// which equals the footprint box's w²/12 at t_L = w/√3 (choosing t_L = w
+// blurred the pattern to about 3× the footprint's variance: the floor
+// caustics' contrast 30% low against the light-traced reference).
 // The levels are visited in a loop whose level is the same in every
 // invocation: a mip level that differs between neighbouring invocations of one
 // textureLoad made Mesa's software Vulkan read wrong texels along the level
@@ -28,7 +33,7 @@ fn caustic_factor_level(map: texture_2d<f32>, origin_xz: vec2<f32>, size_m: f32,
 fn caustic_factor_filtered(map: texture_2d<f32>, origin_xz: vec2<f32>, size_m: f32, xz: vec2<f32>, footprint_m: f32) -> f32 {
     let levels = textureNumLevels(map);
     let texel_m = size_m / f32(textureDimensions(map, 0u).x);
-    let lod = clamp(log2(max(footprint_m / texel_m, 1.0)), 0.0, f32(levels - 1u));
+    let lod = clamp(log2(max(footprint_m / (sqrt(3.0) * texel_m), 1.0)), 0.0, f32(levels - 1u));
     var c = 0.0;
     for (var level = 0u; level < levels; level += 1u) {
         let w = 1.0 - abs(lod - f32(level));
