@@ -65,7 +65,7 @@ def main():
         base = [
             "terrain.kind=flat", f"terrain.depth_m={depth}", f"camera.position_m=[0,{-(depth - 1.0)},0]",
             "camera.pitch_deg=-90", "camera.vfov_deg=60", "water.surface.wind_mps=5", "sun.zenith_deg=30",
-            "water.optics.preset=open-ocean", f"render.width={a.width}", f"render.height={a.height}",
+            "water.optics.chl_mg_m3=0.05", f"render.width={a.width}", f"render.height={a.height}",
         ] + a.set
         sets = lambda extra: sum([["--set", s] for s in base + extra], [])
         tag = f"{a.out}/d{depth:g}"

@@ -1,11 +1,13 @@
 //! The caustics pass (triangle splatting of a photon grid, GPU) against the
-//! light-tracing histogram of the same surface on the CPU: the floor map and
-//! the volume slices (the god rays' source) agree in mean, contrast and pattern.
+//! light-tracing histogram of the same surface on the CPU (the periodic map,
+//! the near map through every cascade, the volume slices), and the floor
+//! caustics in the image against the light-traced reference path tracer.
 
 use undersea_reference::caustics::{compare_maps, downsample, trace, PhotonSetup};
 use undersea_render::frame::Frame;
 mod common;
 use common::renderer;
+use undersea_reference::{Options, Reference};
 use undersea_scene::load_scene;
 
 
@@ -108,4 +110,50 @@ fn the_near_map_matches_light_tracing_through_every_cascade() {
     assert!(m.correlation > 0.93, "pattern {m:?}");
     assert!((m.std_rt / m.std_ref - 1.0).abs() < 0.1, "contrast {m:?}");
     assert!(m.rms_rel < 0.12, "difference {m:?}");
+}
+
+/// The coefficient of variation of `r` and its correlation with `q`, with the
+/// Monte Carlo noise of `r` removed: r is the mean of two independent halves
+/// r₁, r₂ (noise variance var(r₁ − r₂)/4; signal covariance cov(r₁, r₂)).
+fn noise_free_cv_and_correlation(q: &[f64], r1: &[f64], r2: &[f64]) -> (f64, f64, f64) {
+    let n = q.len() as f64;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
+    let cov = |a: &[f64], b: &[f64]| {
+        let (ma, mb) = (mean(a), mean(b));
+        a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum::<f64>() / n
+    };
+    let rm: Vec<f64> = r1.iter().zip(r2).map(|(a, b)| 0.5 * (a + b)).collect();
+    let d: Vec<f64> = r1.iter().zip(r2).map(|(a, b)| a - b).collect();
+    let cv_ref = (cov(&rm, &rm) - cov(&d, &d) / 4.0).max(0.0).sqrt() / mean(&rm);
+    let cv_rt = cov(q, q).sqrt() / mean(q);
+    let corr = cov(q, &rm) / (cov(q, q) * cov(r1, r2).max(1e-30)).sqrt();
+    (cv_rt, cv_ref, corr)
+}
+
+#[test]
+fn floor_caustics_match_the_light_traced_reference() {
+    let Some(r) = renderer() else { return };
+    // Issue 15's case at 2 m (bench/floor_caustics_grid.py runs all four
+    // depths): a camera 1 m above a flat floor looking down, 5 m/s, sun 30°,
+    // chlorophyll 0.05, the default sea (both cascades) in both renderers;
+    // 32×18 pixels (6.4 cm on the floor), 4 bands. Real time: caustics on /
+    // off; reference: waves (light-traced sun, two seeds) / flat sea. Bars
+    // (the issue's): the CV within 20% of the reference's, the pattern's
+    // correlation ≥ 0.8.
+    let sets = |extra: &[&str]| {
+        let base = ["terrain.kind=flat", "terrain.depth_m=2", "camera.position_m=[0,-1,0]", "camera.pitch_deg=-90", "camera.vfov_deg=60", "water.surface.wind_mps=5", "sun.zenith_deg=30", "water.optics.chl_mg_m3=0.05", "water.optics.band_count=4", "render.width=32", "render.height=18"];
+        load_scene(None, &base.iter().chain(extra).map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()
+    };
+    let y = |xyz: &[[f32; 3]]| xyz.iter().map(|p| p[1] as f64).collect::<Vec<_>>();
+    let ratio = |a: Vec<f64>, b: &[f64]| a.iter().zip(b).map(|(x, y)| x / y).collect::<Vec<_>>();
+    let rt_on = y(&r.render(&sets(&["caustics.surface=true"])).unwrap().xyz);
+    let rt_off = y(&r.render(&sets(&["caustics.surface=false"])).unwrap().xyz);
+    let q = ratio(rt_on, &rt_off);
+    let flat = y(&Reference::render_options(&sets(&["water.surface.wind_mps=0"]), &Options { spp: 256, seed: 3, ..Options::default() }, &|_| {}, &|_| {}).unwrap().xyz);
+    let wavy = |seed: u64| ratio(y(&Reference::render_options(&sets(&[]), &Options { spp: 16, seed, photons: Some(2_000_000), ..Options::default() }, &|_| {}, &|_| {}).unwrap().xyz), &flat);
+    let (r1, r2) = (wavy(1), wavy(2));
+    let (cv_rt, cv_ref, corr) = noise_free_cv_and_correlation(&q, &r1, &r2);
+    eprintln!("floor at 2 m: CV real time {cv_rt:.3}, reference {cv_ref:.3} (ratio {:.2}), correlation {corr:.2}", cv_rt / cv_ref);
+    assert!((cv_rt / cv_ref - 1.0).abs() < 0.2, "CV {cv_rt} vs the reference's {cv_ref}");
+    assert!(corr >= 0.8, "pattern correlation {corr}");
 }
