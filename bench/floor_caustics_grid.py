@@ -2,7 +2,7 @@
 """Floor caustics, real time against the light-traced reference (issue 15's grid).
 
 A camera 1 m above a flat floor looking straight down (vfov 60 degrees), wind
-5 m/s, sun 30 degrees from the zenith, chlorophyll 0.05 mg/m^3 (open ocean),
+5 m/s, sun 30 degrees from the zenith, chlorophyll 0.05 mg/m^3,
 floors at 2, 5, 10 and 20 m; the scene's sea (every cascade) in both renderers.
 
 Per depth:

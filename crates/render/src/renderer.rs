@@ -611,7 +611,7 @@ impl RenderSession {
             if let Some(c) = &res.caustics {
                 c.encode(&ctx, &mut enc, &res.sea_views(), Some(&mut *timer));
             }
-            res.mesh.encode(&ctx, &mut enc, (&res.disp_view, &res.normal_view), res.fine_views(), Some(&mut *timer));
+            res.mesh.encode(&ctx, &mut enc, (&res.disp_view, &res.normal_view), res.fine.as_ref().map(|f| (&f.displacement, &f.slopes)), Some(&mut *timer));
             self.water.encode(&ctx, &mut enc, &res.inputs(), Some(&mut *timer));
             self.denoise.encode(&ctx, &mut enc, &self.water, Some(&mut *timer));
             self.temporal.encode(&ctx, &mut enc, self.denoise.output(), &self.water.reproject, Some(&mut *timer));

@@ -52,6 +52,26 @@ pub struct SurfaceMeshPass {
     pub position: wgpu::Texture,
     pub normal: wgpu::Texture,
     n: u32,
+    slope_mips: SlopeMips,
+}
+
+/// Format of the fine cascade's slope mip chain (filterable, storage-writable in core WebGPU).
+const SLOPE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// The fine cascade's height gradient as a mip chain (`slope_mips.wgsl`), rebuilt each frame.
+struct SlopeMips {
+    first: wgpu::ComputePipeline,
+    down_pipeline: wgpu::ComputePipeline,
+    /// Level 0's bind group (keyed by the fine cascade's slopes view).
+    first_bind: BindCache,
+    level0: wgpu::TextureView,
+    /// Levels 1…: bind group and size.
+    down: Vec<(wgpu::BindGroup, u32)>,
+    /// Every level, for the fragments' trilinear look-up.
+    all: wgpu::TextureView,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    n: u32,
 }
 
 fn grid_indices(n: u32, stride: u32) -> Vec<u32> {
@@ -92,6 +112,7 @@ impl SurfaceMeshPass {
     pub fn new(ctx: &GpuContext, n: u32, width: u32, height: u32) -> Result<Self, GpuError> {
         let d = &ctx.device;
         let src = crate::shader::compose_for(include_str!("surface_mesh.wgsl"), "surface_mesh.wgsl")?;
+        let slope_src = crate::shader::compose_for(include_str!("slope_mips.wgsl"), "slope_mips.wgsl")?;
         ctx.checked("surface_mesh pipeline", || {
             let module = crate::shader::create_module(d, "surface_mesh.wgsl", src);
             let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -100,8 +121,9 @@ impl SurfaceMeshPass {
                     layout::uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
                     layout::texture(1, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2),
                     layout::texture(2, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2),
-                    layout::texture(3, wgpu::ShaderStages::VERTEX_FRAGMENT, wgpu::TextureViewDimension::D2),
-                    layout::texture(4, wgpu::ShaderStages::VERTEX_FRAGMENT, wgpu::TextureViewDimension::D2),
+                    layout::texture(3, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2),
+                    wgpu::BindGroupLayoutEntry { binding: 4, visibility: wgpu::ShaderStages::FRAGMENT, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }, count: None },
+                    wgpu::BindGroupLayoutEntry { binding: 5, visibility: wgpu::ShaderStages::FRAGMENT, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
                 ],
             });
             let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("surface_mesh"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -134,6 +156,44 @@ impl SurfaceMeshPass {
                 .map(|_| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("mesh params"), size: std::mem::size_of::<MeshParams>() as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false }))
                 .collect();
             let (position, normal, depth) = (tex("surface position", wgpu::TextureFormat::Rgba32Float), tex("surface normal", wgpu::TextureFormat::Rgba32Float), tex("surface depth", wgpu::TextureFormat::Depth32Float));
+            let slope_module = crate::shader::create_module(d, "slope_mips.wgsl", slope_src);
+            let mip_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("fine slope mips"),
+                entries: &[layout::texture(0, wgpu::ShaderStages::COMPUTE, wgpu::TextureViewDimension::D2), layout::storage_texture(1, SLOPE_FORMAT, wgpu::TextureViewDimension::D2)],
+            });
+            let levels = n.ilog2() + 1;
+            let slopes = ctx.create_texture(&wgpu::TextureDescriptor {
+                label: Some("fine slope mips"),
+                size: wgpu::Extent3d { width: n, height: n, depth_or_array_layers: 1 },
+                mip_level_count: levels,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: SLOPE_FORMAT,
+                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let level = |l: u32| ctx.create_view(&slopes, &wgpu::TextureViewDescriptor { base_mip_level: l, mip_level_count: Some(1), ..Default::default() });
+            let down = (1..levels).map(|l| (layout::bind_in_order(ctx, "fine slope mips", &mip_layout, &[wgpu::BindingResource::TextureView(&level(l - 1)), wgpu::BindingResource::TextureView(&level(l))]), n >> l)).collect();
+            let sampler = d.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("fine slopes"),
+                address_mode_u: wgpu::AddressMode::Repeat,
+                address_mode_v: wgpu::AddressMode::Repeat,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                mipmap_filter: wgpu::MipmapFilterMode::Linear,
+                ..Default::default()
+            });
+            let slope_mips = SlopeMips {
+                first: layout::compute_pipeline(ctx, "fine slope mips", &slope_module, "first", &mip_layout),
+                down_pipeline: layout::compute_pipeline(ctx, "fine slope mips", &slope_module, "down", &mip_layout),
+                first_bind: BindCache::default(),
+                level0: level(0),
+                down,
+                all: ctx.create_view(&slopes, &Default::default()),
+                layout: mip_layout,
+                sampler,
+                n,
+            };
             let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
             Self {
                 pipeline,
@@ -146,6 +206,7 @@ impl SurfaceMeshPass {
                 position,
                 normal,
                 n,
+                slope_mips,
             }
         })
     }
@@ -161,9 +222,24 @@ impl SurfaceMeshPass {
         ctx.queue.write_buffer(&self.params[1], 0, bytemuck::bytes_of(&MeshParams { vertex_stride: COARSE_STRIDE, ..base }));
     }
 
-    /// Draws the mesh of the coarse cascade `(displacement, normal)` with the fine cascade's `fine` on it.
-    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, coarse: (&wgpu::TextureView, &wgpu::TextureView), fine: (&wgpu::TextureView, &wgpu::TextureView), timer: Option<&mut GpuTimer>) {
-        let views = [coarse.0, coarse.1, fine.0, fine.1].map(|v| Bound::View(v.clone()));
+    /// Draws the mesh of the coarse cascade `(displacement, normal)` with the
+    /// fine cascade's `(displacement, slopes)` on it (None: the sea has one cascade).
+    pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, coarse: (&wgpu::TextureView, &wgpu::TextureView), fine: Option<(&wgpu::TextureView, &wgpu::TextureView)>, timer: Option<&mut GpuTimer>) {
+        let m = &self.slope_mips;
+        if let Some((_, slopes)) = fine {
+            let first = m.first_bind.in_order(ctx, "fine slope mips", &m.layout, vec![Bound::View(slopes.clone()), Bound::View(m.level0.clone())]);
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("fine slope mips"), timestamp_writes: None });
+            pass.set_pipeline(&m.first);
+            pass.set_bind_group(0, &first, &[]);
+            pass.dispatch_workgroups(m.n.div_ceil(8), m.n.div_ceil(8), 1);
+            pass.set_pipeline(&m.down_pipeline);
+            for (bind, size) in &m.down {
+                pass.set_bind_group(0, bind, &[]);
+                pass.dispatch_workgroups(size.div_ceil(8), size.div_ceil(8), 1);
+            }
+        }
+        let fine_disp = fine.map_or(coarse.0, |f| f.0);
+        let views = [Bound::View(coarse.0.clone()), Bound::View(coarse.1.clone()), Bound::View(fine_disp.clone()), Bound::View(m.all.clone()), Bound::Sampler(m.sampler.clone())];
         let bind = |k: usize| self.binds[k].in_order(ctx, "surface_mesh", &self.layout, std::iter::once(Bound::Buffer(self.params[k].clone())).chain(views.iter().cloned()).collect());
         let (fine_bg, coarse_bg) = (bind(0), bind(1));
         let [pv, nv, dv] = &self.views;

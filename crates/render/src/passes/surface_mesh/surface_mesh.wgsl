@@ -10,9 +10,12 @@
 @group(0) @binding(1) var ocean_disp: texture_2d<f32>;
 @group(0) @binding(2) var ocean_normal: texture_2d<f32>;
 // The sea's fine cascade (mesh.fine_cascade_m; 0: none): its displacement
-// moves the vertices, its normal (finer than the mesh) is added per fragment.
+// moves the vertices; its height gradient (finer than the mesh), as a mip
+// chain (slope_mips.wgsl), is added per fragment filtered over the fragment's
+// footprint.
 @group(0) @binding(3) var fine_disp: texture_2d<f32>;
-@group(0) @binding(4) var fine_normal: texture_2d<f32>;
+@group(0) @binding(4) var fine_slopes: texture_2d<f32>;
+@group(0) @binding(5) var slope_sampler: sampler;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
@@ -57,9 +60,14 @@ fn fs(v: VertexOut) -> GBuffer {
     g.position = vec4<f32>(v.world, 1.0);
     var nrm = normalize(v.normal);
     if (mesh.fine_cascade_m > 0.0) {
-        // At the fragment's world point; the fine cascade's own horizontal
-        // displacement (centimetres) is not inverted here.
-        nrm = compose_normals(nrm, ocean_bilinear(fine_normal, v.world.xz, mesh.fine_cascade_m, i32(mesh.fine_cascade_n)).xyz);
+        // At the fragment's world point (the fine cascade's own horizontal
+        // displacement, centimetres, is not inverted); texel i holds x = i L/N,
+        // the sampler's texel centres are at (i + 0.5)/N. The slopes add:
+        // n ∝ (−∂h/∂x, 1, −∂h/∂z) of the sum (the fine cascade's chop is left out).
+        let uv = v.world.xz / mesh.fine_cascade_m + 0.5 / f32(mesh.fine_cascade_n);
+        let g = textureSample(fine_slopes, slope_sampler, uv).xy;
+        let s0 = nrm.xz / max(nrm.y, 0.05);
+        nrm = normalize(vec3<f32>(s0.x - g.x, 1.0, s0.y - g.y));
     }
     g.normal = vec4<f32>(nrm, 0.0);
     return g;
