@@ -97,9 +97,10 @@ impl OceanSettings {
             return Err(ValidationError::Invalid {
                 field: "cascade_ratio".into(),
                 message: format!(
-                    "{} is too large for resolution {n}: the band boundary (4 cycles of the smaller patch) must lie below the larger patch's Nyquist, i.e. cascade_ratio < {}",
+                    "{} is too large for resolution {n}: the band boundary (4 cycles of the smaller patch) must lie below the larger patch's Nyquist, i.e. cascade_ratio < {} (or resolution > {}, or cascades = 1)",
                     self.cascade_ratio,
-                    n as f64 / (2.0 * BOUNDARY_CYCLES)
+                    n as f64 / (2.0 * BOUNDARY_CYCLES),
+                    2.0 * BOUNDARY_CYCLES * self.cascade_ratio
                 ),
             });
         }

@@ -125,7 +125,7 @@ fn transmittance_through_the_stratified_profile_equals_the_tau_tables() {
 
 #[test]
 fn the_scene_renders_deterministically_with_a_seed() {
-    let scene = undersea_scene::load_scene(None, &["terrain.kind=flat".into(), "render.width=6".into(), "render.height=4".into(), "water.surface.resolution=32".into()]).unwrap();
+    let scene = undersea_scene::load_scene(None, &["terrain.kind=flat".into(), "render.width=6".into(), "render.height=4".into(), "water.surface.resolution=32".into(), "water.surface.cascades=1".into()]).unwrap();
     let a = undersea_reference::Reference::render(&scene, 16, 1, &|_| {}).unwrap();
     let b = undersea_reference::Reference::render(&scene, 16, 1, &|_| {}).unwrap();
     let c = undersea_reference::Reference::render(&scene, 16, 2, &|_| {}).unwrap();
