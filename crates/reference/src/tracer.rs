@@ -524,6 +524,14 @@ impl Default for Options {
     }
 }
 
+impl Options {
+    /// The light tracer's photons for `scene`: `photons`, or
+    /// [`DEFAULT_PHOTONS_PER_SAMPLE`] × spp × pixels.
+    pub fn photons_for(&self, scene: &Scene) -> u64 {
+        self.photons.unwrap_or((DEFAULT_PHOTONS_PER_SAMPLE * self.spp as u64).saturating_mul(scene.render.width as u64 * scene.render.height as u64))
+    }
+}
+
 /// Half-size of the largest square the light tracer starts photons in: 12
 /// attenuation lengths of the clearest band's surface water (e^−12 ≈ 6·10⁻⁶ of
 /// the light entering further away reaches the view), between 20 and 400 m.
@@ -574,7 +582,7 @@ impl Reference {
 
     /// How the sun's light is estimated for `scene` with `opts`.
     fn sun_method(scene: &Scene, world: &World, opts: &Options) -> SunMethod {
-        let photons = opts.photons.unwrap_or((DEFAULT_PHOTONS_PER_SAMPLE * opts.spp as u64).saturating_mul(scene.render.width as u64 * scene.render.height as u64));
+        let photons = opts.photons_for(scene);
         if world.sun_radiance.iter().all(|l| *l <= 0.0) || world.sun_dir[1] <= 0.0 {
             return SunMethod::None;
         }

@@ -81,7 +81,7 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
         light_trace_flat: false,
         light_trace_all: args.light_trace == LightTrace::All,
     };
-    let total_photons = args.photons.unwrap_or((undersea_reference::tracer::DEFAULT_PHOTONS_PER_SAMPLE * args.spp as u64).saturating_mul(scene.render.width as u64 * scene.render.height as u64));
+    let total_photons = opts.photons_for(&scene);
     let light_bar = std::sync::OnceLock::new();
     let img = undersea_reference::Reference::render_options(&scene, &opts, &|rows| bar.set_position(rows as u64), &|done| {
         let b = light_bar.get_or_init(|| {
