@@ -41,12 +41,15 @@ def main():
     ap.add_argument("--flat-spp", type=int, default=256)
     ap.add_argument("--out", default="/tmp/god_rays_grid")
     ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--views", nargs="+", default=list(VIEWS), choices=list(VIEWS))
+    ap.add_argument("--multiple-scattering", nargs="+", default=["true", "false"], choices=["true", "false"])
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     print("| view | multiple scattering | real-time std | reference std (noise) |")
     print("|---|---|---|---|")
-    for name, (pitch, yaw, which) in VIEWS.items():
-        for ms in ("true", "false"):
+    for name in a.views:
+        pitch, yaw, which = VIEWS[name]
+        for ms in a.multiple_scattering:
             base = [
                 "terrain.kind=flat", "terrain.depth_m=40", "camera.position_m=[0,-6,0]", f"camera.pitch_deg={pitch}",
                 f"camera.yaw_deg={yaw}", "camera.vfov_deg=60", "water.surface.wind_mps=5", "sun.zenith_deg=30",
