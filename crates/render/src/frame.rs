@@ -172,12 +172,11 @@ impl Frame {
         let surface = &scene.water.surface;
         let t = &scene.terrain;
         params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0 };
-        let light = undersea_world::light_ocean(scene).filter(|_| scene.caustics.surface);
-        self.caustics = if let Some(light) = light {
-            let light = &light.patches[0];
+        let light = undersea_world::light_patch(scene).filter(|_| scene.caustics.surface);
+        self.caustics = if let Some((light_side_m, light_n)) = light {
             use crate::passes::caustics::{CausticsSetup, PhotonGrid, PhotonParams, SplatParams, VolumeParams};
-            // One period of the sea's finest cascade (`undersea_world::light_ocean`).
-            let l = light.patch_m;
+            // One period of the sea's finest cascade (`undersea_world::light_patch`).
+            let l = light_side_m;
             let origin = [(cam.position_m[0] / l).floor() * l, (cam.position_m[2] / l).floor() * l];
             // A flat surface shifts the pattern by the refracted sun's horizontal run to the base depth.
             let run = t.depth_m / cos_w;
@@ -194,7 +193,7 @@ impl Frame {
                 toward_sun,
                 ior_water: n_w as f32,
                 grid: grid(cells),
-                ocean_n: light.n as u32,
+                ocean_n: light_n as u32,
                 with_coarse: 0,
                 coarse_patch_m: surface.patch_m as f32,
                 coarse_n: surface.resolution as u32,

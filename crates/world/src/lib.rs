@@ -127,29 +127,26 @@ impl World {
     }
 }
 
-/// The wave patch the caustics' periodic (far-field) map traces the sun's
-/// light through: the sea's finest cascade alone (its own band of
-/// wavenumbers, side `patch_m / cascade_ratio^(cascades − 1)`), None for a
-/// flat sea or with the caustics off. Near the camera the caustics trace the
-/// whole sea, every cascade ([`sea_cascades`]).
-pub fn light_ocean(scene: &Scene) -> Option<undersea_ocean::cascade::Ocean> {
+/// The side [m] and grid size of the wave patch the caustics' periodic
+/// (far-field) map traces the sun's light through: the sea's finest cascade,
+/// `patch_m / cascade_ratio^(cascades − 1)`; None for a flat sea or with the
+/// caustics off. Near the camera the caustics trace every cascade. Cheap (no
+/// spectrum is synthesised): the renderer asks for it on every view change.
+pub fn light_patch(scene: &Scene) -> Option<(f64, usize)> {
     let c = &scene.caustics;
     let s = &scene.water.surface;
-    if !((c.surface || c.volume) && s.wind_mps > 0.0) {
-        return None;
-    }
-    let mut ocean = s.ocean().ok()?;
+    ((c.surface || c.volume) && s.wind_mps > 0.0).then(|| (s.patch_m / s.cascade_ratio.powi(s.cascades as i32 - 1), s.resolution))
+}
+
+/// The finest cascade of [`light_patch`] alone, synthesised (for the CPU
+/// light tracing the caustic maps are checked against).
+pub fn light_ocean(scene: &Scene) -> Option<undersea_ocean::cascade::Ocean> {
+    light_patch(scene)?;
+    let mut ocean = scene.water.surface.ocean().ok()?;
     let last = ocean.patches.len() - 1;
     ocean.patches.swap(0, last);
     ocean.bands.swap(0, last);
     ocean.patches.truncate(1);
     ocean.bands.truncate(1);
     Some(ocean)
-}
-
-/// Side [m] of each cascade of the scene's sea, largest first (what the
-/// camera, the caustics and the reference all see).
-pub fn sea_cascades(scene: &Scene) -> Vec<f64> {
-    let s = &scene.water.surface;
-    (0..s.cascades).map(|c| s.patch_m / s.cascade_ratio.powi(c as i32)).collect()
 }
