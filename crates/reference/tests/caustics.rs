@@ -112,6 +112,52 @@ fn the_near_map_matches_light_tracing_through_every_cascade() {
     assert!(m.rms_rel < 0.12, "difference {m:?}");
 }
 
+#[test]
+fn the_volume_window_matches_light_tracing_through_every_cascade() {
+    let Some(r) = renderer() else { return };
+    // The default sea (120 m and 8 m cascades) at 6 m/s; the camera-centred
+    // window of the volume slices (16 m, 256² texels, the default 64² beam
+    // grid over it) at 2 m and 6 m against photons traced on the CPU through
+    // both cascades summed, started over the window's beam grid and binned
+    // without wrapping, compared at 64² bins (25 cm). A 960×540 view from
+    // 2 m, so that the beams are tessellated as in a real frame (at 8×8
+    // pixels none is: correlation 0.67 / 0.70). Measured (2026-12-21):
+    // mean 0.996 / 0.989 of the reference's, correlation 0.84 / 0.89,
+    // contrast 1.00 / 1.12, rms 13% / 25%; beam grid 128: 0.84 / 0.87,
+    // 1.00 / 1.15. Bars below those of the periodic slices (whose test uses a
+    // beam grid 4× as fine per metre): the 25 cm beams far from the camera
+    // are not tessellated, so the shallow slice's decimetre pattern is
+    // smoothed there, and focused beams are too bright at 6 m.
+    let grid = std::env::var("UNDERSEA_WINDOW_GRID").unwrap_or_else(|_| "64".into());
+    let sets: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=40", "water.surface.wind_mps=6", "sun.zenith_deg=25", "sun.azimuth_deg=30", "camera.position_m=[3.7,-2,-1.2]", "render.width=960", "render.height=540", "caustics.volume_slices=4", "caustics.volume_depth_m=8", "caustics.volume_map_resolution=256"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([format!("caustics.volume_photon_grid={grid}")])
+        .collect();
+    let scene = load_scene(None, &sets).unwrap();
+    let setup = Frame::new(&scene, u32::MAX).unwrap().caustics.expect("caustics on");
+    let beams = setup.window_beam_params.expect("the volume window is on by default");
+    assert_eq!(setup.volume_params.len(), 8, "4 periodic slices, then the window's 4");
+    let state = scene.water.surface.ocean().unwrap().update(scene.render.time_s);
+    let sun = undersea_world::sun_direction(scene.sun.zenith_deg, scene.sun.azimuth_deg);
+    let res = scene.caustics.volume_map_resolution as usize;
+    let window = ([beams.grid.origin_xz_m[0] as f64, beams.grid.origin_xz_m[1] as f64], beams.grid.period_m as f64);
+    for layer in [4u32, 6] {
+        let v = &setup.volume_params[layer as usize];
+        assert_eq!(v.periodic, 0);
+        let side = v.texel_m as f64 * res as f64;
+        let origin = [v.map_origin_xz_m[0] as f64, v.map_origin_xz_m[1] as f64];
+        let cpu = trace(&state, &PhotonSetup { sun_dir: sun, ior: scene.water.ior, depth_m: v.depth_m as f64, origin_xz: origin, period_m: side, resolution: res, photons_per_side: 2560, seed: 13, photon_window: Some(window) });
+        let gpu = r.caustics_volume_slice(&scene, layer).unwrap().expect("volume slices");
+        let m = compare_maps(&downsample(&gpu.iter().map(|v| *v as f64).collect::<Vec<_>>(), res, 64), &downsample(&cpu.factor, res, 64));
+        eprintln!("window slice at {} m (grid {grid}) vs CPU light tracing through both cascades: {m:?}", v.depth_m);
+        assert!((m.mean_rt - m.mean_ref).abs() < 0.01 * m.mean_ref, "mean {m:?}");
+        assert!(m.correlation > 0.8, "pattern {m:?}");
+        assert!((m.std_rt / m.std_ref - 1.0).abs() < 0.2, "contrast {m:?}");
+        assert!(m.rms_rel < 0.3, "difference {m:?}");
+    }
+}
+
 /// The coefficient of variation of `r` and its correlation with `q`, with the
 /// Monte Carlo noise of `r` removed: r is the mean of two independent halves
 /// r₁, r₂ (noise variance var(r₁ − r₂)/4; signal covariance cov(r₁, r₂)).

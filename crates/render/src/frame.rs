@@ -110,7 +110,7 @@ impl Frame {
                 fine_resolution: surface.resolution as u32,
             },
             terrain: terrain_gpu(&world.floor),
-            caustics: Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0 },
+            caustics: Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0, window_origin_xz: [0.0; 2], window_size_m: 0.0, window_enabled: 0 },
             march: March { jitter: 0.0, scramble: 0.0, shaft_fade: 0.0, opaque_distance_m: world.opaque_distance_m as f32 },
             housing: Housing { port: scene.camera.housing.port as u32, distance_m: 0.0, glass_thickness_m: 0.0, glass_ior: 0.0, dome_centre_m: [0.0; 3], _pad0: 0.0 },
             light_field: LightField { depth_step_m: 0.0, depth_count: 0, groups: 0, _pad0: 0 },
@@ -171,7 +171,7 @@ impl Frame {
         let n_w = scene.water.ior;
         let surface = &scene.water.surface;
         let t = &scene.terrain;
-        params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0 };
+        params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0, window_origin_xz: [0.0; 2], window_size_m: 0.0, window_enabled: 0 };
         let light = undersea_world::light_patch(scene).filter(|_| scene.caustics.surface);
         self.caustics = if let Some((light_side_m, light_n)) = light {
             use crate::passes::caustics::{CausticsSetup, PhotonGrid, PhotonParams, SplatParams, VolumeParams};
@@ -198,7 +198,7 @@ impl Frame {
                 coarse_patch_m: surface.patch_m as f32,
                 coarse_n: surface.resolution as u32,
                 fine_patch_m: l as f32,
-                _pad0: 0,
+                first_photon: 0,
                 _pad1: 0,
                 _pad2: 0,
                 terrain: params.terrain,
@@ -224,27 +224,57 @@ impl Frame {
                 let splat = SplatParams { toward_sun, flat_transmittance: t_flat, grid, map_origin_xz_m: [near_origin[0] as f32, near_origin[1] as f32], map_texel_m: (side / c.map_resolution as f64) as f32, max_compression: c.max_compression as f32, map_size_m: side as f32, periodic: 0, _pad0: 0, _pad1: 0 };
                 (trace, splat)
             });
-            let volume_params = (1..=slices)
-                .map(|k| {
-                    let depth = k as f64 * spacing;
-                    let run = depth / cos_w;
-                    VolumeParams {
-                        toward_sun,
-                        flat_transmittance: t_flat,
-                        grid: grid(c.volume_photon_grid),
-                        max_tessellation: c.volume_tessellation,
-                        max_compression: c.max_compression as f32,
-                        depth_m: depth as f32,
-                        texel_m: (l / c.volume_map_resolution as f64) as f32,
-                        map_origin_xz_m: [(origin[0] + sun_w[0] * run) as f32, (origin[1] + sun_w[2] * run) as f32],
-                        // The camera's part is written per frame (CausticsPass::prepare).
-                        pixel_angle_rad: 0.0,
-                        extra_capacity: 0,
-                        camera_m: [0.0; 3],
-                        max_subdivisions: 0,
-                    }
-                })
-                .collect();
+            // The volume window: a square of side `volume_window_m` about the
+            // point where the sun's beam to the camera entered the sea, its
+            // beams traced through the whole sea (every cascade, not tiled),
+            // started an eighth of the side wider (the beams' tilts) on a
+            // lattice of coarse cells fixed in the world; each slice's map
+            // lies where a flat surface would carry the window to its depth.
+            let fine_beams = c.volume_photon_grid * c.volume_tessellation;
+            let periodic_photons = (fine_beams + 1) * (fine_beams + 1);
+            // One cascade: the periodic slices already hold the whole sea.
+            let window = (slices > 0 && c.volume_window_m > 0.0 && surface.cascades > 1).then(|| {
+                let side = c.volume_window_m;
+                let cell_m = side / c.volume_photon_grid as f64;
+                let cells = c.volume_photon_grid + c.volume_photon_grid / 8;
+                let run_cam = (-cam.position_m[1]).max(0.0) / cos_w;
+                let entry = [cam.position_m[0] - sun_w[0] * run_cam, cam.position_m[2] - sun_w[2] * run_cam];
+                let half = cells as f64 * cell_m / 2.0;
+                let start = [((entry[0] - half) / cell_m).floor() * cell_m, ((entry[1] - half) / cell_m).floor() * cell_m];
+                let margin = (cells - c.volume_photon_grid) as f64 * cell_m / 2.0;
+                let corner = [start[0] + margin, start[1] + margin];
+                (params.caustics.window_origin_xz, params.caustics.window_size_m, params.caustics.window_enabled) = ([corner[0] as f32, corner[1] as f32], side as f32, 1);
+                let grid = PhotonGrid { origin_xz_m: [start[0] as f32, start[1] as f32], period_m: (cells as f64 * cell_m) as f32, cells };
+                let beams = PhotonParams { grid: PhotonGrid { cells: cells * c.volume_tessellation, ..grid }, with_coarse: 1, first_photon: periodic_photons, ..photon_params(0) };
+                (grid, corner, side, beams)
+            });
+            let slice = |k: u32, grid: PhotonGrid, corner: [f64; 2], side: f64, periodic: bool| {
+                let depth = k as f64 * spacing;
+                let run = depth / cos_w;
+                VolumeParams {
+                    toward_sun,
+                    flat_transmittance: t_flat,
+                    grid,
+                    max_tessellation: c.volume_tessellation,
+                    max_compression: c.max_compression as f32,
+                    depth_m: depth as f32,
+                    texel_m: (side / c.volume_map_resolution as f64) as f32,
+                    map_origin_xz_m: [(corner[0] + sun_w[0] * run) as f32, (corner[1] + sun_w[2] * run) as f32],
+                    // The camera's part and the record offsets are written per frame (CausticsPass::prepare).
+                    pixel_angle_rad: 0.0,
+                    extra_capacity: 0,
+                    camera_m: [0.0; 3],
+                    max_subdivisions: 0,
+                    first_record: 0,
+                    first_photon: if periodic { 0 } else { periodic_photons },
+                    periodic: periodic as u32,
+                    _pad0: 0,
+                }
+            };
+            let mut volume_params: Vec<VolumeParams> = (1..=slices).map(|k| slice(k, grid(c.volume_photon_grid), origin, l, true)).collect();
+            if let Some((g, corner, side, _)) = &window {
+                volume_params.extend((1..=slices).map(|k| slice(k, *g, *corner, *side, false)));
+            }
             Some(CausticsSetup {
                 photon_params: photon_params(c.photon_grid),
                 splat_params: SplatParams {
@@ -260,7 +290,8 @@ impl Frame {
                     _pad1: 0,
                 },
                 near,
-                beam_params: photon_params(c.volume_photon_grid * c.volume_tessellation),
+                beam_params: photon_params(fine_beams),
+                window_beam_params: window.map(|w| w.3),
                 volume_params,
                 map_origin_xz: map_origin,
                 period_m: l,

@@ -202,6 +202,13 @@ gpu_struct! {
         pub near_origin_xz: [f32; 2],
         pub near_size_m: f32,
         pub near_enabled: u32,
+        /// The camera-centred window of the volume slices (every cascade):
+        /// its corner x, z [m] at the surface (slice k's lies the refracted
+        /// sun's run to its depth further), side [m], on (1; its layers follow
+        /// the periodic slices' in the volume texture).
+        pub window_origin_xz: [f32; 2],
+        pub window_size_m: f32,
+        pub window_enabled: u32,
     }
 }
 

@@ -175,8 +175,11 @@ fn accumulating_jittered_marches_converges_to_the_fine_march() {
     let (e1, e16) = (rms(&single, &reference) / signal, rms(&accumulated, &reference) / signal);
     eprintln!("12-step march vs 256 steps, rms relative to the shafts' rms signal {signal:.3e}: 1 frame {e1:.3}, 16 jittered frames {e16:.3}");
     // Measured 2026-12-21: 1 frame 0.666 (1.192 before a lone frame averaged the
-    // shafts over sub-steps), 16 frames 0.349 (accumulation has no sub-steps).
-    assert!(e16 < 0.6 * e1, "accumulation must approach the fine march: {e16} vs {e1}");
+    // shafts over sub-steps), 16 frames 0.349 (accumulation has no sub-steps);
+    // with the camera-centred window's broader shafts (every cascade) 0.403 and
+    // 0.264 against a signal of 0.221. Accumulation must beat a lone frame
+    // even with its sub-steps, and come within 30% of the shafts' signal.
+    assert!(e16 < 0.75 * e1 && e16 < 0.3, "accumulation must approach the fine march: {e16} vs {e1}");
 }
 
 #[test]
@@ -246,11 +249,12 @@ fn moving_caustics_are_not_smeared_by_the_history() {
 fn tessellated_beams_approach_a_fine_grid_and_keep_the_flux() {
     let Some(r) = renderer() else { return };
     // The slice at 12 m (near the focal depth of a 6 m/s sea) from a coarse
-    // 64² beam grid without and with tessellation, against a 256² grid.
+    // 64² beam grid without and with tessellation, against a 256² grid (the
+    // periodic slices alone: no camera-centred window).
     let slice = |grid: u32, tess: u32| {
         let mut s = owned(&[
             "terrain.kind=flat", "terrain.depth_m=40", "water.surface.wind_mps=6", "water.surface.patch_m=40", "water.surface.resolution=128", "sun.zenith_deg=20",
-            "caustics.volume_slices=8", "caustics.volume_depth_m=16", "caustics.volume_map_resolution=512",
+            "caustics.volume_slices=8", "caustics.volume_depth_m=16", "caustics.volume_map_resolution=512", "caustics.volume_window_m=0",
             "camera.position_m=[20,-12,20]", "render.width=1280", "render.height=720",
         ]);
         s.push(format!("caustics.volume_photon_grid={grid}"));

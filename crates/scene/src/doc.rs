@@ -71,6 +71,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("caustics.volume_map_resolution", "texels per side of each slice (16-4096)"),
     ("caustics.volume_photon_grid", "photons per side of the coarse beam grid of the god rays (8-2048)"),
     ("caustics.volume_tessellation", "most subdivisions per side of one beam, chosen by compression and on-screen size (1-8; 1 = none)"),
+    ("caustics.volume_window_m", "side of the camera-centred window of the god-ray slices traced through every cascade [m] (0-256; 0 = none; unused with one cascade): the shafts of the longer waves; the periodic slices of the finest cascade beyond it"),
     ("caustics.denoise_radius_px", "radius of the edge-aware (depth/normal) screen filter of the floor caustics (0-8 px; 0 = off)"),
     ("render.width", "image width [pixels]"),
     ("render.height", "image height [pixels]"),

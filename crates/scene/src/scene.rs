@@ -60,11 +60,17 @@ pub struct Caustics {
     /// resolve the caustic filaments a near camera sees (1.6 cm at 8 m); the
     /// periodic map of the finest cascade covers the floor beyond it.
     pub near_map_m: f64,
+    /// Side of the camera-centred window of the volume slices traced through
+    /// the whole sea (every cascade, not tiled) [m]; 0 = none. Its beams
+    /// (`volume_photon_grid` per side, tessellated as the periodic ones) carry
+    /// the shafts of the waves longer than the finest cascade; the periodic
+    /// slices of the finest cascade fill the water beyond it.
+    pub volume_window_m: f64,
 }
 
 impl Default for Caustics {
     fn default() -> Self {
-        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, denoise_radius_px: 0, near_map_m: 8.0 }
+        Self { surface: true, photon_grid: 256, map_resolution: 512, max_compression: 50.0, volume: true, volume_slices: 16, volume_depth_m: 32.0, volume_map_resolution: 256, volume_photon_grid: 64, volume_tessellation: 4, denoise_radius_px: 0, near_map_m: 8.0, volume_window_m: 16.0 }
     }
 }
 
@@ -350,6 +356,11 @@ pub const EXPOSURE_COMPENSATION_EV: Limit = Limit::closed(-10.0, 10.0, "EV");
 pub const EXPOSURE_ADAPTATION_S: Limit = Limit::closed(0.0, 60.0, "s");
 pub const TIME_S: Limit = Limit::closed(-1e7, 1e7, "s");
 pub const PHOTON_GRID: Limit = Limit::closed(8.0, 2048.0, "photons per side");
+/// Most memory the volume caustics' beam records may take: one GPU storage
+/// binding, under WebGPU's default `maxStorageBufferBindingSize` (128 MiB).
+pub const BEAM_BUDGET_BYTES: u64 = 120 << 20;
+/// Bytes of one beam record (the renderer's WGSL `BeamTri`).
+pub const BEAM_RECORD_BYTES: u64 = 32;
 pub const NEAR_MAP_M: Limit = Limit::closed(0.0, 256.0, "m");
 pub const MAP_RESOLUTION: Limit = Limit::closed(16.0, 4096.0, "texels per side");
 pub const MAX_COMPRESSION: Limit = Limit::closed(1.0, 10000.0, "");
@@ -419,6 +430,24 @@ impl Scene {
         }
         DENOISE_RADIUS_PX.check("caustics.denoise_radius_px", self.caustics.denoise_radius_px as f64)?;
         NEAR_MAP_M.check("caustics.near_map_m", self.caustics.near_map_m)?;
+        NEAR_MAP_M.check("caustics.volume_window_m", self.caustics.volume_window_m)?;
+        let c = &self.caustics;
+        if c.volume {
+            // The beam records at the least (no tessellation: the base region and
+            // room for one sub-beam each), periodic slices and the window's.
+            let (g, slices) = (c.volume_photon_grid as u64, c.volume_slices as u64);
+            let window = c.volume_window_m > 0.0 && self.water.surface.cascades > 1;
+            let w = g + g / 8;
+            let records = slices * 2 * (2 * g * g + if window { 2 * w * w } else { 0 });
+            if records * BEAM_RECORD_BYTES > BEAM_BUDGET_BYTES {
+                let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+                let with = if window { format!(" and its {}-slice window", slices) } else { String::new() };
+                return Err(ValidationError::Invalid {
+                    field: "caustics.volume_photon_grid".into(),
+                    message: format!("{g} beams per side over {slices} slices{with} need at least {:.0} MiB of beam records, more than the {:.0} MiB one GPU binding may hold: lower caustics.volume_photon_grid or caustics.volume_slices, or set caustics.volume_window_m = 0", mib(records * BEAM_RECORD_BYTES), mib(BEAM_BUDGET_BYTES)),
+                });
+            }
+        }
         let r = &self.render;
         IMAGE_SIZE.check("render.width", r.width as f64)?;
         IMAGE_SIZE.check("render.height", r.height as f64)?;
@@ -583,6 +612,11 @@ mod tests {
         assert!(err(&["sun.zenith_deg=95"]).contains("sun.zenith_deg"));
         assert!(err(&["water.optics.chl_mg_m3=-1", "water.optics.preset=\"\""]).contains("water.optics"));
         assert!(err(&["water.surface.resolution=100"]).contains("water.surface.resolution"));
+        // Beam records beyond one GPU binding: refused, naming the grid and the way out.
+        let e = err(&["caustics.volume_photon_grid=512", "caustics.volume_slices=32"]);
+        assert!(e.contains("caustics.volume_photon_grid") && e.contains("MiB") && e.contains("volume_window_m"), "{e}");
+        assert!(err(&["caustics.volume_photon_grid=256", "caustics.volume_slices=8", "caustics.volume_window_m=0", "caustics.volume_slices=64"]).contains("caustics.volume_photon_grid"));
+        assert!(load_scene(None, &["caustics.volume_photon_grid=256".into(), "caustics.volume_slices=8".into(), "caustics.volume_window_m=0".into()]).is_ok());
         assert!(err(&["camera.fov=3"]).contains("fov"));
         assert!(err(&["camera.vfov_deg=\"wide\""]).contains("vfov_deg") || err(&["camera.vfov_deg=\"wide\""]).contains("invalid type"));
         assert!(err(&["nonsense"]).contains("KEY=VALUE"));

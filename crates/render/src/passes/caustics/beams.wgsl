@@ -15,6 +15,10 @@
 // its memory budget), so allocation never fails and the result does not
 // depend on the order of the atomics; should it fail, the beam stays
 // untessellated and no flux is dropped. The records are splatted by volume.wgsl.
+// The slices come in two sets with one record layout: the periodic slices of
+// the finest cascade (records moved into the period, splatted in 4 wrapped
+// copies) and the camera-centred window's through every cascade (records where
+// they fall, one copy); each slice says its grid, first photon and first record.
 #include "gen/types.wgsl"
 #include "lib/photon.wgsl"
 
@@ -28,7 +32,7 @@ struct DrawArgs {
 }
 
 @group(0) @binding(0) var<storage, read> slices: array<VolumeParams>;
-// The fine beam grid, (G K + 1)² photons.
+// The fine beam grids, (G K + 1)² photons each (the periodic one, then the window's).
 @group(0) @binding(1) var<storage, read> photons: array<Photon>;
 @group(0) @binding(2) var<storage, read_write> tris: array<BeamTri>;
 @group(0) @binding(3) var<storage, read_write> extra_used: array<atomic<u32>>;
@@ -41,8 +45,9 @@ struct Crossing {
     q: vec3<f32>,
 }
 
-fn crossing(fine: vec2<i32>, depth: f32, gf: u32) -> Crossing {
-    let ph = photons[u32(fine.y) * (gf + 1u) + u32(fine.x)];
+fn crossing(p: VolumeParams, fine: vec2<i32>, gf: u32) -> Crossing {
+    let depth = p.depth_m;
+    let ph = photons[p.first_photon + u32(fine.y) * (gf + 1u) + u32(fine.x)];
     var c: Crossing;
     c.surface = ph.surface;
     c.q = vec3<f32>(0.0);
@@ -60,7 +65,8 @@ fn area2(a: vec2<f32>, b: vec2<f32>, c: vec2<f32>) -> f32 {
     return abs(e1.x * e2.y - e1.y * e2.x) * 0.5;
 }
 
-// The record of beam triangle (a, b, c) with horizontal grid area a_grid, moved into the period.
+// The record of beam triangle (a, b, c) with horizontal grid area a_grid,
+// moved into the period when the slice is periodic.
 fn beam_tri(p: VolumeParams, a: Crossing, b: Crossing, c: Crossing, a_grid: f32) -> BeamTri {
     let s = p.toward_sun;
     let a_perp = abs(dot(cross(b.surface.xyz - a.surface.xyz, c.surface.xyz - a.surface.xyz), s)) * 0.5;
@@ -70,7 +76,10 @@ fn beam_tri(p: VolumeParams, a: Crossing, b: Crossing, c: Crossing, a_grid: f32)
     let flux = beam_flux(t, a_perp, a_grid, p.flat_transmittance, s.y);
     let snap = snapped(flux, a_grid, a_caustic, p.texel_m);
     let factor = beam_factor(flux, a_grid, a_caustic, snap, p.texel_m, p.max_compression) * landed;
-    let shift = period_shift(min(a.q.xy, min(b.q.xy, c.q.xy)), p.map_origin_xz_m, p.grid.period_m);
+    var shift = vec2<f32>(0.0);
+    if (p.periodic != 0u) {
+        shift = period_shift(min(a.q.xy, min(b.q.xy, c.q.xy)), p.map_origin_xz_m, p.grid.period_m);
+    }
     if (snap) {
         let centroid = (a.q.xy + b.q.xy + c.q.xy) / 3.0 + shift;
         return BeamTri(snap_corner(centroid, 0u, p.map_origin_xz_m, p.texel_m), snap_corner(centroid, 1u, p.map_origin_xz_m, p.texel_m), snap_corner(centroid, 2u, p.map_origin_xz_m, p.texel_m), factor, 0.0);
@@ -109,9 +118,8 @@ fn build_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let gf = g * kmax;
-    let depth = p.depth_m;
     let cap = p.extra_capacity;
-    let slice_base = gid.y * (base_count + cap);
+    let slice_base = p.first_record;
     let cell = tri / 2u;
     // Coarse corners in fine-grid units: origin A and edge steps AB, AC.
     let k0 = i32(kmax);
@@ -124,9 +132,9 @@ fn build_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
         ab = vec2<i32>(-k0, 0);
         ac = vec2<i32>(0, -k0);
     }
-    let ca = crossing(a0, depth, gf);
-    let cb = crossing(a0 + ab, depth, gf);
-    let cc = crossing(a0 + ac, depth, gf);
+    let ca = crossing(p, a0, gf);
+    let cb = crossing(p, a0 + ab, gf);
+    let cc = crossing(p, a0 + ac, gf);
     let cell_m = p.grid.period_m / f32(g);
     let a_grid = 0.5 * cell_m * cell_m;
     let coarse = beam_tri(p, ca, cb, cc, a_grid);
@@ -157,7 +165,7 @@ fn build_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
             var cs: array<Crossing, 3>;
             for (var i = 0u; i < 3u; i += 1u) {
                 let f = a0 + (ab * lat[i].x + ac * lat[i].y) / k0 * step;
-                cs[i] = crossing(f, depth, gf);
+                cs[i] = crossing(p, f, gf);
             }
             tris[slice_base + base_count + start + slot] = beam_tri(p, cs[0], cs[1], cs[2], sub_grid);
             slot += 1u;
@@ -165,7 +173,8 @@ fn build_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// One draw per slice for the extra region: 3 vertices per allocated triangle, 4 wrap instances.
+// One draw per slice for the extra region: 3 vertices per allocated triangle,
+// 4 wrapped copies of a periodic slice, 1 of the window's.
 @compute @workgroup_size(64, 1, 1)
 fn finish_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (gid.x >= arrayLength(&draws)) {
@@ -175,5 +184,5 @@ fn finish_beams(@builtin(global_invocation_id) gid: vec3<u32>) {
     let g = p.grid.cells;
     let cap = p.extra_capacity;
     let used = min(atomicLoad(&extra_used[gid.x]), cap);
-    draws[gid.x] = DrawArgs(3u * used, 4u, 3u * (2u * g * g), 0u);
+    draws[gid.x] = DrawArgs(3u * used, select(1u, 4u, p.periodic != 0u), 3u * (2u * g * g), 0u);
 }

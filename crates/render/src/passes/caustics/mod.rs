@@ -63,7 +63,8 @@ crate::gpu_struct! {
         pub coarse_n: u32,
         /// The fine cascade's side [m] (its period).
         pub fine_patch_m: f32,
-        pub _pad0: u32,
+        /// Index of the grid's first photon in the photon buffer.
+        pub first_photon: u32,
         pub _pad1: u32,
         pub _pad2: u32,
         pub terrain: crate::gpu_types::Terrain,
@@ -120,6 +121,14 @@ crate::gpu_struct! {
         pub camera_m: [f32; 3],
         /// Most subdivisions per side in use (≤ max_tessellation).
         pub max_subdivisions: u32,
+        /// This slice's first beam record (written by CausticsPass::prepare).
+        pub first_record: u32,
+        /// Index of the beam grid's first photon in the photon buffer.
+        pub first_photon: u32,
+        /// The slice map tiles the period (1: the finest cascade's periodic
+        /// slices, 4 wrapped copies) or not (0: the camera-centred window).
+        pub periodic: u32,
+        pub _pad0: u32,
     }
 }
 
@@ -128,27 +137,35 @@ crate::gpu_struct! {
     pub struct SliceParams {
         /// The slice map's corner (x, z) [m].
         pub map_origin_xz_m: [f32; 2],
-        /// Its period L [m].
+        /// Its period L [m] (the window's side when not periodic).
         pub period_m: f32,
         /// This slice's first beam record.
         pub first_record: u32,
     }
 }
 
-/// Bytes of one beam record (WGSL `BeamTri`).
-const BEAM_TRI_BYTES: u64 = 32;
+/// Bytes of one beam record (WGSL `BeamTri`) and the most all slices' records
+/// may take (the scene's validation refuses settings that cannot fit).
+const BEAM_TRI_BYTES: u64 = undersea_scene::scene::BEAM_RECORD_BYTES;
+pub use undersea_scene::scene::BEAM_BUDGET_BYTES;
 
-/// Most memory the beam records of all slices may take.
-pub const BEAM_BUDGET_BYTES: u64 = 96 << 20;
-
-/// The largest power of two k ≤ `tessellation` for which `slices` slices of
-/// `base_tris` beams, each with room for k² sub-beams, fit in [`BEAM_BUDGET_BYTES`].
-pub fn beam_tessellation_within_budget(base_tris: u32, slices: u32, tessellation: u32) -> u32 {
+/// Most subdivisions per side of each slice's beams, given each slice's base
+/// records and whether it is periodic: `tessellation` for the window's slices
+/// (and for the periodic ones when there is no window), half of it for the
+/// periodic slices beside a window (they are seen only beyond it, where beams
+/// are small on screen), all lowered by powers of two until every slice's
+/// room for its beams at that subdivision fits in [`BEAM_BUDGET_BYTES`].
+pub fn beam_subdivisions(slices: &[(u32, bool)], tessellation: u32) -> Vec<u32> {
+    let window = slices.iter().any(|s| !s.1);
     let mut k = tessellation.max(1);
-    while k > 1 && slices as u64 * base_tris as u64 * (1 + (k * k) as u64) * BEAM_TRI_BYTES > BEAM_BUDGET_BYTES {
+    loop {
+        let ks: Vec<u32> = slices.iter().map(|&(_, periodic)| if periodic && window { (k / 2).max(1) } else { k }).collect();
+        let records: u64 = slices.iter().zip(&ks).map(|(&(base, _), &k)| base as u64 * (1 + (k * k) as u64)).sum();
+        if k == 1 || records * BEAM_TRI_BYTES <= BEAM_BUDGET_BYTES {
+            return ks;
+        }
         k /= 2;
     }
-    k
 }
 
 /// Format of the maps: blendable in core WebGPU.
@@ -164,7 +181,11 @@ pub struct CausticsSetup {
     pub near: Option<(PhotonParams, SplatParams)>,
     /// The fine beam grid's photons (grid.cells = coarse grid × tessellation).
     pub beam_params: PhotonParams,
-    /// One per volume slice k = 1 … slices (depth k · spacing).
+    /// The camera-centred window's fine beam grid (every cascade), when
+    /// `caustics.volume_window_m` > 0; its photons follow the periodic grid's.
+    pub window_beam_params: Option<PhotonParams>,
+    /// One per volume slice k = 1 … slices (depth k · spacing), then as many
+    /// for the window when it is on (texture layers in the same order).
     pub volume_params: Vec<VolumeParams>,
     /// Floor origin of the map (x, z) and its period [m].
     pub map_origin_xz: [f64; 2],
@@ -181,8 +202,8 @@ pub struct CausticsSetup {
 
 impl CausticsSetup {
     /// What sizes the pass's buffers and textures (a pass built for one shape serves every setup of that shape).
-    pub fn shape(&self) -> [u32; 7] {
-        [self.photon_grid, self.slices, self.volume_grid, self.tessellation, self.volume_resolution, self.map_resolution, self.near.as_ref().map_or(0, |n| n.0.grid.cells)]
+    pub fn shape(&self) -> [u32; 8] {
+        [self.photon_grid, self.slices, self.volume_grid, self.tessellation, self.volume_resolution, self.map_resolution, self.near.as_ref().map_or(0, |n| n.0.grid.cells), self.window_beam_params.map_or(0, |w| w.grid.cells)]
     }
 }
 
@@ -204,12 +225,15 @@ pub struct BeamView {
 
 pub struct CausticsPass {
     /// The setup shape it was built for ([`CausticsSetup::shape`]).
-    pub shape: [u32; 7],
+    pub shape: [u32; 8],
     binds: KeyedCache<Arc<CausticsBinds>>,
     setup_grid: u32,
+    /// Slice maps in all (the periodic ones, then the window's).
     slices: u32,
-    volume_grid: u32,
-    tessellation: u32,
+    /// Per slice map: its beam records in the base region and its wrapped copies (4 periodic, 1 window).
+    slice_draws: Vec<(u32, u32)>,
+    /// Fine beam photons per side of the periodic grid and of the window's (0: none).
+    beam_sides: [u32; 2],
     trace: wgpu::ComputePipeline,
     trace_beams: wgpu::ComputePipeline,
     trace_layout: wgpu::BindGroupLayout,
@@ -218,6 +242,7 @@ pub struct CausticsPass {
     beam_photons: wgpu::Buffer,
     photon_params: wgpu::Buffer,
     beam_params: wgpu::Buffer,
+    window_beam_params: wgpu::Buffer,
     /// The near map's photons (cells per side, photons, targets, photon and splat uniforms), when on.
     near: Option<NearBuffers>,
     splat: wgpu::RenderPipeline,
@@ -235,11 +260,11 @@ pub struct CausticsPass {
     beam_tris: wgpu::Buffer,
     extra_used: wgpu::Buffer,
     draws: wgpu::Buffer,
-    /// Triangles per slice in the base and the extra region.
+    /// Base records of the larger grid (the beams' dispatch width).
     base_tris: u32,
-    extra_capacity: u32,
-    /// Most subdivisions per side actually used (≤ the setting, within [`BEAM_BUDGET_BYTES`]).
-    max_k: u32,
+    /// Per slice: its first record, its extra region's room [records] and its
+    /// most subdivisions per side (≤ the setting, within [`BEAM_BUDGET_BYTES`]).
+    slice_records: Vec<(u32, u32, u32)>,
     mip_pipeline: wgpu::RenderPipeline,
     mip_layout: wgpu::BindGroupLayout,
     /// The floor map (mip chain) and the volume slices (one layer each; a 1-layer dummy when off).
@@ -310,7 +335,8 @@ fn layer_view(ctx: &GpuContext, t: &wgpu::Texture, level: u32, layer: u32) -> wg
 impl CausticsPass {
     pub fn new(ctx: &GpuContext, setup: &CausticsSetup) -> Result<Self, GpuError> {
         let d = &ctx.device;
-        let (grid, slices, vgrid, tess) = (setup.photon_grid, setup.slices, setup.volume_grid, setup.tessellation);
+        let (grid, tess) = (setup.photon_grid, setup.tessellation);
+        let slices = setup.volume_params.len() as u32;
         let trace_src = compose_for(include_str!("photons.wgsl"), "photons.wgsl")?;
         let splat_src = compose_for(include_str!("splat.wgsl"), "splat.wgsl")?;
         let volume_src = compose_for(include_str!("volume.wgsl"), "volume.wgsl")?;
@@ -337,16 +363,25 @@ impl CausticsPass {
             let mip_pipeline = raster_pipeline(ctx, "caustics mips", &create_module(d, "mips.wgsl", mip_src), &mip_layout, MAP_FORMAT, false);
             let storage = |label: &str, size: u64| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
             let ub = |label: &str, size: usize| ctx.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: size as u64, usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-            let fine = if slices > 0 { vgrid * tess } else { 1 };
+            let window_side = setup.window_beam_params.map_or(0, |w| w.grid.cells);
+            let beam_sides = if slices > 0 { [setup.volume_grid * tess, window_side] } else { [0, 0] };
+            let beam_photon_count: u64 = beam_sides.iter().filter(|&&n| n > 0).map(|&n| ((n + 1) as u64).pow(2)).sum::<u64>().max(1);
+            let slice_draws: Vec<(u32, u32)> = setup.volume_params.iter().map(|v| (2 * v.grid.cells * v.grid.cells, if v.periodic != 0 { 4 } else { 1 })).collect();
             let (vr, layers) = if slices > 0 { (setup.volume_resolution, slices) } else { (1, 1) };
             let res = setup.map_resolution;
             let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC;
             let mips = res.ilog2() + 1;
-            let base_tris = 2 * vgrid * vgrid;
-            let max_k = beam_tessellation_within_budget(base_tris, slices, tess);
-            // Room for every beam at the most subdivision: allocation never
-            // fails, so the result does not depend on the order of the atomics.
-            let extra_capacity = if slices > 0 { (base_tris * max_k * max_k).max(4) } else { 1 };
+            let base_tris = slice_draws.iter().map(|d| d.0).max().unwrap_or(2);
+            let ks = beam_subdivisions(&setup.volume_params.iter().map(|v| (2 * v.grid.cells * v.grid.cells, v.periodic != 0)).collect::<Vec<_>>(), tess);
+            // Room for every beam at its slice's most subdivision: allocation
+            // never fails, so the result does not depend on the order of the atomics.
+            let mut slice_records = Vec::new();
+            let mut total = 0u32;
+            for (&(base, _), &k) in slice_draws.iter().zip(&ks) {
+                let cap = (base * k * k).max(4);
+                slice_records.push((total, cap, k));
+                total += base + cap;
+            }
             let near = setup.near.as_ref().map(|(p, _)| {
                 let cells = p.grid.cells;
                 NearBuffers {
@@ -365,16 +400,17 @@ impl CausticsPass {
                 binds: KeyedCache::default(),
                 setup_grid: grid,
                 slices,
-                volume_grid: vgrid,
-                tessellation: tess,
+                slice_draws,
+                beam_sides,
                 trace,
                 trace_beams,
                 trace_layout,
                 photons: storage("photons", ((grid + 1) as u64).pow(2) * 32),
                 targets: storage("photon targets", ((grid + 1) as u64).pow(2) * 16),
-                beam_photons: storage("beam photons", ((fine + 1) as u64).pow(2) * 32),
+                beam_photons: storage("beam photons", beam_photon_count * 32),
                 photon_params: ub("photon params", std::mem::size_of::<PhotonParams>()),
                 beam_params: ub("beam photon params", std::mem::size_of::<PhotonParams>()),
+                window_beam_params: ub("window beam photon params", std::mem::size_of::<PhotonParams>()),
                 near,
                 splat,
                 splat_layout,
@@ -386,12 +422,11 @@ impl CausticsPass {
                 build_beams,
                 finish_beams,
                 beams_layout,
-                beam_tris: storage("beam triangles", nslices * (base_tris + extra_capacity) as u64 * BEAM_TRI_BYTES),
+                beam_tris: storage("beam triangles", total.max(1) as u64 * BEAM_TRI_BYTES),
                 extra_used: buffer("beam allocation", nslices * 4, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST),
                 draws: buffer("beam draws", nslices * 16, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT),
                 base_tris,
-                extra_capacity,
-                max_k,
+                slice_records,
                 mip_pipeline,
                 mip_layout,
                 map: texture(ctx, "caustics map", res, 1, mips, MAP_FORMAT, usage),
@@ -408,18 +443,26 @@ impl CausticsPass {
         q.write_buffer(&self.photon_params, 0, bytemuck::bytes_of(&setup.photon_params));
         q.write_buffer(&self.splat_params, 0, bytemuck::bytes_of(&setup.splat_params));
         q.write_buffer(&self.beam_params, 0, bytemuck::bytes_of(&setup.beam_params));
+        if let Some(w) = &setup.window_beam_params {
+            q.write_buffer(&self.window_beam_params, 0, bytemuck::bytes_of(w));
+        }
         if let (Some(b), Some((p, sp))) = (&self.near, &setup.near) {
             q.write_buffer(&b.photon_params, 0, bytemuck::bytes_of(p));
             q.write_buffer(&b.splat_params, 0, bytemuck::bytes_of(sp));
         }
         let cam = [view.camera_m[0] as f32, view.camera_m[1] as f32, view.camera_m[2] as f32];
-        let volume: Vec<VolumeParams> = setup.volume_params.iter().map(|p| VolumeParams { pixel_angle_rad: view.pixel_angle_rad as f32, extra_capacity: self.extra_capacity, camera_m: cam, max_subdivisions: self.max_k, ..*p }).collect();
+        let volume: Vec<VolumeParams> = setup
+            .volume_params
+            .iter()
+            .zip(&self.slice_records)
+            .map(|(p, &(first_record, extra_capacity, max_subdivisions))| VolumeParams { pixel_angle_rad: view.pixel_angle_rad as f32, extra_capacity, camera_m: cam, max_subdivisions, first_record, ..*p })
+            .collect();
         if !volume.is_empty() {
             q.write_buffer(&self.volume_params, 0, bytemuck::cast_slice(&volume));
         }
         for (k, (b, p)) in self.slice_params.iter().zip(&setup.volume_params).enumerate() {
-            let first = k as u32 * (self.base_tris + self.extra_capacity);
-            q.write_buffer(b, 0, bytemuck::bytes_of(&SliceParams { map_origin_xz_m: p.map_origin_xz_m, period_m: l as f32, first_record: first }));
+            let side = if p.periodic != 0 { l as f32 } else { p.texel_m * setup.volume_resolution as f32 };
+            q.write_buffer(b, 0, bytemuck::bytes_of(&SliceParams { map_origin_xz_m: p.map_origin_xz_m, period_m: side, first_record: self.slice_records[k].0 }));
         }
     }
 
@@ -504,6 +547,7 @@ impl CausticsPass {
             Arc::new(CausticsBinds {
                 floor: self.photon_bind(ctx, &self.photon_params, &self.photons, &self.targets, sea),
                 beam: self.photon_bind(ctx, &self.beam_params, &self.beam_photons, &self.targets, sea),
+                window_beam: self.photon_bind(ctx, &self.window_beam_params, &self.beam_photons, &self.targets, sea),
                 near,
                 beams,
                 splat,
@@ -532,9 +576,13 @@ impl CausticsPass {
             }
             if self.slices > 0 {
                 pass.set_pipeline(&self.trace_beams);
-                pass.set_bind_group(0, &binds.beam, &[]);
-                let groups = (self.volume_grid * self.tessellation + 1).div_ceil(8);
-                pass.dispatch_workgroups(groups, groups, 1);
+                for (side, bind) in self.beam_sides.iter().zip([&binds.beam, &binds.window_beam]) {
+                    if *side > 0 {
+                        pass.set_bind_group(0, bind, &[]);
+                        let groups = (side + 1).div_ceil(8);
+                        pass.dispatch_workgroups(groups, groups, 1);
+                    }
+                }
             }
         }
         if self.slices > 0 {
@@ -573,7 +621,8 @@ impl CausticsPass {
             let mut pass = clear_pass(enc, "caustics volume", view, timestamp_writes);
             pass.set_pipeline(&self.volume_pipeline);
             pass.set_bind_group(0, bind, &[]);
-            pass.draw(0..3 * self.base_tris, 0..4);
+            let (records, copies) = self.slice_draws[layer as usize];
+            pass.draw(0..3 * records, 0..copies);
             pass.draw_indirect(&self.draws, layer as u64 * 16);
         }
         // Prefilter: the mip chain the water pass picks by pixel footprint.
@@ -590,6 +639,7 @@ impl CausticsPass {
 struct CausticsBinds {
     floor: wgpu::BindGroup,
     beam: wgpu::BindGroup,
+    window_beam: wgpu::BindGroup,
     near: Option<NearBinds>,
     beams: wgpu::BindGroup,
     splat: wgpu::BindGroup,
@@ -610,13 +660,23 @@ struct NearBinds {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn beam_tessellation_fits_the_budget() {
-        // Default: 64² coarse grid (8192 beams), 16 slices, K = 4 fits.
-        assert_eq!(super::beam_tessellation_within_budget(8192, 16, 4), 4);
-        // 64 slices of 8192 beams at K = 8 would need 1 GiB: lowered to a power of two that fits.
-        let k = super::beam_tessellation_within_budget(8192, 64, 8);
-        assert!(k.is_power_of_two() && k < 8);
-        assert!(64 * 8192 * (1 + (k * k) as u64) * super::BEAM_TRI_BYTES <= super::BEAM_BUDGET_BYTES);
-        assert_eq!(super::beam_tessellation_within_budget(8192, 64, 1), 1);
+    fn beam_subdivisions_fit_the_budget() {
+        use super::{beam_subdivisions, BEAM_BUDGET_BYTES, BEAM_TRI_BYTES};
+        let bytes = |s: &[(u32, bool)], ks: &[u32]| s.iter().zip(ks).map(|(&(b, _), &k)| b as u64 * (1 + (k * k) as u64)).sum::<u64>() * BEAM_TRI_BYTES;
+        // 16 periodic slices of a 64² coarse grid (8192 beams) at K = 4 fit.
+        let periodic = vec![(8192u32, true); 16];
+        assert_eq!(beam_subdivisions(&periodic, 4), vec![4; 16]);
+        // The default: 16 periodic slices beside 16 window slices of 72² cells:
+        // the window keeps K = 4, the periodic slices get 2, within the budget.
+        let mut both = periodic.clone();
+        both.extend(vec![(2 * 72 * 72, false); 16]);
+        let ks = beam_subdivisions(&both, 4);
+        assert!(ks[..16].iter().all(|&k| k == 2) && ks[16..].iter().all(|&k| k == 4), "{ks:?}");
+        assert!(bytes(&both, &ks) <= BEAM_BUDGET_BYTES);
+        // 64 slices at K = 8 would need 1 GiB: lowered to a power of two that fits.
+        let many = vec![(8192u32, true); 64];
+        let ks = beam_subdivisions(&many, 8);
+        assert!(ks[0].is_power_of_two() && ks[0] < 8 && bytes(&many, &ks) <= BEAM_BUDGET_BYTES);
+        assert_eq!(beam_subdivisions(&many, 1), vec![1; 64]);
     }
 }

@@ -64,10 +64,12 @@ fn trace_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// Volumetric caustics: the photons of the fine beam grid (coarse grid ×
-// most tessellation), at the surface only — their crossings of each depth
-// slice are straight-line continuations computed where the beams are splatted
-// (volume.wgsl).
+// Volumetric caustics: the photons of a fine beam grid (coarse grid × most
+// tessellation), at the surface only — their crossings of each depth slice
+// are straight-line continuations computed where the beams are built
+// (beams.wgsl). The periodic grid traces the finest cascade alone, the
+// camera-centred window's every cascade (params.with_coarse); each writes
+// from params.first_photon on.
 @compute @workgroup_size(8, 8, 1)
 fn beam_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
     let g = params.grid.cells;
@@ -76,9 +78,9 @@ fn beam_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let l = params.grid.period_m;
     let x0 = params.grid.origin_xz_m + vec2<f32>(gid.xy) * (l / f32(g));
-    let ph = surface_photon(ocean_disp, ocean_normal, x0, l, i32(params.ocean_n), params.toward_sun, params.ior_water);
+    let ph = sea_photon(x0);
     var out: Photon;
     out.surface = vec4<f32>(ph.p, ph.transmittance);
     out.dir = vec4<f32>(ph.dir, 0.0);
-    photons[gid.y * (g + 1u) + gid.x] = out;
+    photons[params.first_photon + gid.y * (g + 1u) + gid.x] = out;
 }

@@ -1,6 +1,6 @@
 // Volumetric caustics, step 5 (raster): the beam records of one slice
 // (beams.wgsl) splatted into that slice's map with additive blending, at the
-// 4 periodic offsets. Vertex v is corner v % 3 of record v / 3 of the slice.
+// 4 periodic offsets (instance 0 alone, no offset, for the window's slices). Vertex v is corner v % 3 of record v / 3 of the slice.
 #include "gen/types.wgsl"
 #include "lib/photon.wgsl"
 

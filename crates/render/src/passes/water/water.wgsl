@@ -74,7 +74,9 @@ fn volume_caustic(p: vec3<f32>) -> f32 {
 
 // Slice k (0 = the surface, where C = 1) where the beam through p crosses it:
 // p moved along the refracted sun direction to the slice's depth, so shafts
-// stay shafts between slices.
+// stay shafts between slices. The camera-centred window (every cascade) where
+// it lies, handing over to the periodic slice of the finest cascade over its
+// outer NEAR_FADE.
 fn volume_slice(p: vec3<f32>, k: u32) -> f32 {
     let slices = frame.caustics.slices;
     if (k == 0u || k > slices) {
@@ -83,19 +85,43 @@ fn volume_slice(p: vec3<f32>, k: u32) -> f32 {
     let spacing = frame.caustics.slice_spacing_m;
     let z_k = f32(k) * spacing;
     let cos_w = frame.sun.cos_water;
-    let run = z_k / cos_w;
-    let origin = frame.caustics.volume_origin_xz + frame.sun.dir_water.xz * run;
+    let run = frame.sun.dir_water.xz * (z_k / cos_w);
     let q = p.xz + frame.sun.dir_water.xz * ((z_k - max(-p.y, 0.0)) / cos_w);
+    var w = 0.0;
+    var near = 0.0;
+    if (frame.caustics.window_enabled != 0u) {
+        let size = frame.caustics.window_size_m;
+        let origin = frame.caustics.window_origin_xz + run;
+        let u = (q - origin) / size;
+        let edge = min(min(u.x, 1.0 - u.x), min(u.y, 1.0 - u.y));
+        w = clamp(edge / NEAR_FADE, 0.0, 1.0);
+        if (w > 0.0) {
+            near = slice_bilinear(q, origin, size, i32(slices + k - 1u), false);
+        }
+    }
+    if (w >= 1.0) {
+        return near;
+    }
+    let far = slice_bilinear(q, frame.caustics.volume_origin_xz + run, frame.caustics.period_m, i32(k - 1u), true);
+    return mix(far, near, w);
+}
+
+// Layer `layer` of the volume slices at q, bilinear: a map of side `size_m`
+// whose corner is `origin`, tiled (periodic) or clamped at its edges.
+fn slice_bilinear(q: vec2<f32>, origin: vec2<f32>, size_m: f32, layer: i32, periodic: bool) -> f32 {
     let n = vec2<i32>(textureDimensions(caustics_volume));
-    let uv = (q - origin) / frame.caustics.period_m * vec2<f32>(n) - 0.5;
+    let uv = (q - origin) / size_m * vec2<f32>(n) - 0.5;
     let p0 = floor(uv);
     let fr = uv - p0;
     let i = vec2<i32>(p0);
-    let layer = i32(k - 1u);
-    let a = textureLoad(caustics_volume, (i % n + n) % n, layer, 0).x;
-    let b = textureLoad(caustics_volume, ((i + vec2<i32>(1, 0)) % n + n) % n, layer, 0).x;
-    let c = textureLoad(caustics_volume, ((i + vec2<i32>(0, 1)) % n + n) % n, layer, 0).x;
-    let d = textureLoad(caustics_volume, ((i + vec2<i32>(1, 1)) % n + n) % n, layer, 0).x;
+    var t = array<vec2<i32>, 4>(i, i + vec2<i32>(1, 0), i + vec2<i32>(0, 1), i + vec2<i32>(1, 1));
+    for (var j = 0; j < 4; j += 1) {
+        t[j] = select(clamp(t[j], vec2<i32>(0), n - 1), (t[j] % n + n) % n, periodic);
+    }
+    let a = textureLoad(caustics_volume, t[0], layer, 0).x;
+    let b = textureLoad(caustics_volume, t[1], layer, 0).x;
+    let c = textureLoad(caustics_volume, t[2], layer, 0).x;
+    let d = textureLoad(caustics_volume, t[3], layer, 0).x;
     return mix(mix(a, b, fr.x), mix(c, d, fr.x), fr.y);
 }
 
