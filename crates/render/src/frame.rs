@@ -203,6 +203,19 @@ impl Frame {
                 _pad2: 0,
                 terrain: params.terrain,
             };
+            // A floor map of side `side` [m] at `corner`, splatting the photons of `grid`.
+            let splat = |grid: PhotonGrid, corner: [f64; 2], side: f64, periodic: bool| SplatParams {
+                toward_sun,
+                flat_transmittance: t_flat,
+                grid,
+                map_origin_xz_m: [corner[0] as f32, corner[1] as f32],
+                map_texel_m: (side / c.map_resolution as f64) as f32,
+                max_compression: c.max_compression as f32,
+                map_size_m: side as f32,
+                periodic: periodic as u32,
+                _pad0: 0,
+                _pad1: 0,
+            };
             // The near map: a window of side `near_map_m` about the camera over
             // the whole sea (every cascade, not tiled). Its photons start a
             // quarter of the side wider (the runs to floor points off the base
@@ -221,8 +234,7 @@ impl Frame {
                 let grid = PhotonGrid { origin_xz_m: [start[0] as f32, start[1] as f32], period_m: (cells as f64 * spacing_m) as f32, cells };
                 (params.caustics.near_origin_xz, params.caustics.near_size_m, params.caustics.near_enabled) = ([near_origin[0] as f32, near_origin[1] as f32], side as f32, 1);
                 let trace = PhotonParams { grid, with_coarse: (surface.cascades > 1) as u32, ..photon_params(cells) };
-                let splat = SplatParams { toward_sun, flat_transmittance: t_flat, grid, map_origin_xz_m: [near_origin[0] as f32, near_origin[1] as f32], map_texel_m: (side / c.map_resolution as f64) as f32, max_compression: c.max_compression as f32, map_size_m: side as f32, periodic: 0, _pad0: 0, _pad1: 0 };
-                (trace, splat)
+                (trace, splat(grid, near_origin, side, false))
             });
             // The volume window: a square of side `volume_window_m` about the
             // point where the sun's beam to the camera entered the sea, its
@@ -277,18 +289,7 @@ impl Frame {
             }
             Some(CausticsSetup {
                 photon_params: photon_params(c.photon_grid),
-                splat_params: SplatParams {
-                    toward_sun,
-                    flat_transmittance: t_flat,
-                    grid: grid(c.photon_grid),
-                    map_origin_xz_m: [map_origin[0] as f32, map_origin[1] as f32],
-                    map_texel_m: (l / c.map_resolution as f64) as f32,
-                    max_compression: c.max_compression as f32,
-                    map_size_m: l as f32,
-                    periodic: 1,
-                    _pad0: 0,
-                    _pad1: 0,
-                },
+                splat_params: splat(grid(c.photon_grid), map_origin, l, true),
                 near,
                 beam_params: photon_params(fine_beams),
                 window_beam_params: window.map(|w| w.3),

@@ -245,11 +245,13 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The floor map at 8 m and volume slices at 4 and 12 m of the default sea, default and finer beam grids.
+/// The floor map at 8 m and the periodic volume slices at 4 and 12 m of the default sea, default and finer beam grids.
 fn caustics_cases(r: &Renderer, photons: usize) -> Result<Vec<(String, MapComparison)>, CliError> {
     let mut out = Vec::new();
     for grid in [64u32, 128] {
-        let sets: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=8", "render.width=8", "render.height=8", "caustics.volume_slices=4", "caustics.volume_depth_m=16", "caustics.volume_map_resolution=256"].iter().map(|s| s.to_string()).chain([format!("caustics.volume_photon_grid={grid}")]).collect();
+        let sets: Vec<String> = ["terrain.kind=flat", "terrain.depth_m=8", "render.width=8", "render.height=8", "caustics.volume_slices=4", "caustics.volume_depth_m=16", "caustics.volume_map_resolution=256", "caustics.volume_window_m=0"].iter().map(|s| s.to_string()).chain([format!("caustics.volume_photon_grid={grid}")]).collect();
+        // The periodic slices of the finest cascade, which light_ocean traces (the
+        // window's through every cascade: crates/reference/tests/caustics.rs).
         let scene = load_scene(None, &sets).map_err(|e| CliError::Usage(e.to_string()))?;
         let frame = Frame::new(&scene, u32::MAX).map_err(gpu_error)?;
         let setup = frame.caustics.clone().ok_or_else(|| CliError::Usage("caustics are off in the evaluation scene".into()))?;
