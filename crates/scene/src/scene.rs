@@ -555,22 +555,28 @@ pub fn load_scene(path: Option<&Path>, sets: &[String]) -> Result<Scene, SceneEr
         Some(p) => (p.display().to_string(), read_text_file(p)?),
         None => ("default scene".to_string(), Scene::default().to_toml()),
     };
-    let mut table: toml::Table = toml::from_str(&text).map_err(|e| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
     // A file is read on top of the defaults: absent keys keep their default values.
-    let scene_from_file: Scene = toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
-    if !sets.is_empty() {
-        table = toml::from_str(&scene_from_file.to_toml()).map_err(|e| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
-        for s in sets {
-            apply_set(&mut table, s)?;
-        }
+    let scene_from_file: Scene = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
+    scene_from_file.with_sets(sets)
+}
+
+impl Scene {
+    /// This scene with each `KEY=VALUE` of `sets` applied in order (the CLI's
+    /// `--set` rule, [`apply_set`]), validated: what `--set` does after a scene file.
+    pub fn with_sets(&self, sets: &[String]) -> Result<Scene, SceneError> {
+        let scene: Scene = if sets.is_empty() {
+            self.clone()
+        } else {
+            let mut table: toml::Table = toml::from_str(&self.to_toml()).map_err(|e| SceneError::Parse { origin: "scene".into(), message: one_line(&e.to_string()) })?;
+            for s in sets {
+                apply_set(&mut table, s)?;
+            }
+            toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Set(one_line(&e.to_string())))?
+        };
+        scene.validate().map_err(SceneError::Invalid)?;
+        Ok(scene)
     }
-    let scene: Scene = if sets.is_empty() {
-        scene_from_file
-    } else {
-        toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Set(one_line(&e.to_string())))?
-    };
-    scene.validate().map_err(SceneError::Invalid)?;
-    Ok(scene)
 }
 
 fn one_line(s: &str) -> String {

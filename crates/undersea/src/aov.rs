@@ -192,26 +192,42 @@ struct ChannelDoc {
     unit: &'static str,
 }
 
-/// Writes the requested channels and `camera.json` into `dir` (each file
-/// atomically); `formation` is `RenderSession::read_image_formation`.
-pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: &[Aov]) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
+/// One ground-truth channel of an image, row-major.
+pub struct Channel {
+    pub aov: Aov,
+    pub data: Vec<f32>,
+    /// [H, W] or [H, W, 3].
+    pub shape: Vec<usize>,
+    pub unit: &'static str,
+}
+
+/// The requested channels of one image; `formation` is `RenderSession::read_image_formation`.
+pub fn channels(scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: &[Aov]) -> Vec<Channel> {
     let (w, h) = (scene.render.width as usize, scene.render.height as usize);
-    let mut channels = Vec::new();
-    for a in aovs {
-        let (data, shape, unit): (Vec<f32>, Vec<usize>, &str) = match a {
-            Aov::Depth => (g.depth_m.clone(), vec![h, w], "m"),
-            Aov::Range => (g.range_m.clone(), vec![h, w], "m"),
-            Aov::Normal => (g.normal.iter().flatten().copied().collect(), vec![h, w, 3], "unit vector (world)"),
-            Aov::Segmentation => (g.segment.clone(), vec![h, w], "id"),
-            Aov::Transmission => (formation.iter().flat_map(|f| [f[0][0], f[0][1], f[0][2]]).collect(), vec![h, w, 3], "1 (per XYZ channel)"),
-            Aov::Backscatter => (formation.iter().flat_map(|f| [f[1][0], f[1][1], f[1][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
-            Aov::Clean => (formation.iter().flat_map(|f| [f[2][0], f[2][1], f[2][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
-        };
-        let file = format!("{}.npy", a.name());
-        crate::output::write_atomically(&dir.join(&file), |wr| Ok(crate::npy::write_f32(wr, &shape, &data)?))?;
-        channels.push(ChannelDoc { name: a.name(), file, shape, unit });
-    }
+    aovs.iter()
+        .map(|&aov| {
+            let (data, shape, unit): (Vec<f32>, Vec<usize>, &str) = match aov {
+                Aov::Depth => (g.depth_m.clone(), vec![h, w], "m"),
+                Aov::Range => (g.range_m.clone(), vec![h, w], "m"),
+                Aov::Normal => (g.normal.iter().flatten().copied().collect(), vec![h, w, 3], "unit vector (world)"),
+                Aov::Segmentation => (g.segment.clone(), vec![h, w], "id"),
+                Aov::Transmission => (formation.iter().flat_map(|f| [f[0][0], f[0][1], f[0][2]]).collect(), vec![h, w, 3], "1 (per XYZ channel)"),
+                Aov::Backscatter => (formation.iter().flat_map(|f| [f[1][0], f[1][1], f[1][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
+                Aov::Clean => (formation.iter().flat_map(|f| [f[2][0], f[2][1], f[2][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
+            };
+            Channel { aov, data, shape, unit }
+        })
+        .collect()
+}
+
+/// The file name of a channel in an AOV folder.
+pub fn file_name(aov: Aov) -> String {
+    format!("{}.npy", aov.name())
+}
+
+/// The content of `camera.json` (intrinsics, extrinsics, the channels and the full scene).
+pub fn camera_json(scene: &Scene, channels: &[Channel]) -> Result<String, CliError> {
+    let (w, h) = (scene.render.width as usize, scene.render.height as usize);
     let [fwd, right, up] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
     let f = (h as f64 / 2.0) / (scene.camera.vfov_deg.to_radians() / 2.0).tan();
     let down = up.map(|v| -v);
@@ -231,11 +247,22 @@ pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]
             let bands = scene.water.optics.bands().map_err(|e| CliError::Usage(format!("water.optics.{}", e)))?;
             scene.camera.sensor.response.band_weights(&bands).1
         },
-        channels,
+        channels: channels.iter().map(|c| ChannelDoc { name: c.aov.name(), file: file_name(c.aov), shape: c.shape.clone(), unit: c.unit }).collect(),
         segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK)],
         scene,
     };
-    let text = serde_json::to_string_pretty(&sidecar).context("camera.json")?;
+    Ok(serde_json::to_string_pretty(&sidecar).context("camera.json")?)
+}
+
+/// Writes the requested channels and `camera.json` into `dir` (each file
+/// atomically); `formation` is `RenderSession::read_image_formation`.
+pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: &[Aov]) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
+    let channels = channels(scene, g, formation, aovs);
+    for c in &channels {
+        crate::output::write_atomically(&dir.join(file_name(c.aov)), |wr| Ok(crate::npy::write_f32(wr, &c.shape, &c.data)?))?;
+    }
+    let text = camera_json(scene, &channels)?;
     crate::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(text.as_bytes())?))?;
     Ok(())
 }

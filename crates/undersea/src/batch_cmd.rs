@@ -242,6 +242,12 @@ fn finished(dir: &Path) -> Result<HashSet<String>, CliError> {
 }
 
 pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    run_until(args, out, &|| false)
+}
+
+/// [`run`], stopping before the next item once `stop()` says so (the Python
+/// package's Ctrl-C): the items done so far stay complete, and a rerun resumes.
+pub fn run_until(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool) -> Result<(), CliError> {
     let (shard, count) = match &args.shard {
         Some(s) => parse_shard(s)?,
         None => (1, 1),
@@ -278,6 +284,10 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let bar = indicatif::ProgressBar::new(todo.len() as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} items, {elapsed} elapsed, ETA {eta}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
     for (item, scene) in todo {
+        if stop() {
+            bar.finish_and_clear();
+            return Err(CliError::Runtime(anyhow::anyhow!("batch: interrupted; the finished items are complete, and a rerun resumes")));
+        }
         let t0 = std::time::Instant::now();
         let id = item.id();
         let aov_dir = (!aovs.is_empty()).then(|| format!("{id}-aov"));
