@@ -122,6 +122,13 @@ def test_batch_shards_equal_the_cli_batch(cli, tmp_path):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
     with pytest.raises(ValueError, match="shard"):
         undersea.batch(sweep, tmp_path / "bad", shard=(3, 2))
+    # The example dataset class reads both shards' manifests, in item order.
+    sys.path.insert(0, str(REPO / "python" / "examples"))
+    from dataset import UnderseaDataset
+
+    ds = UnderseaDataset(tmp_path / "py")
+    assert len(ds) == 3 and [ds[k]["id"] for k in range(3)] == [f"item-{k:06}" for k in range(3)]
+    assert ds[1]["xyz"].shape == (10, 16, 3) and ds[1]["params"]["camera.position_m"] == [1.0, -6.0, 0.0]
 
 
 def run_python(code, cwd, env=None, **kw):
