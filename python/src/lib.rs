@@ -530,7 +530,7 @@ fn interruptible<T: Send + 'static>(py: Python<'_>, stop: Arc<AtomicBool>, work:
 /// `spp`: samples per pixel (1 to 10^6); `seed`: same seed, same image;
 /// `max_events`: most scattering or floor events per path (default unlimited);
 /// `photons`: photons of the light tracer under waves (default 4 per pixel sample).
-/// Ctrl-C returns at once (the tracer's threads finish their rows in the background).
+/// Ctrl-C returns at once; the tracer has no cancellation yet, so its threads run on in the background until the image would be done (the result is dropped).
 #[pyfunction]
 #[pyo3(signature = (scene, spp, seed = 1, max_events = None, photons = None, camera = None, time_s = None))]
 fn reference(py: Python<'_>, scene: &Scene, spp: u32, seed: u64, max_events: Option<u32>, photons: Option<u64>, camera: Option<&Bound<'_, PyDict>>, time_s: Option<f64>) -> PyResult<Frame> {
