@@ -13,7 +13,7 @@ venv=target/python-venv
 rm -rf "$venv"
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet numpy pytest
+"$venv/bin/python" -m pip install --quiet numpy pytest kubernetes-validate
 export MATURIN_PEP517_ARGS="${MATURIN_PEP517_ARGS---profile dev}"
 "$venv/bin/python" -m pip install --quiet ./python
 # The CLI the tests compare with (built by the same profile).
