@@ -115,7 +115,7 @@ fn assignment(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
 /// >>> s = Scene.default()
 /// >>> s.set("water.optics.chl_mg_m3", 0.5)   # validated: ValueError names the key and range
 /// >>> s["sun.zenith_deg"]
-/// 30.0
+/// 35.0
 #[pyclass(module = "undersea", from_py_object)]
 #[derive(Clone)]
 struct Scene {
