@@ -16,7 +16,9 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet numpy pytest kubernetes-validate
 export MATURIN_PEP517_ARGS="${MATURIN_PEP517_ARGS---profile dev}"
 "$venv/bin/python" -m pip install --quiet ./python
-# The CLI the tests compare with (built by the same profile).
-cargo build --quiet --locked -p undersea
+# The CLI the tests compare with: the binary `cargo test --workspace` built
+# (the same features; nothing to do right after it). `cargo build -p undersea`
+# would resolve the features for that package alone and rebuild wgpu.
+cargo test --workspace --locked --no-run --quiet
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 exec "$venv/bin/python" -m pytest -q python/tests
