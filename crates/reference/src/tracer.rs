@@ -618,7 +618,7 @@ impl Reference {
         let world = World {
             surface,
             ior: scene.water.ior,
-            floor: scene_world.floor,
+            floor: scene_world.floor.clone(),
             albedo: scene_world.floor_albedo.clone(),
             media: (0..scene_world.bands.count()).map(|b| Medium::from_tables(&scene_world.tables, b, particle, match cut_deg {
                 None => ForwardCut::new(particle, FORWARD_CUT_DEG.to_radians()),

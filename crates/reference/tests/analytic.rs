@@ -16,7 +16,7 @@ fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'s
     World {
         surface: Surface::Flat,
         ior: 1.34,
-        floor: undersea_world::Floor::new(&terrain),
+        floor: undersea_world::Floor::new(&terrain).unwrap(),
         albedo: vec![albedo],
         media: vec![Medium::Uniform { c, particle: ParticlePhase::HenyeyGreenstein { g: 0.9 } }],
         sky: Box::new(move |_, _| sky),

@@ -23,7 +23,26 @@ pub const MAX_RAY_M: f64 = 400.0;
 /// The floor's GPU constants (shared by the water pass and the caustics
 /// photons): the world's [`undersea_world::Floor`], the reference's floor, packed.
 pub fn terrain_gpu(f: &undersea_world::Floor) -> Terrain {
-    Terrain { depth_m: f.depth_m, relief_m: f.relief_m, feature_m: f.feature_m, rock_density: f.rock_density, rock_radius_m: f.rock_radius_m, seed: f.seed, kind: f.sdf as u32, _pad0: 0 }
+    let (bottom, top) = f.band_m();
+    let hm = f.heightmap.as_deref();
+    Terrain {
+        depth_m: f.depth_m,
+        relief_m: f.relief_m,
+        feature_m: f.feature_m,
+        rock_density: f.rock_density,
+        rock_radius_m: f.rock_radius_m,
+        seed: f.seed,
+        kind: if hm.is_some() { 2 } else { f.sdf as u32 },
+        _pad0: 0,
+        hm_origin_xz: hm.map_or([0.0; 2], |h| h.origin_m),
+        hm_cell_m: hm.map_or([1.0; 2], |h| h.cell_m),
+        hm_size: hm.map_or([1; 2], |h| [h.nx as u32, h.nz as u32]),
+        hm_skirt_m: hm.map_or(1.0, |h| h.skirt_m()),
+        hm_grad_bound: hm.map_or(0.0, |h| h.grad_bound_with_skirt(-f.depth_m)),
+        bottom_m: bottom as f32,
+        top_m: top as f32,
+        _pad1: [0.0; 2],
+    }
 }
 
 /// CPU-side frame description: the scene's [`World`] and its GPU packing.
@@ -170,7 +189,6 @@ impl Frame {
         let cos_w = -sun_w[1];
         let n_w = scene.water.ior;
         let surface = &scene.water.surface;
-        let t = &scene.terrain;
         params.caustics = Caustics { map_origin_xz: [0.0; 2], period_m: surface.patch_m as f32, enabled: 0, volume_origin_xz: [0.0; 2], slice_spacing_m: 0.0, slices: 0, near_origin_xz: [0.0; 2], near_size_m: 0.0, near_enabled: 0, window_origin_xz: [0.0; 2], window_size_m: 0.0, window_enabled: 0 };
         let light = undersea_world::light_patch(scene).filter(|_| scene.caustics.surface);
         self.caustics = if let Some((light_side_m, light_n)) = light {
@@ -179,7 +197,7 @@ impl Frame {
             let l = light_side_m;
             let origin = [(cam.position_m[0] / l).floor() * l, (cam.position_m[2] / l).floor() * l];
             // A flat surface shifts the pattern by the refracted sun's horizontal run to the base depth.
-            let run = t.depth_m / cos_w;
+            let run = self.world.floor.mean_depth_m().max(0.0) / cos_w;
             let map_origin = [origin[0] + sun_w[0] * run, origin[1] + sun_w[2] * run];
             (params.caustics.map_origin_xz, params.caustics.period_m, params.caustics.enabled) = ([map_origin[0] as f32, map_origin[1] as f32], l as f32, 1);
             let toward_sun = [sun[0] as f32, sun[1] as f32, sun[2] as f32];

@@ -178,9 +178,21 @@ gpu_struct! {
         pub rock_radius_m: f32,
         /// The terrain's seed (as f32: the hash mixes it in float).
         pub seed: f32,
-        /// 0 flat, 1 SDF reef.
+        /// 0 flat, 1 SDF reef, 2 heightmap (with the reef's relief and rocks on top).
         pub kind: u32,
         pub _pad0: u32,
+        /// The heightmap (`terrain_heightmap`): its corner x, z [m], sample spacing [m], samples per side.
+        pub hm_origin_xz: [f32; 2],
+        pub hm_cell_m: [f32; 2],
+        pub hm_size: [u32; 2],
+        /// The skirt outside its extent over which the floor returns to depth_m [m].
+        pub hm_skirt_m: f32,
+        /// Slope bound of the heightmap with its skirt.
+        pub hm_grad_bound: f32,
+        /// The band [bottom, top] [m] the whole floor lies in.
+        pub bottom_m: f32,
+        pub top_m: f32,
+        pub _pad1: [f32; 2],
     }
 }
 

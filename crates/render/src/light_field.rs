@@ -63,12 +63,12 @@ impl LightFieldInputs {
 
     /// The solver's inputs that the table depends on (the cache key).
     pub fn key(&self) -> String {
-        key(&self.scene, &self.world.tables, &self.world.bands)
+        key(&self.scene, &self.world)
     }
 }
 
-fn key(scene: &Scene, tables: &undersea_optics::gpu_tables::OpticsTables, bands: &undersea_optics::colour::SpectralBands) -> String {
-    let t = &tables.header;
+fn key(scene: &Scene, world: &undersea_world::World) -> String {
+    let (t, bands) = (&world.tables.header, &world.bands);
     format!(
         "{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{:?}|{}|{}|{}|{:?}",
         scene.water.optics,
@@ -79,7 +79,7 @@ fn key(scene: &Scene, tables: &undersea_optics::gpu_tables::OpticsTables, bands:
         scene.render.forward_scatter_deg,
         scene.render.multiple_scattering,
         scene.terrain.albedo,
-        scene.terrain.depth_m,
+        world.floor.light_field_depth_m(),
         t.max_depth_m,
         t.depth_step_m,
         scene.camera.sensor.response,

@@ -103,6 +103,22 @@ impl Renderer {
 }
 
 /// The light-field table on the GPU: the in-scattering texture's view, its linear sampler, the irradiance buffer.
+/// The floor's heightmap as an `R32Float` texture (elevations [m], column = x, row = z); 1×1 when there is none.
+fn upload_heightmap(ctx: &GpuContext, h: Option<&undersea_world::heightmap::Heightmap>) -> wgpu::TextureView {
+    let (w, ht, data) = match h {
+        Some(h) => (h.nx as u32, h.nz as u32, h.y_m.as_slice()),
+        None => (1, 1, &[0.0f32][..]),
+    };
+    let t = crate::passes::layout::image_2d(ctx, "heightmap", w, ht, wgpu::TextureFormat::R32Float, wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST);
+    ctx.queue.write_texture(
+        wgpu::TexelCopyTextureInfo { texture: &t, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        bytemuck::cast_slice(data),
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 4), rows_per_image: Some(ht) },
+        wgpu::Extent3d { width: w, height: ht, depth_or_array_layers: 1 },
+    );
+    ctx.create_view(&t, &Default::default())
+}
+
 fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTable) -> (wgpu::TextureView, wgpu::Sampler, wgpu::Buffer) {
     let [ex, ey, ez] = table.extent();
     let texture = ctx.create_texture(&wgpu::TextureDescriptor {
@@ -157,6 +173,8 @@ pub struct FrameResources {
     slopes_view: wgpu::TextureView,
     gpos: wgpu::TextureView,
     gnrm: wgpu::TextureView,
+    /// The floor's heightmap (`R32Float`; 1×1 when it has none).
+    heightmap: wgpu::TextureView,
     /// A 1×1 map read by the water pass when caustics are off (its factor is not applied).
     /// Views of the caustics map, of its volume slices (2-D array) and of the near map; of `no_caustics` when off.
     caustics_views: [wgpu::TextureView; 3],
@@ -283,6 +301,7 @@ impl FrameResources {
         let phase = buffer_with(ctx, "optics phase", bytemuck::cast_slice(&frame.world.tables.phase));
         let band_consts = buffer_with(ctx, "band constants", bytemuck::cast_slice(&frame.band_consts));
         let lights = buffer_with(ctx, "lights", bytemuck::cast_slice(&frame.lights));
+        let heightmap = upload_heightmap(ctx, frame.world.floor.heightmap.as_deref());
         lap("optics and light buffers", false);
         let reused = old_mesh.is_some();
         let (mesh, gpos, gnrm) = match old_mesh {
@@ -320,7 +339,7 @@ impl FrameResources {
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
         let (light_field_view, light_field_sampler, light_field_irradiance) = upload_light_field(ctx, &light_field);
         lap("light-field upload", false);
-        let mut res = Self { frame, ocean_pass, fine, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, slopes_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, ocean_key, mesh_key, rebuilt };
+        let mut res = Self { frame, ocean_pass, fine, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, slopes_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, heightmap, ocean_key, mesh_key, rebuilt };
         res.set_view(ctx, scene);
         Ok(res)
     }
@@ -364,13 +383,13 @@ impl FrameResources {
     fn sea_views(&self) -> crate::passes::caustics::SeaViews<'_> {
         let coarse = [&self.disp_view, &self.normal_view, &self.slopes_view];
         let fine = self.fine.as_ref().map_or(coarse, |f| [&f.displacement, &f.normal, &f.slopes]);
-        crate::passes::caustics::SeaViews { fine, coarse }
+        crate::passes::caustics::SeaViews { fine, coarse, heightmap: &self.heightmap }
     }
 
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
     fn inputs(&self) -> WaterInputs<'_> {
         let (map, volume) = (&self.caustics_views[0], &self.caustics_views[1]);
-        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, fine_displacement: self.fine_views().0, fine_normal: self.fine_views().1, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_near: &self.caustics_views[2], caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance }
+        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, fine_displacement: self.fine_views().0, fine_normal: self.fine_views().1, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_near: &self.caustics_views[2], caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance, heightmap: &self.heightmap }
     }
 }
 

@@ -320,7 +320,7 @@ fn the_cpu_floor_is_the_shaders_floor() {
     let mut session = undersea_render::renderer::RenderSession::new(r.clone(), &s).unwrap();
     session.render().unwrap();
     let points = session.read_world_points().unwrap();
-    let floor = undersea_world::Floor::new(&s.terrain);
+    let floor = undersea_world::Floor::new(&s.terrain).unwrap();
     let cam = s.camera.position_m;
     let (mut worst, mut n, mut rocks) = (0.0f64, 0, 0);
     for p in points.iter().filter(|p| p[3] > 0.5 && p[1] < -4.0) {

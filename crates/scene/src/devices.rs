@@ -293,5 +293,10 @@ mod shipped_scenes {
         assert!(n >= 8, "{n} scene files");
         let deep = crate::load_scene(Some(&dir.join("deep_sea.toml")), &[]).unwrap();
         assert_eq!((deep.lights.len(), deep.sky.model), (2, crate::scene::SkyModel::None));
+        // A heightmap path in a scene file resolves against the file's folder.
+        let bathy = crate::load_scene(Some(&dir.join("bathymetry.toml")), &[]).unwrap();
+        let hm = std::path::Path::new(&bathy.terrain.heightmap);
+        assert!(hm.is_absolute() && hm.is_file(), "{}", hm.display());
+        assert!(hm.ends_with("scenes/bathymetry/reef_channel.npy"));
     }
 }

@@ -179,6 +179,8 @@ pub struct Water {
 pub enum TerrainKind {
     Flat,
     Sdf,
+    /// Measured bathymetry (`terrain.heightmap`), with the SDF's fBM detail and rocks on top.
+    Heightmap,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -192,6 +194,16 @@ pub struct Terrain {
     pub rock_density: f64,
     pub rock_radius_m: f64,
     pub seed: u32,
+    /// heightmap: the elevation grid (.npy float32/float64 2-D, 16-bit grey .png with
+    /// `heightmap_range_m`, or a float GeoTIFF with its no-data value); a relative path
+    /// in a scene file resolves against the scene file's folder.
+    pub heightmap: String,
+    /// heightmap: its size along x and z [m] (the first and last samples lie on the edges).
+    pub heightmap_extent_m: [f64; 2],
+    /// heightmap: its corner of smallest x and z [m] (row 0 lies at this z, column 0 at this x).
+    pub heightmap_origin_m: [f64; 2],
+    /// heightmap (.png only): the elevations [m] of grey 0 and 65535.
+    pub heightmap_range_m: [f64; 2],
 }
 
 /// The display transform (docs/display.md).
@@ -313,7 +325,7 @@ impl Default for Water {
 
 impl Default for Terrain {
     fn default() -> Self {
-        Self { kind: TerrainKind::Sdf, depth_m: 14.0, albedo: Albedo::Named("sand".into()), relief_m: 4.0, feature_size_m: 30.0, rock_density: 0.25, rock_radius_m: 1.6, seed: 3 }
+        Self { kind: TerrainKind::Sdf, depth_m: 14.0, albedo: Albedo::Named("sand".into()), relief_m: 4.0, feature_size_m: 30.0, rock_density: 0.25, rock_radius_m: 1.6, seed: 3, heightmap: String::new(), heightmap_extent_m: [100.0, 100.0], heightmap_origin_m: [-50.0, -50.0], heightmap_range_m: [0.0, 0.0] }
     }
 }
 
@@ -345,6 +357,10 @@ pub const TURBIDITY: Limit = Limit::closed(1.7, 10.0, "");
 pub const RELATIVE: Limit = Limit::closed(0.0, 1e9, "(relative units)");
 pub const IOR: Limit = Limit::closed(1.0, 2.0, "");
 pub const TERRAIN_DEPTH_M: Limit = Limit::above(0.0, 11000.0, "m");
+/// A heightmap's side [m].
+pub const HEIGHTMAP_EXTENT_M: Limit = Limit::closed(0.1, 100_000.0, "m");
+/// An elevation relative to the sea surface [m] (the deepest trench to a coast's cliffs).
+pub const ELEVATION_M: Limit = Limit::closed(-11_000.0, 1_000.0, "m");
 pub const RELIEF_M: Limit = Limit::closed(0.0, 1000.0, "m");
 pub const FEATURE_M: Limit = Limit::above(0.0, 10000.0, "m");
 pub const ROCK_DENSITY: Limit = Limit::closed(0.0, 1.0, "");
@@ -417,6 +433,24 @@ impl Scene {
         FEATURE_M.check("terrain.feature_size_m", t.feature_size_m)?;
         ROCK_DENSITY.check("terrain.rock_density", t.rock_density)?;
         ROCK_RADIUS_M.check("terrain.rock_radius_m", t.rock_radius_m)?;
+        if t.kind == TerrainKind::Heightmap {
+            if t.heightmap.trim().is_empty() {
+                return Err(ValidationError::Invalid { field: "terrain.heightmap".into(), message: "terrain.kind = \"heightmap\" needs a file: a .npy, a 16-bit .png or a GeoTIFF (.tif) of elevations [m]".into() });
+            }
+            for (i, v) in t.heightmap_extent_m.iter().enumerate() {
+                HEIGHTMAP_EXTENT_M.check(&format!("terrain.heightmap_extent_m[{i}]"), *v)?;
+            }
+            for (i, v) in t.heightmap_origin_m.iter().enumerate() {
+                CAMERA_POSITION_M.check(&format!("terrain.heightmap_origin_m[{i}]"), *v)?;
+            }
+            for (i, v) in t.heightmap_range_m.iter().enumerate() {
+                ELEVATION_M.check(&format!("terrain.heightmap_range_m[{i}]"), *v)?;
+            }
+            let lower = t.heightmap.to_ascii_lowercase();
+            if lower.ends_with(".png") && t.heightmap_range_m[1] <= t.heightmap_range_m[0] {
+                return Err(ValidationError::Invalid { field: "terrain.heightmap_range_m".into(), message: format!("a 16-bit .png heightmap needs [min, max] elevations [m] with min < max (got {:?})", t.heightmap_range_m) });
+            }
+        }
         PHOTON_GRID.check("caustics.photon_grid", self.caustics.photon_grid as f64)?;
         MAP_RESOLUTION.check("caustics.map_resolution", self.caustics.map_resolution as f64)?;
         MAX_COMPRESSION.check("caustics.max_compression", self.caustics.max_compression)?;
@@ -557,11 +591,24 @@ pub fn load_scene(path: Option<&Path>, sets: &[String]) -> Result<Scene, SceneEr
     };
     let table: toml::Table = toml::from_str(&text).map_err(|e| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
     // A file is read on top of the defaults: absent keys keep their default values.
-    let scene_from_file: Scene = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
+    let mut scene_from_file: Scene = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
+    if let Some(p) = path {
+        scene_from_file.resolve_paths(p.parent().unwrap_or(Path::new("")));
+    }
     scene_from_file.with_sets(sets)
 }
 
 impl Scene {
+    /// Makes the file paths in this scene (`terrain.heightmap`) that are relative
+    /// resolve against `folder` (a scene file's own folder), absolute where the file exists.
+    pub fn resolve_paths(&mut self, folder: &Path) {
+        let h = &mut self.terrain.heightmap;
+        if !h.trim().is_empty() && Path::new(h.as_str()).is_relative() {
+            let joined = folder.join(h.as_str());
+            *h = std::fs::canonicalize(&joined).unwrap_or(joined).display().to_string();
+        }
+    }
+
     /// This scene with each `KEY=VALUE` of `sets` applied in order (the CLI's
     /// `--set` rule, [`apply_set`]), validated: what `--set` does after a scene file.
     pub fn with_sets(&self, sets: &[String]) -> Result<Scene, SceneError> {

@@ -116,7 +116,7 @@ pub struct Geometry {
 pub fn geometry(scene: &Scene, points: &[[f32; 4]]) -> Result<Geometry, CliError> {
     let c = scene.camera.position_m;
     let [fwd, _, _] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
-    let floor = Floor::new(&scene.terrain);
+    let floor = Floor::new(&scene.terrain).map_err(|e| CliError::Usage(e.to_string()))?;
     let waves: Option<OceanState> = if scene.water.surface.wind_mps > 0.0 {
         let mut s = scene.water.surface.ocean().map_err(|e| CliError::Usage(e.to_string()))?.update(scene.render.time_s);
         s.fields.truncate(1);

@@ -10,6 +10,7 @@
 //! (`undersea-reference`) reads it directly.
 
 pub mod geometry;
+pub mod heightmap;
 pub mod housing;
 pub mod light_field;
 pub mod lights;
@@ -84,7 +85,8 @@ impl World {
         let water = optics.water().map_err(invalid)?;
         let particle = optics.particle_phase().map_err(invalid)?;
         let t = &scene.terrain;
-        let max_depth_m = (t.depth_m + t.relief_m + 10.0).max(60.0).max(-scene.camera.position_m[1] + 20.0);
+        let floor = Floor::new(t)?;
+        let max_depth_m = (10.0 - floor.band_m().0).max(t.depth_m + t.relief_m + 10.0).max(60.0).max(-scene.camera.position_m[1] + 20.0);
         let cfg = TableConfig { depth_step_m: 0.25, max_depth_m, sun_zenith_deg: scene.sun.zenith_deg, phase_count: 512, water_ior: scene.water.ior };
         let tables = OpticsTables::build(&water, &bands, particle, &cfg).map_err(invalid)?;
         let sky = Sky::new(scene, &bands);
@@ -112,7 +114,7 @@ impl World {
             sky,
             sky_ed_below,
             floor_albedo,
-            floor: Floor::new(t),
+            floor,
             sensor_weights,
             xyz_to_raw,
             cie_weights,

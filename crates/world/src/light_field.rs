@@ -62,8 +62,9 @@ pub fn solve_fields(scene: &Scene, world: &World) -> SolvedColumn {
     let groups = nb.div_ceil(4);
     let particle = world.particle;
     let header = &world.tables.header;
-    // The column: to the floor's base depth, or the tables' depth (deep water below).
-    let floor = (scene.terrain.depth_m < header.max_depth_m as f64).then_some(scene.terrain.depth_m);
+    // The column: to the floor (a heightmap's deepest point), or the tables' depth (deep water below).
+    let mean_floor_m = world.floor.light_field_depth_m();
+    let floor = (mean_floor_m > 0.0 && mean_floor_m < header.max_depth_m as f64).then_some(mean_floor_m);
     let bottom = floor.unwrap_or(header.max_depth_m as f64);
     let max_samples = MAX_DEPTH_SAMPLES.min(2048 / groups.max(1));
     let depth_step_m = (bottom / (max_samples - 1) as f64).max(MIN_DEPTH_STEP_M);

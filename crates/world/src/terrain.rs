@@ -1,12 +1,19 @@
 //! The sea floor on the CPU: the same function as `shaders/lib/terrain.wgsl`
-//! (flat, or base depth + 4-octave fBM value noise + smooth rock mounds), for
-//! the reference path tracer and tests. The hash and noise are evaluated in
-//! f32 with the shader's operations so both sides see the same floor.
+//! (flat, or a base — the depth, or measured bathymetry ([`crate::heightmap`]) —
+//! plus 4-octave fBM value noise plus smooth rock mounds), for the reference path
+//! tracer, the AOVs and tests. The hash and noise are evaluated in f32 with the
+//! shader's operations so both sides see the same floor.
+
+use std::path::Path;
+use std::sync::Arc;
 
 use undersea_scene::scene::{Terrain, TerrainKind};
 
+use crate::heightmap::Heightmap;
+use crate::WorldError;
+
 /// The floor of a scene.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Floor {
     pub depth_m: f32,
     pub relief_m: f32,
@@ -14,7 +21,10 @@ pub struct Floor {
     pub rock_density: f32,
     pub rock_radius_m: f32,
     pub seed: f32,
+    /// Not flat: sphere-traced (the SDF reef or a heightmap).
     pub sdf: bool,
+    /// Measured bathymetry under the relief (`terrain.kind = "heightmap"`).
+    pub heightmap: Option<Arc<Heightmap>>,
 }
 
 fn fract(x: f32) -> f32 {
@@ -27,8 +37,42 @@ fn smoothstep(a: f32, b: f32, x: f32) -> f32 {
 }
 
 impl Floor {
-    pub fn new(t: &Terrain) -> Self {
-        Self { depth_m: t.depth_m as f32, relief_m: t.relief_m as f32, feature_m: t.feature_size_m as f32, rock_density: t.rock_density as f32, rock_radius_m: t.rock_radius_m as f32, seed: t.seed as f32, sdf: t.kind == TerrainKind::Sdf }
+    /// The floor of `t`, reading its heightmap file (through a cache) if it has one.
+    pub fn new(t: &Terrain) -> Result<Self, WorldError> {
+        let heightmap = match t.kind {
+            TerrainKind::Heightmap => Some(crate::heightmap::load_cached(Path::new(&t.heightmap), t.heightmap_origin_m, t.heightmap_extent_m, t.heightmap_range_m).map_err(|message| WorldError { field: "terrain.heightmap".into(), message })?),
+            _ => None,
+        };
+        Ok(Self { depth_m: t.depth_m as f32, relief_m: t.relief_m as f32, feature_m: t.feature_size_m as f32, rock_density: t.rock_density as f32, rock_radius_m: t.rock_radius_m as f32, seed: t.seed as f32, sdf: t.kind != TerrainKind::Flat, heightmap })
+    }
+
+    /// The floor's mean depth [m]: the heightmap's mean, else the base depth (where the caustic maps are placed).
+    pub fn mean_depth_m(&self) -> f64 {
+        match &self.heightmap {
+            Some(h) => -(h.mean_m as f64),
+            None => self.depth_m as f64,
+        }
+    }
+
+    /// The depth of the light field's flat floor [m]: a heightmap's deepest point
+    /// (so that the table holds the light at every depth the floor reaches: below
+    /// its floor a table has no water), else the base depth.
+    pub fn light_field_depth_m(&self) -> f64 {
+        match &self.heightmap {
+            Some(h) => -(h.min_m as f64),
+            None => self.depth_m as f64,
+        }
+    }
+
+    /// The band [y_min, y_max] [m] the floor lies in.
+    pub fn band_m(&self) -> (f64, f64) {
+        let rocks = if self.sdf && self.rock_density > 0.0 { 0.8 * 1.3 * self.rock_radius_m } else { 0.0 };
+        let (lo, hi) = match &self.heightmap {
+            Some(h) => (h.min_m.min(-self.depth_m), h.max_m.max(-self.depth_m)),
+            None => (-self.depth_m, -self.depth_m),
+        };
+        let relief = if self.sdf { self.relief_m } else { 0.0 };
+        ((lo - relief) as f64, (hi + relief + rocks) as f64)
     }
 
     fn hash2(&self, p: [f32; 2]) -> f32 {
@@ -55,6 +99,13 @@ impl Floor {
         if !self.sdf {
             return -self.depth_m;
         }
+        let base = match &self.heightmap {
+            Some(h) => h.height(x, z, -self.depth_m),
+            None => -self.depth_m,
+        };
+        if self.relief_m == 0.0 {
+            return base;
+        }
         let mut p = [x / self.feature_m, z / self.feature_m];
         let (mut amp, mut h) = (0.5f32, 0.0f32);
         for _ in 0..4 {
@@ -62,7 +113,7 @@ impl Floor {
             p = [p[0] * 2.03 + 17.1, p[1] * 2.03 + 3.7];
             amp *= 0.5;
         }
-        -self.depth_m + self.relief_m * h / 0.9375
+        base + self.relief_m * h / 0.9375
     }
 
     /// (mound height [m], rock weight 0..1) at (x, z).
@@ -96,6 +147,9 @@ impl Floor {
     /// Lipschitz bound of the height field (the shader's).
     fn grad_bound(&self) -> f64 {
         let mut g = (self.relief_m * 2.6 / self.feature_m) as f64;
+        if let Some(h) = &self.heightmap {
+            g += h.grad_bound_with_skirt(-self.depth_m) as f64;
+        }
         if self.sdf && self.rock_density > 0.0 {
             g += 1.23;
         }
@@ -120,8 +174,8 @@ impl Floor {
         }
         // The reef lies in the band [y0, y1] (relief and the tallest mound, 0.8 · 1.3 r):
         // trace only the part of the ray inside it.
-        let y1 = (-self.depth_m + self.relief_m + 0.8 * 1.3 * self.rock_radius_m) as f64 + 1e-3;
-        let y0 = (-self.depth_m - self.relief_m) as f64 - 1e-3;
+        let (y0, y1) = self.band_m();
+        let (y0, y1) = (y0 - 1e-3, y1 + 1e-3);
         let mut t_max = t_max;
         let mut t0 = 0.0;
         if d[1].abs() > 1e-12 {
@@ -166,7 +220,7 @@ mod tests {
     #[test]
     fn sphere_tracing_lands_on_the_reef_and_misses_upward() {
         let t = undersea_scene::scene::Terrain { kind: undersea_scene::scene::TerrainKind::Sdf, rock_density: 0.5, ..Default::default() };
-        let f = Floor::new(&t);
+        let f = Floor::new(&t).unwrap();
         let mut hits = 0;
         for i in 0..200 {
             let a = i as f64 * 0.37;

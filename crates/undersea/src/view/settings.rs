@@ -18,7 +18,7 @@ fn choices(path: &str) -> Option<Vec<&'static str>> {
         "lights.spectrum" => Some(vec!["blackbody", "led-b1", "led-b2", "led-b3", "led-b4", "led-b5", "led-bh1", "led-rgb1", "led-v1", "led-v2"]),
         "camera.sensor.response" => Some(vec!["cie-xyz", "canon-5d-mark-ii", "nikon-d5100", "point-grey-grasshopper2"]),
         "sky.spectrum" => Some(vec!["d65", "flat"]),
-        "terrain.kind" => Some(vec!["flat", "sdf"]),
+        "terrain.kind" => Some(vec!["flat", "sdf", "heightmap"]),
         "render.tonemap" => Some(undersea_scene::scene::Tonemap::ALL.iter().map(|t| t.name()).collect()),
         "water.optics.phytoplankton" => Some(vec!["morel", "bricaud"]),
         "water.optics.particle_phase" => Some(vec!["petzold", "henyey-greenstein"]),

@@ -213,6 +213,8 @@ impl CausticsSetup {
 pub struct SeaViews<'a> {
     pub fine: [&'a wgpu::TextureView; 3],
     pub coarse: [&'a wgpu::TextureView; 3],
+    /// The floor's heightmap (`lib/terrain.wgsl`, binding 30; 1×1 when it has none): where the photons land.
+    pub heightmap: &'a wgpu::TextureView,
 }
 
 /// The camera, for the on-screen size of the beams.
@@ -345,7 +347,7 @@ impl CausticsPass {
         ctx.checked("caustics pipelines", || {
             let (c, v, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::ShaderStages::VERTEX, wgpu::TextureViewDimension::D2);
             let tm = create_module(d, "photons.wgsl", trace_src);
-            let trace_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics photons"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::storage(3, c, false), layout::storage(4, c, false), layout::texture(5, c, d2), layout::texture(6, c, d2), layout::texture(7, c, d2), layout::texture(8, c, d2)] });
+            let trace_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("caustics photons"), entries: &[layout::uniform(0, c), layout::texture(1, c, d2), layout::texture(2, c, d2), layout::storage(3, c, false), layout::storage(4, c, false), layout::texture(5, c, d2), layout::texture(6, c, d2), layout::texture(7, c, d2), layout::texture(8, c, d2), layout::texture(30, c, d2)] });
             let tpl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("caustics photons"), bind_group_layouts: &[Some(&trace_layout)], immediate_size: 0 });
             let compute = |label: &str, module: &wgpu::ShaderModule, entry: &str, pl: &wgpu::PipelineLayout| ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some(label), layout: Some(pl), module, entry_point: Some(entry), compilation_options: Default::default(), cache: None });
             let trace = compute("caustics photons", &tm, "trace_photons", &tpl);
@@ -483,6 +485,7 @@ impl CausticsPass {
                 tex(6, sea.coarse[1]),
                 tex(7, sea.fine[2]),
                 tex(8, sea.coarse[2]),
+                tex(30, sea.heightmap),
             ],
         })
     }
@@ -512,7 +515,7 @@ impl CausticsPass {
 
     /// Every bind group and view of [`Self::encode`] (made once per set of ocean textures).
     fn binds(&self, ctx: &GpuContext, sea: &SeaViews) -> Arc<CausticsBinds> {
-        let key = sea.fine.iter().chain(&sea.coarse).map(|v| Bound::View((*v).clone())).collect();
+        let key = sea.fine.iter().chain(&sea.coarse).chain([&sea.heightmap]).map(|v| Bound::View((*v).clone())).collect();
         self.binds.get_or(key, || {
             let beams = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("caustics beams"),

@@ -79,10 +79,11 @@ enum Slot {
     LightField,
     LightFieldSampler,
     LightFieldIrradiance,
+    Heightmap,
 }
 
 /// (binding, slot) of the water pass, as declared in `water.wgsl`.
-const BINDINGS: [(u32, Slot); 23] = [
+const BINDINGS: [(u32, Slot); 24] = [
     (0, Slot::Params),
     (1, Slot::Iops),
     (2, Slot::Integrals),
@@ -106,6 +107,7 @@ const BINDINGS: [(u32, Slot); 23] = [
     (20, Slot::LightFieldSampler),
     (21, Slot::LightFieldIrradiance),
     (22, Slot::CausticsNear),
+    (30, Slot::Heightmap),
 ];
 
 impl Slot {
@@ -115,7 +117,7 @@ impl Slot {
             Slot::Params => layout::uniform(binding, c),
             Slot::Iops | Slot::Integrals | Slot::Phase | Slot::Bands | Slot::Lights | Slot::LightFieldIrradiance => layout::storage(binding, c, true),
             Slot::Formation => layout::storage(binding, c, false),
-            Slot::OceanDisplacement | Slot::OceanNormal | Slot::FineDisplacement | Slot::FineNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap | Slot::CausticsNear => layout::texture(binding, c, d2),
+            Slot::OceanDisplacement | Slot::OceanNormal | Slot::FineDisplacement | Slot::FineNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap | Slot::CausticsNear | Slot::Heightmap => layout::texture(binding, c, d2),
             Slot::CausticsVolume => layout::texture(binding, c, wgpu::TextureViewDimension::D2Array),
             Slot::OutXyz | Slot::FloorSun | Slot::FloorGeometry | Slot::Reproject => layout::storage_texture_rgba32f(binding),
             Slot::LightField => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
@@ -149,6 +151,7 @@ impl Slot {
             Slot::LightField => v(inputs.light_field),
             Slot::LightFieldSampler => Bound::Sampler(inputs.light_field_sampler.clone()),
             Slot::LightFieldIrradiance => b(inputs.light_field_irradiance),
+            Slot::Heightmap => v(inputs.heightmap),
         }
     }
 }
@@ -178,6 +181,8 @@ pub struct WaterInputs<'a> {
     /// The light field's in-scattering (3-D `Rgba16Float`), its linear sampler and the irradiances (`light_field.rs`).
     pub light_field: &'a wgpu::TextureView,
     pub light_field_sampler: &'a wgpu::Sampler,
+    /// The floor's heightmap (`R32Float`, 1×1 when the floor has none).
+    pub heightmap: &'a wgpu::TextureView,
     pub light_field_irradiance: &'a wgpu::Buffer,
 }
 

@@ -1,10 +1,37 @@
-// The sea floor: flat, or base depth + fBM relief + smooth rock mounds, as a
-// signed-distance bound for sphere tracing. Shared by every pass that meets the
-// floor; each entry point fills `terrain` (the generated `Terrain`) from its uniforms first.
+// The sea floor: flat, or a base (the depth, or a heightmap) + fBM relief +
+// smooth rock mounds, as a signed-distance bound for sphere tracing. Shared by
+// every pass that meets the floor; each entry point fills `terrain` (the
+// generated `Terrain`) from its uniforms first, and every pass that includes
+// this file binds the heightmap at TERRAIN_HEIGHTMAP_BINDING (a 1×1 texture
+// when the floor has none). CPU twin: undersea_world::terrain, ::heightmap.
 
 #include "gen/types.wgsl"
 
 var<private> terrain: Terrain;
+
+// Elevations y [m] per (column = x, row = z), read with textureLoad (r32float).
+@group(0) @binding(30) var terrain_heightmap: texture_2d<f32>;
+
+// Bilinear elevation of the heightmap at xz, clamped to its extent, blending
+// to the base depth across the skirt outside it (undersea_world::heightmap::Heightmap::height).
+fn heightmap_base(xz: vec2<f32>) -> f32 {
+    let n = terrain.hm_size;
+    let last = vec2<f32>(f32(n.x - 1u), f32(n.y - 1u));
+    let uv = clamp((xz - terrain.hm_origin_xz) / terrain.hm_cell_m, vec2<f32>(0.0), last);
+    let i0 = min(vec2<u32>(floor(uv)), n - 2u);
+    let f = uv - vec2<f32>(i0);
+    let y00 = textureLoad(terrain_heightmap, vec2<i32>(i0), 0).x;
+    let y10 = textureLoad(terrain_heightmap, vec2<i32>(i0 + vec2<u32>(1u, 0u)), 0).x;
+    let y01 = textureLoad(terrain_heightmap, vec2<i32>(i0 + vec2<u32>(0u, 1u)), 0).x;
+    let y11 = textureLoad(terrain_heightmap, vec2<i32>(i0 + vec2<u32>(1u, 1u)), 0).x;
+    let a = y00 + (y10 - y00) * f.x;
+    let b = y01 + (y11 - y01) * f.x;
+    let h = a + (b - a) * f.y;
+    let hi = terrain.hm_origin_xz + terrain.hm_cell_m * last;
+    let out = max(max(terrain.hm_origin_xz - xz, xz - hi), vec2<f32>(0.0));
+    let w = min(length(out) / terrain.hm_skirt_m, 1.0);
+    return h + (-terrain.depth_m - h) * w;
+}
 
 // A miss.
 const INF: f32 = 1e30;
@@ -31,6 +58,13 @@ fn floor_height(xz: vec2<f32>) -> f32 {
     if (terrain.kind == 0u) {
         return -terrain.depth_m;
     }
+    var base = -terrain.depth_m;
+    if (terrain.kind == 2u) {
+        base = heightmap_base(xz);
+        if (terrain.relief_m == 0.0) {
+            return base;
+        }
+    }
     var p = xz / terrain.feature_m;
     var amp = 0.5;
     var h = 0.0;
@@ -39,7 +73,7 @@ fn floor_height(xz: vec2<f32>) -> f32 {
         p = p * 2.03 + vec2<f32>(17.1, 3.7);
         amp *= 0.5;
     }
-    return -terrain.depth_m + terrain.relief_m * h / 0.9375;
+    return base + terrain.relief_m * h / 0.9375;
 }
 
 // Rocks: at most one per grid cell of 4 r, a smooth mound
@@ -73,15 +107,18 @@ fn terrain_top() -> f32 {
     if (terrain.kind == 0u) {
         return -terrain.depth_m;
     }
+    if (terrain.kind == 2u) {
+        return terrain.top_m;
+    }
     return -terrain.depth_m + terrain.relief_m + select(0.0, 1.04 * terrain.rock_radius_m, terrain.rock_density > 0.0);
 }
 
 // (signed distance bound, rock weight 0..1) of the terrain y = floor + mound.
 fn terrain_sdf(p: vec3<f32>) -> vec2<f32> {
     // Lipschitz bound: fBM relief (4 octaves of smoothstep noise) plus the mound's 1.23.
-    var grad_bound = terrain.relief_m * 2.6 / terrain.feature_m;
+    var grad_bound = terrain.relief_m * 2.6 / terrain.feature_m + terrain.hm_grad_bound;
     var rock = vec2<f32>(0.0);
-    if (terrain.kind == 1u) {
+    if (terrain.kind != 0u) {
         rock = rock_mound(p.xz);
         grad_bound += select(0.0, 1.23, terrain.rock_density > 0.0);
     }
@@ -99,17 +136,68 @@ fn intersect_terrain(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> f32 {
         return select(INF, t, t <= tmax);
     }
     var t = 0.0;
-    for (var i = 0; i < 128; i += 1) {
-        let s = terrain_sdf(o + d * t).x;
-        if (s < 2e-3 * (1.0 + t)) {
-            return t;
+    var t_end = tmax;
+    if (terrain.kind == 2u) {
+        // Trace only the part of the ray inside the floor's band (a heightmap's can be tall).
+        if (abs(d.y) > 1e-6) {
+            let ta = (terrain.bottom_m - 1e-3 - o.y) / d.y;
+            let tb = (terrain.top_m + 1e-3 - o.y) / d.y;
+            t = max(min(ta, tb), 0.0);
+            t_end = min(tmax, max(ta, tb));
+        } else if (o.y > terrain.top_m || o.y < terrain.bottom_m) {
+            return INF;
         }
-        t += s;
-        if (t > tmax) {
+        if (t > t_end) {
             return INF;
         }
     }
+    // A heightmap's global slope bound makes grazing rays creep: give them more
+    // steps, and take a ray still creeping along the floor when they run out as a hit.
+    let steps = select(128, 320, terrain.kind == 2u);
+    var s = INF;
+    for (var i = 0; i < steps; i += 1) {
+        s = terrain_sdf(o + d * t).x;
+        if (s < 2e-3 * (1.0 + t)) {
+            if (terrain.kind == 2u) {
+                return refine_terrain_hit(o, d, t);
+            }
+            return t;
+        }
+        t += s;
+        if (t > t_end) {
+            return INF;
+        }
+    }
+    if (terrain.kind == 2u && s < 0.05 * (1.0 + t)) {
+        return refine_terrain_hit(o, d, t);
+    }
     return INF;
+}
+
+// The vertical gap p.y − floor(p.xz) [m] (the rocks included).
+fn terrain_gap(p: vec3<f32>) -> f32 {
+    var y = floor_height(p.xz);
+    if (terrain.rock_density > 0.0) {
+        y += rock_mound(p.xz).x;
+    }
+    return p.y - y;
+}
+
+// Secant steps on the vertical gap from a sphere-tracing stop t (just above the
+// floor, within 2e-3 (1 + t) of it): a heightmap's depth is then exact to well under 1 cm.
+fn refine_terrain_hit(o: vec3<f32>, d: vec3<f32>, t0: f32) -> f32 {
+    var t = t0;
+    let dt = 0.01;
+    for (var k = 0; k < 3; k += 1) {
+        let g0 = terrain_gap(o + d * t);
+        let g1 = terrain_gap(o + d * (t + dt));
+        let slope = (g1 - g0) / dt;
+        if (slope >= -1e-4) {
+            break;
+        }
+        t = max(t - g0 / slope, 0.0);
+    }
+    return t;
 }
 
 fn terrain_normal(p: vec3<f32>) -> vec3<f32> {
