@@ -316,7 +316,7 @@ struct Frame {
 impl Frame {
     fn build(py: Python<'_>, scene: &SceneTree, out: RenderOutput, channels: Vec<undersea::aov::Channel>) -> PyResult<Frame> {
         let (w, h) = (out.width as usize, out.height as usize);
-        let camera_json = undersea::aov::camera_json(scene, &channels).map_err(cli_err)?;
+        let camera_json = undersea::aov::camera_json(scene, &channels, undersea::aov::AovFormat::Npy).map_err(cli_err)?;
         let display = undersea_world::tonemap::Display::for_image(&scene.render, &out.xyz);
         let srgb: Vec<u8> = undersea_world::tonemap::xyz_to_srgb8(&out.xyz, &display).into_iter().flatten().collect();
         let aov = PyDict::new(py);
@@ -360,7 +360,7 @@ impl Frame {
                 let dir = folder.join(format!("{stem}-aov"));
                 std::fs::create_dir_all(&dir).map_err(|e| CliError::Usage(format!("folder: cannot create {}: {e}", dir.display())))?;
                 for (aov, data, shape) in &self.channels {
-                    undersea::output::write_atomically(&dir.join(undersea::aov::file_name(*aov)), |wr| Ok(undersea::npy::write_f32(wr, shape, data)?))?;
+                    undersea::output::write_atomically(&dir.join(undersea::aov::file_name(*aov, undersea::aov::AovFormat::Npy)), |wr| Ok(undersea::npy::write_f32(wr, shape, data)?))?;
                 }
                 undersea::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(self.camera_json.as_bytes())?))?;
             }

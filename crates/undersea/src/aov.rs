@@ -1,6 +1,7 @@
 //! Ground-truth channels beside a rendered image (`undersea render --aov …
-//! --aov-dir DIR`), float32 .npy per channel and a JSON sidecar with the
-//! camera intrinsics, extrinsics and the full scene (docs/robotics.md).
+//! --aov-dir DIR`), float32 per channel as .npy or OpenEXR (`--aov-format`,
+//! crate::exr_io) and a JSON sidecar with the camera intrinsics, extrinsics
+//! and the full scene (docs/robotics.md).
 //!
 //! The geometric channels come from the world point each pixel sees first
 //! (the water pass's reprojection output: the floor point under water, the
@@ -49,6 +50,34 @@ pub enum Aov {
 
 const AVAILABLE: &str = "depth, range, normal, segmentation, transmission, backscatter, clean";
 
+/// The file format of the channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AovFormat {
+    /// NumPy float32 .npy, shape [H, W] or [H, W, 3].
+    #[default]
+    Npy,
+    /// OpenEXR, 32-bit float, one file per channel: `Y`, or `R`, `G`, `B` for 3-vectors.
+    Exr,
+}
+
+impl AovFormat {
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Npy => "npy",
+            Self::Exr => "exr",
+        }
+    }
+
+    /// Writes one channel of `shape` in this format.
+    pub fn write(self, w: &mut dyn std::io::Write, shape: &[usize], data: &[f32]) -> anyhow::Result<()> {
+        match self {
+            Self::Npy => Ok(crate::npy::write_f32(w, shape, data)?),
+            Self::Exr => crate::exr_io::write_f32(w, shape, data, crate::exr_io::Meaning::Data),
+        }
+    }
+}
+
 pub const SEGMENT_OPEN_WATER: f32 = 0.0;
 pub const SEGMENT_SKY: f32 = 1.0;
 pub const SEGMENT_SURFACE: f32 = 2.0;
@@ -94,13 +123,13 @@ impl Aov {
 }
 
 /// Renders `scene` as a still and writes its channels `aovs` into `dir`: the image.
-pub fn render_with(ctx: std::sync::Arc<undersea_render::GpuContext>, scene: &Scene, dir: &Path, aovs: &[Aov]) -> Result<undersea_render::renderer::RenderOutput, CliError> {
+pub fn render_with(ctx: std::sync::Arc<undersea_render::GpuContext>, scene: &Scene, dir: &Path, aovs: &[Aov], format: AovFormat) -> Result<undersea_render::renderer::RenderOutput, CliError> {
     let e = crate::render_cmd::gpu_error;
     let mut session = undersea_render::renderer::RenderSession::new(ctx, scene).map_err(e)?;
     let img = session.render_still().map_err(e)?;
     let points = session.read_world_points().map_err(e)?;
     let formation = session.read_image_formation().map_err(e)?;
-    write(dir, scene, &geometry(scene, &points)?, &formation, aovs)?;
+    write(dir, scene, &geometry(scene, &points)?, &formation, aovs, format)?;
     Ok(img)
 }
 
@@ -221,12 +250,12 @@ pub fn channels(scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: 
 }
 
 /// The file name of a channel in an AOV folder.
-pub fn file_name(aov: Aov) -> String {
-    format!("{}.npy", aov.name())
+pub fn file_name(aov: Aov, format: AovFormat) -> String {
+    format!("{}.{}", aov.name(), format.extension())
 }
 
 /// The content of `camera.json` (intrinsics, extrinsics, the channels and the full scene).
-pub fn camera_json(scene: &Scene, channels: &[Channel]) -> Result<String, CliError> {
+pub fn camera_json(scene: &Scene, channels: &[Channel], format: AovFormat) -> Result<String, CliError> {
     let (w, h) = (scene.render.width as usize, scene.render.height as usize);
     let [fwd, right, up] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
     let f = (h as f64 / 2.0) / (scene.camera.vfov_deg.to_radians() / 2.0).tan();
@@ -247,7 +276,7 @@ pub fn camera_json(scene: &Scene, channels: &[Channel]) -> Result<String, CliErr
             let bands = scene.water.optics.bands().map_err(|e| CliError::Usage(format!("water.optics.{}", e)))?;
             scene.camera.sensor.response.band_weights(&bands).1
         },
-        channels: channels.iter().map(|c| ChannelDoc { name: c.aov.name(), file: file_name(c.aov), shape: c.shape.clone(), unit: c.unit }).collect(),
+        channels: channels.iter().map(|c| ChannelDoc { name: c.aov.name(), file: file_name(c.aov, format), shape: c.shape.clone(), unit: c.unit }).collect(),
         segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK)],
         scene,
     };
@@ -256,13 +285,13 @@ pub fn camera_json(scene: &Scene, channels: &[Channel]) -> Result<String, CliErr
 
 /// Writes the requested channels and `camera.json` into `dir` (each file
 /// atomically); `formation` is `RenderSession::read_image_formation`.
-pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: &[Aov]) -> Result<(), CliError> {
+pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: &[Aov], format: AovFormat) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
     let channels = channels(scene, g, formation, aovs);
     for c in &channels {
-        crate::output::write_atomically(&dir.join(file_name(c.aov)), |wr| Ok(crate::npy::write_f32(wr, &c.shape, &c.data)?))?;
+        crate::output::write_atomically(&dir.join(file_name(c.aov, format)), |wr| format.write(wr, &c.shape, &c.data))?;
     }
-    let text = camera_json(scene, &channels)?;
+    let text = camera_json(scene, &channels, format)?;
     crate::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(text.as_bytes())?))?;
     Ok(())
 }

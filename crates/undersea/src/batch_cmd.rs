@@ -7,6 +7,7 @@
 //! scene = "../scenes/default.toml"   # optional base scene, relative to this file
 //! set = ["render.width=160", "render.height=90"]   # fixed overrides
 //! aov = ["depth", "segmentation", "clean"]  # optional ground truth per item (DIR/item-…-aov/)
+//! aov_format = "exr"                  # the channels' files: "npy" (default) or "exr"
 //! [grid]                              # the Cartesian product of these values
 //! "water.optics.chl_mg_m3" = [0.1, 1.0]
 //! "camera.position_m" = [[0.0, -5.0, 0.0], [0.0, -12.0, 0.0]]
@@ -64,6 +65,8 @@ struct SweepFile {
     /// Ground-truth channels per item (`undersea render --aov` names).
     #[serde(default)]
     aov: Vec<String>,
+    /// Their file format (`undersea render --aov-format`).
+    aov_format: Option<crate::aov::AovFormat>,
     #[serde(default)]
     grid: BTreeMap<String, Vec<toml::Value>>,
     random: Option<RandomSection>,
@@ -259,6 +262,10 @@ pub fn run_until(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool)
     let all = expand(&sweep, &origin)?;
     let (base, fixed) = (sweep.scene.clone(), sweep.set.clone());
     let aovs = if sweep.aov.is_empty() { Vec::new() } else { crate::aov::Aov::parse_list(&sweep.aov.join(",")).map_err(|e| usage(format!("{origin}: aov: {e}")))? };
+    if sweep.aov_format.is_some() && aovs.is_empty() {
+        return Err(usage(format!("{origin}: aov_format needs aov = [...] (it is the format of those channels)")));
+    }
+    let aov_format = sweep.aov_format.unwrap_or_default();
     let base = base.map(|p| args.sweep.parent().unwrap_or(Path::new(".")).join(p));
     // Build and validate every item's scene first.
     let mut scenes: Vec<(Item, Scene)> = Vec::new();
@@ -293,7 +300,7 @@ pub fn run_until(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool)
         let aov_dir = (!aovs.is_empty()).then(|| format!("{id}-aov"));
         let img = match &aov_dir {
             None => renderer.render(scene).map_err(gpu_error)?,
-            Some(d) => crate::aov::render_with(ctx.clone(), scene, &args.out.join(d), &aovs)?,
+            Some(d) => crate::aov::render_with(ctx.clone(), scene, &args.out.join(d), &aovs, aov_format)?,
         };
         let render_ms = t0.elapsed().as_secs_f64() * 1e3;
         let (png, xyz, toml_name) = (format!("{id}.png"), format!("{id}.npy"), format!("{id}.toml"));

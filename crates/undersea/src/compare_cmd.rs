@@ -25,9 +25,9 @@ use crate::cli::CliError;
 
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// The reference image (XYZ .npy).
+    /// The reference image (XYZ, .npy or .exr).
     pub reference: PathBuf,
-    /// The image to judge (XYZ .npy, same size).
+    /// The image to judge (XYZ, .npy or .exr, same size).
     pub image: PathBuf,
     /// Print JSON.
     #[arg(long)]
@@ -67,13 +67,13 @@ pub struct XyzImage {
     pub xyz: Vec<[f64; 3]>,
 }
 
-/// Reads an XYZ .npy with shape (H, W, 3); errors name the file.
+/// Reads an XYZ image (.npy, or .exr as `--xyz FILE.exr` writes it) with shape (H, W, 3); errors name the file.
 pub fn read_xyz(path: &std::path::Path) -> Result<XyzImage, CliError> {
     if !path.is_file() {
-        return Err(CliError::Usage(format!("{}: not a regular file (an .npy image is expected)", path.display())));
+        return Err(CliError::Usage(format!("{}: not a regular file (an XYZ image, .npy or .exr, is expected)", path.display())));
     }
     let bytes = std::fs::read(path).map_err(|e| CliError::Usage(format!("{}: cannot read: {e}", path.display())))?;
-    let (shape, data) = crate::npy::read_f32(&bytes).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
+    let (shape, data) = crate::exr_io::read_any(path, &bytes).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
     if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
         return Err(CliError::Usage(format!("{}: shape {shape:?} is not (height, width, 3) XYZ", path.display())));
     }

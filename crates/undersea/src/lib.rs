@@ -9,6 +9,7 @@ pub mod cli;
 pub mod compare_cmd;
 pub mod evaluate_cmd;
 pub mod evaluate_grid;
+pub mod exr_io;
 pub mod gpu;
 pub mod npy;
 pub mod ocean_cmd;

@@ -18,8 +18,8 @@ pub struct ReferenceArgs {
     /// Samples per pixel (the spectral bands are stratified over them).
     #[arg(long)]
     pub spp: u32,
-    /// The linear CIE XYZ image as float32 .npy [H, W, 3] (W/(m²·sr)).
-    #[arg(long, value_name = "FILE.npy")]
+    /// The linear CIE XYZ image [H, W, 3] (W/(m²·sr)): float32 .npy, or OpenEXR for a .exr name.
+    #[arg(long, value_name = "FILE.npy|FILE.exr")]
     pub xyz: PathBuf,
     /// Also a PNG (the scene's exposure and tone mapping, as `undersea render`).
     #[arg(long, value_name = "FILE.png")]
@@ -51,7 +51,9 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if !(1..=1_000_000).contains(&args.spp) {
         return Err(CliError::Usage(format!("--spp: {} is outside the allowed range 1 to 1000000", args.spp)));
     }
-    for (flag, path, ext) in [("--xyz", Some(&args.xyz), "npy"), ("--out", args.out.as_ref(), "png")] {
+    crate::exr_io::check_xyz_name("--xyz", &args.xyz)?;
+    crate::output::check_file_target("--xyz", &args.xyz)?;
+    for (flag, path, ext) in [("--out", args.out.as_ref(), "png")] {
         if let Some(p) = path {
             if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
                 return Err(CliError::Usage(format!("{flag}: '{}' must end in .{ext}", p.display())));
@@ -97,8 +99,7 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if let Some(b) = light_bar.get() {
         b.finish_and_clear();
     }
-    let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
-    crate::output::write_atomically(&args.xyz, |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
+    crate::exr_io::write_xyz(&args.xyz, img.width, img.height, &img.xyz)?;
     if let Some(p) = &args.out {
         write_png(p, &RenderOutput { width: img.width, height: img.height, xyz: img.xyz.clone(), pass_ms: Vec::new() }, &scene.render)?;
     }

@@ -60,15 +60,18 @@ pub struct RenderArgs {
     /// Output PNG (sRGB, exposure and tone mapping from the scene).
     #[arg(long, value_name = "FILE.png")]
     pub out: PathBuf,
-    /// Also write the linear CIE XYZ image as float32 .npy [H, W, 3] (W/(m²·sr); ×683 = cd/m²).
-    #[arg(long, value_name = "FILE.npy")]
+    /// Also write the linear CIE XYZ image [H, W, 3] (W/(m²·sr); ×683 = cd/m²): float32 .npy, or OpenEXR for a .exr name.
+    #[arg(long, value_name = "FILE.npy|FILE.exr")]
     pub xyz: Option<PathBuf>,
     /// Ground-truth channels to write beside the image: depth,range,normal,segmentation,transmission,backscatter,clean.
     #[arg(long, value_name = "LIST")]
     pub aov: Option<String>,
-    /// Folder for the channels (.npy each) and camera.json (intrinsics, extrinsics, the scene).
+    /// Folder for the channels (a file each) and camera.json (intrinsics, extrinsics, the scene).
     #[arg(long, value_name = "DIR")]
     pub aov_dir: Option<PathBuf>,
+    /// File format of the channels: npy (float32 NumPy) or exr (32-bit float OpenEXR; Y, or R, G, B for 3-vectors). Default npy.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub aov_format: Option<crate::aov::AovFormat>,
 }
 
 #[derive(Debug, Args)]
@@ -113,15 +116,17 @@ pub fn write_png_displayed(path: &std::path::Path, out: &RenderOutput, display: 
 }
 
 pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    for (flag, path, ext) in [("--out", Some(&args.out), "png"), ("--xyz", args.xyz.as_ref(), "npy")] {
-        if let Some(p) = path {
-            if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
-                return Err(CliError::Usage(format!("{flag}: '{}' must end in .{ext}", p.display())));
-            }
-        }
+    if !args.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+        return Err(CliError::Usage(format!("--out: '{}' must end in .png", args.out.display())));
+    }
+    if let Some(p) = &args.xyz {
+        crate::exr_io::check_xyz_name("--xyz", p)?;
     }
     if args.aov.is_some() != args.aov_dir.is_some() {
         return Err(CliError::Usage("--aov LIST and --aov-dir DIR go together (the channels and the folder they are written to)".into()));
+    }
+    if args.aov_format.is_some() && args.aov.is_none() {
+        return Err(CliError::Usage("--aov-format needs --aov LIST and --aov-dir DIR (it is the format of those channels)".into()));
     }
     let made: Vec<&std::path::Path> = args.aov_dir.iter().map(|d| d.as_path()).collect();
     crate::output::check_file_target_in("--out", &args.out, &made)?;
@@ -138,14 +143,13 @@ pub fn run_render(args: &RenderArgs, out: &mut dyn Write) -> Result<(), CliError
         (Some(aovs), Some(dir)) => {
             let ctx = pollster::block_on(GpuContext::new_headless()).map_err(gpu_error)?;
             let name = ctx.describe();
-            (crate::aov::render_with(ctx, &scene, dir, aovs)?, name)
+            (crate::aov::render_with(ctx, &scene, dir, aovs, args.aov_format.unwrap_or_default())?, name)
         }
         _ => render_scene(&scene)?,
     };
     write_png(&args.out, &img, &scene.render)?;
     if let Some(path) = &args.xyz {
-        let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
-        crate::output::write_atomically(path, |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
+        crate::exr_io::write_xyz(path, img.width, img.height, &img.xyz)?;
     }
     let passes: Vec<String> = img.pass_ms.iter().map(|(n, ms)| format!("{n} {ms:.1} ms")).collect();
     writeln!(out, "rendered {}x{} on {adapter} in {:.1} s ({}) -> {}", img.width, img.height, t0.elapsed().as_secs_f64(), passes.join(", "), args.out.display()).context("write")?;

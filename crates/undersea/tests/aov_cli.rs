@@ -1,6 +1,7 @@
 //! `undersea render --aov … --aov-dir DIR`: metric depth and range exact on a
 //! flat floor against an analytic ray–plane trace from the sidecar's camera;
-//! segmentation and normals where the scene says; bad channel names exit 2.
+//! segmentation and normals where the scene says; the OpenEXR channels hold
+//! the .npy values bit for bit; bad channel names and formats exit 2.
 
 mod common;
 use common::run;
@@ -87,6 +88,10 @@ fn bad_aov_requests_exit_2_naming_the_flag() {
     for (args, needle) in [
         (vec!["render", "--out", "a.png", "--aov", "depth,colour", "--aov-dir", "x"], "colour"),
         (vec!["render", "--out", "a.png", "--aov", "depth"], "--aov-dir"),
+        (vec!["render", "--out", "a.png", "--aov", "depth", "--aov-dir", "x", "--aov-format", "tif"], "--aov-format"),
+        (vec!["render", "--out", "a.png", "--aov-format", "exr"], "--aov-format needs --aov"),
+        (vec!["render", "--out", "a.png", "--xyz", "a.tif"], "--xyz: 'a.tif' must end in .npy or .exr"),
+        (vec!["reference", "--spp", "1", "--xyz", "a.png"], "--xyz: 'a.png' must end in .npy or .exr"),
     ] {
         let (code, _, err) = run(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
@@ -141,4 +146,55 @@ fn the_image_is_clean_times_transmission_plus_backscatter() {
         assert!(t.iter().any(|v| *v < 0.9) && b.iter().any(|v| *v > 0.0), "view {k}");
         std::fs::remove_dir_all(&d).ok();
     }
+}
+
+#[test]
+fn exr_channels_and_image_hold_the_npy_values_bit_for_bit() {
+    // The same scene (waves, a reef, looking down at the horizon's edge: every
+    // segment) rendered twice, once with --aov-format exr and --xyz FILE.exr:
+    // the EXR files carry the very floats of the .npy files, in the same rows,
+    // under the channel names OpenEXR readers expect, and `compare` reads both.
+    let root = std::env::temp_dir().join(format!("undersea-aov-exr-{}", std::process::id()));
+    let all = "depth,range,normal,segmentation,transmission,backscatter,clean";
+    let scene = ["--width", "24", "--height", "14", "--set", "camera.pitch_deg=-10", "--set", "terrain.kind=sdf", "--set", "water.surface.wind_mps=6"];
+    let mut dirs = Vec::new();
+    for fmt in ["npy", "exr"] {
+        let d = root.join(fmt);
+        let (png, xyz) = (d.join("image.png"), d.join(format!("image.{fmt}")));
+        let mut args = vec!["render", "--out", png.to_str().unwrap(), "--xyz", xyz.to_str().unwrap(), "--aov", all, "--aov-dir", d.to_str().unwrap(), "--aov-format", fmt];
+        args.extend_from_slice(&scene);
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 0, "{err}");
+        dirs.push(d);
+    }
+    let cam: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dirs[1].join("camera.json")).unwrap()).unwrap();
+    let mut segments = std::collections::BTreeSet::new();
+    for ch in cam["channels"].as_array().unwrap() {
+        let (name, file) = (ch["name"].as_str().unwrap(), ch["file"].as_str().unwrap());
+        assert_eq!(file, format!("{name}.exr"), "camera.json names the files written");
+        let bytes = std::fs::read(dirs[1].join(file)).unwrap();
+        let (shape, data, meaning) = undersea::exr_io::read_f32(&bytes).unwrap();
+        let (npy_shape, npy_data) = npy(&dirs[0].join(format!("{name}.npy")));
+        assert_eq!(shape, npy_shape, "{name}");
+        let json_shape: Vec<usize> = ch["shape"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+        assert_eq!(shape, json_shape, "{name}");
+        assert_eq!(meaning, undersea::exr_io::Meaning::Data, "{name}: a data channel has no colour space");
+        assert!(data.iter().zip(&npy_data).all(|(a, b)| a.to_bits() == b.to_bits()), "{name}: the EXR's samples differ from the .npy's");
+        if name == "segmentation" {
+            segments.extend(data.iter().map(|s| *s as i32));
+        }
+    }
+    assert_eq!(cam["channels"].as_array().unwrap().len(), 7);
+    assert!(segments.len() >= 3, "the test scene should show several segments, saw {segments:?}");
+    // The linear image: R, G, B = X, Y, Z, marked with the XYZ primaries.
+    let (shape, xyz, meaning) = undersea::exr_io::read_f32(&std::fs::read(dirs[1].join("image.exr")).unwrap()).unwrap();
+    let (npy_shape, npy_xyz) = npy(&dirs[0].join("image.npy"));
+    assert_eq!((shape, meaning), (npy_shape, undersea::exr_io::Meaning::CieXyz));
+    assert!(xyz.iter().zip(&npy_xyz).all(|(a, b)| a.to_bits() == b.to_bits()), "the XYZ image differs");
+    assert!(xyz.iter().any(|v| *v > 0.0));
+    let (code, out, err) = run(&["compare", dirs[0].join("image.npy").to_str().unwrap(), dirs[1].join("image.exr").to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let same: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(same["image"]["delta_e_mean"].as_f64().unwrap(), 0.0);
+    std::fs::remove_dir_all(&root).ok();
 }

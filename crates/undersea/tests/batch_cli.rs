@@ -133,9 +133,26 @@ fn a_sweep_can_ask_for_ground_truth_per_item() {
             assert!(dir.join(f).is_file(), "{line}: {f}");
         }
     }
-    let bad = d.join("bad.toml");
-    std::fs::write(&bad, "aov = [\"colour\"]\n").unwrap();
-    let (code, _, err) = run(&["batch", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-    assert!(code == 2 && err.contains("aov") && err.contains("colour"), "{err}");
+    // The same sweep with OpenEXR channels: the same floats, in .exr files.
+    let s_exr = d.join("sweep_exr.toml");
+    std::fs::write(&s_exr, format!("aov_format = \"exr\"\n{}", std::fs::read_to_string(&s).unwrap())).unwrap();
+    let out_exr = d.join("out_exr");
+    let (code, _, err) = run(&["batch", s_exr.to_str().unwrap(), "--out", out_exr.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    for line in std::fs::read_to_string(out_exr.join("manifest.jsonl")).unwrap().lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        let a = v["aov_dir"].as_str().unwrap();
+        for name in ["depth", "segmentation", "clean"] {
+            let (_, exr, _) = undersea::exr_io::read_f32(&std::fs::read(out_exr.join(a).join(format!("{name}.exr"))).unwrap()).unwrap();
+            let (_, npy) = undersea::npy::read_f32(&std::fs::read(out.join(a).join(format!("{name}.npy"))).unwrap()).unwrap();
+            assert_eq!(exr, npy, "{a}/{name}");
+        }
+    }
+    for (text, needles) in [("aov = [\"colour\"]\n", ["aov", "colour"]), ("aov = [\"depth\"]\naov_format = \"tif\"\n", ["aov_format", "exr"]), ("aov_format = \"exr\"\n", ["aov_format needs aov", "aov_format"])] {
+        let bad = d.join("bad.toml");
+        std::fs::write(&bad, text).unwrap();
+        let (code, _, err) = run(&["batch", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert!(code == 2 && needles.iter().all(|n| err.contains(n)), "{text}: {err}");
+    }
     std::fs::remove_dir_all(&d).ok();
 }
