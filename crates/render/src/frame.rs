@@ -125,7 +125,7 @@ impl Frame {
             surface: Surface {
                 patch_m: if surface.wind_mps > 0.0 { surface.patch_m as f32 } else { 0.0 },
                 resolution: surface.resolution as u32,
-                fine_patch_m: if surface.wind_mps > 0.0 && surface.cascades == 2 { (surface.patch_m / surface.cascade_ratio) as f32 } else { 0.0 },
+                fine_patch_m: if undersea_world::drawn_cascades(surface) == 2 { (surface.patch_m / surface.cascade_ratio) as f32 } else { 0.0 },
                 fine_resolution: surface.resolution as u32,
             },
             terrain: terrain_gpu(&world.floor),

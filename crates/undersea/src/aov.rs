@@ -148,7 +148,8 @@ pub fn geometry(scene: &Scene, points: &[[f32; 4]]) -> Result<Geometry, CliError
     let floor = Floor::new(&scene.terrain).map_err(|e| CliError::Usage(e.to_string()))?;
     let waves: Option<OceanState> = if scene.water.surface.wind_mps > 0.0 {
         let mut s = scene.water.surface.ocean().map_err(|e| CliError::Usage(e.to_string()))?.update(scene.render.time_s);
-        s.fields.truncate(1);
+        // The cascades the water pass draws, so that normals and heights are its surface's.
+        s.fields.truncate(undersea_world::drawn_cascades(&scene.water.surface));
         Some(s)
     } else {
         None

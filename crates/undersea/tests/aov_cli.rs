@@ -198,3 +198,49 @@ fn exr_channels_and_image_hold_the_npy_values_bit_for_bit() {
     assert_eq!(same["image"]["delta_e_mean"].as_f64().unwrap(), 0.0);
     std::fs::remove_dir_all(&root).ok();
 }
+
+#[test]
+fn surface_points_and_normals_are_those_of_the_drawn_sea() {
+    // Looking up at a 7 m/s sea from 4 m: the point each surface pixel sees
+    // (from its range and the sidecar's ray) lies on the sea of both drawn
+    // cascades, and its normal is that sea's — not the coarse cascade's alone.
+    let d = std::env::temp_dir().join(format!("undersea-aov-waves-{}", std::process::id()));
+    let cam = render(&d, &["terrain.kind=flat", "terrain.depth_m=30", "water.surface.wind_mps=7", "camera.position_m=[0,-4,0]", "camera.pitch_deg=60", "camera.vfov_deg=40", "render.time_s=3"], (32, 20));
+    let scene: undersea_scene::Scene = serde_json::from_value(cam["scene"].clone()).unwrap();
+    let ocean = scene.water.surface.ocean().unwrap();
+    let (full, mut coarse) = (ocean.update(3.0), ocean.update(3.0));
+    coarse.fields.truncate(1);
+    let (_, range) = npy(&d.join("range.npy"));
+    let (_, normal) = npy(&d.join("normal.npy"));
+    let (_, seg) = npy(&d.join("segmentation.npy"));
+    let f = |k: &str| cam[k].as_f64().unwrap();
+    let r = |i: usize, j: usize| cam["rotation_camera_to_world"][i][j].as_f64().unwrap();
+    let c: Vec<f64> = (0..3).map(|k| cam["position_m"][k].as_f64().unwrap()).collect();
+    let (mut n, mut err_full, mut err_coarse, mut dn_full, mut dn_coarse) = (0, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for y in 0..20 {
+        for x in 0..32 {
+            let i = y * 32 + x;
+            if seg[i] != 2.0 {
+                continue;
+            }
+            let v = [(x as f64 + 0.5 - f("cx_px")) / f("fx_px"), (y as f64 + 0.5 - f("cy_px")) / f("fy_px"), 1.0];
+            let w: Vec<f64> = (0..3).map(|k| r(k, 0) * v[0] + r(k, 1) * v[1] + r(k, 2) * v[2]).collect();
+            let len = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let p: Vec<f64> = (0..3).map(|k| c[k] + w[k] / len * range[i] as f64).collect();
+            let (sf, sc) = (full.sample_world(p[0], p[2]), coarse.sample_world(p[0], p[2]));
+            err_full = err_full.max((p[1] - sf.displacement_m[1]).abs());
+            err_coarse = err_coarse.max((p[1] - sc.displacement_m[1]).abs());
+            let dot = |a: [f64; 3]| (0..3).map(|k| a[k] * normal[3 * i + k] as f64).sum::<f64>();
+            dn_full = dn_full.max(1.0 - dot(sf.normal));
+            dn_coarse = dn_coarse.max(1.0 - dot(sc.normal));
+            n += 1;
+        }
+    }
+    eprintln!("{n} surface pixels: height error {err_full:.4} m (coarse alone {err_coarse:.4} m), 1 − n·n' {dn_full:.2e} (coarse alone {dn_coarse:.2e})");
+    assert!(n > 300, "most of the view is the surface: {n}");
+    // The water pass inverts the choppy displacement with one fixed-point step
+    // (surface.wgsl), the CPU iterates: centimetres apart on a 7 m/s sea.
+    assert!(err_full < 0.03, "the seen point is off the drawn sea by {err_full} m");
+    assert!(dn_full < 1e-4, "the normal is not the drawn sea's: 1 − cos = {dn_full}");
+    std::fs::remove_dir_all(&d).ok();
+}

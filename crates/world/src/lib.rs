@@ -140,6 +140,17 @@ pub fn light_patch(scene: &Scene) -> Option<(f64, usize)> {
     ((c.surface || c.volume) && s.wind_mps > 0.0).then(|| (s.patch_m / s.cascade_ratio.powi(s.cascades as i32 - 1), s.resolution))
 }
 
+/// How many of the sea's cascades the real-time renderer draws (surface
+/// heights, normals, Snell's window, the mirror): both of two, else the first
+/// alone (0 for a calm sea). The AOVs' CPU surface uses the same ones.
+pub fn drawn_cascades(surface: &undersea_ocean::OceanSettings) -> usize {
+    match (surface.wind_mps > 0.0, surface.cascades) {
+        (false, _) => 0,
+        (true, 2) => 2,
+        (true, _) => 1,
+    }
+}
+
 /// The finest cascade of [`light_patch`] alone, synthesised (for the CPU
 /// light tracing the caustic maps are checked against).
 pub fn light_ocean(scene: &Scene) -> Option<undersea_ocean::cascade::Ocean> {
