@@ -301,8 +301,19 @@ impl FrameResources {
         let phase = buffer_with(ctx, "optics phase", bytemuck::cast_slice(&frame.world.tables.phase));
         let band_consts = buffer_with(ctx, "band constants", bytemuck::cast_slice(&frame.band_consts));
         let lights = buffer_with(ctx, "lights", bytemuck::cast_slice(&frame.lights));
-        let heightmap = upload_heightmap(ctx, frame.world.floor.heightmap.as_deref());
         lap("optics and light buffers", false);
+        // The grid is uploaded once per file (the world's cache hands out the same grid for the same file and placement).
+        let hm = frame.world.floor.heightmap.as_ref();
+        let kept_heightmap = previous.filter(|p| match (&p.frame.world.floor.heightmap, hm) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        });
+        let heightmap = match kept_heightmap {
+            Some(p) => p.heightmap.clone(),
+            None => upload_heightmap(ctx, hm.map(|h| h.as_ref())),
+        };
+        lap("heightmap", kept_heightmap.is_some());
         let reused = old_mesh.is_some();
         let (mesh, gpos, gnrm) = match old_mesh {
             Some(m) => m,

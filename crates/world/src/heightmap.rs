@@ -146,56 +146,55 @@ fn read_tiff(path: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<f64>), Heig
         DecodingResult::I32(v) => v.into_iter().map(f64::from).collect(),
         DecodingResult::F32(v) => v.into_iter().map(f64::from).collect(),
         DecodingResult::F64(v) => v,
-        other => return Err(bad(format!("unsupported sample type ({} samples)", other_len(&other)))),
+        _ => return Err(bad("unsupported sample type (64-bit integer or 16-bit float samples)".into())),
     };
     let v = v.into_iter().map(|x| if nodata.is_some_and(|n| x == n || (n.is_nan() && x.is_nan())) || !x.is_finite() { f64::NAN } else { x }).collect();
     Ok((w as usize, h as usize, v))
 }
 
-fn other_len(_: &tiff::decoder::DecodingResult) -> &'static str {
-    "64-bit integer or 16-bit float"
-}
-
-/// Fills NaN cells with the mean of their valid 4-neighbours, sweep after sweep
-/// until none is left; returns how many were filled, or None if every cell is NaN.
+/// Fills NaN cells with the mean of their valid 4-neighbours, layer after
+/// layer inward from the valid cells (each layer sees only the cells filled
+/// before it, so the result does not depend on the scan order); returns how
+/// many were filled, or None if every cell is NaN. Linear in the grid's size:
+/// only the front of the hole is visited per layer.
 fn fill_nodata(nx: usize, nz: usize, v: &mut [f64]) -> Option<usize> {
     let missing = v.iter().filter(|x| x.is_nan()).count();
     if missing == v.len() {
         return None;
     }
-    let mut left = missing;
-    while left > 0 {
-        let prev = v.to_vec();
-        for j in 0..nz {
-            for i in 0..nx {
-                if !prev[j * nx + i].is_nan() {
-                    continue;
-                }
-                let mut sum = (0.0, 0);
-                let mut add = |ii: usize, jj: usize| {
-                    let x = prev[jj * nx + ii];
-                    if !x.is_nan() {
-                        sum = (sum.0 + x, sum.1 + 1);
-                    }
-                };
-                if i > 0 {
-                    add(i - 1, j);
-                }
-                if i + 1 < nx {
-                    add(i + 1, j);
-                }
-                if j > 0 {
-                    add(i, j - 1);
-                }
-                if j + 1 < nz {
-                    add(i, j + 1);
-                }
-                if sum.1 > 0 {
-                    v[j * nx + i] = sum.0 / sum.1 as f64;
-                    left -= 1;
+    let neighbours = move |k: usize| {
+        let (i, j) = (k % nx, k / nx);
+        [(i > 0).then(|| k - 1), (i + 1 < nx).then(|| k + 1), (j > 0).then(|| k - nx), (j + 1 < nz).then(|| k + nx)].into_iter().flatten()
+    };
+    let mut queued = vec![false; v.len()];
+    let mut front: Vec<usize> = Vec::new();
+    for k in 0..v.len() {
+        if v[k].is_nan() && neighbours(k).any(|q| !v[q].is_nan()) {
+            queued[k] = true;
+            front.push(k);
+        }
+    }
+    while !front.is_empty() {
+        let values: Vec<f64> = front
+            .iter()
+            .map(|&k| {
+                let (sum, n) = neighbours(k).map(|q| v[q]).filter(|x| !x.is_nan()).fold((0.0, 0), |(s, n), x| (s + x, n + 1));
+                sum / n as f64
+            })
+            .collect();
+        for (&k, &x) in front.iter().zip(&values) {
+            v[k] = x;
+        }
+        let mut next = Vec::new();
+        for &k in &front {
+            for q in neighbours(k) {
+                if v[q].is_nan() && !queued[q] {
+                    queued[q] = true;
+                    next.push(q);
                 }
             }
         }
+        front = next;
     }
     Some(missing)
 }
@@ -338,5 +337,11 @@ mod tests {
         assert!(v.iter().all(|x| x.is_finite()));
         assert!((v[4] - 5.0).abs() < 1e-12, "the centre from its four filled neighbours");
         assert_eq!(fill_nodata(2, 1, &mut [f64::NAN, f64::NAN]), None);
+        // A hole of 900² cells in a 1000² tilted plane: every cell filled, and
+        // (means of neighbours) within the valid cells' range.
+        let n = 1000;
+        let mut v: Vec<f64> = (0..n * n).map(|k| if (50..950).contains(&(k % n)) && (50..950).contains(&(k / n)) { f64::NAN } else { -10.0 + 0.001 * (k % n) as f64 + 0.002 * (k / n) as f64 }).collect();
+        assert_eq!(fill_nodata(n, n, &mut v), Some(900 * 900));
+        assert!(v.iter().all(|x| (-10.0..=-10.0 + 0.003 * n as f64).contains(x)));
     }
 }

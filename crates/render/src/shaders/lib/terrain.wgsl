@@ -2,7 +2,7 @@
 // smooth rock mounds, as a signed-distance bound for sphere tracing. Shared by
 // every pass that meets the floor; each entry point fills `terrain` (the
 // generated `Terrain`) from its uniforms first, and every pass that includes
-// this file binds the heightmap at TERRAIN_HEIGHTMAP_BINDING (a 1×1 texture
+// this file binds the heightmap at binding 30, `terrain_heightmap` (a 1×1 texture
 // when the floor has none). CPU twin: undersea_world::terrain, ::heightmap.
 
 #include "gen/types.wgsl"
