@@ -184,3 +184,57 @@ fn bad_heightmaps_exit_2_naming_the_file_and_the_problem() {
     expect_refused(&d, &["terrain.kind=heightmap".into()], &["terrain.heightmap", "needs a file"]);
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn grazing_rays_over_the_shipped_bathymetry_neither_leak_nor_stop_early() {
+    // scenes/bathymetry.toml (boulders, dunes, slope bound 2.6) seen as shipped,
+    // its floor band running to the horizon: every pixel's first hit (range AOV,
+    // the water pass) against the CPU floor's own ray trace (undersea_world, f64).
+    // Before the hit was decided on the vertical gap, rays passing a few cm over
+    // a crest stopped there (bright floor specks at a tenth of the range) and
+    // rays that used up their steps went through the floor.
+    let d = temp("grazing");
+    let scene_file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/bathymetry.toml");
+    let (code, _, err) = run(&["render", "--scene", scene_file, "--width", "160", "--height", "90", "--set", "water.surface.wind_mps=0", "--set", "caustics.surface=false", "--set", "caustics.volume=false", "--out", d.join("i.png").to_str().unwrap(), "--aov", "range", "--aov-dir", d.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (_, range) = undersea::npy::read_f32(&std::fs::read(d.join("range.npy")).unwrap()).unwrap();
+    let cam: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("camera.json")).unwrap()).unwrap();
+    let scene: undersea_scene::Scene = serde_json::from_value(cam["scene"].clone()).unwrap();
+    let floor = undersea_world::Floor::new(&scene.terrain).unwrap();
+    let f = |k: &str| cam[k].as_f64().unwrap();
+    let r = |i: usize, j: usize| cam["rotation_camera_to_world"][i][j].as_f64().unwrap();
+    let c: Vec<f64> = (0..3).map(|k| cam["position_m"][k].as_f64().unwrap()).collect();
+    let (mut compared, mut leaks, mut early, mut late) = (0, 0, 0, 0);
+    for y in 0..90 {
+        for x in 0..160 {
+            let v = [(x as f64 + 0.5 - f("cx_px")) / f("fx_px"), (y as f64 + 0.5 - f("cy_px")) / f("fy_px"), 1.0];
+            let w: Vec<f64> = (0..3).map(|k| r(k, 0) * v[0] + r(k, 1) * v[1] + r(k, 2) * v[2]).collect();
+            let len = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+            let dir = [w[0] / len, w[1] / len, w[2] / len];
+            // Within 100 m (the water pass ends rays in opaque water farther out).
+            let Some(t) = floor.intersect([c[0], c[1], c[2]], dir, 100.0) else { continue };
+            let g = range[y * 160 + x] as f64;
+            compared += 1;
+            if g == 0.0 {
+                leaks += 1;
+            } else if g < t - 0.02 * t - 0.05 {
+                // A stop above the floor counts where the ray is farther from it than the
+                // pixel is wide there (nearer, a neighbouring ray of the pixel meets it: the
+                // grazing stop is within the pixel's own footprint).
+                let p = [c[0] + dir[0] * g, c[1] + dir[1] * g, c[2] + dir[2] * g];
+                let gap = p[1] - floor.surface(p[0], p[2]).0;
+                if gap > (g / f("fy_px")).max(0.05) {
+                    early += 1;
+                    eprintln!("early: pixel ({x}, {y}) GPU {g:.2} m, CPU {t:.2} m, {gap:.3} m above the floor, ray slope {:.3}", dir[1]);
+                }
+            } else if g > t + 0.02 * t + 0.05 {
+                late += 1;
+            }
+        }
+    }
+    eprintln!("{compared} floor pixels within 100 m: {leaks} leaks, {early} stops above the floor by more than a pixel, {late} hits beyond 2% + 5 cm of the CPU's");
+    assert!(compared > 8000, "{compared}");
+    assert_eq!(leaks + early, 0, "{leaks} rays went through the floor, {early} stopped above it");
+    assert!(late * 1000 <= compared, "{late} hits beyond the CPU's (a crest the GPU passed)");
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -190,6 +190,9 @@ impl Floor {
         }
         let at = |t: f64| [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
         let mut t = t0;
+        if self.heightmap.is_some() {
+            return self.intersect_heightmap(&at, t0, t_max);
+        }
         for _ in 0..512 {
             let s = self.sdf(at(t));
             if s < 1e-4 {
@@ -201,6 +204,40 @@ impl Floor {
             }
         }
         None
+    }
+
+    /// A heightmap floor between t0 and t_max (the shader's `intersect_heightmap`):
+    /// sphere tracing on the distance bound with the hit decided on the vertical
+    /// gap (a grazing ray passing just over a crest goes on), a fixed march of the
+    /// gap's sign with bisection for a ray that uses up its steps.
+    fn intersect_heightmap(&self, at: &dyn Fn(f64) -> [f64; 3], t0: f64, t_max: f64) -> Option<f64> {
+        let scale = 1.0 / (1.0 + self.grad_bound().powi(2)).sqrt();
+        let gap = |t: f64| {
+            let p = at(t);
+            p[1] - self.surface(p[0], p[2]).0
+        };
+        let bisect = |mut lo: f64, mut hi: f64| {
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if gap(mid) > 0.0 { lo = mid } else { hi = mid }
+            }
+            lo
+        };
+        let mut t = t0;
+        for _ in 0..2048 {
+            let g = gap(t);
+            if g < 1e-4 {
+                // Within 0.1 mm above the floor (or on it, in f32 heights).
+                return Some(t);
+            }
+            t += g * scale;
+            if t > t_max {
+                return None;
+            }
+        }
+        let n = 96;
+        let dt = (t_max - t) / n as f64;
+        (1..=n).map(|k| t + dt * k as f64).find(|&tb| gap(tb) <= 0.0).map(|tb| bisect(tb - dt, tb))
     }
 
     /// Unit normal (central differences of the height, as the shader's 2 cm step).

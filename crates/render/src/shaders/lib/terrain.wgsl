@@ -115,15 +115,23 @@ fn terrain_top() -> f32 {
 
 // (signed distance bound, rock weight 0..1) of the terrain y = floor + mound.
 fn terrain_sdf(p: vec3<f32>) -> vec2<f32> {
-    // Lipschitz bound: fBM relief (4 octaves of smoothstep noise) plus the mound's 1.23.
-    var grad_bound = terrain.relief_m * 2.6 / terrain.feature_m + terrain.hm_grad_bound;
     var rock = vec2<f32>(0.0);
     if (terrain.kind != 0u) {
         rock = rock_mound(p.xz);
-        grad_bound += select(0.0, 1.23, terrain.rock_density > 0.0);
     }
-    let d = (p.y - floor_height(p.xz) - rock.x) / sqrt(1.0 + grad_bound * grad_bound);
+    let d = (p.y - floor_height(p.xz) - rock.x) * terrain_distance_scale();
     return vec2<f32>(d, rock.y);
+}
+
+// 1 / sqrt(1 + G²) for the Lipschitz bound G of the height field: fBM relief
+// (4 octaves of smoothstep noise), the heightmap's steepest cell edge and skirt
+// ramp, the mound's 1.23. The vertical gap times this is a distance bound.
+fn terrain_distance_scale() -> f32 {
+    var g = terrain.relief_m * 2.6 / terrain.feature_m + terrain.hm_grad_bound;
+    if (terrain.kind != 0u && terrain.rock_density > 0.0) {
+        g += 1.23;
+    }
+    return inverseSqrt(1.0 + g * g);
 }
 
 fn intersect_terrain(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> f32 {
@@ -151,16 +159,12 @@ fn intersect_terrain(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> f32 {
             return INF;
         }
     }
-    // A heightmap's global slope bound makes grazing rays creep: give them more
-    // steps, and take a ray still creeping along the floor when they run out as a hit.
-    let steps = select(128, 320, terrain.kind == 2u);
-    var s = INF;
-    for (var i = 0; i < steps; i += 1) {
-        s = terrain_sdf(o + d * t).x;
+    if (terrain.kind == 2u) {
+        return intersect_heightmap(o, d, t, t_end);
+    }
+    for (var i = 0; i < 128; i += 1) {
+        let s = terrain_sdf(o + d * t).x;
         if (s < 2e-3 * (1.0 + t)) {
-            if (terrain.kind == 2u) {
-                return refine_terrain_hit(o, d, t);
-            }
             return t;
         }
         t += s;
@@ -168,8 +172,47 @@ fn intersect_terrain(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> f32 {
             return INF;
         }
     }
-    if (terrain.kind == 2u && s < 0.05 * (1.0 + t)) {
-        return refine_terrain_hit(o, d, t);
+    return INF;
+}
+
+// A heightmap floor between t and t_end (undersea_world::terrain::Floor::intersect):
+// sphere tracing on the distance bound, a hit decided on the vertical gap (within
+// 1 mm per metre of range), so that a grazing ray passing just over a crest goes
+// on instead of stopping above it; a ray that uses up its steps (creeping along a
+// gentle floor under the global slope bound) ends with a fixed march of the gap's
+// sign and bisection. Secant steps make the hit exact.
+fn intersect_heightmap(o: vec3<f32>, d: vec3<f32>, t0: f32, t_end: f32) -> f32 {
+    let scale = terrain_distance_scale();
+    var t = t0;
+    for (var i = 0; i < 256; i += 1) {
+        let gap = terrain_gap(o + d * t);
+        if (gap < 1e-3 * (1.0 + t)) {
+            return refine_terrain_hit(o, d, t);
+        }
+        t += gap * scale;
+        if (t > t_end) {
+            return INF;
+        }
+    }
+    let n = 96;
+    let dt = (t_end - t) / f32(n);
+    var ta = t;
+    for (var k = 1; k <= n; k += 1) {
+        let tb = t + dt * f32(k);
+        if (terrain_gap(o + d * tb) <= 0.0) {
+            var lo = ta;
+            var hi = tb;
+            for (var b = 0; b < 20; b += 1) {
+                let mid = 0.5 * (lo + hi);
+                if (terrain_gap(o + d * mid) > 0.0) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return lo;
+        }
+        ta = tb;
     }
     return INF;
 }
@@ -184,18 +227,25 @@ fn terrain_gap(p: vec3<f32>) -> f32 {
 }
 
 // Secant steps on the vertical gap from a sphere-tracing stop t (just above the
-// floor, within 2e-3 (1 + t) of it): a heightmap's depth is then exact to well under 1 cm.
+// floor, within 1e-3 (1 + t) of it): a heightmap's depth is then exact to well under 1 cm.
 fn refine_terrain_hit(o: vec3<f32>, d: vec3<f32>, t0: f32) -> f32 {
     var t = t0;
+    var g0 = terrain_gap(o + d * t);
     let dt = 0.01;
     for (var k = 0; k < 3; k += 1) {
-        let g0 = terrain_gap(o + d * t);
-        let g1 = terrain_gap(o + d * (t + dt));
-        let slope = (g1 - g0) / dt;
+        let slope = (terrain_gap(o + d * (t + dt)) - g0) / dt;
         if (slope >= -1e-4) {
             break;
         }
-        t = max(t - g0 / slope, 0.0);
+        // A grazing ray's secant can jump past a crest onto a floor that drops
+        // away: take a step only where it brings the ray closer to the floor.
+        let t1 = max(t - g0 / slope, 0.0);
+        let g1 = terrain_gap(o + d * t1);
+        if (abs(g1) >= abs(g0)) {
+            break;
+        }
+        t = t1;
+        g0 = g1;
     }
     return t;
 }
