@@ -309,7 +309,7 @@ struct Frame {
     scene: Py<Scene>,
     /// What to write with `save`: the image and the channels.
     output: RenderOutput,
-    channels: Vec<(Aov, Vec<f32>, Vec<usize>)>,
+    channels: Vec<undersea::aov::Channel>,
     camera_json: String,
 }
 
@@ -336,7 +336,7 @@ impl Frame {
             width: out.width,
             height: out.height,
             scene: Py::new(py, Scene { tree: scene.clone() })?,
-            channels: channels.into_iter().map(|c| (c.aov, c.data, c.shape)).collect(),
+            channels,
             camera_json,
             output: out,
         })
@@ -345,24 +345,35 @@ impl Frame {
 
 #[pymethods]
 impl Frame {
-    /// Writes the frame as the CLI does: `<stem>.png` (sRGB), `<stem>.npy`
-    /// (linear XYZ) and, when there are channels, `<stem>-aov/` with a `.npy`
-    /// per channel and camera.json. Every file appears whole or not at all.
-    fn save(&self, py: Python<'_>, folder: PathBuf, stem: &str) -> PyResult<()> {
+    /// Writes the frame as the CLI does: `<stem>.png` (sRGB), the linear XYZ
+    /// image and, when there are channels, `<stem>-aov/` with a file per
+    /// channel and camera.json. `format` is "npy" (`<stem>.npy`, `.npy`
+    /// channels: the CLI's default) or "exr" (`<stem>.exr` and `.exr`
+    /// channels: the CLI's `--xyz FILE.exr --aov-format exr`). Every file
+    /// appears whole or not at all.
+    #[pyo3(signature = (folder, stem, format = "npy"))]
+    fn save(&self, py: Python<'_>, folder: PathBuf, stem: &str, format: &str) -> PyResult<()> {
+        let format = match format {
+            "npy" => undersea::aov::AovFormat::Npy,
+            "exr" => undersea::aov::AovFormat::Exr,
+            other => return Err(PyValueError::new_err(format!("format: {other:?} is not one of \"npy\", \"exr\""))),
+        };
         py.detach(|| -> Result<(), CliError> {
             std::fs::create_dir_all(&folder).map_err(|e| CliError::Usage(format!("folder: cannot create {}: {e}", folder.display())))?;
-            let (w, h) = (self.width as usize, self.height as usize);
             let scene = &self.scene_tree();
             undersea::render_cmd::write_png(&folder.join(format!("{stem}.png")), &self.output, &scene.render)?;
-            let flat: Vec<f32> = self.output.xyz.iter().flatten().copied().collect();
-            undersea::output::write_atomically(&folder.join(format!("{stem}.npy")), |wr| Ok(undersea::npy::write_f32(wr, &[h, w, 3], &flat)?))?;
+            undersea::exr_io::write_xyz(&folder.join(format!("{stem}.{}", format.extension())), self.output.width, self.output.height, &self.output.xyz)?;
             if !self.channels.is_empty() {
                 let dir = folder.join(format!("{stem}-aov"));
                 std::fs::create_dir_all(&dir).map_err(|e| CliError::Usage(format!("folder: cannot create {}: {e}", dir.display())))?;
-                for (aov, data, shape) in &self.channels {
-                    undersea::output::write_atomically(&dir.join(undersea::aov::file_name(*aov, undersea::aov::AovFormat::Npy)), |wr| Ok(undersea::npy::write_f32(wr, shape, data)?))?;
+                for c in &self.channels {
+                    undersea::output::write_atomically(&dir.join(undersea::aov::file_name(c.aov, format)), |wr| format.write(wr, &c.shape, &c.data))?;
                 }
-                undersea::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(self.camera_json.as_bytes())?))?;
+                let camera_json = match format {
+                    undersea::aov::AovFormat::Npy => self.camera_json.clone(),
+                    _ => undersea::aov::camera_json(scene, &self.channels, format)?,
+                };
+                undersea::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(camera_json.as_bytes())?))?;
             }
             Ok(())
         })
@@ -370,7 +381,7 @@ impl Frame {
     }
 
     fn __repr__(&self) -> String {
-        let names: Vec<&str> = self.channels.iter().map(|(a, _, _)| a.name()).collect();
+        let names: Vec<&str> = self.channels.iter().map(|c| c.aov.name()).collect();
         format!("Frame({}x{}, aov=[{}])", self.width, self.height, names.join(", "))
     }
 }

@@ -69,6 +69,21 @@ def test_frame_equals_the_cli_render_bit_for_bit(renderer, cli, tmp_path):
         assert (tmp_path / "py" / "img-aov" / name).read_bytes() == (tmp_path / "cli-aov" / name).read_bytes(), name
 
 
+def test_save_as_exr_writes_the_cli_exr_files_byte_for_byte(renderer, cli, tmp_path):
+    sets = SMALL + ["water.optics.chl_mg_m3=0.8"]
+    cli("render", "--scene", REPO / "scenes" / "default.toml", *sets_args(sets), "--out", tmp_path / "cli.png", "--xyz", tmp_path / "cli.exr", "--aov", "depth,normal", "--aov-dir", tmp_path / "cli-aov", "--aov-format", "exr")
+    f = renderer.render(small_scene("water.optics.chl_mg_m3=0.8"), aov=["depth", "normal"])
+    f.save(tmp_path / "py", "img", format="exr")
+    assert (tmp_path / "py" / "img.exr").read_bytes() == (tmp_path / "cli.exr").read_bytes()
+    assert not (tmp_path / "py" / "img.npy").exists()
+    for name in ("depth.exr", "normal.exr", "camera.json"):
+        assert (tmp_path / "py" / "img-aov" / name).read_bytes() == (tmp_path / "cli-aov" / name).read_bytes(), name
+    assert [c["file"] for c in json.loads((tmp_path / "py" / "img-aov" / "camera.json").read_text())["channels"]] == ["depth.exr", "normal.exr"]
+    with pytest.raises(ValueError, match="format"):
+        f.save(tmp_path / "bad", "img", format="tif")
+    assert not (tmp_path / "bad").exists()
+
+
 def test_a_new_pose_renders_in_place_as_a_fresh_session_would(renderer):
     s = small_scene()
     renderer.render(s)

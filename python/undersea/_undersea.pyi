@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping, Sequence
+from typing import Any, Literal, Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -48,8 +48,8 @@ class Frame:
     width: int
     height: int
     scene: Scene
-    def save(self, folder: str | os.PathLike[str], stem: str) -> None:
-        """Write <stem>.png, <stem>.npy and <stem>-aov/ (channels, camera.json) into folder."""
+    def save(self, folder: str | os.PathLike[str], stem: str, format: Literal["npy", "exr"] = "npy") -> None:
+        """Write <stem>.png, <stem>.npy (or .exr) and <stem>-aov/ (channels as .npy or .exr, camera.json) into folder."""
 
 class Renderer:
     """The GPU renderer: one device and one render session kept across calls."""
