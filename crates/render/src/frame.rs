@@ -41,7 +41,7 @@ pub fn terrain_gpu(f: &undersea_world::Floor) -> Terrain {
         hm_grad_bound: hm.map_or(0.0, |h| h.grad_bound_with_skirt(-f.depth_m)),
         bottom_m: bottom as f32,
         top_m: top as f32,
-        _pad1: [0.0; 2],
+        hm_tiles: hm.map_or([1; 2], |h| [h.tiles[0] as u32, h.tiles[1] as u32]),
     }
 }
 

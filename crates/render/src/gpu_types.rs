@@ -192,7 +192,8 @@ gpu_struct! {
         /// The band [bottom, top] [m] the whole floor lies in.
         pub bottom_m: f32,
         pub top_m: f32,
-        pub _pad1: [f32; 2],
+        /// Slope tiles of the heightmap (its texture's level 1; `Heightmap::tiles`).
+        pub hm_tiles: [u32; 2],
     }
 }
 

@@ -105,18 +105,38 @@ impl Renderer {
 /// The light-field table on the GPU: the in-scattering texture's view, its linear sampler, the irradiance buffer.
 /// The floor's heightmap as an `R32Float` texture (elevations [m], column = x, row = z); 1×1 when there is none.
 fn upload_heightmap(ctx: &GpuContext, h: Option<&undersea_world::heightmap::Heightmap>) -> wgpu::TextureView {
-    let (w, ht, data) = match h {
-        Some(h) => (h.nx as u32, h.nz as u32, h.y_m.as_slice()),
-        None => (1, 1, &[0.0f32][..]),
+    // Level 0: the elevations; level 1 (half the size, always large enough): the
+    // slope tiles in its corner (`heightmap_slope` in lib/terrain.wgsl).
+    let Some(h) = h else {
+        let t = crate::passes::layout::image_2d(ctx, "heightmap", 1, 1, wgpu::TextureFormat::R32Float, wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST);
+        write_r32(ctx, &t, 0, 1, 1, &[0.0]);
+        return ctx.create_view(&t, &Default::default());
     };
-    let t = crate::passes::layout::image_2d(ctx, "heightmap", w, ht, wgpu::TextureFormat::R32Float, wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST);
-    ctx.queue.write_texture(
-        wgpu::TexelCopyTextureInfo { texture: &t, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-        bytemuck::cast_slice(data),
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 4), rows_per_image: Some(ht) },
-        wgpu::Extent3d { width: w, height: ht, depth_or_array_layers: 1 },
-    );
+    let (w, ht) = (h.nx as u32, h.nz as u32);
+    let t = ctx.create_texture(&wgpu::TextureDescriptor {
+        label: Some("heightmap"),
+        size: wgpu::Extent3d { width: w, height: ht, depth_or_array_layers: 1 },
+        mip_level_count: 2,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::R32Float,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    write_r32(ctx, &t, 0, w, ht, &h.y_m);
+    let [tw, th] = h.tiles;
+    debug_assert!(tw as u32 <= (w / 2).max(1) && th as u32 <= (ht / 2).max(1));
+    write_r32(ctx, &t, 1, tw as u32, th as u32, &h.tile_grad_bound);
     ctx.create_view(&t, &Default::default())
+}
+
+fn write_r32(ctx: &GpuContext, t: &wgpu::Texture, mip_level: u32, w: u32, h: u32, data: &[f32]) {
+    ctx.queue.write_texture(
+        wgpu::TexelCopyTextureInfo { texture: t, mip_level, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+        bytemuck::cast_slice(data),
+        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(w * 4), rows_per_image: Some(h) },
+        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+    );
 }
 
 fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTable) -> (wgpu::TextureView, wgpu::Sampler, wgpu::Buffer) {

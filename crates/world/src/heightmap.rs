@@ -21,6 +21,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 /// Largest grid side: the GPU's 2-D texture limit (wgpu's default `max_texture_dimension_2d`).
 pub const MAX_SIDE: usize = 8192;
 
+/// Cells per side of a slope tile ([`Heightmap::tile_grad_bound`]).
+pub const TILE_CELLS: usize = 8;
+
 /// An elevation grid placed in the world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Heightmap {
@@ -38,6 +41,13 @@ pub struct Heightmap {
     pub mean_m: f32,
     /// Largest slope of the bilinear surface |∇y| (from the steepest cell edges).
     pub grad_bound: f32,
+    /// Tiles of [`TILE_CELLS`]² cells along x and z (the last of a row or column
+    /// takes the remainder), and per tile the largest slope over it and its eight
+    /// neighbours, row-major: a sphere trace that moves at most one tile's width
+    /// from a point of an inner tile may step by this bound instead of the global
+    /// one (`shaders/lib/terrain.wgsl`, `heightmap_slope`; level 1 of the texture).
+    pub tiles: [usize; 2],
+    pub tile_grad_bound: Vec<f32>,
     /// Cells that had no data and were filled.
     pub filled: usize,
 }
@@ -226,22 +236,40 @@ impl Heightmap {
         }
         let y: Vec<f32> = y_m.iter().map(|&y| y as f32).collect();
         let cell_m = [(extent_m[0] / (nx - 1) as f64) as f32, (extent_m[1] / (nz - 1) as f64) as f32];
+        // Within a cell the bilinear surface's ∂y/∂x lies between its two x edges'
+        // differences (and ∂y/∂z between its z edges'): |∇y| ≤ the steepest of each.
+        let tiles = [(nx - 1).div_ceil(TILE_CELLS).max(1), (nz - 1).div_ceil(TILE_CELLS).max(1)];
+        let tile_of = |c: usize, n: usize| (c / TILE_CELLS).min(n - 1);
+        let mut raw = vec![0.0f32; tiles[0] * tiles[1]];
         let (mut gx, mut gz) = (0.0f32, 0.0f32);
-        for j in 0..nz {
-            for i in 0..nx {
-                let h = y[j * nx + i];
-                if i + 1 < nx {
-                    gx = gx.max((y[j * nx + i + 1] - h).abs() / cell_m[0]);
+        for j in 0..nz - 1 {
+            for i in 0..nx - 1 {
+                let at = |a: usize, b: usize| y[b * nx + a];
+                let cx = (at(i + 1, j) - at(i, j)).abs().max((at(i + 1, j + 1) - at(i, j + 1)).abs()) / cell_m[0];
+                let cz = (at(i, j + 1) - at(i, j)).abs().max((at(i + 1, j + 1) - at(i + 1, j)).abs()) / cell_m[1];
+                gx = gx.max(cx);
+                gz = gz.max(cz);
+                let t = &mut raw[tile_of(j, tiles[1]) * tiles[0] + tile_of(i, tiles[0])];
+                *t = t.max((cx * cx + cz * cz).sqrt());
+            }
+        }
+        let mut tile_grad_bound = vec![0.0f32; raw.len()];
+        for b in 0..tiles[1] {
+            for a in 0..tiles[0] {
+                let mut g = 0.0f32;
+                for bb in b.saturating_sub(1)..(b + 2).min(tiles[1]) {
+                    for aa in a.saturating_sub(1)..(a + 2).min(tiles[0]) {
+                        g = g.max(raw[bb * tiles[0] + aa]);
+                    }
                 }
-                if j + 1 < nz {
-                    gz = gz.max((y[(j + 1) * nx + i] - h).abs() / cell_m[1]);
-                }
+                // Rounding: the shader's bilinear f32 differences may exceed these by an ulp.
+                tile_grad_bound[b * tiles[0] + a] = g * (1.0 + 1e-5);
             }
         }
         let min_m = y.iter().copied().fold(f32::INFINITY, f32::min);
         let max_m = y.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mean_m = (y_m.iter().sum::<f64>() / y_m.len() as f64) as f32;
-        Ok(Self { nx, nz, y_m: y, origin_m: [origin_m[0] as f32, origin_m[1] as f32], cell_m, min_m, max_m, mean_m, grad_bound: (gx * gx + gz * gz).sqrt(), filled })
+        Ok(Self { nx, nz, y_m: y, origin_m: [origin_m[0] as f32, origin_m[1] as f32], cell_m, min_m, max_m, mean_m, grad_bound: (gx * gx + gz * gz).sqrt(), tiles, tile_grad_bound, filled })
     }
 
     /// Side of the skirt outside the extent over which the floor returns to the base depth [m].
@@ -270,6 +298,25 @@ impl Heightmap {
         let w = ((dx * dx + dz * dz).sqrt() / self.skirt_m()).min(1.0);
         let h = self.inside(x, z);
         h + (base_m - h) * w
+    }
+
+    /// The slope bound a sphere trace may use at (x, z) while it moves at most
+    /// `.1` metres horizontally: an inner tile's neighbourhood bound, or
+    /// elsewhere (edge tiles, outside the extent: the skirt) the global bound
+    /// with no limit. The shader's `heightmap_slope` in the same arithmetic.
+    pub fn slope_bound_at(&self, x: f32, z: f32, base_m: f32) -> (f32, f32) {
+        let u = (x - self.origin_m[0]) / self.cell_m[0];
+        let v = (z - self.origin_m[1]) / self.cell_m[1];
+        let global = (self.grad_bound_with_skirt(base_m), f32::INFINITY);
+        if !(u >= 0.0 && v >= 0.0 && u <= (self.nx - 1) as f32 && v <= (self.nz - 1) as f32) {
+            return global;
+        }
+        let a = ((u / TILE_CELLS as f32) as usize).min(self.tiles[0] - 1);
+        let b = ((v / TILE_CELLS as f32) as usize).min(self.tiles[1] - 1);
+        if a == 0 || b == 0 || a + 1 >= self.tiles[0] || b + 1 >= self.tiles[1] {
+            return global;
+        }
+        (self.tile_grad_bound[b * self.tiles[0] + a], TILE_CELLS as f32 * self.cell_m[0].min(self.cell_m[1]))
     }
 
     /// Slope bound of [`Self::height`] with the skirt's ramp toward `base_m`.
@@ -310,6 +357,44 @@ pub fn load_cached(path: &Path, origin_m: [f64; 2], extent_m: [f64; 2], range_m:
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tile_slope_bounds_hold_within_a_tile_step_and_are_tighter_where_the_floor_is_gentle() {
+        // A gentle plain (slope ≤ 0.05) with a steep ridge (slope up to ~3) along x = 20 m,
+        // cells 0.5 × 0.7 m; ridges of tiles of every kind. For random points p and
+        // points q at most the returned distance away horizontally, the bilinear
+        // surface changes by at most bound · |q − p|.
+        let (nx, nz) = (97, 81);
+        let y: Vec<f64> = (0..nz)
+            .flat_map(|j| (0..nx).map(move |i| (i as f64 * 0.5, j as f64 * 0.7)))
+            .map(|(x, z)| -12.0 + 0.05 * (z * 0.9).sin() + 1.5 * (-(x - 20.0f64).powi(2) / 0.5).exp() * (1.0 + 0.3 * (z * 2.1).sin()))
+            .collect();
+        let h = Heightmap::from_grid(nx, nz, &y, [-3.0, 2.0], [48.0, 56.0], 0).unwrap();
+        assert_eq!(h.tiles, [12, 10]);
+        let mut seed = 0x9e3779b97f4a7c15u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut inner, mut worst) = (0, 0.0f64);
+        for _ in 0..20000 {
+            let (x, z) = (-3.0 + 48.0 * rnd(), 2.0 + 56.0 * rnd());
+            let (g, reach) = h.slope_bound_at(x as f32, z as f32, -12.0);
+            let r = if reach.is_finite() { inner += 1; reach as f64 * rnd() } else { 3.0 * rnd() };
+            let a = std::f64::consts::TAU * rnd();
+            let (qx, qz) = (x + r * a.cos(), z + r * a.sin());
+            let dy = (h.height(qx as f32, qz as f32, -12.0) - h.height(x as f32, z as f32, -12.0)).abs() as f64;
+            worst = worst.max(dy / (g as f64 * r + 1e-6));
+        }
+        assert!(inner > 10000, "{inner} points in inner tiles");
+        assert!(worst <= 1.0, "the surface rose {worst}× faster than its bound");
+        // On the plain, far from the ridge, the bound is the plain's, not the ridge's.
+        let (plain, _) = h.slope_bound_at(35.0, 30.0, -12.0);
+        assert!(plain < 0.1 && h.grad_bound > 1.5, "plain {plain}, global {}", h.grad_bound);
+        // Near the ridge the tile bound is the ridge's steepness.
+        let (ridge, _) = h.slope_bound_at(19.0, 30.0, -12.0);
+        assert!(ridge > 0.9 * h.grad_bound, "ridge {ridge}, global {}", h.grad_bound);
+    }
 
     #[test]
     fn bilinear_is_exact_on_a_plane_and_skirts_to_the_base() {

@@ -9,7 +9,8 @@
 
 var<private> terrain: Terrain;
 
-// Elevations y [m] per (column = x, row = z), read with textureLoad (r32float).
+// Elevations y [m] per (column = x, row = z), read with textureLoad (r32float);
+// level 1 holds the slope tiles in its corner (`heightmap_slope`).
 @group(0) @binding(30) var terrain_heightmap: texture_2d<f32>;
 
 // Bilinear elevation of the heightmap at xz, clamped to its extent, blending
@@ -35,6 +36,27 @@ fn heightmap_base(xz: vec2<f32>) -> f32 {
 
 // A miss.
 const INF: f32 = 1e30;
+
+// Cells per side of a slope tile (undersea_world::heightmap::TILE_CELLS).
+const HM_TILE_CELLS: f32 = 8.0;
+
+// The heightmap's slope bound at xz and how far [m, horizontally] a step may
+// go under it: an inner tile's bound over itself and its eight neighbours
+// within one tile's width, else (edge tiles, the skirt) the global bound with
+// no limit. CPU twin: Heightmap::slope_bound_at.
+fn heightmap_slope(xz: vec2<f32>) -> vec2<f32> {
+    let uv = (xz - terrain.hm_origin_xz) / terrain.hm_cell_m;
+    let last = vec2<f32>(f32(terrain.hm_size.x - 1u), f32(terrain.hm_size.y - 1u));
+    if (!(all(uv >= vec2<f32>(0.0)) && all(uv <= last))) {
+        return vec2<f32>(terrain.hm_grad_bound, INF);
+    }
+    let tile = min(vec2<u32>(uv / HM_TILE_CELLS), terrain.hm_tiles - 1u);
+    if (any(tile == vec2<u32>(0u)) || any(tile + 1u >= terrain.hm_tiles)) {
+        return vec2<f32>(terrain.hm_grad_bound, INF);
+    }
+    let g = textureLoad(terrain_heightmap, vec2<i32>(tile), 1).x;
+    return vec2<f32>(g, HM_TILE_CELLS * min(terrain.hm_cell_m.x, terrain.hm_cell_m.y));
+}
 
 fn hash2(p: vec2<f32>) -> f32 {
     let q = fract(p * vec2<f32>(0.1031, 0.1030) + terrain.seed * 0.0137);
@@ -123,14 +145,21 @@ fn terrain_sdf(p: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(d, rock.y);
 }
 
-// 1 / sqrt(1 + G²) for the Lipschitz bound G of the height field: fBM relief
-// (4 octaves of smoothstep noise), the heightmap's steepest cell edge and skirt
-// ramp, the mound's 1.23. The vertical gap times this is a distance bound.
-fn terrain_distance_scale() -> f32 {
-    var g = terrain.relief_m * 2.6 / terrain.feature_m + terrain.hm_grad_bound;
+// Slope bound of what lies on top of the base: fBM relief (4 octaves of
+// smoothstep noise), the mound's 1.23.
+fn terrain_detail_slope() -> f32 {
+    var g = terrain.relief_m * 2.6 / terrain.feature_m;
     if (terrain.kind != 0u && terrain.rock_density > 0.0) {
         g += 1.23;
     }
+    return g;
+}
+
+// 1 / sqrt(1 + G²) for the Lipschitz bound G of the whole height field (the
+// detail's and the heightmap's steepest cell edge and skirt ramp). The vertical
+// gap times this is a distance bound.
+fn terrain_distance_scale() -> f32 {
+    let g = terrain_detail_slope() + terrain.hm_grad_bound;
     return inverseSqrt(1.0 + g * g);
 }
 
@@ -176,20 +205,28 @@ fn intersect_terrain(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> f32 {
 }
 
 // A heightmap floor between t and t_end (undersea_world::terrain::Floor::intersect):
-// sphere tracing on the distance bound, a hit decided on the vertical gap (within
-// 1 mm per metre of range), so that a grazing ray passing just over a crest goes
-// on instead of stopping above it; a ray that uses up its steps (creeping along a
-// gentle floor under the global slope bound) ends with a fixed march of the gap's
-// sign and bisection. Secant steps make the hit exact.
+// sphere tracing on a bound of the vertical gap along this ray (the slope of
+// the local slope tile, the relief's and the rocks'), a hit decided on the
+// vertical gap (within 1 mm per metre of range), so that a grazing ray passing
+// just over a crest goes on instead of stopping above it; a ray that uses up its
+// steps ends with a fixed march of the gap's sign and bisection. Secant steps
+// make the hit exact.
 fn intersect_heightmap(o: vec3<f32>, d: vec3<f32>, t0: f32, t_end: f32) -> f32 {
-    let scale = terrain_distance_scale();
+    let extra = terrain_detail_slope();
+    let horizontal = max(length(d.xz), 1e-6);
     var t = t0;
     for (var i = 0; i < 256; i += 1) {
-        let gap = terrain_gap(o + d * t);
+        let p = o + d * t;
+        let gap = terrain_gap(p);
         if (gap < 1e-3 * (1.0 + t)) {
             return refine_terrain_hit(o, d, t);
         }
-        t += gap * scale;
+        // Along the ray the gap falls at most at −d.y + g |d.xz| per metre while
+        // the ray stays within the slope's reach.
+        let slope = heightmap_slope(p.xz);
+        let fall = -d.y + (slope.x + extra) * horizontal;
+        let reach = slope.y / horizontal;
+        t += select(reach, min(gap / fall, reach), fall > 0.0);
         if (t > t_end) {
             return INF;
         }
