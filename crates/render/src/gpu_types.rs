@@ -365,6 +365,8 @@ pub fn prelude() -> &'static str {
         let _ = writeln!(s, "const MAX_BANDS: u32 = {MAX_BANDS}u;");
         let _ = writeln!(s, "// The camera's near plane [m] (undersea_world::NEAR_M).\nconst NEAR_M: f32 = {:?};", undersea_world::NEAR_M as f32);
         let _ = writeln!(s, "// A rock's albedo relative to the floor's (undersea_world::ROCK_ALBEDO_FACTOR).\nconst ROCK_ALBEDO_FACTOR: f32 = {:?};", undersea_world::ROCK_ALBEDO_FACTOR as f32);
+        let _ = writeln!(s, "// Slope bounds of the floor's detail (undersea_world::terrain): the relief's per relief / feature size, a rock mound's.\nconst DETAIL_RELIEF_SLOPE: f32 = {:?};\nconst DETAIL_ROCK_SLOPE: f32 = {:?};", undersea_world::terrain::DETAIL_RELIEF_SLOPE, undersea_world::terrain::DETAIL_ROCK_SLOPE);
+        let _ = writeln!(s, "// Cells per side of a heightmap slope tile (undersea_world::heightmap::TILE_CELLS).\nconst HM_TILE_CELLS: u32 = {}u;", undersea_world::heightmap::TILE_CELLS);
         for decl in [
             View::wgsl_declaration(),
             Image::wgsl_declaration(),

@@ -188,13 +188,26 @@ fn bad_heightmaps_exit_2_naming_the_file_and_the_problem() {
 #[test]
 fn grazing_rays_over_the_shipped_bathymetry_neither_leak_nor_stop_early() {
     // scenes/bathymetry.toml (boulders, dunes, slope bound 2.6) seen as shipped,
-    // its floor band running to the horizon: every pixel's first hit (range AOV,
-    // the water pass) against the CPU floor's own ray trace (undersea_world, f64).
-    // Before the hit was decided on the vertical gap, rays passing a few cm over
-    // a crest stopped there (bright floor specks at a tenth of the range) and
-    // rays that used up their steps went through the floor.
-    let d = temp("grazing");
-    let scene_file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/bathymetry.toml");
+    // its floor band running to the horizon. Before the hit was decided on the
+    // vertical gap, rays passing a few cm over a crest stopped there (bright
+    // floor specks at a tenth of the range) and rays that used up their steps
+    // went through the floor (8 / 24 / 81 leaks / early / late).
+    first_hits_are_the_cpu_floors(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/bathymetry.toml"), 8000);
+}
+
+#[test]
+fn the_default_reef_has_no_leaks() {
+    // The SDF reef of scenes/default.toml (relief 4 m, rocks), its own sphere
+    // trace before it shared the heightmap's: 80 rays within 100 m went through
+    // the floor at 320×180 (they used up 128 steps; the relief's slope bound
+    // was also 2.5× too small).
+    first_hits_are_the_cpu_floors(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/default.toml"), 3000);
+}
+
+/// Every pixel's first hit (range AOV, the water pass, 160×90, a flat sea)
+/// against the CPU floor's own ray trace (undersea_world, f64).
+fn first_hits_are_the_cpu_floors(scene_file: &str, min_floor_pixels: usize) {
+    let d = temp(&format!("grazing-{}", Path::new(scene_file).file_stem().unwrap().to_str().unwrap()));
     let (code, _, err) = run(&["render", "--scene", scene_file, "--width", "160", "--height", "90", "--set", "water.surface.wind_mps=0", "--set", "caustics.surface=false", "--set", "caustics.volume=false", "--out", d.join("i.png").to_str().unwrap(), "--aov", "range", "--aov-dir", d.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let (_, range) = undersea::npy::read_f32(&std::fs::read(d.join("range.npy")).unwrap()).unwrap();
@@ -233,7 +246,7 @@ fn grazing_rays_over_the_shipped_bathymetry_neither_leak_nor_stop_early() {
         }
     }
     eprintln!("{compared} floor pixels within 100 m: {leaks} leaks, {early} stops above the floor by more than a pixel, {late} hits beyond 2% + 5 cm of the CPU's");
-    assert!(compared > 8000, "{compared}");
+    assert!(compared > min_floor_pixels, "{compared}");
     assert_eq!(leaks + early, 0, "{leaks} rays went through the floor, {early} stopped above it");
     assert!(late * 1000 <= compared, "{late} hits beyond the CPU's (a crest the GPU passed)");
     std::fs::remove_dir_all(&d).ok();

@@ -313,7 +313,9 @@ impl Heightmap {
         }
         let a = ((u / TILE_CELLS as f32) as usize).min(self.tiles[0] - 1);
         let b = ((v / TILE_CELLS as f32) as usize).min(self.tiles[1] - 1);
-        if a == 0 || b == 0 || a + 1 >= self.tiles[0] || b + 1 >= self.tiles[1] {
+        // Inner: a step of one tile's width from it stays within full tiles of the grid.
+        let full = [(self.nx - 1) / TILE_CELLS, (self.nz - 1) / TILE_CELLS];
+        if a == 0 || b == 0 || a + 2 > full[0] || b + 2 > full[1] {
             return global;
         }
         (self.tile_grad_bound[b * self.tiles[0] + a], TILE_CELLS as f32 * self.cell_m[0].min(self.cell_m[1]))
@@ -394,6 +396,23 @@ mod tests {
         // Near the ridge the tile bound is the ridge's steepness.
         let (ridge, _) = h.slope_bound_at(19.0, 30.0, -12.0);
         assert!(ridge > 0.9 * h.grad_bound, "ridge {ridge}, global {}", h.grad_bound);
+        // A grid whose sides are no multiple of 8 cells (99 and 84: a short last
+        // tile) lying 21 m below the base depth the skirt ramps to: from no inner
+        // tile may a step reach the skirt.
+        let (nx, nz) = (100, 85);
+        let y: Vec<f64> = (0..nz).flat_map(|j| (0..nx).map(move |i| -30.0 + 0.01 * (i as f64 * 0.3).sin() + 0.01 * j as f64 * 0.02)).collect();
+        let h = Heightmap::from_grid(nx, nz, &y, [0.0, 0.0], [49.5, 42.0], 0).unwrap();
+        assert_eq!(h.tiles, [13, 11]);
+        let mut worst = 0.0f64;
+        for _ in 0..20000 {
+            let (x, z) = (49.5 * rnd(), 42.0 * rnd());
+            let (g, reach) = h.slope_bound_at(x as f32, z as f32, -9.0);
+            let r = if reach.is_finite() { reach as f64 * rnd() } else { 3.0 * rnd() };
+            let a = std::f64::consts::TAU * rnd();
+            let dy = (h.height((x + r * a.cos()) as f32, (z + r * a.sin()) as f32, -9.0) - h.height(x as f32, z as f32, -9.0)).abs() as f64;
+            worst = worst.max(dy / (g as f64 * r + 1e-6));
+        }
+        assert!(worst <= 1.0, "short last tiles: the surface rose {worst}× faster than its bound");
     }
 
     #[test]

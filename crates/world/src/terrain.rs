@@ -12,6 +12,19 @@ use undersea_scene::scene::{Terrain, TerrainKind};
 use crate::heightmap::Heightmap;
 use crate::WorldError;
 
+/// Slope bound of the fBM relief per unit `relief_m / feature_m`: each octave o
+/// adds amp_o (2 n − 1) at frequency 2.03^o with amp_o = 2^−(o+1); value noise
+/// with smoothstep weights and corner values in [0, 1] has |∇n| ≤ 1.5 (the
+/// gradient is multilinear in the corners, so its largest norm is at a 0/1
+/// corner set: 1.5 at a cell centre); the sum is normalised by 0.9375:
+/// 1.5 · Σ_o 2 amp_o 2.03^o / 0.9375 = 6.545. (2.6 was used before: sampling
+/// found slopes 1.8× above it.) The shader's `terrain_detail_slope`.
+pub const DETAIL_RELIEF_SLOPE: f32 = 6.55;
+
+/// Slope bound of a rock mound h = 0.8 R (1 − s²)², s = ρ/R: |dh/dρ| = 3.2 s (1 − s²),
+/// largest at s = 1/√3: 3.2 · 2 / (3√3) = 1.2317.
+pub const DETAIL_ROCK_SLOPE: f32 = 1.24;
+
 /// The floor of a scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Floor {
@@ -146,12 +159,12 @@ impl Floor {
 
     /// Lipschitz bound of the height field (the shader's).
     fn grad_bound(&self) -> f64 {
-        let mut g = (self.relief_m * 2.6 / self.feature_m) as f64;
+        let mut g = (self.relief_m * DETAIL_RELIEF_SLOPE / self.feature_m) as f64;
         if let Some(h) = &self.heightmap {
             g += h.grad_bound_with_skirt(-self.depth_m) as f64;
         }
         if self.sdf && self.rock_density > 0.0 {
-            g += 1.23;
+            g += DETAIL_ROCK_SLOPE as f64;
         }
         g
     }
@@ -189,29 +202,17 @@ impl Floor {
             return None;
         }
         let at = |t: f64| [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
-        let mut t = t0;
-        if self.heightmap.is_some() {
-            return self.intersect_heightmap(&at, t0, t_max);
-        }
-        for _ in 0..512 {
-            let s = self.sdf(at(t));
-            if s < 1e-4 {
-                return Some(t);
-            }
-            t += s.max(1e-4);
-            if t > t_max {
-                return None;
-            }
-        }
-        None
+        self.trace(&at, d, t0, t_max)
     }
 
-    /// A heightmap floor between t0 and t_max (the shader's `intersect_heightmap`):
-    /// sphere tracing on the distance bound with the hit decided on the vertical
-    /// gap (a grazing ray passing just over a crest goes on), a fixed march of the
-    /// gap's sign with bisection for a ray that uses up its steps.
-    fn intersect_heightmap(&self, at: &dyn Fn(f64) -> [f64; 3], t0: f64, t_max: f64) -> Option<f64> {
-        let scale = 1.0 / (1.0 + self.grad_bound().powi(2)).sqrt();
+    /// The relief floor (SDF reef or heightmap) between t0 and t_max (the shader's `trace_floor`):
+    /// sphere tracing on the fastest the vertical gap can fall along the ray
+    /// (−d_y + G |d_xz| per metre, G the global slope bound; the shader's uses
+    /// its slope tiles) with the hit decided on the vertical gap (a grazing ray
+    /// passing just over a crest goes on), a fixed march of the gap's sign with
+    /// bisection for a ray that uses up its steps.
+    fn trace(&self, at: &dyn Fn(f64) -> [f64; 3], d: [f64; 3], t0: f64, t_max: f64) -> Option<f64> {
+        let fall = -d[1] + self.grad_bound() * (d[0] * d[0] + d[2] * d[2]).sqrt();
         let gap = |t: f64| {
             let p = at(t);
             p[1] - self.surface(p[0], p[2]).0
@@ -230,7 +231,11 @@ impl Floor {
                 // Within 0.1 mm above the floor (or on it, in f32 heights).
                 return Some(t);
             }
-            t += g * scale;
+            if fall <= 0.0 {
+                // Rising faster than the floor can: the gap only grows.
+                return None;
+            }
+            t += g / fall;
             if t > t_max {
                 return None;
             }
@@ -252,7 +257,38 @@ impl Floor {
 
 #[cfg(test)]
 mod tests {
-    use super::Floor;
+    use super::{Floor, DETAIL_RELIEF_SLOPE, DETAIL_ROCK_SLOPE};
+
+    #[test]
+    fn the_detail_slope_bounds_hold_on_sampled_pairs() {
+        // Relief alone (rocks off), then rocks alone (relief 0): over many short
+        // random segments the height changes by at most bound · length, and the
+        // largest seen is a good part of the bound (it is not loose by an order).
+        let pairs = |f: &Floor, h: &dyn Fn(f32, f32) -> f32| {
+            let mut seed = 0x2545f4914f6cdd1du64;
+            let mut rnd = move || {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (seed >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut worst = 0.0f64;
+            for _ in 0..400_000 {
+                let (x, z, a) = (-60.0 + 120.0 * rnd(), -60.0 + 120.0 * rnd(), std::f64::consts::TAU * rnd());
+                let r = 0.02 * f.feature_m as f64 * (0.05 + rnd());
+                let dh = (h((x + r * a.cos()) as f32, (z + r * a.sin()) as f32) - h(x as f32, z as f32)).abs() as f64;
+                worst = worst.max(dh / r);
+            }
+            worst
+        };
+        let t = undersea_scene::scene::Terrain { kind: undersea_scene::scene::TerrainKind::Sdf, relief_m: 0.15, feature_size_m: 2.0, rock_density: 0.0, ..Default::default() };
+        let f = Floor::new(&t).unwrap();
+        let seen = pairs(&f, &|x, z| f.height(x, z));
+        let bound = (DETAIL_RELIEF_SLOPE * f.relief_m / f.feature_m) as f64;
+        assert!(seen <= bound && seen > 0.5 * bound, "relief: slope {seen:.4} seen, bound {bound:.4}");
+        let t = undersea_scene::scene::Terrain { kind: undersea_scene::scene::TerrainKind::Sdf, relief_m: 0.0, rock_density: 0.9, rock_radius_m: 1.0, ..Default::default() };
+        let f = Floor::new(&t).unwrap();
+        let seen = pairs(&f, &|x, z| f.rock(x, z).0);
+        assert!(seen <= DETAIL_ROCK_SLOPE as f64 && seen > 0.9 * DETAIL_ROCK_SLOPE as f64, "rocks: slope {seen:.4} seen, bound {DETAIL_ROCK_SLOPE}");
+    }
 
     #[test]
     fn sphere_tracing_lands_on_the_reef_and_misses_upward() {

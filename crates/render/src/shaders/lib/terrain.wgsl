@@ -37,25 +37,25 @@ fn heightmap_base(xz: vec2<f32>) -> f32 {
 // A miss.
 const INF: f32 = 1e30;
 
-// Cells per side of a slope tile (undersea_world::heightmap::TILE_CELLS).
-const HM_TILE_CELLS: f32 = 8.0;
-
 // The heightmap's slope bound at xz and how far [m, horizontally] a step may
 // go under it: an inner tile's bound over itself and its eight neighbours
-// within one tile's width, else (edge tiles, the skirt) the global bound with
-// no limit. CPU twin: Heightmap::slope_bound_at.
+// within one tile's width, else the global bound with no limit. A tile is inner
+// when it and the full tiles on either side lie in the grid (a step from it
+// cannot reach the edge: a short last tile and the skirt's ramp lie beyond).
+// CPU twin: Heightmap::slope_bound_at.
 fn heightmap_slope(xz: vec2<f32>) -> vec2<f32> {
     let uv = (xz - terrain.hm_origin_xz) / terrain.hm_cell_m;
     let last = vec2<f32>(f32(terrain.hm_size.x - 1u), f32(terrain.hm_size.y - 1u));
-    if (!(all(uv >= vec2<f32>(0.0)) && all(uv <= last))) {
+    if (terrain.kind != 2u || !(all(uv >= vec2<f32>(0.0)) && all(uv <= last))) {
         return vec2<f32>(terrain.hm_grad_bound, INF);
     }
-    let tile = min(vec2<u32>(uv / HM_TILE_CELLS), terrain.hm_tiles - 1u);
-    if (any(tile == vec2<u32>(0u)) || any(tile + 1u >= terrain.hm_tiles)) {
+    let tile = min(vec2<u32>(uv / f32(HM_TILE_CELLS)), terrain.hm_tiles - 1u);
+    let full = (terrain.hm_size - 1u) / HM_TILE_CELLS;
+    if (any(tile == vec2<u32>(0u)) || any(tile + 2u > full)) {
         return vec2<f32>(terrain.hm_grad_bound, INF);
     }
     let g = textureLoad(terrain_heightmap, vec2<i32>(tile), 1).x;
-    return vec2<f32>(g, HM_TILE_CELLS * min(terrain.hm_cell_m.x, terrain.hm_cell_m.y));
+    return vec2<f32>(g, f32(HM_TILE_CELLS) * min(terrain.hm_cell_m.x, terrain.hm_cell_m.y));
 }
 
 fn hash2(p: vec2<f32>) -> f32 {
@@ -145,12 +145,11 @@ fn terrain_sdf(p: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(d, rock.y);
 }
 
-// Slope bound of what lies on top of the base: fBM relief (4 octaves of
-// smoothstep noise), the mound's 1.23.
+// Slope bound of what lies on top of the base: the fBM relief's, the mounds'.
 fn terrain_detail_slope() -> f32 {
-    var g = terrain.relief_m * 2.6 / terrain.feature_m;
+    var g = terrain.relief_m * DETAIL_RELIEF_SLOPE / terrain.feature_m;
     if (terrain.kind != 0u && terrain.rock_density > 0.0) {
-        g += 1.23;
+        g += DETAIL_ROCK_SLOPE;
     }
     return g;
 }
@@ -172,46 +171,32 @@ fn intersect_terrain(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> f32 {
         let t = (y - o.y) / d.y;
         return select(INF, t, t <= tmax);
     }
+    // Trace only the part of the ray inside the floor's band (a heightmap's can be tall).
     var t = 0.0;
     var t_end = tmax;
-    if (terrain.kind == 2u) {
-        // Trace only the part of the ray inside the floor's band (a heightmap's can be tall).
-        if (abs(d.y) > 1e-6) {
-            let ta = (terrain.bottom_m - 1e-3 - o.y) / d.y;
-            let tb = (terrain.top_m + 1e-3 - o.y) / d.y;
-            t = max(min(ta, tb), 0.0);
-            t_end = min(tmax, max(ta, tb));
-        } else if (o.y > terrain.top_m || o.y < terrain.bottom_m) {
-            return INF;
-        }
-        if (t > t_end) {
-            return INF;
-        }
+    if (abs(d.y) > 1e-6) {
+        let ta = (terrain.bottom_m - 1e-3 - o.y) / d.y;
+        let tb = (terrain.top_m + 1e-3 - o.y) / d.y;
+        t = max(min(ta, tb), 0.0);
+        t_end = min(tmax, max(ta, tb));
+    } else if (o.y > terrain.top_m || o.y < terrain.bottom_m) {
+        return INF;
     }
-    if (terrain.kind == 2u) {
-        return intersect_heightmap(o, d, t, t_end);
+    if (t > t_end) {
+        return INF;
     }
-    for (var i = 0; i < 128; i += 1) {
-        let s = terrain_sdf(o + d * t).x;
-        if (s < 2e-3 * (1.0 + t)) {
-            return t;
-        }
-        t += s;
-        if (t > t_end) {
-            return INF;
-        }
-    }
-    return INF;
+    return trace_floor(o, d, t, t_end);
 }
 
-// A heightmap floor between t and t_end (undersea_world::terrain::Floor::intersect):
-// sphere tracing on a bound of the vertical gap along this ray (the slope of
-// the local slope tile, the relief's and the rocks'), a hit decided on the
-// vertical gap (within 1 mm per metre of range), so that a grazing ray passing
-// just over a crest goes on instead of stopping above it; a ray that uses up its
-// steps ends with a fixed march of the gap's sign and bisection. Secant steps
-// make the hit exact.
-fn intersect_heightmap(o: vec3<f32>, d: vec3<f32>, t0: f32, t_end: f32) -> f32 {
+// The first hit of the relief floor (SDF reef or heightmap) in [t0, t_end]:
+// sphere tracing on a bound of how fast the vertical gap falls along this ray
+// (the local slope tile's, the relief's and the rocks' slope bounds), a hit
+// decided on the vertical gap (within 1 mm per metre of range), so that a
+// grazing ray passing just over a crest goes on instead of stopping above it;
+// a ray that uses up its steps ends with a fixed march of the gap's sign and
+// bisection (no leak through the floor). Secant steps make the hit exact.
+// CPU twin: undersea_world::Floor::intersect.
+fn trace_floor(o: vec3<f32>, d: vec3<f32>, t0: f32, t_end: f32) -> f32 {
     let extra = terrain_detail_slope();
     let horizontal = max(length(d.xz), 1e-6);
     var t = t0;
