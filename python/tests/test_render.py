@@ -84,6 +84,23 @@ def test_save_as_exr_writes_the_cli_exr_files_byte_for_byte(renderer, cli, tmp_p
     assert not (tmp_path / "bad").exists()
 
 
+def test_a_heightmap_scene_loaded_from_another_folder_renders_as_the_cli(renderer, cli, tmp_path, monkeypatch):
+    # scenes/bathymetry.toml names its grid relative to itself; loaded from
+    # elsewhere, the path is made absolute and the floor is the CLI's, bit for bit.
+    monkeypatch.chdir(tmp_path)
+    scene = undersea.Scene.load(REPO / "scenes" / "bathymetry.toml", set=SMALL)
+    assert scene["terrain.heightmap"] == str((REPO / "scenes" / "bathymetry" / "reef_channel.npy").resolve())
+    f = renderer.render(scene, aov=["depth"])
+    cli("render", "--scene", REPO / "scenes" / "bathymetry.toml", *sets_args(SMALL), "--out", tmp_path / "cli.png", "--aov", "depth", "--aov-dir", tmp_path / "aov")
+    want = np.load(tmp_path / "aov" / "depth.npy")
+    assert np.array_equal(f.aov["depth"], want)
+    assert (want > 0).mean() > 0.5, "the camera sees the grid's floor"
+    # A grid that cannot be read is a ValueError naming the key and the file, not a crash.
+    scene.set("terrain.heightmap", str(tmp_path / "missing.npy"))
+    with pytest.raises(ValueError, match=r"terrain\.heightmap.*missing\.npy"):
+        renderer.render(scene)
+
+
 def test_a_new_pose_renders_in_place_as_a_fresh_session_would(renderer):
     s = small_scene()
     renderer.render(s)
