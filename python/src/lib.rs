@@ -353,11 +353,7 @@ impl Frame {
     /// appears whole or not at all.
     #[pyo3(signature = (folder, stem, format = "npy"))]
     fn save(&self, py: Python<'_>, folder: PathBuf, stem: &str, format: &str) -> PyResult<()> {
-        let format = match format {
-            "npy" => undersea::aov::AovFormat::Npy,
-            "exr" => undersea::aov::AovFormat::Exr,
-            other => return Err(PyValueError::new_err(format!("format: {other:?} is not one of \"npy\", \"exr\""))),
-        };
+        let format = undersea::aov::AovFormat::parse(format).map_err(|e| PyValueError::new_err(format!("format: {e}")))?;
         py.detach(|| -> Result<(), CliError> {
             std::fs::create_dir_all(&folder).map_err(|e| CliError::Usage(format!("folder: cannot create {}: {e}", folder.display())))?;
             let scene = &self.scene_tree();

@@ -62,6 +62,14 @@ pub enum AovFormat {
 }
 
 impl AovFormat {
+    /// The format named `name` ("npy", "exr"), or an error listing the names.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        <Self as clap::ValueEnum>::from_str(name, false).map_err(|_| {
+            let names: Vec<String> = <Self as clap::ValueEnum>::value_variants().iter().map(|v| format!("{:?}", v.extension())).collect();
+            format!("{name:?} is not one of {}", names.join(", "))
+        })
+    }
+
     pub fn extension(self) -> &'static str {
         match self {
             Self::Npy => "npy",

@@ -305,8 +305,7 @@ pub fn run_until(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool)
         let render_ms = t0.elapsed().as_secs_f64() * 1e3;
         let (png, xyz, toml_name) = (format!("{id}.png"), format!("{id}.npy"), format!("{id}.toml"));
         write_png(&args.out.join(&png), &img, &scene.render)?;
-        let flat: Vec<f32> = img.xyz.iter().flatten().copied().collect();
-        crate::output::write_atomically(&args.out.join(&xyz), |w| Ok(crate::npy::write_f32(w, &[img.height as usize, img.width as usize, 3], &flat)?))?;
+        crate::exr_io::write_xyz(&args.out.join(&xyz), img.width, img.height, &img.xyz)?;
         crate::output::write_atomically(&args.out.join(&toml_name), |w| Ok(w.write_all(scene.to_toml().as_bytes())?))?;
         let line = ManifestLine { id, index: item.index, params: item.params.iter().map(|(k, v)| (k.clone(), json(v))).collect(), png, xyz, scene: toml_name, aov_dir, render_ms };
         let mut text = serde_json::to_string(&line).context("manifest line")?;

@@ -73,7 +73,7 @@ pub fn read_xyz(path: &std::path::Path) -> Result<XyzImage, CliError> {
         return Err(CliError::Usage(format!("{}: not a regular file (an XYZ image, .npy or .exr, is expected)", path.display())));
     }
     let bytes = std::fs::read(path).map_err(|e| CliError::Usage(format!("{}: cannot read: {e}", path.display())))?;
-    let (shape, data) = crate::exr_io::read_any(path, &bytes).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
+    let (shape, data) = crate::exr_io::read_xyz(path, &bytes).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
     if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
         return Err(CliError::Usage(format!("{}: shape {shape:?} is not (height, width, 3) XYZ", path.display())));
     }

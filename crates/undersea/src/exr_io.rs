@@ -66,7 +66,7 @@ pub fn write_f32(w: &mut dyn Write, shape: &[usize], data: &[f32], meaning: Mean
     Ok(())
 }
 
-/// Reads an EXR file written by [`write_f32`] (for tests and tools): the
+/// Reads an EXR file written by [`write_f32`] (tests, tools, `compare`): the
 /// shape ([H, W] for a `Y` channel, [H, W, 3] for `R`, `G`, `B`), the samples
 /// in C order and whether it carries the XYZ chromaticities.
 pub fn read_f32(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f32>, Meaning), String> {
@@ -122,10 +122,15 @@ pub fn write_xyz(path: &std::path::Path, width: u32, height: u32, xyz: &[[f32; 3
     }
 }
 
-/// Reads an image written by [`write_xyz`] or an AOV channel: (shape, samples).
-pub fn read_any(path: &std::path::Path, bytes: &[u8]) -> Result<(Vec<usize>, Vec<f32>), String> {
+/// Reads an XYZ image written by [`write_xyz`]: (shape, samples). A 3-channel
+/// EXR without the XYZ chromaticities (an RGB image) is refused, not taken for XYZ.
+pub fn read_xyz(path: &std::path::Path, bytes: &[u8]) -> Result<(Vec<usize>, Vec<f32>), String> {
     if is_exr(path) {
-        read_f32(bytes).map(|(shape, data, _)| (shape, data))
+        let (shape, data, meaning) = read_f32(bytes)?;
+        if shape.len() == 3 && meaning != Meaning::CieXyz {
+            return Err("an RGB OpenEXR, not CIE XYZ (its header lacks the XYZ chromaticities that --xyz FILE.exr writes)".into());
+        }
+        Ok((shape, data))
     } else {
         crate::npy::read_f32(bytes)
     }
@@ -146,6 +151,16 @@ mod tests {
             let bytes = encode_f32(&[h, w, 3], &vector, m).unwrap();
             assert_eq!(read_f32(&bytes).unwrap(), (vec![h, w, 3], vector.clone(), m));
         }
+    }
+
+    #[test]
+    fn an_rgb_exr_is_not_read_as_xyz() {
+        let v = vec![0.5f32; 2 * 2 * 3];
+        let path = std::path::Path::new("image.exr");
+        let rgb = encode_f32(&[2, 2, 3], &v, Meaning::Data).unwrap();
+        assert!(read_xyz(path, &rgb).unwrap_err().contains("not CIE XYZ"));
+        let xyz = encode_f32(&[2, 2, 3], &v, Meaning::CieXyz).unwrap();
+        assert_eq!(read_xyz(path, &xyz).unwrap(), (vec![2, 2, 3], v));
     }
 
     #[test]

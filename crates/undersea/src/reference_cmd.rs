@@ -53,13 +53,11 @@ pub fn run(args: &ReferenceArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     crate::exr_io::check_xyz_name("--xyz", &args.xyz)?;
     crate::output::check_file_target("--xyz", &args.xyz)?;
-    for (flag, path, ext) in [("--out", args.out.as_ref(), "png")] {
-        if let Some(p) = path {
-            if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
-                return Err(CliError::Usage(format!("{flag}: '{}' must end in .{ext}", p.display())));
-            }
-            crate::output::check_file_target(flag, p)?;
+    if let Some(p) = &args.out {
+        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+            return Err(CliError::Usage(format!("--out: '{}' must end in .png", p.display())));
         }
+        crate::output::check_file_target("--out", p)?;
     }
     let scene = args.scene.load()?;
     let t0 = std::time::Instant::now();

@@ -42,7 +42,7 @@ pub struct Heightmap {
     /// Largest slope of the bilinear surface |∇y| (from the steepest cell edges).
     pub grad_bound: f32,
     /// Tiles of [`TILE_CELLS`]² cells along x and z (the last of a row or column
-    /// takes the remainder), and per tile the largest slope over it and its eight
+    /// holds what remains, possibly fewer), and per tile the largest slope over it and its eight
     /// neighbours, row-major: a sphere trace that moves at most one tile's width
     /// from a point of an inner tile may step by this bound instead of the global
     /// one (`shaders/lib/terrain.wgsl`, `heightmap_slope`; level 1 of the texture).
@@ -239,7 +239,6 @@ impl Heightmap {
         // Within a cell the bilinear surface's ∂y/∂x lies between its two x edges'
         // differences (and ∂y/∂z between its z edges'): |∇y| ≤ the steepest of each.
         let tiles = [(nx - 1).div_ceil(TILE_CELLS).max(1), (nz - 1).div_ceil(TILE_CELLS).max(1)];
-        let tile_of = |c: usize, n: usize| (c / TILE_CELLS).min(n - 1);
         let mut raw = vec![0.0f32; tiles[0] * tiles[1]];
         let (mut gx, mut gz) = (0.0f32, 0.0f32);
         for j in 0..nz - 1 {
@@ -249,7 +248,7 @@ impl Heightmap {
                 let cz = (at(i, j + 1) - at(i, j)).abs().max((at(i + 1, j + 1) - at(i + 1, j)).abs()) / cell_m[1];
                 gx = gx.max(cx);
                 gz = gz.max(cz);
-                let t = &mut raw[tile_of(j, tiles[1]) * tiles[0] + tile_of(i, tiles[0])];
+                let t = &mut raw[(j / TILE_CELLS) * tiles[0] + i / TILE_CELLS];
                 *t = t.max((cx * cx + cz * cz).sqrt());
             }
         }

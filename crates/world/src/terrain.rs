@@ -201,8 +201,7 @@ impl Floor {
         if t0 > t_max {
             return None;
         }
-        let at = |t: f64| [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
-        self.trace(&at, d, t0, t_max)
+        self.trace(o, d, t0, t_max)
     }
 
     /// The relief floor (SDF reef or heightmap) between t0 and t_max (the shader's `trace_floor`):
@@ -211,7 +210,8 @@ impl Floor {
     /// its slope tiles) with the hit decided on the vertical gap (a grazing ray
     /// passing just over a crest goes on), a fixed march of the gap's sign with
     /// bisection for a ray that uses up its steps.
-    fn trace(&self, at: &dyn Fn(f64) -> [f64; 3], d: [f64; 3], t0: f64, t_max: f64) -> Option<f64> {
+    fn trace(&self, o: [f64; 3], d: [f64; 3], t0: f64, t_max: f64) -> Option<f64> {
+        let at = |t: f64| [o[0] + d[0] * t, o[1] + d[1] * t, o[2] + d[2] * t];
         let fall = -d[1] + self.grad_bound() * (d[0] * d[0] + d[2] * d[2]).sqrt();
         let gap = |t: f64| {
             let p = at(t);

@@ -152,8 +152,8 @@ fn light_visibility(x: vec3<f32>, p: vec3<f32>, r: f32) -> f32 {
     if (terrain.kind == 0u || r < 0.06) {
         return 1.0;
     }
-    // Both ends above the highest terrain: nothing between them (no trace).
-    let top = terrain_top();
+    // Both ends above the highest terrain (the top of its band, Floor::band_m): nothing between them (no trace).
+    let top = terrain.top_m;
     if (x.y > top && p.y > top) {
         return 1.0;
     }

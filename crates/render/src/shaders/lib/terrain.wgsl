@@ -123,18 +123,6 @@ fn rock_mound(xz: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(0.8 * radius * k * k, smoothstep(0.0, 0.35, k));
 }
 
-// The highest the terrain reaches [m]: base depth + the relief's amplitude + the
-// tallest mound (0.8 × 1.3 r). A segment between two points above it cannot meet it.
-fn terrain_top() -> f32 {
-    if (terrain.kind == 0u) {
-        return -terrain.depth_m;
-    }
-    if (terrain.kind == 2u) {
-        return terrain.top_m;
-    }
-    return -terrain.depth_m + terrain.relief_m + select(0.0, 1.04 * terrain.rock_radius_m, terrain.rock_density > 0.0);
-}
-
 // (signed distance bound, rock weight 0..1) of the terrain y = floor + mound.
 fn terrain_sdf(p: vec3<f32>) -> vec2<f32> {
     var rock = vec2<f32>(0.0);
