@@ -103,6 +103,12 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("lights.luminous_flux_lm", "total luminous flux [lm]"),
     ("lights.spectrum", "\"blackbody\" (temperature_k) or a CIE LED illuminant: \"led-b1\" ... \"led-b5\", \"led-bh1\", \"led-rgb1\", \"led-v1\", \"led-v2\""),
     ("lights.temperature_k", "blackbody temperature [K]"),
+    ("objects", "optional [[objects]] tables: glTF 2.0 meshes placed in the world (docs/scenes.md)"),
+    ("objects.file", "a .gltf (with its buffers) or .glb file; relative to the scene file's folder"),
+    ("objects.position_m", "where the asset's origin goes, world [x, y, z] [m]"),
+    ("objects.rotation_deg", "[yaw, pitch, roll]: the asset's front (+z) looks as a camera with this yaw and pitch, then rolls about it"),
+    ("objects.scale", "uniform scale of the asset (1 = its own metres)"),
+    ("objects.label", "semantic class (free text): one id per distinct label in the semantic AOV"),
 ];
 
 /// The default scene as TOML with a comment above every key.

@@ -10,4 +10,4 @@ pub mod devices;
 pub mod doc;
 pub mod scene;
 
-pub use scene::{load_scene, read_text_file, Scene, SceneError};
+pub use scene::{load_scene, read_text_file, Object, Scene, SceneError};

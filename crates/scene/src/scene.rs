@@ -26,7 +26,41 @@ pub struct Scene {
     /// Artificial lights (`[[lights]]` tables; none by default).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub lights: Vec<Light>,
+    /// Mesh objects (`[[objects]]` tables: glTF 2.0 files placed in the world; none by default).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub objects: Vec<Object>,
 }
+
+/// A mesh placed in the world (docs/scenes.md): a glTF 2.0 file (.gltf with
+/// its buffers, or .glb) whose own frame (y up, the asset's front along +z,
+/// metres) is scaled, rotated and moved to `position_m`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Object {
+    /// The glTF file; a relative path in a scene file resolves against the scene file's folder.
+    pub file: String,
+    /// Where the asset's origin goes [m] (world: y up, depth = −y).
+    pub position_m: [f64; 3],
+    /// [yaw, pitch, roll] [deg], the camera's conventions: the asset's front
+    /// (+z) turns to the direction a camera with this yaw and pitch looks
+    /// (yaw 0 along +x, 90 along +z; pitch + up), then rolls about it (+ turns
+    /// its up toward its right).
+    pub rotation_deg: [f64; 3],
+    /// Uniform scale of the asset (1 = its own metres).
+    pub scale: f64,
+    /// Semantic class (free text): the `semantic` AOV gives one id per distinct label.
+    pub label: String,
+}
+
+impl Default for Object {
+    fn default() -> Self {
+        Self { file: String::new(), position_m: [0.0; 3], rotation_deg: [0.0; 3], scale: 1.0, label: String::new() }
+    }
+}
+
+/// Most `[[objects]]` a scene may hold.
+pub const MAX_OBJECTS: usize = 256;
+pub const OBJECT_SCALE: Limit = Limit::above(0.0, 10_000.0, "");
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -289,6 +323,7 @@ impl Default for Scene {
             caustics: Caustics::default(),
             render: Render::default(),
             lights: Vec::new(),
+            objects: Vec::new(),
         }
     }
 }
@@ -500,6 +535,23 @@ impl Scene {
         for (i, l) in self.lights.iter().enumerate() {
             l.validate(&format!("lights[{i}]"))?;
         }
+        if self.objects.len() > MAX_OBJECTS {
+            return Err(ValidationError::Invalid { field: "objects".into(), message: format!("{} objects: a scene holds at most {MAX_OBJECTS}", self.objects.len()) });
+        }
+        for (i, o) in self.objects.iter().enumerate() {
+            let field = format!("objects[{i}]");
+            let lower = o.file.trim().to_ascii_lowercase();
+            if !(lower.ends_with(".gltf") || lower.ends_with(".glb")) {
+                return Err(ValidationError::Invalid { field: format!("{field}.file"), message: format!("a glTF 2.0 file (.gltf or .glb) is needed (got {:?})", o.file) });
+            }
+            for (j, v) in o.position_m.iter().enumerate() {
+                CAMERA_POSITION_M.check(&format!("{field}.position_m[{j}]"), *v)?;
+            }
+            for (j, v) in o.rotation_deg.iter().enumerate() {
+                ANGLE_DEG.check(&format!("{field}.rotation_deg[{j}]"), *v)?;
+            }
+            OBJECT_SCALE.check(&format!("{field}.scale"), o.scale)?;
+        }
         Ok(())
     }
 
@@ -599,13 +651,18 @@ pub fn load_scene(path: Option<&Path>, sets: &[String]) -> Result<Scene, SceneEr
 }
 
 impl Scene {
-    /// Makes the file paths in this scene (`terrain.heightmap`) that are relative
+    /// Makes the file paths in this scene (`terrain.heightmap`, `objects[i].file`) that are relative
     /// resolve against `folder` (a scene file's own folder), absolute where the file exists.
     pub fn resolve_paths(&mut self, folder: &Path) {
-        let h = &mut self.terrain.heightmap;
-        if !h.trim().is_empty() && Path::new(h.as_str()).is_relative() {
-            let joined = folder.join(h.as_str());
-            *h = std::fs::canonicalize(&joined).unwrap_or(joined).display().to_string();
+        let resolve = |h: &mut String| {
+            if !h.trim().is_empty() && Path::new(h.as_str()).is_relative() {
+                let joined = folder.join(h.as_str());
+                *h = std::fs::canonicalize(&joined).unwrap_or(joined).display().to_string();
+            }
+        };
+        resolve(&mut self.terrain.heightmap);
+        for o in &mut self.objects {
+            resolve(&mut o.file);
         }
     }
 

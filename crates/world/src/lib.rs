@@ -14,6 +14,7 @@ pub mod heightmap;
 pub mod housing;
 pub mod light_field;
 pub mod lights;
+pub mod objects;
 pub mod sensor;
 pub mod sky;
 pub mod terrain;
@@ -28,6 +29,7 @@ use undersea_scene::Scene;
 pub use geometry::{camera_basis, rig_to_world, sun_direction};
 pub use lights::{Lights, PlacedLight};
 pub use sky::{Sky, Sun};
+pub use objects::Objects;
 pub use terrain::Floor;
 
 /// The camera's near plane [m]: both renderers start view rays here.
@@ -64,6 +66,10 @@ pub struct World {
     /// The floor's band-averaged albedo.
     pub floor_albedo: Vec<f64>,
     pub floor: Floor,
+    /// The scene's mesh objects (`[[objects]]`), placed, in one hierarchy.
+    pub objects: std::sync::Arc<Objects>,
+    /// Their materials' band albedos, row-major [material][band].
+    pub object_albedo: Vec<f64>,
     /// The sensor's band weights (X, Y, Z or the camera's raw response) [nm] and its XYZ → raw matrix.
     pub sensor_weights: Vec<[f64; 3]>,
     pub xyz_to_raw: [[f64; 3]; 3],
@@ -86,6 +92,7 @@ impl World {
         let particle = optics.particle_phase().map_err(invalid)?;
         let t = &scene.terrain;
         let floor = Floor::new(t)?;
+        let objects = std::sync::Arc::new(Objects::load(&scene.objects)?);
         let max_depth_m = (10.0 - floor.band_m().0).max(t.depth_m + t.relief_m + 10.0).max(60.0).max(-scene.camera.position_m[1] + 20.0);
         let cfg = TableConfig { depth_step_m: 0.25, max_depth_m, sun_zenith_deg: scene.sun.zenith_deg, phase_count: 512, water_ior: scene.water.ior };
         let tables = OpticsTables::build(&water, &bands, particle, &cfg).map_err(invalid)?;
@@ -105,7 +112,6 @@ impl World {
         let opaque_distance_m = (OPAQUE_TAU / c_min.max(1e-6)).min(1e6);
         Ok(Self {
             lights: Lights::new(scene, &bands),
-            bands,
             water,
             particle,
             tables,
@@ -115,11 +121,14 @@ impl World {
             sky_ed_below,
             floor_albedo,
             floor,
+            object_albedo: objects.band_albedos(&bands),
+            objects,
             sensor_weights,
             xyz_to_raw,
             cie_weights,
             forward_share,
             opaque_distance_m,
+            bands,
         })
     }
 

@@ -1,0 +1,150 @@
+//! Reading one glTF 2.0 file into triangles in the asset's frame (what
+//! mod.rs lists as supported, ignored and refused).
+
+use gltf::mesh::Mode;
+
+/// One file's triangles in its own frame (metres, y up), after the node transforms.
+pub(super) struct Mesh {
+    pub positions: Vec<[[f64; 3]; 3]>,
+    /// Unit vertex normals where the file has them.
+    pub normals: Vec<[Option<[f64; 3]>; 3]>,
+    /// Per triangle an index into `base_colours`.
+    pub material: Vec<u32>,
+    /// Linear sRGB base colour factors, one per distinct glTF material used (the default material white).
+    pub base_colours: Vec<[f64; 3]>,
+}
+
+type M4 = [[f64; 4]; 4];
+
+fn mul(a: &M4, b: &M4) -> M4 {
+    // Column-major: (a b)[c][r] = Σ_k a[k][r] b[c][k].
+    std::array::from_fn(|c| std::array::from_fn(|r| (0..4).map(|k| a[k][r] * b[c][k]).sum()))
+}
+
+fn apply(m: &M4, p: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|r| m[0][r] * p[0] + m[1][r] * p[1] + m[2][r] * p[2] + m[3][r])
+}
+
+/// The normal matrix's action: the cofactor matrix of the upper 3 × 3 (det · M⁻ᵀ), signed by det.
+fn apply_normal(m: &M4, n: [f64; 3]) -> [f64; 3] {
+    let a = |r: usize, c: usize| m[c][r];
+    let cof = [
+        [a(1, 1) * a(2, 2) - a(1, 2) * a(2, 1), a(1, 2) * a(2, 0) - a(1, 0) * a(2, 2), a(1, 0) * a(2, 1) - a(1, 1) * a(2, 0)],
+        [a(0, 2) * a(2, 1) - a(0, 1) * a(2, 2), a(0, 0) * a(2, 2) - a(0, 2) * a(2, 0), a(0, 1) * a(2, 0) - a(0, 0) * a(2, 1)],
+        [a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1), a(0, 2) * a(1, 0) - a(0, 0) * a(1, 2), a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0)],
+    ];
+    let det = a(0, 0) * cof[0][0] + a(0, 1) * cof[0][1] + a(0, 2) * cof[0][2];
+    let s = det.signum();
+    let v: [f64; 3] = std::array::from_fn(|r| s * (cof[r][0] * n[0] + cof[r][1] * n[1] + cof[r][2] * n[2]));
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v.map(|x| x / l)
+}
+
+/// Triangles of the corner list of one primitive in its mode (None: no surface).
+fn triangles(mode: Mode, idx: &[u32]) -> Option<Vec<[u32; 3]>> {
+    Some(match mode {
+        Mode::Triangles => idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        Mode::TriangleStrip => (2..idx.len()).map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] }).collect(),
+        Mode::TriangleFan => (2..idx.len()).map(|i| [idx[0], idx[i - 1], idx[i]]).collect(),
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => return None,
+    })
+}
+
+pub(super) fn load(path: &str) -> Result<Mesh, String> {
+    if !std::path::Path::new(path).is_file() {
+        return Err("no such file".into());
+    }
+    let (doc, buffers, _images) = gltf::import(path).map_err(|e| format!("not a readable glTF 2.0 file ({e})"))?;
+    let required: Vec<&str> = doc.extensions_required().collect();
+    if !required.is_empty() {
+        return Err(format!("requires the glTF extension(s) {} (none are supported)", required.join(", ")));
+    }
+    let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or("has no scene")?;
+    let mut mesh = Mesh { positions: Vec::new(), normals: Vec::new(), material: Vec::new(), base_colours: Vec::new() };
+    // glTF material index (None = the default material) → index into base_colours.
+    let mut materials: Vec<(Option<usize>, u32)> = Vec::new();
+    let mut ignored: Vec<String> = Vec::new();
+    let identity: M4 = std::array::from_fn(|c| std::array::from_fn(|r| if r == c { 1.0 } else { 0.0 }));
+    let mut stack: Vec<(gltf::Node, M4)> = scene.nodes().map(|n| (n, identity)).collect();
+    let mut note = |s: &str| {
+        if !ignored.iter().any(|x| x == s) {
+            ignored.push(s.to_string());
+        }
+    };
+    while let Some((node, parent)) = stack.pop() {
+        let local: M4 = node.transform().matrix().map(|c| c.map(|v| v as f64));
+        let m = mul(&parent, &local);
+        for child in node.children() {
+            stack.push((child, m));
+        }
+        if node.skin().is_some() {
+            note("skins");
+        }
+        if node.camera().is_some() {
+            note("cameras");
+        }
+        let Some(gmesh) = node.mesh() else { continue };
+        for prim in gmesh.primitives() {
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let Some(positions) = reader.read_positions() else {
+                return Err(format!("mesh {} has a primitive without POSITION", gmesh.index()));
+            };
+            let positions: Vec<[f64; 3]> = positions.map(|p| apply(&m, p.map(|v| v as f64))).collect();
+            if positions.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(format!("mesh {} has non-finite positions", gmesh.index()));
+            }
+            let normals: Option<Vec<[f64; 3]>> = reader.read_normals().map(|it| it.map(|n| apply_normal(&m, n.map(|v| v as f64))).collect());
+            let idx: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..positions.len() as u32).collect(),
+            };
+            if let Some(&bad) = idx.iter().find(|&&i| i as usize >= positions.len()) {
+                return Err(format!("mesh {} has index {bad} beyond its {} vertices", gmesh.index(), positions.len()));
+            }
+            let Some(tris) = triangles(prim.mode(), &idx) else {
+                note("points and lines");
+                continue;
+            };
+            if prim.morph_targets().next().is_some() {
+                note("morph targets");
+            }
+            let mat = prim.material();
+            let pbr = mat.pbr_metallic_roughness();
+            if pbr.base_color_texture().is_some() {
+                note("base-colour textures (the base colour factor is used)");
+            }
+            if mat.normal_texture().is_some() {
+                note("normal textures");
+            }
+            if pbr.metallic_factor() > 0.0 || pbr.metallic_roughness_texture().is_some() {
+                note("metallic and roughness (surfaces are Lambertian)");
+            }
+            let key = mat.index();
+            let local_index = match materials.iter().find(|(k, _)| *k == key) {
+                Some(&(_, i)) => i,
+                None => {
+                    let c = pbr.base_color_factor();
+                    mesh.base_colours.push([c[0] as f64, c[1] as f64, c[2] as f64]);
+                    let i = mesh.base_colours.len() as u32 - 1;
+                    materials.push((key, i));
+                    i
+                }
+            };
+            for t in tris {
+                mesh.positions.push(t.map(|i| positions[i as usize]));
+                mesh.normals.push(t.map(|i| normals.as_ref().map(|n| n[i as usize])));
+                mesh.material.push(local_index);
+            }
+        }
+    }
+    if doc.animations().next().is_some() {
+        note("animations");
+    }
+    if mesh.positions.is_empty() {
+        return Err("has no triangles in its scene".into());
+    }
+    if !ignored.is_empty() {
+        eprintln!("note: {path}: ignored {}", ignored.join(", "));
+    }
+    Ok(mesh)
+}

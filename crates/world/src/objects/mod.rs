@@ -1,0 +1,250 @@
+//! Mesh objects (`[[objects]]`): glTF 2.0 files placed in the world, their
+//! triangles in world coordinates in the leaf order of one bounding-volume
+//! hierarchy ([`bvh`]), their materials as spectral albedos ([`uplift`]).
+//! Both renderers trace these same triangles: the reference through
+//! [`Objects::intersect`] in f64, the real-time renderer through the packed
+//! nodes and triangles (`undersea-render`'s objects buffer, `lib/objects.wgsl`).
+//!
+//! Supported and not (docs/scenes.md): triangles, triangle strips and fans of
+//! every mesh of the file's default scene (or its first), through the node
+//! hierarchy's transforms; vertex normals (computed from the faces where the
+//! file has none); the base colour factor of the metallic-roughness material.
+//! Ignored, with a note in the log: points and lines (no surface), base-colour
+//! and normal textures, metallic and roughness (every surface is Lambertian),
+//! skins, morph targets, animations, cameras and lights. Errors: a file that
+//! cannot be read or parsed, a required extension, a mesh without positions,
+//! no triangles at all, non-finite positions, more than [`MAX_TRIANGLES`].
+
+pub mod bvh;
+mod load;
+pub mod uplift;
+
+use crate::geometry::{camera_basis, cross, dot, normalize, V3};
+use crate::WorldError;
+use undersea_optics::colour::SpectralBands;
+use undersea_scene::Object;
+
+pub use bvh::Bvh;
+
+/// Most triangles of all objects together (what one GPU storage binding of 128 MiB holds with the nodes).
+pub const MAX_TRIANGLES: usize = 1_500_000;
+
+/// A material: the base colour as a smooth spectrum.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// glTF's base colour factor (linear sRGB).
+    pub base_colour: [f64; 3],
+    pub spectrum: uplift::Uplifted,
+    /// The object it belongs to (index into the scene's objects).
+    pub object: u32,
+}
+
+/// What the scene file placed, as loaded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectInfo {
+    /// The label (the file's stem where the scene gives none).
+    pub label: String,
+    /// The semantic id of the label (1, 2, … in order of first appearance; 0 = nothing).
+    pub semantic: u32,
+    pub triangles: usize,
+    /// World bounds [m].
+    pub min_m: [f64; 3],
+    pub max_m: [f64; 3],
+}
+
+/// Every object's triangles in BVH leaf order.
+#[derive(Debug, Clone, Default)]
+pub struct Objects {
+    pub info: Vec<ObjectInfo>,
+    pub materials: Vec<Material>,
+    /// Per triangle: its corners [m] (world), unit vertex normals, material index.
+    pub positions: Vec<[[f32; 3]; 3]>,
+    pub normals: Vec<[[f32; 3]; 3]>,
+    pub material: Vec<u32>,
+    /// The hierarchy; its leaves index the arrays above directly (order = identity).
+    pub bvh: Bvh,
+}
+
+/// A ray's nearest object hit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectHit {
+    pub t: f64,
+    pub triangle: u32,
+    /// Barycentric coordinates of corners 1 and 2.
+    pub u: f64,
+    pub v: f64,
+}
+
+/// The rotation of `[yaw, pitch, roll]` (docs/scenes.md): the columns are the
+/// world directions of the asset's +x (its left), +y (up) and +z (front).
+pub fn object_rotation(rotation_deg: [f64; 3]) -> [V3; 3] {
+    let [fwd, right, up] = camera_basis(rotation_deg[0], rotation_deg[1]);
+    let (s, c) = rotation_deg[2].to_radians().sin_cos();
+    let up_r: V3 = std::array::from_fn(|k| up[k] * c + right[k] * s);
+    let right_r: V3 = std::array::from_fn(|k| right[k] * c - up[k] * s);
+    [right_r.map(|v| -v), up_r, fwd]
+}
+
+/// An asset point (its own frame, metres) in the world.
+pub fn place(o: &Object, p: [f64; 3]) -> [f64; 3] {
+    let r = object_rotation(o.rotation_deg);
+    std::array::from_fn(|k| o.position_m[k] + o.scale * (r[0][k] * p[0] + r[1][k] * p[1] + r[2][k] * p[2]))
+}
+
+impl Objects {
+    /// Loads and places every object of the scene.
+    pub fn load(objects: &[Object]) -> Result<Objects, WorldError> {
+        let mut out = Objects::default();
+        let mut labels: Vec<String> = Vec::new();
+        for (i, o) in objects.iter().enumerate() {
+            let field = format!("objects[{i}].file");
+            let mesh = load::load(&o.file).map_err(|message| WorldError { field: field.clone(), message: format!("{}: {message}", o.file) })?;
+            if out.positions.len() + mesh.positions.len() > MAX_TRIANGLES {
+                return Err(WorldError { field, message: format!("{}: {} triangles bring the scene's objects to {}, more than the {MAX_TRIANGLES} the renderer carries", o.file, mesh.positions.len(), out.positions.len() + mesh.positions.len()) });
+            }
+            let label = if o.label.trim().is_empty() {
+                std::path::Path::new(&o.file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+            } else {
+                o.label.clone()
+            };
+            let semantic = match labels.iter().position(|l| *l == label) {
+                Some(k) => k as u32 + 1,
+                None => {
+                    labels.push(label.clone());
+                    labels.len() as u32
+                }
+            };
+            let rot = object_rotation(o.rotation_deg);
+            let first_material = out.materials.len() as u32;
+            for rgb in &mesh.base_colours {
+                out.materials.push(Material { base_colour: *rgb, spectrum: uplift::uplift(*rgb), object: i as u32 });
+            }
+            let mut min_m = [f64::INFINITY; 3];
+            let mut max_m = [f64::NEG_INFINITY; 3];
+            for (t, tri) in mesh.positions.iter().enumerate() {
+                let w: [[f32; 3]; 3] = std::array::from_fn(|c| place(o, tri[c]).map(|v| v as f32));
+                for c in w.iter() {
+                    for k in 0..3 {
+                        min_m[k] = min_m[k].min(c[k] as f64);
+                        max_m[k] = max_m[k].max(c[k] as f64);
+                    }
+                }
+                let geometric = face_normal(&w);
+                let n: [[f32; 3]; 3] = std::array::from_fn(|c| match mesh.normals[t][c] {
+                    Some(a) => {
+                        let v: V3 = std::array::from_fn(|k| rot[0][k] * a[0] + rot[1][k] * a[1] + rot[2][k] * a[2]);
+                        let v = normalize(v);
+                        if v.iter().all(|x| x.is_finite()) {
+                            v.map(|x| x as f32)
+                        } else {
+                            geometric
+                        }
+                    }
+                    None => geometric,
+                });
+                out.positions.push(w);
+                out.normals.push(n);
+                out.material.push(first_material + mesh.material[t]);
+            }
+            out.info.push(ObjectInfo { label, semantic, triangles: mesh.positions.len(), min_m, max_m });
+        }
+        out.build_bvh();
+        Ok(out)
+    }
+
+    /// Builds the hierarchy and puts the triangles in its leaf order.
+    fn build_bvh(&mut self) {
+        let bvh = Bvh::build(&self.positions);
+        let take = |v: &Vec<[[f32; 3]; 3]>| bvh.order.iter().map(|&i| v[i as usize]).collect::<Vec<_>>();
+        self.positions = take(&self.positions);
+        self.normals = take(&self.normals);
+        self.material = bvh.order.iter().map(|&i| self.material[i as usize]).collect();
+        self.bvh = Bvh { nodes: bvh.nodes, order: (0..self.positions.len() as u32).collect() };
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The object (index into the scene's objects) triangle `tri` belongs to.
+    pub fn object_of(&self, tri: u32) -> u32 {
+        self.materials[self.material[tri as usize] as usize].object
+    }
+
+    /// The nearest triangle hit of o + t d with 0 < t < t_max.
+    pub fn intersect(&self, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<ObjectHit> {
+        let mut uv = (0.0, 0.0);
+        let mut best_uv = (0.0, 0.0);
+        let (t, triangle) = self.bvh.traverse(o, d, t_max, |tri, t_best| {
+            let r = intersect_triangle(&self.positions[tri as usize], o, d, t_best);
+            if let Some((t, u, v)) = r {
+                uv = (u, v);
+                best_uv = uv;
+                return Some(t);
+            }
+            None
+        })?;
+        Some(ObjectHit { t, triangle, u: best_uv.0, v: best_uv.1 })
+    }
+
+    /// The shading normal at a hit (the vertex normals interpolated), turned to face −d.
+    pub fn normal(&self, h: &ObjectHit, d: [f64; 3]) -> [f64; 3] {
+        let n = self.normals[h.triangle as usize];
+        let w = [1.0 - h.u - h.v, h.u, h.v];
+        let s: V3 = normalize(std::array::from_fn(|k| (0..3).map(|c| w[c] * n[c][k] as f64).sum()));
+        let g = face_normal(&self.positions[h.triangle as usize]).map(|v| v as f64);
+        // Facing the viewer by the face; the shading normal on the same side.
+        let g = if dot(g, d) > 0.0 { g.map(|v| -v) } else { g };
+        if dot(s, g) < 0.0 {
+            s.map(|v| -v)
+        } else {
+            s
+        }
+    }
+
+    /// Each material's band albedos (band averages of its spectrum), row-major [material][band].
+    pub fn band_albedos(&self, bands: &SpectralBands) -> Vec<f64> {
+        self.materials.iter().flat_map(|m| (0..bands.count()).map(move |b| bands.band_average(b, |l| m.spectrum.at(l)))).collect()
+    }
+}
+
+/// The unit normal of a triangle by its winding (+y for a degenerate one).
+fn face_normal(t: &[[f32; 3]; 3]) -> [f32; 3] {
+    let a: V3 = std::array::from_fn(|k| (t[1][k] - t[0][k]) as f64);
+    let b: V3 = std::array::from_fn(|k| (t[2][k] - t[0][k]) as f64);
+    let n = cross(a, b);
+    let l = dot(n, n).sqrt();
+    if l > 0.0 && l.is_finite() {
+        n.map(|v| (v / l) as f32)
+    } else {
+        [0.0, 1.0, 0.0]
+    }
+}
+
+/// Möller & Trumbore (1997): t, u, v of the ray's hit with the triangle, 0 < t < t_max.
+pub fn intersect_triangle(tri: &[[f32; 3]; 3], o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<(f64, f64, f64)> {
+    let p0: V3 = tri[0].map(|v| v as f64);
+    let e1: V3 = std::array::from_fn(|k| tri[1][k] as f64 - p0[k]);
+    let e2: V3 = std::array::from_fn(|k| tri[2][k] as f64 - p0[k]);
+    let p = cross(d, e2);
+    let det = dot(e1, p);
+    if det.abs() < 1e-18 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s: V3 = std::array::from_fn(|k| o[k] - p0[k]);
+    let u = dot(s, p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = cross(s, e1);
+    let v = dot(d, q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = dot(e2, q) * inv;
+    (t > 0.0 && t < t_max).then_some((t, u, v))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,184 @@
+use super::*;
+use crate::geometry::dot;
+
+/// A small LCG for the tests' random rays and triangles.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[test]
+fn the_hierarchy_finds_the_brute_force_nearest_hit() {
+    let mut r = Lcg(7);
+    let mut tris = Vec::new();
+    for _ in 0..3000 {
+        let c = [r.next() * 20.0 - 10.0, r.next() * 20.0 - 10.0, r.next() * 20.0 - 10.0];
+        let t: [[f32; 3]; 3] = std::array::from_fn(|_| std::array::from_fn(|k| (c[k] + r.next() * 1.5 - 0.75) as f32));
+        tris.push(t);
+    }
+    let mut objects = Objects { positions: tris.clone(), normals: vec![[[0.0, 1.0, 0.0]; 3]; tris.len()], material: vec![0; tris.len()], ..Default::default() };
+    objects.build_bvh();
+    let mut hits = 0;
+    for _ in 0..4000 {
+        let o = [r.next() * 30.0 - 15.0, r.next() * 30.0 - 15.0, r.next() * 30.0 - 15.0];
+        let d = normalize([r.next() - 0.5, r.next() - 0.5, r.next() - 0.5]);
+        let brute = objects.positions.iter().enumerate().filter_map(|(i, t)| intersect_triangle(t, o, d, 1e9).map(|h| (h.0, i as u32))).min_by(|a, b| a.0.total_cmp(&b.0));
+        let got = objects.intersect(o, d, 1e9).map(|h| (h.t, h.triangle));
+        assert_eq!(got, brute, "ray {o:?} {d:?}");
+        hits += got.is_some() as usize;
+    }
+    assert!(hits > 500, "{hits} hits: the test's rays should mostly meet triangles");
+    // Deep trees stay within the traversal stack, and every triangle is in exactly one leaf.
+    let mut seen = vec![0; objects.positions.len()];
+    for n in objects.bvh.nodes.iter().filter(|n| n.count > 0) {
+        for i in n.first..n.first + n.count {
+            seen[i as usize] += 1;
+        }
+    }
+    assert!(seen.iter().all(|&s| s == 1));
+}
+
+#[test]
+fn rotations_follow_the_camera_conventions() {
+    let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-12);
+    // yaw 0: the front (+z) looks along +x, up stays up, the asset's left (+x) lies at −z.
+    let [x, y, z] = object_rotation([0.0, 0.0, 0.0]);
+    assert!(close(z, [1.0, 0.0, 0.0]) && close(y, [0.0, 1.0, 0.0]) && close(x, [0.0, 0.0, -1.0]), "{x:?} {y:?} {z:?}");
+    // yaw 90: the asset's own axes.
+    let [x, y, z] = object_rotation([90.0, 0.0, 0.0]);
+    assert!(close(x, [1.0, 0.0, 0.0]) && close(y, [0.0, 1.0, 0.0]) && close(z, [0.0, 0.0, 1.0]), "{x:?} {y:?} {z:?}");
+    // pitch 30 raises the front; roll 90 turns the up toward the right (−x of the asset).
+    let [_, _, z] = object_rotation([90.0, 30.0, 0.0]);
+    assert!(close(z, [0.0, 0.5, 3f64.sqrt() / 2.0]));
+    let [x, y, _] = object_rotation([90.0, 0.0, 90.0]);
+    assert!(close(y, [-1.0, 0.0, 0.0]) && close(x, [0.0, 1.0, 0.0]), "{x:?} {y:?}");
+    // Proper rotations everywhere.
+    for rot in [[12.0, -40.0, 33.0], [250.0, 80.0, -170.0]] {
+        let [x, y, z] = object_rotation(rot);
+        assert!((dot(cross(x, y), z) - 1.0).abs() < 1e-12);
+    }
+}
+
+/// A .gltf with one embedded buffer (a data URI) holding `positions` and `indices`,
+/// its one node with `matrix` (column-major) and the base colour `rgb`; `extra`
+/// is spliced into the top-level JSON.
+pub(crate) fn gltf_text(positions: &[[f32; 3]], indices: &[u32], mode: u32, matrix: Option<[f32; 16]>, rgb: [f32; 3], extra: &str) -> String {
+    let mut bytes: Vec<u8> = positions.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
+    let pos_len = bytes.len();
+    bytes.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for p in positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let matrix = matrix.map_or(String::new(), |m| format!(",\"matrix\":{:?}", m));
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0{matrix}}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1,"mode":{mode},"material":0}}]}}],
+"materials":[{{"pbrMetallicRoughness":{{"baseColorFactor":[{},{},{},1.0],"metallicFactor":0.0}}}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{pos_len}}},{{"buffer":0,"byteOffset":{pos_len},"byteLength":{}}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":{},"type":"VEC3","min":{:?},"max":{:?}}},{{"bufferView":1,"componentType":5125,"count":{},"type":"SCALAR"}}]{extra}}}"#,
+        rgb[0],
+        rgb[1],
+        rgb[2],
+        bytes.len(),
+        base64(&bytes),
+        indices.len() * 4,
+        positions.len(),
+        lo,
+        hi,
+        indices.len()
+    )
+}
+
+fn base64(b: &[u8]) -> String {
+    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in b.chunks(3) {
+        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+/// The unit cube [−½, ½]³ (8 corners, 12 triangles).
+pub(crate) fn cube() -> (Vec<[f32; 3]>, Vec<u32>) {
+    let p: Vec<[f32; 3]> = (0..8).map(|i| [(i & 1) as f32 - 0.5, ((i >> 1) & 1) as f32 - 0.5, ((i >> 2) & 1) as f32 - 0.5]).collect();
+    let faces = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    let idx = faces.iter().flat_map(|f| [f[0], f[1], f[2], f[0], f[2], f[3]]).collect();
+    (p, idx)
+}
+
+fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn a_placed_cube_lies_where_the_scene_and_its_node_put_it() {
+    let dir = std::env::temp_dir().join(format!("undersea-objects-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (p, idx) = cube();
+    // The node scales x by 2 and moves it 1 m up; the scene turns it (yaw 0: the asset's +z to +x) and moves it.
+    let m = [2.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 1.0];
+    let file = write(&dir, "cube.gltf", &gltf_text(&p, &idx, 4, Some(m), [0.8, 0.1, 0.1], ""));
+    let o = Object { file, position_m: [10.0, -20.0, 5.0], rotation_deg: [0.0, 0.0, 0.0], scale: 1.5, label: String::new() };
+    let objects = Objects::load(std::slice::from_ref(&o)).unwrap();
+    assert_eq!(objects.positions.len(), 12);
+    let info = &objects.info[0];
+    assert_eq!((info.label.as_str(), info.semantic), ("cube", 1));
+    // Asset x ∈ [−1, 1] → world −z, y ∈ [½, 1½], z ∈ [−½, ½] → world x; × 1.5, then moved.
+    let want_min = [10.0 - 0.75, -20.0 + 0.75, 5.0 - 1.5];
+    let want_max = [10.0 + 0.75, -20.0 + 2.25, 5.0 + 1.5];
+    for k in 0..3 {
+        assert!((info.min_m[k] - want_min[k]).abs() < 1e-5 && (info.max_m[k] - want_max[k]).abs() < 1e-5, "{info:?}");
+    }
+    // A ray down onto the top face: t and the normal.
+    let h = objects.intersect([10.2, 0.0, 5.3], [0.0, -1.0, 0.0], 1e3).unwrap();
+    assert!((h.t - (20.0 - 2.25)).abs() < 1e-5, "{h:?}");
+    let n = objects.normal(&h, [0.0, -1.0, 0.0]);
+    assert!((n[1] - 1.0).abs() < 1e-9, "{n:?}");
+    // The red base colour becomes a red spectrum.
+    let bands = undersea_optics::colour::SpectralBands::uniform(6).unwrap();
+    let a = objects.band_albedos(&bands);
+    assert!(a[5] > 0.5 && a[2] < 0.15, "{a:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_files_are_clear_errors() {
+    let dir = std::env::temp_dir().join(format!("undersea-objects-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (p, idx) = cube();
+    let err = |file: String| {
+        let o = Object { file, ..Default::default() };
+        Objects::load(&[o]).unwrap_err()
+    };
+    let e = err(dir.join("missing.gltf").display().to_string());
+    assert!(e.field == "objects[0].file" && e.message.contains("no such file"), "{e}");
+    let e = err(write(&dir, "junk.gltf", "{ not json"));
+    assert!(e.message.contains("not a readable glTF"), "{e}");
+    let e = err(write(&dir, "lines.gltf", &gltf_text(&p, &idx, 1, None, [1.0; 3], "")));
+    assert!(e.message.contains("no triangles"), "{e}");
+    let e = err(write(&dir, "ext.gltf", &gltf_text(&p, &idx, 4, None, [1.0; 3], r#","extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"]"#)));
+    assert!(e.message.contains("KHR_draco_mesh_compression"), "{e}");
+    let mut bad = p.clone();
+    bad[3][1] = f32::NAN;
+    let text = gltf_text(&bad, &idx, 4, None, [1.0; 3], "").replace("NaN", "0.0");
+    let e = err(write(&dir, "nan.gltf", &text));
+    assert!(e.message.contains("non-finite"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,159 @@
+//! sRGB colours as smooth reflectance spectra (Jakob & Hanika 2019, "A
+//! Low-Dimensional Function Space for Efficient Spectral Upsampling",
+//! Computer Graphics Forum 38(2)): r(λ) = S(c₀ t² + c₁ t + c₂), t the
+//! wavelength mapped to [0, 1] over 360–830 nm, S(x) = ½ + x / (2 √(1 + x²)),
+//! with the three coefficients fitted (Gauss–Newton, Levenberg damping) so
+//! that the spectrum lit by D65 has the colour's linear sRGB. A scene holds a
+//! handful of materials, so each colour is fitted at load rather than looked
+//! up in a precomputed cube (pbrt-v4's and Mitsuba 3's way for textures).
+
+use undersea_optics::colour::{cie1931_cmf, cie_d65, linear_srgb_from_xyz_matrix, mul3, CMF_RANGE_NM};
+
+/// Quadrature step of the fit [nm].
+const STEP_NM: f64 = 5.0;
+
+/// The sigmoid S(x) of the function space (0 < S < 1).
+fn sigmoid(x: f64) -> f64 {
+    0.5 + x / (2.0 * (1.0 + x * x).sqrt())
+}
+
+/// A fitted reflectance spectrum.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Uplifted {
+    pub coefficients: [f64; 3],
+}
+
+impl Uplifted {
+    /// ρ(λ), 0–1.
+    pub fn at(&self, wavelength_nm: f64) -> f64 {
+        let t = (wavelength_nm - CMF_RANGE_NM.0) / (CMF_RANGE_NM.1 - CMF_RANGE_NM.0);
+        let [a, b, c] = self.coefficients;
+        sigmoid((a * t + b) * t + c)
+    }
+
+    /// The linear sRGB of this spectrum under D65 (white = 1).
+    pub fn linear_srgb(&self) -> [f64; 3] {
+        srgb_of(|l| self.at(l))
+    }
+}
+
+/// Linear sRGB (D65 white = [1, 1, 1]) of a reflectance spectrum lit by D65.
+pub fn srgb_of(r: impl Fn(f64) -> f64) -> [f64; 3] {
+    let mut xyz = [0.0; 3];
+    let mut white_y = 0.0;
+    let n = ((CMF_RANGE_NM.1 - CMF_RANGE_NM.0) / STEP_NM).round() as usize;
+    for i in 0..n {
+        let l = CMF_RANGE_NM.0 + (i as f64 + 0.5) * STEP_NM;
+        let e = cie_d65(l);
+        let cmf = cie1931_cmf(l);
+        let rl = r(l);
+        for c in 0..3 {
+            xyz[c] += e * rl * cmf[c];
+        }
+        white_y += e * cmf[1];
+    }
+    mul3(&linear_srgb_from_xyz_matrix(), xyz.map(|v| v / white_y))
+}
+
+/// The smooth spectrum whose D65-lit colour is the linear sRGB `rgb`
+/// (each channel clamped to [0.001, 0.999]: the function space reaches 0 and
+/// 1 only in the limit). Converges to ~1e-6 in linear RGB for colours inside
+/// the space's gamut (all physically meaningful reflectances of sRGB).
+pub fn uplift(rgb: [f64; 3]) -> Uplifted {
+    let target = rgb.map(|v| v.clamp(1e-3, 0.999));
+    let residual = |c: [f64; 3]| {
+        let s = Uplifted { coefficients: c }.linear_srgb();
+        [s[0] - target[0], s[1] - target[1], s[2] - target[2]]
+    };
+    let norm = |r: [f64; 3]| r.iter().map(|v| v * v).sum::<f64>();
+    // Start from the grey of the same luminance: S(c₂) = Y.
+    let y = 0.2126 * target[0] + 0.7152 * target[1] + 0.0722 * target[2];
+    let x = 2.0 * y - 1.0;
+    let mut c = [0.0, 0.0, x / (1.0 - x * x).max(1e-9).sqrt()];
+    let mut r = residual(c);
+    let mut lambda = 1e-3;
+    for _ in 0..200 {
+        if norm(r) < 1e-14 {
+            break;
+        }
+        // Jacobian by central differences.
+        let mut j = [[0.0; 3]; 3];
+        for k in 0..3 {
+            let h = 1e-5 * (1.0 + c[k].abs());
+            let (mut cp, mut cm) = (c, c);
+            cp[k] += h;
+            cm[k] -= h;
+            let (rp, rm) = (residual(cp), residual(cm));
+            for i in 0..3 {
+                j[i][k] = (rp[i] - rm[i]) / (2.0 * h);
+            }
+        }
+        // (JᵀJ + λ diag) δ = −Jᵀ r.
+        let mut a = [[0.0; 3]; 3];
+        let mut g = [0.0; 3];
+        for p in 0..3 {
+            for q in 0..3 {
+                a[p][q] = (0..3).map(|i| j[i][p] * j[i][q]).sum();
+            }
+            g[p] = -(0..3).map(|i| j[i][p] * r[i]).sum::<f64>();
+        }
+        let mut improved = false;
+        for _ in 0..20 {
+            let mut m = a;
+            for (p, row) in m.iter_mut().enumerate() {
+                row[p] *= 1.0 + lambda;
+                row[p] += 1e-12;
+            }
+            let delta = mul3(&undersea_optics::colour::invert3(&m), g);
+            let next = [c[0] + delta[0], c[1] + delta[1], c[2] + delta[2]];
+            let rn = residual(next);
+            if norm(rn) < norm(r) {
+                c = next;
+                r = rn;
+                lambda = (lambda * 0.3).max(1e-9);
+                improved = true;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    Uplifted { coefficients: c }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uplifted_spectra_reproduce_their_colour_and_stay_reflectances() {
+        // A grid of colours written before the fit: greys, primaries at 0.8, the Macbeth-like skin, sea green, rust.
+        let cases = [[0.5, 0.5, 0.5], [0.05, 0.05, 0.05], [0.9, 0.9, 0.9], [0.8, 0.1, 0.1], [0.1, 0.6, 0.1], [0.1, 0.1, 0.7], [0.45, 0.31, 0.23], [0.2, 0.45, 0.4], [0.35, 0.12, 0.04]];
+        for rgb in cases {
+            let u = uplift(rgb);
+            let got = u.linear_srgb();
+            for c in 0..3 {
+                assert!((got[c] - rgb[c]).abs() < 2e-4, "{rgb:?}: got {got:?} ({u:?})");
+            }
+            for l in (360..=830).step_by(10) {
+                let r = u.at(l as f64);
+                assert!((0.0..=1.0).contains(&r), "{rgb:?} at {l} nm: {r}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_grey_is_a_flat_spectrum() {
+        let u = uplift([0.3, 0.3, 0.3]);
+        let (lo, hi) = (u.at(400.0), u.at(700.0));
+        assert!((lo - hi).abs() < 2e-3 && (lo - 0.3).abs() < 5e-3, "{lo} {hi} {u:?}");
+    }
+
+    #[test]
+    fn a_red_reflects_long_wavelengths() {
+        let u = uplift([0.8, 0.1, 0.1]);
+        assert!(u.at(650.0) > 0.6 && u.at(450.0) < 0.15, "{} {}", u.at(650.0), u.at(450.0));
+    }
+}
