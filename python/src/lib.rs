@@ -310,13 +310,15 @@ struct Frame {
     /// What to write with `save`: the image and the channels.
     output: RenderOutput,
     channels: Vec<undersea::aov::Channel>,
+    /// The objects as the image sees them (camera.json's `objects`).
+    objects: Vec<undersea::aov::ObjectDoc>,
     camera_json: String,
 }
 
 impl Frame {
-    fn build(py: Python<'_>, scene: &SceneTree, out: RenderOutput, channels: Vec<undersea::aov::Channel>) -> PyResult<Frame> {
+    fn build(py: Python<'_>, scene: &SceneTree, out: RenderOutput, channels: Vec<undersea::aov::Channel>, objects: Vec<undersea::aov::ObjectDoc>) -> PyResult<Frame> {
         let (w, h) = (out.width as usize, out.height as usize);
-        let camera_json = undersea::aov::camera_json(scene, &channels, undersea::aov::AovFormat::Npy).map_err(cli_err)?;
+        let camera_json = undersea::aov::camera_json(scene, &objects, &channels, undersea::aov::AovFormat::Npy).map_err(cli_err)?;
         let display = undersea_world::tonemap::Display::for_image(&scene.render, &out.xyz);
         let srgb: Vec<u8> = undersea_world::tonemap::xyz_to_srgb8(&out.xyz, &display).into_iter().flatten().collect();
         let aov = PyDict::new(py);
@@ -337,6 +339,7 @@ impl Frame {
             height: out.height,
             scene: Py::new(py, Scene { tree: scene.clone() })?,
             channels,
+            objects,
             camera_json,
             output: out,
         })
@@ -367,7 +370,7 @@ impl Frame {
                 }
                 let camera_json = match format {
                     undersea::aov::AovFormat::Npy => self.camera_json.clone(),
-                    _ => undersea::aov::camera_json(scene, &self.channels, format)?,
+                    _ => undersea::aov::camera_json(scene, &self.objects, &self.channels, format)?,
                 };
                 undersea::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(camera_json.as_bytes())?))?;
             }
@@ -459,7 +462,7 @@ impl Renderer {
             Some(list) if !list.is_empty() => Aov::parse_list(&list.join(",")).map_err(|e| PyValueError::new_err(e.to_string().replacen("--aov", "aov", 1)))?,
             _ => Vec::new(),
         };
-        let (out, channels) = py
+        let (out, channels, objects) = py
             .detach(|| -> Result<_, PyErr> {
                 let mut guard = self.session.lock().map_err(|_| PyRuntimeError::new_err("the renderer failed in an earlier call"))?;
                 let session = match guard.as_mut() {
@@ -470,17 +473,17 @@ impl Renderer {
                     None => guard.insert(RenderSession::new(self.ctx.clone(), &tree).map_err(gpu_err)?),
                 };
                 let out = if still { session.render_still() } else { session.render() }.map_err(gpu_err)?;
-                let channels = if aovs.is_empty() {
-                    Vec::new()
+                let (channels, objects) = if aovs.is_empty() {
+                    (Vec::new(), Vec::new())
                 } else {
                     let points = session.read_world_points().map_err(gpu_err)?;
                     let formation = session.read_image_formation().map_err(gpu_err)?;
-                    let g = undersea::aov::geometry(&tree, &points).map_err(cli_err)?;
-                    undersea::aov::channels(&tree, &g, &formation, &aovs)
+                    let g = undersea::aov::geometry(&tree, &points, &formation).map_err(cli_err)?;
+                    (undersea::aov::channels(&tree, &g, &formation, &aovs), g.objects)
                 };
-                Ok((out, channels))
+                Ok((out, channels, objects))
             })?;
-        Frame::build(py, &tree, out, channels)
+        Frame::build(py, &tree, out, channels, objects)
     }
 
     /// What the last scene change rebuilt and what it took over: [(item, ms, reused)].
@@ -560,7 +563,7 @@ fn reference(py: Python<'_>, scene: &Scene, spp: u32, seed: u64, max_events: Opt
     let t = tree.clone();
     let img = interruptible(py, Arc::new(AtomicBool::new(false)), move || undersea_reference::Reference::render_options(&t, &opts, &|_| {}, &|_| {}).map_err(|e| e.to_string()))?.map_err(PyValueError::new_err)?;
     let out = RenderOutput { width: img.width, height: img.height, xyz: img.xyz, pass_ms: Vec::new() };
-    Frame::build(py, &tree, out, Vec::new())
+    Frame::build(py, &tree, out, Vec::new(), Vec::new())
 }
 
 /// Renders a sweep file into a dataset folder (the CLI's `undersea batch`):

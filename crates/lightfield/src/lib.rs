@@ -10,11 +10,13 @@
 //! [`BandField::irradiance`] gives E_d, E_u and E_o. Equations and
 //! measurements: docs/light_field.md.
 
+pub mod facets;
 pub mod legendre;
 pub mod linalg;
 pub mod quadrature;
 pub mod solver;
 
+pub use facets::FacetKernel;
 pub use solver::{solve_band, BandField, Boundary, Column, ExactPhase, Irradiance, PhaseMoments, Settings, SourceGrid};
 
 use undersea_optics::phase::{einstein_smoluchowski, ParticlePhase};

@@ -205,3 +205,39 @@ fn the_single_scattering_correction_cancels_the_solves_own_first_order() {
         assert!((got / want - 1.0).abs() < 0.005, "μ {mu} φ {phi}: {got} vs {want} (uncorrected {})", f.solved_radiance(k, mu, phi));
     }
 }
+
+#[test]
+fn facet_irradiance_is_the_solves_own_up_and_down_and_a_direct_integral_between() {
+    // A scattering column under a low sun: a strongly anisotropic diffuse field.
+    let s = Settings { streams_per_hemisphere: 16, modes: 12, scattering: true };
+    let col = column(30.0, 0.5, 0.06, 0.003, 0.3);
+    let f = solve_band(&col, &phase_moments(ParticlePhase::Petzold, 0.0, 16), &Boundary { ior: IOR, sun_cos: 0.75, sun_beam: 1.0, sky: uniform_sky(&s, 0.05), floor_albedo: Some(0.3) }, &s);
+    let pi = std::f64::consts::PI;
+    let normals: Vec<(f64, f64)> = vec![(0.0, 0.0), (pi, 0.0), (pi / 2.0, 0.0), (pi / 2.0, pi), (pi / 3.0, pi / 2.0), (2.0 * pi / 3.0, 1.0)];
+    let kernel = undersea_lightfield::FacetKernel::new(&f, &normals);
+    for k in [0, 10, 40, 60] {
+        let e = kernel.evaluate(&f, k);
+        let irr = f.irradiance(k);
+        assert!((e[0] - irr.down).abs() < 1e-9 * irr.down, "node {k}: up-facing {} vs E_d {}", e[0], irr.down);
+        assert!((e[1] - irr.up).abs() < 1e-9 * irr.up.max(1e-12), "node {k}: down-facing {} vs E_u {}", e[1], irr.up);
+        // Facing the sun's side gets more than facing away (the diffuse light is forward-peaked along the beam).
+        assert!(e[2] > 1.2 * e[3], "node {k}: toward the sun {} vs away {}", e[2], e[3]);
+        // Against a direct integral over the solved radiance (streams in μ, fine midpoint in φ).
+        for (i, &(tn, pn)) in normals.iter().enumerate() {
+            let n_stream = f.streams.mu.len();
+            let mut direct = 0.0;
+            for j in 0..2 * n_stream {
+                let (mu, w) = if j < n_stream { (f.streams.mu[j], f.streams.weight[j]) } else { (-f.streams.mu[j - n_stream], f.streams.weight[j - n_stream]) };
+                let st = (1.0 - mu * mu).sqrt();
+                let steps = 4000;
+                for p in 0..steps {
+                    let phi = std::f64::consts::TAU * (p as f64 + 0.5) / steps as f64;
+                    let l: f64 = (0..f.radiance.len()).map(|m| (m as f64 * phi).cos() * f.radiance[m][k][j]).sum();
+                    let cos_in = tn.sin() * st * (phi + pn).cos() + tn.cos() * mu;
+                    direct += w * l * cos_in.max(0.0) * std::f64::consts::TAU / steps as f64;
+                }
+            }
+            assert!((e[i] - direct).abs() < 1e-4 * direct.abs().max(1e-9), "node {k} normal {i}: {} vs {direct}", e[i]);
+        }
+    }
+}

@@ -130,7 +130,7 @@ impl LightSetup {
             if d[1] > 1e-9 {
                 t = t.min(-c[1] / d[1]);
             }
-            if let Some(f) = world.floor.intersect(c, d, t) {
+            if let Some((f, _)) = world.solid(c, d, t) {
                 t = f;
             }
             add(c, d, t.max(0.0))
@@ -334,7 +334,8 @@ fn photon(world: &World, camera: &Pinhole, band: usize, o: [f64; 3], d: [f64; 3]
     for bounce in 0..MAX_BOUNCES {
         let t_surf = world.surface.intersect(p, d, 1e5);
         {
-            let t_floor = world.floor.intersect(p, d, 1e5).unwrap_or(f64::INFINITY);
+            let solid = world.solid(p, d, 1e5);
+            let t_floor = solid.map_or(f64::INFINITY, |h| h.0);
             let t_max = t_surf.unwrap_or(f64::INFINITY).min(t_floor).min(1e5);
             connect_flight(world, camera, band, p, d, t_max, beta, rng, splat);
             match medium.fly(p, d, t_max, rng) {
@@ -355,7 +356,7 @@ fn photon(world: &World, camera: &Pinhole, band: usize, o: [f64; 3], d: [f64; 3]
                 }
                 Flight::Through if t_max == t_floor => {
                     p = add(p, d, t_floor);
-                    let (n, rho) = world.floor_at(band, p);
+                    let (n, rho) = world.solid_at(band, p, d, solid.and_then(|h| h.1));
                     connect(world, camera, band, p, |l| rho * dot(n, l).max(0.0) / std::f64::consts::PI, beta, rng, splat);
                     events += 1;
                     if first_only {
@@ -447,7 +448,7 @@ fn connect(world: &World, camera: &Pinhole, band: usize, p: [f64; 3], f: impl Fn
     if k <= 0.0 {
         return;
     }
-    if world.floor.intersect(add(p, l, 2e-3), l, r - 2e-3).is_some() || world.surface.intersect(p, l, r).is_some() {
+    if world.blocked(add(p, l, 2e-3), l, r - 2e-3) || world.surface.intersect(p, l, r).is_some() {
         return;
     }
     let t = world.media[band].transmittance(p, l, r_water, rng);

@@ -70,6 +70,9 @@ pub struct World<'a> {
     pub ior: f64,
     /// The floor (flat or the SDF reef, the shader's function on the CPU).
     pub floor: Floor,
+    /// The mesh objects (the world's, shared with the real-time renderer) and their band albedos [material * band_count + band].
+    pub objects: std::sync::Arc<undersea_world::Objects>,
+    pub object_albedo: Vec<f64>,
     /// Per band.
     pub albedo: Vec<f64>,
     pub media: Vec<Medium<'a>>,
@@ -180,7 +183,7 @@ impl World<'_> {
         }
         // Straight up to the flat surface; the reef may shadow it.
         let t = (-p[1]).max(0.0) / l[1];
-        if self.floor.sdf && self.floor.intersect(add(p, l, 2e-3), l, t).is_some() {
+        if (self.floor.sdf && self.floor.intersect(add(p, l, 2e-3), l, t).is_some()) || self.objects.intersect(add(p, l, 2e-3), l, t).is_some() {
             return 0.0;
         }
         let p_nee = self.sun_nee_pdf(cos_w, cos_a);
@@ -219,12 +222,34 @@ impl World<'_> {
             if s <= 0.0 || k <= 0.0 {
                 continue;
             }
-            if self.floor.intersect(add(p, l, 2e-3), l, r - 2e-3).is_some() {
+            if self.blocked(add(p, l, 2e-3), l, r - 2e-3) {
                 continue;
             }
             sum += k * light.intensity[band] * s / (r * r) * self.media[band].transmittance(p, l, r, rng);
         }
         sum
+    }
+
+    /// The first solid along p + t d before t_max: its distance and, for an object, the hit (None: the floor).
+    pub(crate) fn solid(&self, p: [f64; 3], d: [f64; 3], t_max: f64) -> Option<(f64, Option<undersea_world::objects::ObjectHit>)> {
+        let floor = self.floor.intersect(p, d, t_max);
+        match self.objects.intersect(p, d, floor.unwrap_or(t_max)) {
+            Some(h) => Some((h.t, Some(h))),
+            None => floor.map(|t| (t, None)),
+        }
+    }
+
+    /// Whether the floor or an object lies on p + t d, 0 < t < t_max.
+    pub(crate) fn blocked(&self, p: [f64; 3], d: [f64; 3], t_max: f64) -> bool {
+        self.objects.intersect(p, d, t_max).is_some() || self.floor.intersect(p, d, t_max).is_some()
+    }
+
+    /// The solid at `p` reached along `d`: its normal (facing −d) and band albedo, the floor's or the object's.
+    pub(crate) fn solid_at(&self, band: usize, p: [f64; 3], d: [f64; 3], hit: Option<undersea_world::objects::ObjectHit>) -> ([f64; 3], f64) {
+        match hit {
+            Some(h) => (self.objects.normal(&h, d), self.object_albedo[self.objects.material[h.triangle as usize] as usize * self.media.len() + band]),
+            None => self.floor_at(band, p),
+        }
     }
 
     /// The floor at `p`: its normal and band albedo (rocks `ROCK_ALBEDO_FACTOR`× the albedo, as in the renderer).
@@ -255,7 +280,8 @@ impl World<'_> {
         }
         let weight = f / (f + self.aureole_share * lobe.eval(dot(axis, s)));
         let t_surf = self.surface.intersect(p, s, 1e5).unwrap_or(f64::INFINITY);
-        let t_floor = self.floor.intersect(p, s, 1e5).unwrap_or(f64::INFINITY);
+        let solid = self.solid(p, s, 1e5);
+        let t_floor = solid.map_or(f64::INFINITY, |h| h.0);
         let t_max = t_surf.min(t_floor).min(1e5);
         match medium.fly(p, s, t_max, rng) {
             Flight::Collision(t) => {
@@ -267,7 +293,7 @@ impl World<'_> {
             }
             Flight::Through if t_max == t_floor => {
                 let c = add(p, s, t_floor);
-                let (n, rho) = self.floor_at(band, c);
+                let (n, rho) = self.solid_at(band, c, s, solid.and_then(|h| h.1));
                 let cosine = |l: [f64; 3]| dot(n, l).max(0.0) / std::f64::consts::PI;
                 weight * self.sun_nee(band, c, |l| rho * cosine(l), cosine, rng)
             }
@@ -333,7 +359,8 @@ impl World<'_> {
                     }
                 }
             } else {
-                let t_floor = self.floor.intersect(p, d, 1e5).unwrap_or(f64::INFINITY);
+                let solid = self.solid(p, d, 1e5);
+                let t_floor = solid.map_or(f64::INFINITY, |h| h.0);
                 let t_max = t_surf.unwrap_or(f64::INFINITY).min(t_floor).min(1e5);
                 match medium.fly(p, d, t_max, rng) {
                     Flight::Collision(t) => {
@@ -368,7 +395,7 @@ impl World<'_> {
                         first_diffuse.get_or_insert(true);
                         straight_from_first = first && self.light_traced_sun == LightTracedSun::FirstEvent;
                         p = add(p, d, t_floor);
-                        let (n, rho) = self.floor_at(band, p);
+                        let (n, rho) = self.solid_at(band, p, d, solid.and_then(|h| h.1));
                         let cosine = |s: [f64; 3]| dot(n, s).max(0.0) / std::f64::consts::PI;
                         let sun = if straight_from_first { 0.0 } else { nee_share * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) };
                         l += beta * (sun + self.lights_nee(band, p, |s| rho * cosine(s), rng));
@@ -619,6 +646,8 @@ impl Reference {
             surface,
             ior: scene.water.ior,
             floor: scene_world.floor.clone(),
+            objects: scene_world.objects.clone(),
+            object_albedo: scene_world.object_albedo.clone(),
             albedo: scene_world.floor_albedo.clone(),
             media: (0..scene_world.bands.count()).map(|b| Medium::from_tables(&scene_world.tables, b, particle, match cut_deg {
                 None => ForwardCut::new(particle, FORWARD_CUT_DEG.to_radians()),

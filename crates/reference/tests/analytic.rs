@@ -17,6 +17,8 @@ fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'s
         surface: Surface::Flat,
         ior: 1.34,
         floor: undersea_world::Floor::new(&terrain).unwrap(),
+        objects: Default::default(),
+        object_albedo: Vec::new(),
         albedo: vec![albedo],
         media: vec![Medium::Uniform { c, particle: ParticlePhase::HenyeyGreenstein { g: 0.9 } }],
         sky: Box::new(move |_, _| sky),

@@ -133,6 +133,7 @@ impl Frame {
             march: March { jitter: 0.0, scramble: 0.0, shaft_fade: 0.0, opaque_distance_m: world.opaque_distance_m as f32 },
             housing: Housing { port: scene.camera.housing.port as u32, distance_m: 0.0, glass_thickness_m: 0.0, glass_ior: 0.0, dome_centre_m: [0.0; 3], _pad0: 0.0 },
             light_field: LightField { depth_step_m: 0.0, depth_count: 0, groups: 0, _pad0: 0 },
+            meshes: crate::objects::meshes(&world.objects),
         };
         let band_consts = (0..nb)
             .map(|b| BandConst {

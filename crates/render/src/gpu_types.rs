@@ -255,6 +255,25 @@ gpu_struct! {
 }
 
 gpu_struct! {
+    /// The mesh objects (`lib/objects.wgsl`, packed by `crate::objects::pack`):
+    /// where each part starts in the objects buffer (in vec4s).
+    pub struct Meshes {
+        /// BVH nodes (2 vec4s each, from 0); 0 = no objects.
+        pub node_count: u32,
+        /// Triangles (4 vec4s each: the corners, the octahedral normals).
+        pub triangle_offset: u32,
+        /// Material band albedos (a float per [material * band_count + band], 4 per vec4).
+        pub albedo_offset: u32,
+        pub triangle_count: u32,
+        /// The highest and lowest point of every object [m] (ends of a shadow ray above the top skip the trace).
+        pub top_m: f32,
+        pub bottom_m: f32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+    }
+}
+
+gpu_struct! {
     /// The light-field table (`light_field.rs`).
     pub struct LightField {
         pub depth_step_m: f32,
@@ -279,6 +298,7 @@ gpu_struct! {
         pub march: March,
         pub housing: Housing,
         pub light_field: LightField,
+        pub meshes: Meshes,
     }
 }
 
@@ -339,6 +359,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         one::<Caustics>(),
         one::<March>(),
         one::<Housing>(),
+        one::<Meshes>(),
         one::<LightField>(),
         one::<FrameParams>(),
         one::<LightGpu>(),
@@ -366,6 +387,7 @@ pub fn prelude() -> &'static str {
         let _ = writeln!(s, "// The camera's near plane [m] (undersea_world::NEAR_M).\nconst NEAR_M: f32 = {:?};", undersea_world::NEAR_M as f32);
         let _ = writeln!(s, "// A rock's albedo relative to the floor's (undersea_world::ROCK_ALBEDO_FACTOR).\nconst ROCK_ALBEDO_FACTOR: f32 = {:?};", undersea_world::ROCK_ALBEDO_FACTOR as f32);
         let _ = writeln!(s, "// Slope bounds of the floor's detail (undersea_world::terrain): the relief's per relief / feature size, a rock mound's.\nconst DETAIL_RELIEF_SLOPE: f32 = {:?};\nconst DETAIL_ROCK_SLOPE: f32 = {:?};", undersea_world::terrain::DETAIL_RELIEF_SLOPE, undersea_world::terrain::DETAIL_ROCK_SLOPE);
+        let _ = writeln!(s, "// The BVH traversal's stack depth (undersea_world::objects::bvh::STACK_DEPTH).\nconst BVH_STACK_DEPTH: u32 = {}u;", undersea_world::objects::bvh::STACK_DEPTH);
         let _ = writeln!(s, "// Cells per side of a heightmap slope tile (undersea_world::heightmap::TILE_CELLS).\nconst HM_TILE_CELLS: u32 = {}u;", undersea_world::heightmap::TILE_CELLS);
         for decl in [
             View::wgsl_declaration(),
@@ -378,6 +400,7 @@ pub fn prelude() -> &'static str {
             Caustics::wgsl_declaration(),
             March::wgsl_declaration(),
             Housing::wgsl_declaration(),
+            Meshes::wgsl_declaration(),
             LightField::wgsl_declaration(),
             FrameParams::wgsl_declaration(),
             LightGpu::wgsl_declaration(),

@@ -14,6 +14,7 @@ pub mod context;
 pub mod frame;
 pub mod gpu_types;
 pub mod light_field;
+pub mod objects;
 pub mod renderer;
 pub mod passes;
 pub mod readback;

@@ -11,7 +11,11 @@
 //!   z = depth, 4 bands per texel, the band groups stacked in z), filtered by the
 //!   sampler;
 //! * the diffuse irradiances E_d, E_u, E_o and the δ-M beam's optical-depth
-//!   deficit ∫ f b′ dz (`irradiance[depth · bands + band]`).
+//!   deficit ∫ f b′ dz (`irradiance[depth · bands + band]`);
+//! * the diffuse irradiance E(n) on a facet of every orientation
+//!   ([`undersea_lightfield::FacetKernel`]: θ_n from facing up, φ_n from facing
+//!   the sun's side), a second 3-D `Rgba16Float` texture laid out as the first
+//!   (x = φ_n, y = θ_n): what lights the floor's slopes and the objects' sides.
 //!
 //! Everything is divided by E₀ e^{−∫K_d} (E₀ = E_d just below the surface, the
 //! tables' ∫K_d) so that it varies slowly with depth (linear interpolation
@@ -29,6 +33,9 @@ use undersea_world::World;
 /// Propagation zenith samples over [0, π] and azimuth samples over [0, π] (the field is symmetric about the sun's plane).
 pub const THETA_COUNT: usize = 48;
 pub const PHI_COUNT: usize = 17;
+/// Facet normal samples: zenith over [0, π] (facing up … down), azimuth over [0, π] (facing the sun's side … away).
+pub const FACET_THETA_COUNT: usize = 13;
+pub const FACET_PHI_COUNT: usize = 9;
 pub use undersea_world::light_field::{solve_fields, SolvedColumn, DARK_KD_INTEGRAL, MAX_DEPTH_SAMPLES, MAX_LAYER_OPTICAL_DEPTH, MIN_DEPTH_STEP_M, MODES, STREAMS_PER_HEMISPHERE};
 
 /// The tabulated light field of one scene.
@@ -45,6 +52,10 @@ pub struct LightFieldTable {
     pub values: Vec<[f32; 4]>,
     /// Per depth and band: E_d, E_u, E_o of the diffuse light (normalised), ∫₀^z f b′ dz′.
     pub irradiance: Vec<[f32; 4]>,
+    /// The facet irradiances (normalised), `Rgba16Float` texels: x = φ_n, y = θ_n, z = group · depth_count + depth.
+    pub facet_texels: Vec<[u16; 4]>,
+    /// The same in f32 (`[((group · depth_count + depth) · FACET_THETA_COUNT + θ_n) · FACET_PHI_COUNT + φ_n][band % 4]`).
+    pub facet_values: Vec<[f32; 4]>,
     /// Wall time of the solve [s] (0 when it came from the cache).
     pub solve_s: f64,
 }
@@ -160,16 +171,21 @@ impl LightFieldTable {
         let thetas: Vec<f64> = (0..THETA_COUNT).map(|i| std::f64::consts::PI * i as f64 / (THETA_COUNT - 1) as f64).collect();
         let phis: Vec<f64> = (0..PHI_COUNT).map(|j| std::f64::consts::PI * j as f64 / (PHI_COUNT - 1) as f64).collect();
         let mus: Vec<f64> = thetas.iter().map(|t| t.cos()).collect();
+        let pi = std::f64::consts::PI;
+        let normals: Vec<(f64, f64)> = (0..FACET_THETA_COUNT).flat_map(|i| (0..FACET_PHI_COUNT).map(move |j| (pi * i as f64 / (FACET_THETA_COUNT - 1) as f64, pi * j as f64 / (FACET_PHI_COUNT - 1) as f64))).collect();
         use rayon::prelude::*;
-        let per_band: Vec<(Vec<Vec<f64>>, Vec<[f32; 4]>)> = (0..nb)
+        type PerBand = (Vec<Vec<f64>>, Vec<[f32; 4]>, Vec<Vec<f64>>);
+        let per_band: Vec<PerBand> = (0..nb)
             .into_par_iter()
             .map(|b| {
                 let Some(field) = &solved.fields[b] else {
-                    return (vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count], vec![[0.0; 4]; depth_count]);
+                    return (vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count], vec![[0.0; 4]; depth_count], vec![vec![0.0; normals.len()]; depth_count]);
                 };
                 let grid = SourceGrid::new(field, mus.clone(), phis.clone());
+                let kernel = undersea_lightfield::FacetKernel::new(field, &normals);
                 let mut j = Vec::with_capacity(depth_count);
                 let mut irr = Vec::with_capacity(depth_count);
+                let mut facets = Vec::with_capacity(depth_count);
                 for t in 0..depth_count {
                     let k = solved.node(b, t);
                     let z = t.min(solved.solved_count[b] - 1) as f64 * depth_step_m;
@@ -178,13 +194,14 @@ impl LightFieldTable {
                     j.push(grid.evaluate(field, k).iter().map(|v| v.max(0.0) * n).collect());
                     let e = field.irradiance(k);
                     irr.push([(e.down * n) as f32, (e.up * n) as f32, (e.scalar * n) as f32, field.forward_depth[k] as f32]);
+                    facets.push(kernel.evaluate(field, k).iter().map(|v| v.max(0.0) * n).collect());
                 }
-                (j, irr)
+                (j, irr, facets)
             })
             .collect();
 
         let mut values = vec![[0.0f32; 4]; groups * depth_count * THETA_COUNT * PHI_COUNT];
-        for (b, (j, _)) in per_band.iter().enumerate() {
+        for (b, (j, _, _)) in per_band.iter().enumerate() {
             let g = b / 4;
             for (t, row) in j.iter().enumerate() {
                 for (o, v) in row.iter().enumerate() {
@@ -194,12 +211,19 @@ impl LightFieldTable {
         }
         let texels = values.iter().map(|v| v.map(|x| half::f16::from_f32(x).to_bits())).collect();
         let mut irradiance = vec![[0.0f32; 4]; depth_count * nb];
-        for (b, (_, irr)) in per_band.iter().enumerate() {
+        let mut facet_values = vec![[0.0f32; 4]; groups * depth_count * normals.len()];
+        for (b, (_, irr, facets)) in per_band.iter().enumerate() {
             for (t, e) in irr.iter().enumerate() {
                 irradiance[t * nb + b] = *e;
             }
+            for (t, row) in facets.iter().enumerate() {
+                for (o, v) in row.iter().enumerate() {
+                    facet_values[((b / 4) * depth_count + t) * normals.len() + o][b % 4] = *v as f32;
+                }
+            }
         }
-        Ok(Self { band_count: nb, depth_step_m, depth_count, groups, texels, values, irradiance, solve_s: start.elapsed().as_secs_f64() })
+        let facet_texels = facet_values.iter().map(|v| v.map(|x| half::f16::from_f32(x).to_bits())).collect();
+        Ok(Self { band_count: nb, depth_step_m, depth_count, groups, texels, values, irradiance, facet_texels, facet_values, solve_s: start.elapsed().as_secs_f64() })
     }
 
     /// J [W/(m³·sr·nm)] at a table sample as the shader reads it, without the normalisation (CPU checks).
@@ -210,5 +234,10 @@ impl LightFieldTable {
     /// Texture size (x, y, z).
     pub fn extent(&self) -> [u32; 3] {
         [PHI_COUNT as u32, THETA_COUNT as u32, (self.groups * self.depth_count) as u32]
+    }
+
+    /// The facet texture's size (x, y, z).
+    pub fn facet_extent(&self) -> [u32; 3] {
+        [FACET_PHI_COUNT as u32, FACET_THETA_COUNT as u32, (self.groups * self.depth_count) as u32]
     }
 }

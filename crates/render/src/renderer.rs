@@ -139,24 +139,26 @@ fn write_r32(ctx: &GpuContext, t: &wgpu::Texture, mip_level: u32, w: u32, h: u32
     );
 }
 
-fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTable) -> (wgpu::TextureView, wgpu::Sampler, wgpu::Buffer) {
-    let [ex, ey, ez] = table.extent();
-    let texture = ctx.create_texture(&wgpu::TextureDescriptor {
-        label: Some("light field"),
-        size: wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D3,
-        format: wgpu::TextureFormat::Rgba16Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    ctx.queue.write_texture(
-        wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
-        bytemuck::cast_slice(&table.texels),
-        wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(ex * 8), rows_per_image: Some(ey) },
-        wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
-    );
+fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTable) -> LightFieldGpu {
+    let texture_3d = |label: &str, [ex, ey, ez]: [u32; 3], texels: &[[u16; 4]]| {
+        let texture = ctx.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        ctx.queue.write_texture(
+            wgpu::TexelCopyTextureInfo { texture: &texture, mip_level: 0, origin: wgpu::Origin3d::ZERO, aspect: wgpu::TextureAspect::All },
+            bytemuck::cast_slice(texels),
+            wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(ex * 8), rows_per_image: Some(ey) },
+            wgpu::Extent3d { width: ex, height: ey, depth_or_array_layers: ez },
+        );
+        ctx.create_view(&texture, &Default::default())
+    };
     let sampler = ctx.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("light field"),
         address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -166,8 +168,20 @@ fn upload_light_field(ctx: &GpuContext, table: &crate::light_field::LightFieldTa
         min_filter: wgpu::FilterMode::Linear,
         ..Default::default()
     });
-    let irradiance = buffer_with(ctx, "light field irradiance", bytemuck::cast_slice(&table.irradiance));
-    (ctx.create_view(&texture, &Default::default()), sampler, irradiance)
+    LightFieldGpu {
+        view: texture_3d("light field", table.extent(), &table.texels),
+        facets: texture_3d("light field facets", table.facet_extent(), &table.facet_texels),
+        sampler,
+        irradiance: buffer_with(ctx, "light field irradiance", bytemuck::cast_slice(&table.irradiance)),
+    }
+}
+
+/// The light-field table on the GPU: the in-scattering and facet-irradiance textures, their linear sampler, the irradiances.
+struct LightFieldGpu {
+    view: wgpu::TextureView,
+    facets: wgpu::TextureView,
+    sampler: wgpu::Sampler,
+    irradiance: wgpu::Buffer,
 }
 
 /// What a scene uploads once: the frame constants, optics tables and passes.
@@ -195,15 +209,15 @@ pub struct FrameResources {
     gnrm: wgpu::TextureView,
     /// The floor's heightmap (`R32Float`; 1×1 when it has none).
     heightmap: wgpu::TextureView,
+    /// The mesh objects' nodes, triangles and albedos (`crate::objects`).
+    objects: wgpu::Buffer,
     /// A 1×1 map read by the water pass when caustics are off (its factor is not applied).
     /// Views of the caustics map, of its volume slices (2-D array) and of the near map; of `no_caustics` when off.
     caustics_views: [wgpu::TextureView; 3],
     beam_view: BeamView,
     /// The light field (`light_field.rs`): the in-scattering texture, its sampler and the irradiances.
     pub light_field: std::sync::Arc<crate::light_field::LightFieldTable>,
-    light_field_view: wgpu::TextureView,
-    light_field_sampler: wgpu::Sampler,
-    light_field_irradiance: wgpu::Buffer,
+    light_field_gpu: LightFieldGpu,
     /// What the ocean pass, the mesh and the caustics pass were built for (reused while unchanged).
     ocean_key: OceanSettings,
     mesh_key: (u32, u32, u32),
@@ -334,6 +348,13 @@ impl FrameResources {
             None => upload_heightmap(ctx, hm.map(|h| h.as_ref())),
         };
         lap("heightmap", kept_heightmap.is_some());
+        // The objects likewise: uploaded once per set of objects (the world's cache hands out the same Arc) and bands.
+        let kept_objects = previous.filter(|p| Arc::ptr_eq(&p.frame.world.objects, &frame.world.objects) && p.frame.world.object_albedo == frame.world.object_albedo);
+        let objects = match kept_objects {
+            Some(p) => p.objects.clone(),
+            None => buffer_with(ctx, "objects", bytemuck::cast_slice(&crate::objects::pack(&frame.world.objects, &frame.world.object_albedo))),
+        };
+        lap("objects", kept_objects.is_some());
         let reused = old_mesh.is_some();
         let (mesh, gpos, gnrm) = match old_mesh {
             Some(m) => m,
@@ -368,18 +389,18 @@ impl FrameResources {
         };
         let caustics_views = [ctx.create_view(map, &Default::default()), ctx.create_view(volume, &wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() }), ctx.create_view(near, &Default::default())];
         let beam_view = BeamView { camera_m: scene.camera.position_m, pixel_angle_rad: 0.0 };
-        let (light_field_view, light_field_sampler, light_field_irradiance) = upload_light_field(ctx, &light_field);
+        let light_field_gpu = upload_light_field(ctx, &light_field);
         lap("light-field upload", false);
-        let mut res = Self { frame, ocean_pass, fine, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, slopes_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_view, light_field_sampler, light_field_irradiance, heightmap, ocean_key, mesh_key, rebuilt };
+        let mut res = Self { frame, ocean_pass, fine, mesh, caustics, patch_m, clip: [[0.0; 4]; 4], iops, integrals, phase, band_consts, lights, disp_view, normal_view, slopes_view, gpos, gnrm, caustics_views, beam_view, light_field, light_field_gpu, heightmap, objects, ocean_key, mesh_key, rebuilt };
         res.set_view(ctx, scene);
         Ok(res)
     }
 
     /// Replaces the light-field table (a background solve finished).
     pub fn set_light_field(&mut self, ctx: &GpuContext, table: std::sync::Arc<crate::light_field::LightFieldTable>) {
-        let (view, sampler, irradiance) = upload_light_field(ctx, &table);
+        let gpu = upload_light_field(ctx, &table);
         self.frame.params.light_field = crate::gpu_types::LightField { depth_step_m: table.depth_step_m as f32, depth_count: table.depth_count as u32, groups: table.groups as u32, _pad0: 0 };
-        (self.light_field_view, self.light_field_sampler, self.light_field_irradiance) = (view, sampler, irradiance);
+        self.light_field_gpu = gpu;
         self.light_field = table;
     }
 
@@ -420,7 +441,7 @@ impl FrameResources {
     /// The water pass's inputs with the caustics maps `map` and `volume` (2-D array view).
     fn inputs(&self) -> WaterInputs<'_> {
         let (map, volume) = (&self.caustics_views[0], &self.caustics_views[1]);
-        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, fine_displacement: self.fine_views().0, fine_normal: self.fine_views().1, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_near: &self.caustics_views[2], caustics_volume: volume, light_field: &self.light_field_view, light_field_sampler: &self.light_field_sampler, light_field_irradiance: &self.light_field_irradiance, heightmap: &self.heightmap }
+        WaterInputs { iops: &self.iops, integrals: &self.integrals, phase: &self.phase, ocean_displacement: &self.disp_view, ocean_normal: &self.normal_view, fine_displacement: self.fine_views().0, fine_normal: self.fine_views().1, band_consts: &self.band_consts, lights: &self.lights, surface_position: &self.gpos, surface_normal: &self.gnrm, caustics_map: map, caustics_near: &self.caustics_views[2], caustics_volume: volume, light_field: &self.light_field_gpu.view, light_field_facets: &self.light_field_gpu.facets, light_field_sampler: &self.light_field_gpu.sampler, light_field_irradiance: &self.light_field_gpu.irradiance, heightmap: &self.heightmap, objects: &self.objects }
     }
 }
 

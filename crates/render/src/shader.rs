@@ -15,6 +15,7 @@ const LIBRARY: &[(&str, &str)] = &[
     ("lib/housing.wgsl", include_str!("shaders/lib/housing.wgsl")),
     ("lib/lights.wgsl", include_str!("shaders/lib/lights.wgsl")),
     ("lib/light_field.wgsl", include_str!("shaders/lib/light_field.wgsl")),
+    ("lib/objects.wgsl", include_str!("shaders/lib/objects.wgsl")),
     // The water pass in parts (its bindings first; water.wgsl and probe.wgsl include them).
     ("water/bindings.wgsl", include_str!("passes/water/bindings.wgsl")),
     ("water/tables.wgsl", include_str!("passes/water/tables.wgsl")),

@@ -11,8 +11,16 @@
 //! - `range` [m]: |p − c| from the pinhole c (0 where nothing is hit);
 //! - `normal`: the world unit normal there [H, W, 3] (0 where nothing is hit);
 //! - `segmentation`: 0 open water (nothing within the ray's range), 1 sky,
-//!   2 sea surface, 3 sand floor, 4 rock (a floor point with rock weight > ½).
+//!   2 sea surface, 3 sand floor, 4 rock (a floor point with rock weight > ½),
+//!   5 a mesh object;
+//! - `instance`: 0 where no object is seen first, i + 1 where `objects[i]` is;
+//! - `semantic`: the id of that object's label (`semantic_ids` in camera.json), 0 for none.
 //!
+//! The ids are integers stored in float32 (exact below 2²⁴). The object each
+//! pixel sees first is the water pass's (the triangle it ends the primary view
+//! on); its normal is the triangle's interpolated vertex normal at the point.
+//! camera.json lists per object its label, semantic id, visible pixel count
+//! and 2-D bounding box (pixel edges, [x_min, y_min, x_max, y_max), none when unseen).
 //!
 //! The photometric channels are the water pass's image formation of the
 //! primary view segment, I = J·T + B (Akkaynak & Treibitz 2018), [H, W, 3]:
@@ -43,12 +51,14 @@ pub enum Aov {
     Range,
     Normal,
     Segmentation,
+    Instance,
+    Semantic,
     Transmission,
     Backscatter,
     Clean,
 }
 
-const AVAILABLE: &str = "depth, range, normal, segmentation, transmission, backscatter, clean";
+const AVAILABLE: &str = "depth, range, normal, segmentation, instance, semantic, transmission, backscatter, clean";
 
 /// The file format of the channels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Deserialize)]
@@ -91,6 +101,7 @@ pub const SEGMENT_SKY: f32 = 1.0;
 pub const SEGMENT_SURFACE: f32 = 2.0;
 pub const SEGMENT_SAND: f32 = 3.0;
 pub const SEGMENT_ROCK: f32 = 4.0;
+pub const SEGMENT_OBJECT: f32 = 5.0;
 
 impl Aov {
     pub fn name(self) -> &'static str {
@@ -99,6 +110,8 @@ impl Aov {
             Self::Range => "range",
             Self::Normal => "normal",
             Self::Segmentation => "segmentation",
+            Self::Instance => "instance",
+            Self::Semantic => "semantic",
             Self::Transmission => "transmission",
             Self::Backscatter => "backscatter",
             Self::Clean => "clean",
@@ -114,6 +127,8 @@ impl Aov {
                 "range" => Self::Range,
                 "normal" => Self::Normal,
                 "segmentation" => Self::Segmentation,
+                "instance" => Self::Instance,
+                "semantic" => Self::Semantic,
                 "transmission" => Self::Transmission,
                 "backscatter" => Self::Backscatter,
                 "clean" => Self::Clean,
@@ -137,7 +152,7 @@ pub fn render_with(ctx: std::sync::Arc<undersea_render::GpuContext>, scene: &Sce
     let img = session.render_still().map_err(e)?;
     let points = session.read_world_points().map_err(e)?;
     let formation = session.read_image_formation().map_err(e)?;
-    write(dir, scene, &geometry(scene, &points)?, &formation, aovs, format)?;
+    write(dir, scene, &geometry(scene, &points, &formation)?, &formation, aovs, format)?;
     Ok(img)
 }
 
@@ -147,10 +162,27 @@ pub struct Geometry {
     pub range_m: Vec<f32>,
     pub normal: Vec<[f32; 3]>,
     pub segment: Vec<f32>,
+    pub instance: Vec<f32>,
+    pub semantic: Vec<f32>,
+    /// Per object: its visible pixels and 2-D box.
+    pub objects: Vec<ObjectDoc>,
 }
 
-/// Channels from the first world points (`RenderSession::read_world_points`).
-pub fn geometry(scene: &Scene, points: &[[f32; 4]]) -> Result<Geometry, CliError> {
+/// One object as the image sees it (camera.json's `objects`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObjectDoc {
+    pub instance: u32,
+    pub label: String,
+    pub semantic: u32,
+    pub pixels: u64,
+    /// [x_min, y_min, x_max, y_max) in pixels (x right, y down), None when unseen.
+    pub bbox_px: Option<[u32; 4]>,
+}
+
+/// Channels from the first world points (`RenderSession::read_world_points`)
+/// and the objects the primary views end on (`read_image_formation`'s
+/// `[2][3]`: the triangle + 1 as bits, 0 for none).
+pub fn geometry(scene: &Scene, points: &[[f32; 4]], formation: &[[[f32; 4]; 3]]) -> Result<Geometry, CliError> {
     let c = scene.camera.position_m;
     let [fwd, _, _] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
     let floor = Floor::new(&scene.terrain).map_err(|e| CliError::Usage(e.to_string()))?;
@@ -167,8 +199,18 @@ pub fn geometry(scene: &Scene, points: &[[f32; 4]]) -> Result<Geometry, CliError
         (s.displacement_m[1], s.normal)
     });
     let camera_under = c[1] < surface_at(c[0], c[2]).0;
+    let objects = undersea_world::Objects::load_cached(&scene.objects).map_err(|e| CliError::Usage(e.to_string()))?;
     let n = points.len();
-    let mut g = Geometry { depth_m: vec![0.0; n], range_m: vec![0.0; n], normal: vec![[0.0; 3]; n], segment: vec![SEGMENT_OPEN_WATER; n] };
+    let w = scene.render.width as usize;
+    let mut g = Geometry {
+        depth_m: vec![0.0; n],
+        range_m: vec![0.0; n],
+        normal: vec![[0.0; 3]; n],
+        segment: vec![SEGMENT_OPEN_WATER; n],
+        instance: vec![0.0; n],
+        semantic: vec![0.0; n],
+        objects: objects.info.iter().enumerate().map(|(i, o)| ObjectDoc { instance: i as u32 + 1, label: o.label.clone(), semantic: o.semantic, pixels: 0, bbox_px: None }).collect(),
+    };
     for (i, q) in points.iter().enumerate() {
         if q[3] < 0.5 {
             // Nothing hit: q is the view direction.
@@ -179,6 +221,21 @@ pub fn geometry(scene: &Scene, points: &[[f32; 4]]) -> Result<Geometry, CliError
         let v = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
         g.range_m[i] = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() as f32;
         g.depth_m[i] = (v[0] * fwd[0] + v[1] * fwd[1] + v[2] * fwd[2]) as f32;
+        let tri = formation.get(i).map_or(0, |f| f[2][3].to_bits());
+        if tri > 0 && (tri as usize) <= objects.positions.len() {
+            let tri = tri - 1;
+            let k = objects.object_of(tri) as usize;
+            g.normal[i] = objects.normal_at_point(tri, p, v).map(|x| x as f32);
+            g.segment[i] = SEGMENT_OBJECT;
+            g.instance[i] = (k + 1) as f32;
+            g.semantic[i] = objects.info[k].semantic as f32;
+            let doc = &mut g.objects[k];
+            doc.pixels += 1;
+            let (x, y) = ((i % w) as u32, (i / w) as u32);
+            let b = doc.bbox_px.get_or_insert([x, y, x + 1, y + 1]);
+            *b = [b[0].min(x), b[1].min(y), b[2].max(x + 1), b[3].max(y + 1)];
+            continue;
+        }
         // The floor or the surface: whichever the point lies closer to.
         let (h, n_surface) = surface_at(p[0], p[2]);
         let to_floor = floor.sdf(p).abs();
@@ -218,7 +275,11 @@ struct Sidecar<'a> {
     /// (identity for "cie-xyz"; scene.camera.sensor.response).
     xyz_to_raw: [[f64; 3]; 3],
     channels: Vec<ChannelDoc>,
-    segmentation_ids: [(&'static str, f32); 5],
+    segmentation_ids: [(&'static str, f32); 6],
+    /// The `semantic` AOV's ids: (label, id) per distinct label.
+    semantic_ids: Vec<(String, u32)>,
+    /// Per object (`objects[i]` is instance i + 1): label, semantic id, visible pixels, 2-D box.
+    objects: &'a [ObjectDoc],
     scene: &'a Scene,
 }
 
@@ -249,6 +310,8 @@ pub fn channels(scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: 
                 Aov::Range => (g.range_m.clone(), vec![h, w], "m"),
                 Aov::Normal => (g.normal.iter().flatten().copied().collect(), vec![h, w, 3], "unit vector (world)"),
                 Aov::Segmentation => (g.segment.clone(), vec![h, w], "id"),
+                Aov::Instance => (g.instance.clone(), vec![h, w], "id (objects[i] is i + 1)"),
+                Aov::Semantic => (g.semantic.clone(), vec![h, w], "id (camera.json semantic_ids)"),
                 Aov::Transmission => (formation.iter().flat_map(|f| [f[0][0], f[0][1], f[0][2]]).collect(), vec![h, w, 3], "1 (per XYZ channel)"),
                 Aov::Backscatter => (formation.iter().flat_map(|f| [f[1][0], f[1][1], f[1][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
                 Aov::Clean => (formation.iter().flat_map(|f| [f[2][0], f[2][1], f[2][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
@@ -263,8 +326,8 @@ pub fn file_name(aov: Aov, format: AovFormat) -> String {
     format!("{}.{}", aov.name(), format.extension())
 }
 
-/// The content of `camera.json` (intrinsics, extrinsics, the channels and the full scene).
-pub fn camera_json(scene: &Scene, channels: &[Channel], format: AovFormat) -> Result<String, CliError> {
+/// The content of `camera.json` (intrinsics, extrinsics, the channels, the objects seen and the full scene).
+pub fn camera_json(scene: &Scene, objects: &[ObjectDoc], channels: &[Channel], format: AovFormat) -> Result<String, CliError> {
     let (w, h) = (scene.render.width as usize, scene.render.height as usize);
     let [fwd, right, up] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
     let f = (h as f64 / 2.0) / (scene.camera.vfov_deg.to_radians() / 2.0).tan();
@@ -286,7 +349,17 @@ pub fn camera_json(scene: &Scene, channels: &[Channel], format: AovFormat) -> Re
             scene.camera.sensor.response.band_weights(&bands).1
         },
         channels: channels.iter().map(|c| ChannelDoc { name: c.aov.name(), file: file_name(c.aov, format), shape: c.shape.clone(), unit: c.unit }).collect(),
-        segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK)],
+        segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK), ("object", SEGMENT_OBJECT)],
+        semantic_ids: {
+            let mut ids: Vec<(String, u32)> = Vec::new();
+            for o in objects {
+                if !ids.iter().any(|(_, s)| *s == o.semantic) {
+                    ids.push((o.label.clone(), o.semantic));
+                }
+            }
+            ids
+        },
+        objects,
         scene,
     };
     Ok(serde_json::to_string_pretty(&sidecar).context("camera.json")?)
@@ -300,7 +373,7 @@ pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]
     for c in &channels {
         crate::output::write_atomically(&dir.join(file_name(c.aov, format)), |wr| format.write(wr, &c.shape, &c.data))?;
     }
-    let text = camera_json(scene, &channels, format)?;
+    let text = camera_json(scene, &g.objects, &channels, format)?;
     crate::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(text.as_bytes())?))?;
     Ok(())
 }

@@ -9,7 +9,10 @@
 //! Figures: mean and 95th-percentile CIEDE2000; the relative error of the mean
 //! luminance, (Ȳ_B − Ȳ_A)/Ȳ_A; the RMSE of Y over 8×8 blocks (block means
 //! compared, relative to Ȳ_A: noise below the block size does not count) as
-//! mean and worst block; the same per region of a 3 × 3 grid. `--diff FILE.png`
+//! mean and worst block; the same per region of a 3 × 3 grid; with `--mask
+//! FILE.npy` (an [H, W] id image: the `instance`, `semantic` or
+//! `segmentation` AOV) ΔE2000 and the luminance error per id, over its pixels.
+//! `--diff FILE.png`
 //! writes the per-pixel ΔE2000 in false colour (black 0, blue 1, green 3,
 //! yellow 6, red ≥ 10).
 
@@ -35,6 +38,47 @@ pub struct CompareArgs {
     /// Write the per-pixel ΔE2000 as a false-colour PNG.
     #[arg(long, value_name = "FILE.png")]
     pub diff: Option<PathBuf>,
+    /// An [H, W] id image (.npy, e.g. the `instance` AOV): the figures per id too.
+    #[arg(long, value_name = "FILE.npy")]
+    pub mask: Option<PathBuf>,
+}
+
+/// The figures over the pixels of one id of a mask.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct MaskStats {
+    pub id: f32,
+    pub pixels: usize,
+    pub delta_e_mean: f64,
+    pub delta_e_p95: f64,
+    pub luminance_rel_error: f64,
+    /// ΔE2000 between the two images' mean colours over the id's pixels (per-pixel noise averages out).
+    pub mean_colour_delta_e: f64,
+}
+
+/// Per distinct id of `mask` (ascending): ΔE2000 and the mean-luminance error over its pixels.
+pub fn masked(a: &XyzImage, b: &XyzImage, de: &[f64], mask: &[f32], white_y: f64) -> Vec<MaskStats> {
+    let d65 = d65_white_xyz();
+    let white = [d65[0] / d65[1] * white_y, white_y, d65[2] / d65[1] * white_y];
+    let mut ids: Vec<f32> = mask.to_vec();
+    ids.sort_by(f32::total_cmp);
+    ids.dedup();
+    ids.iter()
+        .map(|&id| {
+            let px: Vec<usize> = (0..mask.len()).filter(|&i| mask[i] == id).collect();
+            let ya: f64 = px.iter().map(|&i| a.xyz[i][1]).sum();
+            let yb: f64 = px.iter().map(|&i| b.xyz[i][1]).sum();
+            let des: Vec<f64> = px.iter().map(|&i| de[i]).collect();
+            let mean = |im: &XyzImage| -> [f64; 3] { std::array::from_fn(|c| px.iter().map(|&i| im.xyz[i][c]).sum::<f64>() / px.len().max(1) as f64) };
+            MaskStats {
+                id,
+                pixels: px.len(),
+                delta_e_mean: des.iter().sum::<f64>() / px.len().max(1) as f64,
+                delta_e_p95: percentile(des, 0.95),
+                luminance_rel_error: if ya > 0.0 { (yb - ya) / ya } else { 0.0 },
+                mean_colour_delta_e: delta_e_2000(lab_from_xyz(mean(a), white), lab_from_xyz(mean(b), white)),
+            }
+        })
+        .collect()
 }
 
 /// Statistics of one region.
@@ -58,6 +102,8 @@ pub struct CompareReport {
     pub image: RegionStats,
     /// 3 × 3 grid, row-major from the top left.
     pub regions: Vec<RegionStats>,
+    /// Per id of `--mask` (empty without one).
+    pub masks: Vec<MaskStats>,
 }
 
 /// An XYZ image: row-major pixels.
@@ -148,7 +194,7 @@ pub fn compare(a: &XyzImage, b: &XyzImage) -> (CompareReport, Vec<f64>) {
             regions.push(region(a, b, &de, [i * w / 3, j * h / 3, (i + 1) * w / 3, (j + 1) * h / 3], mean_y));
         }
     }
-    (CompareReport { width: w, height: h, white_luminance: white_y, image: whole, regions }, de)
+    (CompareReport { width: w, height: h, white_luminance: white_y, image: whole, regions, masks: Vec::new() }, de)
 }
 
 /// False colour of a ΔE2000 value: black 0, blue 1, green 3, yellow 6, red ≥ 10.
@@ -172,7 +218,15 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if (a.width, a.height) != (b.width, b.height) {
         return Err(CliError::Usage(format!("{}: {}×{} differs from the reference's {}×{}", args.image.display(), b.width, b.height, a.width, a.height)));
     }
-    let (report, de) = compare(&a, &b);
+    let (mut report, de) = compare(&a, &b);
+    if let Some(p) = &args.mask {
+        let bytes = std::fs::read(p).map_err(|e| CliError::Usage(format!("--mask: {}: cannot read: {e}", p.display())))?;
+        let (shape, ids) = crate::npy::read_f32(&bytes).map_err(|e| CliError::Usage(format!("--mask: {}: {e}", p.display())))?;
+        if shape != [a.height, a.width] {
+            return Err(CliError::Usage(format!("--mask: {}: shape {shape:?} is not the images' [{}, {}]", p.display(), a.height, a.width)));
+        }
+        report.masks = masked(&a, &b, &de, &ids, report.white_luminance);
+    }
     if let Some(p) = &args.diff {
         let mut img = image::RgbImage::new(a.width as u32, a.height as u32);
         for (i, d) in de.iter().enumerate() {
@@ -188,6 +242,9 @@ pub fn run(args: &CompareArgs, out: &mut dyn Write) -> Result<(), CliError> {
         writeln!(out, "{}×{}: ΔE2000 mean {:.2}, p95 {:.2}; luminance {:+.1}%; 8×8 block RMSE mean {:.3}, max {:.3} (of the reference's mean Y)", report.width, report.height, s.delta_e_mean, s.delta_e_p95, 100.0 * s.luminance_rel_error, s.block_rmse_mean, s.block_rmse_max).context("write")?;
         for (k, r) in report.regions.iter().enumerate() {
             writeln!(out, "  region {} (row {}, column {}): ΔE {:.2}, luminance {:+.1}%, block RMSE {:.3}", k, k / 3, k % 3, r.delta_e_mean, 100.0 * r.luminance_rel_error, r.block_rmse_mean).context("write")?;
+        }
+        for m in &report.masks {
+            writeln!(out, "  mask id {} ({} px): ΔE {:.2}, p95 {:.2}, of the mean colours {:.2}; luminance {:+.1}%", m.id, m.pixels, m.delta_e_mean, m.delta_e_p95, m.mean_colour_delta_e, 100.0 * m.luminance_rel_error).context("write")?;
         }
     }
     Ok(())
@@ -236,6 +293,21 @@ mod tests {
         assert!((r.image.block_rmse_max - 1.0).abs() < 1e-12, "{}", r.image.block_rmse_max);
         assert!((r.image.block_rmse_mean - 1.0 / 36.0).abs() < 1e-12);
         assert!(r.regions[0].delta_e_mean > 0.0 && r.regions[1..].iter().all(|g| g.delta_e_mean == 0.0));
+    }
+
+    #[test]
+    fn mask_figures_are_over_each_ids_pixels() {
+        let a = image(10, 4, |_, _| [0.3, 0.3, 0.3]);
+        // The right half (id 2) 20% brighter, the left (id 0) the same.
+        let b = image(10, 4, |x, _| if x >= 5 { [0.36, 0.36, 0.36] } else { [0.3, 0.3, 0.3] });
+        let mask: Vec<f32> = (0..40).map(|i| if i % 10 >= 5 { 2.0 } else { 0.0 }).collect();
+        let (r, de) = compare(&a, &b);
+        let m = masked(&a, &b, &de, &mask, r.white_luminance);
+        assert_eq!(m.len(), 2);
+        assert_eq!((m[0].id, m[0].pixels, m[0].delta_e_mean, m[0].luminance_rel_error), (0.0, 20, 0.0, 0.0));
+        assert_eq!((m[1].id, m[1].pixels), (2.0, 20));
+        assert!((m[1].luminance_rel_error - 0.2).abs() < 1e-12 && m[1].delta_e_mean > 1.0);
+        assert!((m[1].mean_colour_delta_e - m[1].delta_e_mean).abs() < 1e-12 && m[0].mean_colour_delta_e == 0.0);
     }
 
     #[test]

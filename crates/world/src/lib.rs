@@ -92,7 +92,7 @@ impl World {
         let particle = optics.particle_phase().map_err(invalid)?;
         let t = &scene.terrain;
         let floor = Floor::new(t)?;
-        let objects = std::sync::Arc::new(Objects::load(&scene.objects)?);
+        let objects = Objects::load_cached(&scene.objects)?;
         let max_depth_m = (10.0 - floor.band_m().0).max(t.depth_m + t.relief_m + 10.0).max(60.0).max(-scene.camera.position_m[1] + 20.0);
         let cfg = TableConfig { depth_step_m: 0.25, max_depth_m, sun_zenith_deg: scene.sun.zenith_deg, phase_count: 512, water_ior: scene.water.ior };
         let tables = OpticsTables::build(&water, &bands, particle, &cfg).map_err(invalid)?;

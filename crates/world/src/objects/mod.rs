@@ -91,7 +91,33 @@ pub fn place(o: &Object, p: [f64; 3]) -> [f64; 3] {
     std::array::from_fn(|k| o.position_m[k] + o.scale * (r[0][k] * p[0] + r[1][k] * p[1] + r[2][k] * p[2]))
 }
 
+/// Objects already loaded, by their settings and each file's modification time
+/// and size: a scene change that keeps them (a slider in the viewer) neither
+/// reads the files again nor makes the renderer upload them again.
+type CacheKey = (String, Vec<(Option<std::time::SystemTime>, u64)>);
+
+fn cache() -> &'static std::sync::Mutex<Vec<(CacheKey, std::sync::Arc<Objects>)>> {
+    static CACHE: std::sync::OnceLock<std::sync::Mutex<Vec<(CacheKey, std::sync::Arc<Objects>)>>> = std::sync::OnceLock::new();
+    CACHE.get_or_init(|| std::sync::Mutex::new(Vec::new()))
+}
+
 impl Objects {
+    /// [`Objects::load`] through a cache of the last two sets (the same `Arc` for the same objects).
+    pub fn load_cached(objects: &[Object]) -> Result<std::sync::Arc<Objects>, WorldError> {
+        let stamps = objects.iter().map(|o| std::fs::metadata(&o.file).map_or((None, 0), |m| (m.modified().ok(), m.len()))).collect();
+        let key = (format!("{objects:?}"), stamps);
+        if let Some((_, o)) = cache().lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, _)| *k == key) {
+            return Ok(o.clone());
+        }
+        let loaded = std::sync::Arc::new(Objects::load(objects)?);
+        let mut c = cache().lock().unwrap_or_else(|e| e.into_inner());
+        if c.len() >= 2 {
+            c.remove(0);
+        }
+        c.push((key, loaded.clone()));
+        Ok(loaded)
+    }
+
     /// Loads and places every object of the scene.
     pub fn load(objects: &[Object]) -> Result<Objects, WorldError> {
         let mut out = Objects::default();
@@ -200,6 +226,21 @@ impl Objects {
         } else {
             s
         }
+    }
+
+    /// The shading normal of triangle `tri` at the point p on it (its
+    /// barycentrics from p), facing −d.
+    pub fn normal_at_point(&self, tri: u32, p: [f64; 3], d: [f64; 3]) -> [f64; 3] {
+        let t = &self.positions[tri as usize];
+        let a: V3 = t[0].map(|v| v as f64);
+        let e1: V3 = std::array::from_fn(|k| t[1][k] as f64 - a[k]);
+        let e2: V3 = std::array::from_fn(|k| t[2][k] as f64 - a[k]);
+        let q: V3 = std::array::from_fn(|k| p[k] - a[k]);
+        let (d11, d12, d22) = (dot(e1, e1), dot(e1, e2), dot(e2, e2));
+        let (q1, q2) = (dot(q, e1), dot(q, e2));
+        let det = d11 * d22 - d12 * d12;
+        let (u, v) = if det.abs() > 0.0 { ((d22 * q1 - d12 * q2) / det, (d11 * q2 - d12 * q1) / det) } else { (0.0, 0.0) };
+        self.normal(&ObjectHit { t: 0.0, triangle: tri, u: u.clamp(0.0, 1.0), v: v.clamp(0.0, 1.0) }, d)
     }
 
     /// Each material's band albedos (band averages of its spectrum), row-major [material][band].

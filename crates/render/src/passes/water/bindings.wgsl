@@ -40,6 +40,9 @@ const PI: f32 = 3.141592653589793;
 // the same way, the delta-M beam's optical-depth deficit).
 @group(0) @binding(19) var light_field_tex: texture_3d<f32>;
 @group(0) @binding(20) var light_field_sampler: sampler;
+// The diffuse light's irradiance on facets of every orientation, normalised the same way
+// (x = azimuth from facing the sun's side, y = zenith from facing up, z = group * depth).
+@group(0) @binding(24) var light_field_facets: texture_3d<f32>;
 @group(0) @binding(21) var<storage, read> light_field_irradiance: array<vec4<f32>>;
 // G-buffer of the rasterised surface mesh: world position (w = 1 where hit) and normal.
 @group(0) @binding(10) var surface_position: texture_2d<f32>;
@@ -50,3 +53,5 @@ const PI: f32 = 3.141592653589793;
 @group(0) @binding(22) var caustics_near: texture_2d<f32>;
 // Volumetric caustics: the beams' cross-sections at depths k * spacing, k = 1 … slices.
 @group(0) @binding(13) var caustics_volume: texture_2d_array<f32>;
+// The mesh objects' BVH nodes, triangles and material albedos (lib/objects.wgsl; frame.meshes has the offsets).
+@group(0) @binding(23) var<storage, read> objects_data: array<vec4<f32>>;

@@ -77,13 +77,15 @@ enum Slot {
     Formation,
     Lights,
     LightField,
+    LightFieldFacets,
     LightFieldSampler,
     LightFieldIrradiance,
     Heightmap,
+    Objects,
 }
 
 /// (binding, slot) of the water pass, as declared in `water.wgsl`.
-const BINDINGS: [(u32, Slot); 24] = [
+const BINDINGS: [(u32, Slot); 26] = [
     (0, Slot::Params),
     (1, Slot::Iops),
     (2, Slot::Integrals),
@@ -107,6 +109,8 @@ const BINDINGS: [(u32, Slot); 24] = [
     (20, Slot::LightFieldSampler),
     (21, Slot::LightFieldIrradiance),
     (22, Slot::CausticsNear),
+    (23, Slot::Objects),
+    (24, Slot::LightFieldFacets),
     (30, Slot::Heightmap),
 ];
 
@@ -115,12 +119,12 @@ impl Slot {
         let (c, d2) = (wgpu::ShaderStages::COMPUTE, wgpu::TextureViewDimension::D2);
         match self {
             Slot::Params => layout::uniform(binding, c),
-            Slot::Iops | Slot::Integrals | Slot::Phase | Slot::Bands | Slot::Lights | Slot::LightFieldIrradiance => layout::storage(binding, c, true),
+            Slot::Iops | Slot::Integrals | Slot::Phase | Slot::Bands | Slot::Lights | Slot::LightFieldIrradiance | Slot::Objects => layout::storage(binding, c, true),
             Slot::Formation => layout::storage(binding, c, false),
             Slot::OceanDisplacement | Slot::OceanNormal | Slot::FineDisplacement | Slot::FineNormal | Slot::SurfacePosition | Slot::SurfaceNormal | Slot::CausticsMap | Slot::CausticsNear | Slot::Heightmap => layout::texture(binding, c, d2),
             Slot::CausticsVolume => layout::texture(binding, c, wgpu::TextureViewDimension::D2Array),
             Slot::OutXyz | Slot::FloorSun | Slot::FloorGeometry | Slot::Reproject => layout::storage_texture_rgba32f(binding),
-            Slot::LightField => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
+            Slot::LightField | Slot::LightFieldFacets => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Float { filterable: true }, view_dimension: wgpu::TextureViewDimension::D3, multisampled: false }, count: None },
             Slot::LightFieldSampler => wgpu::BindGroupLayoutEntry { binding, visibility: c, ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering), count: None },
         }
     }
@@ -149,9 +153,11 @@ impl Slot {
             Slot::Formation => b(&pass.formation),
             Slot::Lights => b(inputs.lights),
             Slot::LightField => v(inputs.light_field),
+            Slot::LightFieldFacets => v(inputs.light_field_facets),
             Slot::LightFieldSampler => Bound::Sampler(inputs.light_field_sampler.clone()),
             Slot::LightFieldIrradiance => b(inputs.light_field_irradiance),
             Slot::Heightmap => v(inputs.heightmap),
+            Slot::Objects => b(inputs.objects),
         }
     }
 }
@@ -180,10 +186,14 @@ pub struct WaterInputs<'a> {
     pub caustics_volume: &'a wgpu::TextureView,
     /// The light field's in-scattering (3-D `Rgba16Float`), its linear sampler and the irradiances (`light_field.rs`).
     pub light_field: &'a wgpu::TextureView,
+    /// The facet irradiances (3-D `Rgba16Float`, the same sampler).
+    pub light_field_facets: &'a wgpu::TextureView,
     pub light_field_sampler: &'a wgpu::Sampler,
     /// The floor's heightmap (`R32Float`, 1×1 when the floor has none).
     pub heightmap: &'a wgpu::TextureView,
     pub light_field_irradiance: &'a wgpu::Buffer,
+    /// The mesh objects (`crate::objects::pack`; one zeroed vec4 when there are none).
+    pub objects: &'a wgpu::Buffer,
 }
 
 impl WaterPass {

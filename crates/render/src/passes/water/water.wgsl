@@ -16,6 +16,7 @@
 #include "lib/lights.wgsl"
 #include "lib/light_field.wgsl"
 #include "water/bindings.wgsl"
+#include "lib/objects.wgsl"
 #include "water/tables.wgsl"
 #include "water/sky.wgsl"
 #include "water/surface.wgsl"
@@ -125,16 +126,37 @@ fn slice_bilinear(q: vec2<f32>, origin: vec2<f32>, size_m: f32, layer: i32, peri
     return mix(mix(a, b, fr.x), mix(c, d, fr.x), fr.y);
 }
 
-// ---- terrain -----------------------------------------------------------------
+// ---- the floor and the objects ------------------------------------------------
 
-// 1 if the refracted sun reaches p, 0 if the terrain blocks it.
+// The first solid along o + t d before tmax: the floor (tri = NO_TRIANGLE,
+// t < INF) or an object (its hit); t = INF for neither.
+fn first_solid(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> ObjectHit {
+    let tf = intersect_terrain(o, d, tmax);
+    let h = intersect_objects(o, d, min(tf, tmax));
+    if (h.tri != NO_TRIANGLE) {
+        return h;
+    }
+    return ObjectHit(tf, NO_TRIANGLE, 0.0, 0.0);
+}
+
+// The distance to the first solid (floor or object) before tmax, INF for none.
+fn intersect_solid(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> f32 {
+    return first_solid(o, d, tmax).t;
+}
+
+// The highest point of the floor and the objects [m].
+fn solid_top() -> f32 {
+    return max(select(terrain.top_m, -terrain.depth_m, terrain.kind == 0u), meshes.top_m);
+}
+
+// 1 if the refracted sun reaches p, 0 if the terrain or an object blocks it.
 fn sun_visibility(p: vec3<f32>) -> f32 {
-    if (terrain.kind == 0u) {
+    if (terrain.kind == 0u && meshes.node_count == 0u) {
         return 1.0;
     }
     let l = -frame.sun.dir_water;
     let t_top = max(0.0, -p.y) / max(l.y, 1e-3);
-    let t = intersect_terrain(p + l * 0.05, l, min(t_top, 60.0));
+    let t = intersect_solid(p + l * 0.05, l, min(t_top, 60.0));
     return select(1.0, 0.0, t < INF);
 }
 
@@ -147,17 +169,17 @@ fn light_intensity(li: u32, b: u32) -> f32 {
     return lights[li].intensity[b / 4u][b % 4u];
 }
 
-// 1 if nothing of the terrain lies between x and the light at p (distance r).
+// 1 if nothing of the terrain or the objects lies between x and the light at p (distance r).
 fn light_visibility(x: vec3<f32>, p: vec3<f32>, r: f32) -> f32 {
-    if (terrain.kind == 0u || r < 0.06) {
+    if ((terrain.kind == 0u && meshes.node_count == 0u) || r < 0.06) {
         return 1.0;
     }
-    // Both ends above the highest terrain (the top of its band, Floor::band_m): nothing between them (no trace).
-    let top = terrain.top_m;
+    // Both ends above the highest solid (the top of the floor's band, Floor::band_m, and the objects'): nothing between them (no trace).
+    let top = solid_top();
     if (x.y > top && p.y > top) {
         return 1.0;
     }
-    let t = intersect_terrain(x, (p - x) / r, r - 0.05);
+    let t = intersect_solid(x, (p - x) / r, r - 0.05);
     return select(1.0, 0.0, t < INF);
 }
 
@@ -283,14 +305,17 @@ struct Segment {
     floor_radiance: array<f32, MAX_BANDS>,
     // Length of the segment [m].
     length: f32,
+    // The object triangle it ends on + 1 (0: the floor, or none).
+    object_tri: u32,
 }
 
 // The march covers T = min(t_end, the opaque distance) in `steps` steps
 // uniform in s = sqrt(t / T), ds = 1 / steps, whose boundaries are shifted by
 // u·ds (u in [0, 1), per frame and pixel, for temporal accumulation): steps + 1
 // pieces [0, u ds], [u ds, (1 + u) ds], … in s; u = 0 is the plain march.
-fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps: u32, t_offset: f32, u: f32) -> Segment {
+fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: ObjectHit, steps: u32, t_offset: f32, u: f32) -> Segment {
     var seg: Segment;
+    seg.object_tri = 0u;
     seg.floor_sun_xyz = vec3<f32>(0.0);
     seg.floor_c = 1.0;
     seg.floor_n = vec3<f32>(0.0);
@@ -404,9 +429,21 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         let p = o + d * t_end;
         // Distance from the camera along the whole path (for the pixel footprint).
         let footprint_t = t_offset + t_end;
-        let n = terrain_normal(p);
-        let rock = terrain_sdf(p).y;
-        let vis = sun_visibility(p);
+        // The floor, or an object (its normal and material; no rocks).
+        let on_object = obj.tri != NO_TRIANGLE;
+        var n: vec3<f32>;
+        var rock = 0.0;
+        var material = 0u;
+        if (on_object) {
+            n = object_normal(obj, d);
+            material = object_material(obj.tri);
+            seg.object_tri = obj.tri + 1u;
+        } else {
+            n = terrain_normal(p);
+            rock = terrain_sdf(p).y;
+        }
+        // Off the surface along the normal: the shadow ray must not meet its own facet.
+        let vis = sun_visibility(p + n * select(0.0, 0.01, on_object));
         var c = 1.0;
         if (frame.caustics.enabled != 0u) {
             // Pixel footprint on the floor: distance × pixel angle / |cos| of the view incidence.
@@ -419,15 +456,23 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         seg.floor_t = footprint_t;
         let z = -p.y;
         let l_sun = -frame.sun.dir_water;
+        // The diffuse light on this facet, by its orientation.
+        var facet: array<vec4<f32>, 8>;
+        for (var g = 0u; g < frame.light_field.groups; g += 1u) {
+            facet[g] = lf_facet_group(n, z, g);
+        }
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
-            let rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
-            // The sun's beam on the facet, and the diffuse light field's irradiance
-            // (E_d on an upward facet, E_u on a downward one, between them by the normal).
-            let lfe = diffuse_irradiance(lf_index(z), b);
-            let e_sun = bands[b].ed_sun_below / cos_w * exp(-(g.x - lfe.w) / cos_w) * max(0.0, dot(n, l_sun)) * vis;
+            var rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
+            if (on_object) {
+                rho = object_albedo(material, b, nb);
+            }
+            // The sun's beam on the facet, and the diffuse light field's irradiance on it
+            // (E(n) of the solve's radiance over the facet's hemisphere: E_d facing up, E_u facing down).
+            let deficit = lf_deficit(lf_index(z), b);
+            let e_sun = bands[b].ed_sun_below / cos_w * exp(-(g.x - deficit) / cos_w) * max(0.0, dot(n, l_sun)) * vis;
             let e_norm = (bands[b].ed_sun_below + bands[b].ed_sky_below) * exp(-g.y);
-            let e_sky = e_norm * (0.5 * (1.0 + n.y) * lfe.x + 0.5 * (1.0 - n.y) * lfe.y);
+            let e_sky = e_norm * facet[b / 4u][b % 4u];
             let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
             seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
             seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky);
@@ -437,7 +482,11 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
         if (frame.image.light_count > 0u) {
             let e_lights = light_irradiance(p, n);
             for (var b = 0u; b < nb; b += 1u) {
-                let l_light = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock) / PI * e_lights[b];
+                var rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
+                if (on_object) {
+                    rho = object_albedo(material, b, nb);
+                }
+                let l_light = rho / PI * e_lights[b];
                 seg.floor_radiance[b] += l_light;
                 seg.radiance[b] += seg.transmittance[b] * l_light;
             }
@@ -449,13 +498,14 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, steps:
 // A ray that stays in the water: to the floor, to `t_limit`, or until the water is opaque.
 fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32, u: f32) -> Segment {
     let tmax = min(frame.view.max_ray_m, t_limit);
-    let tg = intersect_terrain(o, d, tmax);
+    let hit = first_solid(o, d, tmax);
+    let tg = hit.t;
     var t_end = tmax;
     if (tg >= INF && t_limit >= INF && d.y > 1e-3) {
         // An upward ray that misses the surface (grazing): stop at the mean surface.
         t_end = min(tmax, max(0.0, -o.y) / d.y);
     }
-    return water_segment(o, d, min(tg, t_end), tg < INF, steps, t_offset, u);
+    return water_segment(o, d, min(tg, t_end), tg < INF, hit, steps, t_offset, u);
 }
 
 // A uniform number in [0, 1) per pixel (integer hash, Jarzynski & Olano 2020 "pcg").
@@ -483,6 +533,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     terrain = frame.terrain;
+    meshes = frame.meshes;
     let nb = frame.image.band_count;
     let n_w = frame.medium.ior;
     // This frame's march offset, scrambled per pixel from the second frame on.
@@ -568,7 +619,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         job_weight[0] = 1.0;
         job_steps[0] = frame.image.march_steps;
         jobs = 1u;
-        if (ts < INF && intersect_terrain(o, d, ts) >= INF) {
+        if (ts < INF && intersect_solid(o, d, ts) >= INF) {
             let p = o + d * ts;
             var n = surface_normal(p.xz);
             if (dot(mesh_normal, mesh_normal) > 0.5) {
@@ -631,6 +682,8 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         through[b] = 1.0;
     }
     var aux_sun = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+    // The object triangle the primary view ends on + 1 (0: none), for the instance AOVs.
+    var seen_tri = 0u;
     var aux_geo = vec4<f32>(0.0);
     // Image formation of the primary segment (under water): T, B and J per band.
     var form_t: array<f32, MAX_BANDS>;
@@ -649,6 +702,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (j == 0u) {
             aux_sun = vec4<f32>(job_weight[0] * seg.floor_sun_xyz, seg.floor_c);
             aux_geo = vec4<f32>(seg.floor_n, seg.floor_t);
+            seen_tri = seg.object_tri;
             if (under) {
                 let z0 = -job_o[0].y;
                 let z1 = -(job_o[0].y + job_d[0].y * seg.length);
@@ -713,7 +767,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     let fi = (gid.y * w + gid.x) * 3u;
     out_formation[fi] = vec4<f32>(t_xyz, select(0.0, fwd_sum / fwd_w, fwd_w > 0.0));
     out_formation[fi + 1u] = vec4<f32>(to_xyz(form_b), 0.0);
-    out_formation[fi + 2u] = vec4<f32>(to_xyz(form_j), 0.0);
+    out_formation[fi + 2u] = vec4<f32>(to_xyz(form_j), bitcast<f32>(seen_tri));
     textureStore(out_xyz, pix, vec4<f32>(xyz, 1.0));
     textureStore(out_floor_sun, pix, aux_sun);
     textureStore(out_floor_geometry, pix, aux_geo);

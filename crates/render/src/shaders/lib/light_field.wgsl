@@ -3,10 +3,12 @@
 // light but the sun's beam toward a direction, and the diffuse irradiances,
 // both stored divided by E0 e^{-int K_d} (E0 = E_d just below the surface).
 // Needs the water pass's `frame`, `bands`, `light_field_tex`,
-// `light_field_sampler` and `light_field_irradiance`.
+// `light_field_facets`, `light_field_sampler` and `light_field_irradiance`.
 
 const LF_THETA_COUNT: f32 = 48.0;
 const LF_PHI_COUNT: f32 = 17.0;
+const LF_FACET_THETA_COUNT: f32 = 13.0;
+const LF_FACET_PHI_COUNT: f32 = 9.0;
 
 // Texture (u, v) of the light propagating toward the camera along -d: v from the
 // zenith angle of propagation (0 = straight down, d.y = 1), u from its azimuth
@@ -32,6 +34,25 @@ fn lf_group(uv: vec2<f32>, z: f32, g: u32) -> vec4<f32> {
     return textureSampleLevel(light_field_tex, light_field_sampler, vec3<f32>(uv, w), 0.0);
 }
 
+// The normalised diffuse irradiance E(n) on a facet of unit normal n of the 4
+// bands of group g at depth z (FacetKernel: zenith from facing up, azimuth
+// from facing the sun's side; linear by the sampler). Facing straight up or
+// down it is the solve's E_d or E_u.
+fn lf_facet_group(n: vec3<f32>, z: f32, g: u32) -> vec4<f32> {
+    let theta = acos(clamp(n.y, -1.0, 1.0));
+    let s = -frame.sun.dir_water.xz;
+    let hs = length(n.xz) * length(s);
+    var phi = 0.0;
+    if (hs > 1e-8) {
+        phi = acos(clamp(dot(n.xz, s) / hs, -1.0, 1.0));
+    }
+    let uv = vec2<f32>((phi / PI * (LF_FACET_PHI_COUNT - 1.0) + 0.5) / LF_FACET_PHI_COUNT, (theta / PI * (LF_FACET_THETA_COUNT - 1.0) + 0.5) / LF_FACET_THETA_COUNT);
+    let nz = f32(frame.light_field.depth_count);
+    let t = clamp(z / frame.light_field.depth_step_m, 0.0, nz - 1.0);
+    let w = (f32(g) * nz + t + 0.5) / (nz * f32(frame.light_field.groups));
+    return textureSampleLevel(light_field_facets, light_field_sampler, vec3<f32>(uv, w), 0.0);
+}
+
 // J [W/(m^3 sr nm)] of band b from its normalised table value `v` and the
 // view's int K_d at that depth.
 fn diffuse_source(v: f32, kd_integral: f32, b: u32) -> f32 {
@@ -49,12 +70,6 @@ fn lf_index(z: f32) -> LfIndex {
     let x = clamp(z / frame.light_field.depth_step_m, 0.0, f32(nz - 1u));
     let i0 = min(u32(floor(x)), nz - 2u);
     return LfIndex(i0, x - f32(i0));
-}
-
-// (E_d, E_u, E_o) of the diffuse light, normalised, and the delta-M beam's deficit of band b.
-fn diffuse_irradiance(s: LfIndex, b: u32) -> vec4<f32> {
-    let nb = frame.image.band_count;
-    return mix(light_field_irradiance[s.i0 * nb + b], light_field_irradiance[(s.i0 + 1u) * nb + b], s.f);
 }
 
 // int_0^z f b' dz': the delta-M beam is e^{-(tau' - this)/mu0}.

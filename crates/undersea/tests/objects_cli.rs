@@ -1,0 +1,219 @@
+//! Mesh objects (`[[objects]]`, issue 16) through the CLI: a box and a
+//! sphere-like mesh placed by the scene file, rendered with their AOVs.
+//! Depth and range equal an analytic ray trace from camera.json (the box as
+//! an oriented box, the sphere mesh as its own triangles in f64, and within the
+//! polygonal sagitta of the true sphere); instance ids and the 2-D boxes in
+//! camera.json are exact at pixel centres; bad object files exit 2 naming
+//! the field and the file, with nothing written.
+
+mod common;
+use common::run;
+use std::path::{Path, PathBuf};
+
+fn asset(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/objects").join(name).canonicalize().unwrap().display().to_string()
+}
+
+fn npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
+    undersea::npy::read_f32(&std::fs::read(path).unwrap()).unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("undersea-objects-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The scene: flat calm sea, a flat floor at 30 m, the camera at 10 m looking
+/// down 20° toward +x, the box turned every way and scaled, the sphere beside it.
+const BOX_POS: [f64; 3] = [9.0, -11.0, -1.5];
+const BOX_ROT: [f64; 3] = [30.0, 15.0, 25.0];
+const BOX_SCALE: f64 = 2.0;
+const SPHERE_POS: [f64; 3] = [10.0, -12.5, 2.5];
+const SPHERE_SCALE: f64 = 1.5;
+
+fn scene_text() -> String {
+    format!(
+        r#"[camera]
+position_m = [0.0, -10.0, 0.0]
+yaw_deg = 0.0
+pitch_deg = -20.0
+vfov_deg = 50.0
+[terrain]
+kind = "flat"
+depth_m = 30.0
+[water.surface]
+wind_mps = 0.0
+[[objects]]
+file = "{}"
+position_m = {BOX_POS:?}
+rotation_deg = {BOX_ROT:?}
+scale = {BOX_SCALE}
+label = "crate"
+[[objects]]
+file = "{}"
+position_m = {SPHERE_POS:?}
+scale = {SPHERE_SCALE}
+label = "buoy"
+"#,
+        asset("box.gltf"),
+        asset("icosphere.gltf")
+    )
+}
+
+/// The oriented box's entry distance along o + t d (None: a miss, or a ray within `eps` of an edge: ambiguous).
+fn box_hit(o: [f64; 3], d: [f64; 3], eps: f64) -> Option<Option<f64>> {
+    let r = undersea_world::objects::object_rotation(BOX_ROT);
+    // Into the box's frame (the rotation's columns are orthonormal).
+    let q: Vec<f64> = (0..3).map(|k| (0..3).map(|i| r[k][i] * (o[i] - BOX_POS[i])).sum::<f64>() / BOX_SCALE).collect();
+    let v: Vec<f64> = (0..3).map(|k| (0..3).map(|i| r[k][i] * d[i]).sum::<f64>() / BOX_SCALE).collect();
+    let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+    for k in 0..3 {
+        let (a, b) = ((-0.5 - q[k]) / v[k], (0.5 - q[k]) / v[k]);
+        t0 = t0.max(a.min(b));
+        t1 = t1.min(a.max(b));
+    }
+    // Ambiguous where the ray passes within eps (in the box's units) of the silhouette.
+    if (t1 - t0).abs() * (v.iter().map(|x| x * x).sum::<f64>()).sqrt() < eps {
+        return None;
+    }
+    Some((t0 < t1).then_some(t0))
+}
+
+#[test]
+fn placed_objects_have_exact_depth_range_instances_and_boxes() {
+    let d = temp("exact");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let (w, h) = (96usize, 54usize);
+    let aov_dir = d.join("aov");
+    let (code, _, err) = run(&["render", "--scene", scene.to_str().unwrap(), "--width", &w.to_string(), "--height", &h.to_string(), "--out", d.join("image.png").to_str().unwrap(), "--aov", "depth,range,normal,segmentation,instance,semantic", "--aov-dir", aov_dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let cam: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(aov_dir.join("camera.json")).unwrap()).unwrap();
+    let (_, depth) = npy(&aov_dir.join("depth.npy"));
+    let (_, range) = npy(&aov_dir.join("range.npy"));
+    let (_, instance) = npy(&aov_dir.join("instance.npy"));
+    let (_, semantic) = npy(&aov_dir.join("semantic.npy"));
+    let (_, seg) = npy(&aov_dir.join("segmentation.npy"));
+    let (_, normal) = npy(&aov_dir.join("normal.npy"));
+    let f = |k: &str| cam[k].as_f64().unwrap();
+    let r = |i: usize, j: usize| cam["rotation_camera_to_world"][i][j].as_f64().unwrap();
+    let c: Vec<f64> = (0..3).map(|k| cam["position_m"][k].as_f64().unwrap()).collect();
+    let near = f("near_m");
+    // The sphere mesh's own triangles, placed by the world crate from the same file.
+    let sphere = undersea_world::Objects::load(&[undersea_scene::Object { file: asset("icosphere.gltf"), position_m: SPHERE_POS, scale: SPHERE_SCALE, ..Default::default() }]).unwrap();
+    let (mut worst_box, mut worst_sphere, mut box_pixels, mut sphere_pixels, mut skipped) = (0.0f64, 0.0f64, 0usize, 0usize, 0usize);
+    let mut bbox: [Option<[u32; 4]>; 2] = [None, None];
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let v = [(x as f64 + 0.5 - f("cx_px")) / f("fx_px"), (y as f64 + 0.5 - f("cy_px")) / f("fy_px"), 1.0];
+            let wv: Vec<f64> = (0..3).map(|k| r(k, 0) * v[0] + r(k, 1) * v[1] + r(k, 2) * v[2]).collect();
+            let len = (wv[0] * wv[0] + wv[1] * wv[1] + wv[2] * wv[2]).sqrt();
+            let dir = [wv[0] / len, wv[1] / len, wv[2] / len];
+            // Rays start on the lens, NEAR_M ahead of the pinhole along the axis.
+            let o = [c[0] + wv[0] * near, c[1] + wv[1] * near, c[2] + wv[2] * near];
+            let t_box = match box_hit(o, dir, 2e-3) {
+                Some(t) => t,
+                None => {
+                    skipped += 1;
+                    continue;
+                }
+            };
+            let t_sphere = sphere.intersect(o, dir, 1e3).map(|h| h.t);
+            // Ambiguous at the sphere's silhouette too (the GPU's f32 against f64).
+            if let Some(t) = t_sphere {
+                let p: Vec<f64> = (0..3).map(|k| o[k] + dir[k] * t - SPHERE_POS[k]).collect();
+                let cos = (p.iter().zip(&dir).map(|(a, b)| a * b).sum::<f64>() / (p.iter().map(|a| a * a).sum::<f64>()).sqrt()).abs();
+                if cos < 0.05 {
+                    skipped += 1;
+                    continue;
+                }
+            }
+            let (want, id) = match (t_box, t_sphere) {
+                (Some(a), Some(b)) if b < a => (Some(b + near * len), 2),
+                (Some(a), _) => (Some(a + near * len), 1),
+                (None, Some(b)) => (Some(b + near * len), 2),
+                (None, None) => (None, 0),
+            };
+            assert_eq!(instance[i], id as f32, "pixel ({x}, {y}): instance");
+            if id == 0 {
+                assert_ne!(seg[i], 5.0);
+                continue;
+            }
+            assert_eq!(seg[i], 5.0, "pixel ({x}, {y}): segmentation");
+            assert_eq!(semantic[i], id as f32, "pixel ({x}, {y}): semantic");
+            let b = bbox[id - 1].get_or_insert([x as u32, y as u32, x as u32 + 1, y as u32 + 1]);
+            *b = [b[0].min(x as u32), b[1].min(y as u32), b[2].max(x as u32 + 1), b[3].max(y as u32 + 1)];
+            // The range from the pinhole; the depth along the axis (range / |v|).
+            let want_range = want.unwrap();
+            let err = (range[i] as f64 - want_range).abs().max((depth[i] as f64 - want_range / len).abs());
+            let n = &normal[3 * i..3 * i + 3];
+            assert!(((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() - 1.0).abs() < 1e-3 && (n[0] as f64 * dir[0] + n[1] as f64 * dir[1] + n[2] as f64 * dir[2]) < 0.0, "pixel ({x}, {y}): normal {n:?}");
+            if id == 1 {
+                worst_box = worst_box.max(err);
+                box_pixels += 1;
+            } else {
+                worst_sphere = worst_sphere.max(err);
+                sphere_pixels += 1;
+                // Against the true sphere: within the icosphere's sagitta (level 3: ≤ 0.5 % of the radius) from outside.
+                let oc: Vec<f64> = (0..3).map(|k| o[k] - SPHERE_POS[k]).collect();
+                let b = oc.iter().zip(&dir).map(|(a, b)| a * b).sum::<f64>();
+                let disc = b * b - (oc.iter().map(|a| a * a).sum::<f64>() - SPHERE_SCALE * SPHERE_SCALE);
+                if disc > 0.0 {
+                    let t_true = -b - disc.sqrt() + near * len;
+                    assert!(range[i] as f64 >= t_true - 1e-3 && (range[i] as f64) < t_true + 0.005 * SPHERE_SCALE / 0.05, "pixel ({x}, {y}): {} vs the sphere's {t_true}", range[i]);
+                }
+            }
+        }
+    }
+    eprintln!("box: {box_pixels} px, worst {worst_box:.2e} m; sphere: {sphere_pixels} px, worst {worst_sphere:.2e} m; {skipped} edge pixels skipped");
+    assert!(box_pixels > 150 && sphere_pixels > 150, "both objects fill part of the view");
+    assert!(worst_box < 1e-3 && worst_sphere < 1e-3, "depth/range off: box {worst_box} m, sphere {worst_sphere} m");
+    assert!(skipped < (box_pixels + sphere_pixels) / 4);
+    // camera.json: the objects' labels, semantic ids, pixel counts and boxes.
+    let objs = cam["objects"].as_array().unwrap();
+    assert_eq!(objs.len(), 2);
+    for (k, o) in objs.iter().enumerate() {
+        assert_eq!(o["instance"].as_u64(), Some(k as u64 + 1));
+        assert_eq!(o["label"].as_str(), Some(["crate", "buoy"][k]));
+        assert_eq!(o["semantic"].as_u64(), Some(k as u64 + 1));
+        let got: Vec<u32> = o["bbox_px"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as u32).collect();
+        let pixels = instance.iter().filter(|&&v| v == (k + 1) as f32).count() as u64;
+        assert_eq!(o["pixels"].as_u64(), Some(pixels));
+        // The box from the unambiguous pixels lies within the reported one, and the reported one is the mask's own.
+        let want = bbox[k].unwrap();
+        assert!(got[0] <= want[0] && got[1] <= want[1] && got[2] >= want[2] && got[3] >= want[3], "object {k}: {got:?} against {want:?}");
+        let (mut lo, mut hi) = ([u32::MAX; 2], [0u32; 2]);
+        for (i, _) in instance.iter().enumerate().filter(|(_, &v)| v == (k + 1) as f32) {
+            let (x, y) = ((i % w) as u32, (i / w) as u32);
+            lo = [lo[0].min(x), lo[1].min(y)];
+            hi = [hi[0].max(x + 1), hi[1].max(y + 1)];
+        }
+        assert_eq!(got, vec![lo[0], lo[1], hi[0], hi[1]]);
+    }
+    let ids = cam["semantic_ids"].as_array().unwrap();
+    assert_eq!(ids.len(), 2);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn bad_object_files_exit_2_naming_the_field_and_the_file() {
+    let d = temp("bad");
+    std::fs::write(d.join("junk.glb"), b"not a glb").unwrap();
+    for (file, says) in [("missing.gltf", "no such file"), ("junk.glb", "not a readable glTF"), ("box.obj", "glTF 2.0 file")] {
+        let scene = d.join("scene.toml");
+        std::fs::write(&scene, format!("[[objects]]\nfile = \"{file}\"\n")).unwrap();
+        let out = d.join("image.png");
+        let (code, _, err) = run(&["render", "--scene", scene.to_str().unwrap(), "--width", "16", "--height", "9", "--out", out.to_str().unwrap()]);
+        assert_eq!(code, 2, "{file}: {err}");
+        assert!(err.contains("objects[0].file") && err.contains(says), "{file}: {err}");
+        assert!(!out.exists(), "{file}: no output");
+    }
+    // The scale's range.
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, format!("[[objects]]\nfile = \"{}\"\nscale = 0\n", asset("box.gltf"))).unwrap();
+    let (code, _, err) = run(&["render", "--scene", scene.to_str().unwrap(), "--width", "16", "--height", "9", "--out", d.join("x.png").to_str().unwrap()]);
+    assert!(code == 2 && err.contains("objects[0].scale"), "{err}");
+    std::fs::remove_dir_all(&d).ok();
+}

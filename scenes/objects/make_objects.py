@@ -1,0 +1,173 @@
+#!/usr/bin/env python3
+"""Writes the project's own glTF 2.0 test and example objects into this folder
+(scenes/objects/; made by the project, CC0 like the rest of scenes/):
+
+- box.gltf: the unit cube [-0.5, 0.5]^3, flat normals, base colour 0.5 grey;
+- icosphere.gltf: the unit sphere as a subdivided icosahedron (1280 triangles,
+  smooth normals), base colour (0.2, 0.45, 0.4);
+- wreck.glb: a small boat's hull (12 m long, a lofted U-section that narrows
+  to the bow) with a deckhouse, two materials (rust, weathered paint).
+
+Run it again to rebuild the files bit for bit: python3 scenes/objects/make_objects.py
+"""
+import base64
+import json
+import math
+import pathlib
+import struct
+
+HERE = pathlib.Path(__file__).resolve().parent
+
+
+def pack_mesh(prims):
+    """prims: list of (positions, normals, indices, material). Returns (bin, bufferViews, accessors, primitives)."""
+    blob = b""
+    views, accessors, out = [], [], []
+    for pos, nrm, idx, mat in prims:
+        attrs = {}
+        for name, data in (("POSITION", pos), ("NORMAL", nrm)):
+            raw = b"".join(struct.pack("<3f", *v) for v in data)
+            views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(raw)})
+            acc = {"bufferView": len(views) - 1, "componentType": 5126, "count": len(data), "type": "VEC3"}
+            if name == "POSITION":
+                acc["min"] = [min(v[k] for v in data) for k in range(3)]
+                acc["max"] = [max(v[k] for v in data) for k in range(3)]
+            accessors.append(acc)
+            attrs[name] = len(accessors) - 1
+            blob += raw
+        raw = b"".join(struct.pack("<I", i) for i in idx)
+        views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": len(raw)})
+        accessors.append({"bufferView": len(views) - 1, "componentType": 5125, "count": len(idx), "type": "SCALAR"})
+        blob += raw
+        out.append({"attributes": attrs, "indices": len(accessors) - 1, "mode": 4, "material": mat})
+    return blob, views, accessors, out
+
+
+def document(prims, materials, uri=None):
+    blob, views, accessors, primitives = pack_mesh(prims)
+    buf = {"byteLength": len(blob)}
+    if uri is not None:
+        buf["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
+    doc = {
+        "asset": {"version": "2.0", "generator": "undersea scenes/objects/make_objects.py"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": primitives}],
+        "materials": [{"name": n, "pbrMetallicRoughness": {"baseColorFactor": list(c) + [1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0}} for n, c in materials],
+        "buffers": [buf],
+        "bufferViews": views,
+        "accessors": accessors,
+    }
+    return doc, blob
+
+
+def write_gltf(path, prims, materials):
+    doc, _ = document(prims, materials, uri=True)
+    with open(path, "w") as f:
+        json.dump(doc, f, separators=(",", ":"))
+
+
+def write_glb(path, prims, materials):
+    doc, blob = document(prims, materials)
+    js = json.dumps(doc, separators=(",", ":")).encode()
+    js += b" " * (-len(js) % 4)
+    blob += b"\0" * (-len(blob) % 4)
+    total = 12 + 8 + len(js) + 8 + len(blob)
+    with open(path, "wb") as f:
+        f.write(struct.pack("<4sII", b"glTF", 2, total))
+        f.write(struct.pack("<I4s", len(js), b"JSON") + js)
+        f.write(struct.pack("<I4s", len(blob), b"BIN\0") + blob)
+
+
+def flat(tris):
+    """Triangles [(a, b, c)] -> positions, flat normals, indices."""
+    pos, nrm, idx = [], [], []
+    for a, b, c in tris:
+        u = [b[k] - a[k] for k in range(3)]
+        v = [c[k] - a[k] for k in range(3)]
+        n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+        l = math.sqrt(sum(x * x for x in n)) or 1.0
+        for p in (a, b, c):
+            idx.append(len(pos))
+            pos.append(p)
+            nrm.append([x / l for x in n])
+    return pos, nrm, idx
+
+
+def box_tris(lo, hi):
+    p = [[(lo, hi)[(i >> k) & 1] for k in range(3)] for i in range(8)]
+    faces = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    out = []
+    for f in faces:
+        out.append((p[f[0]], p[f[1]], p[f[2]]))
+        out.append((p[f[0]], p[f[2]], p[f[3]]))
+    return out
+
+
+def icosphere(levels):
+    t = (1 + 5 ** 0.5) / 2
+    v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
+    v = [[x / math.sqrt(sum(c * c for c in p)) for x in p] for p in v]
+    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2), (10, 7, 6), (7, 1, 8),
+         (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    for _ in range(levels):
+        cache, nf = {}, []
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in cache:
+                m = [(v[a][k] + v[b][k]) / 2 for k in range(3)]
+                l = math.sqrt(sum(c * c for c in m))
+                v.append([c / l for c in m])
+                cache[key] = len(v) - 1
+            return cache[key]
+
+        for a, b, c in f:
+            ab, bc, ca = mid(a, b), mid(b, c), mid(c, a)
+            nf += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+        f = nf
+    return v, [list(p) for p in v], [i for tri in f for i in tri]
+
+
+def hull():
+    """A lofted hull along +z (the asset's front), keel at y = 0, deck at y = 1.6 m."""
+    length, beam, depth, n_len, n_sec = 12.0, 3.6, 1.6, 24, 12
+    rings = []
+    for i in range(n_len + 1):
+        z = -length / 2 + length * i / n_len
+        s = (z + length / 2) / length
+        # Full beam aft, narrowing over the forward 40 % to a stem.
+        w = beam / 2 * (1.0 if s < 0.6 else max(math.cos((s - 0.6) / 0.4 * math.pi / 2), 0.02))
+        ring = []
+        for j in range(n_sec + 1):
+            a = math.pi * j / n_sec  # 0: starboard deck edge, pi: port deck edge
+            x = w * math.cos(a)
+            y = depth * (1 - math.sin(a) ** 0.7) if w > 0.05 else depth * (1 - math.sin(a))
+            ring.append([x, y, z])
+        rings.append(ring)
+    tris = []
+    for i in range(n_len):
+        for j in range(n_sec):
+            a, b, c, d = rings[i][j], rings[i][j + 1], rings[i + 1][j + 1], rings[i + 1][j]
+            tris += [(a, b, c), (a, c, d)]
+    # Deck (a fan over each ring's edge pair) and the transom.
+    for i in range(n_len):
+        a, b, c, d = rings[i][0], rings[i + 1][0], rings[i + 1][-1], rings[i][-1]
+        tris += [(a, b, c), (a, c, d)]
+    t = rings[0]
+    for j in range(1, n_sec):
+        tris.append((t[0], t[j + 1], t[j]))
+    return tris
+
+
+def main():
+    write_gltf(HERE / "box.gltf", [flat(box_tris(-0.5, 0.5)) + (0,)], [("grey", (0.5, 0.5, 0.5))])
+    write_gltf(HERE / "icosphere.gltf", [icosphere(3) + (0,)], [("sea green", (0.2, 0.45, 0.4))])
+    house = box_tris(-0.9, 0.9)
+    house = [tuple([p[0], 1.6 + (p[1] + 0.9) * 0.7, p[2] * 1.4 - 1.5] for p in t) for t in house]
+    write_glb(HERE / "wreck.glb", [flat(hull()) + (0,), flat(house) + (1,)], [("rust", (0.30, 0.14, 0.07)), ("weathered paint", (0.55, 0.55, 0.5))])
+
+
+if __name__ == "__main__":
+    main()
