@@ -569,12 +569,13 @@ fn reference(py: Python<'_>, scene: &Scene, spp: u32, seed: u64, max_events: Opt
 /// Renders a sweep file into a dataset folder (the CLI's `undersea batch`):
 /// `shard=(i, n)` renders the items with index mod n = i − 1 into
 /// manifest-i-of-n.jsonl. Finished items are skipped, so a rerun resumes.
-/// Ctrl-C stops after the item being rendered (its files complete). Returns
-/// the summary line the CLI prints.
+/// Ctrl-C stops after the item being rendered (its files complete).
+/// `coco="FILE.json"` then writes COCO instance annotations of the folder
+/// (the CLI's `--coco`). Returns the summary lines the CLI prints.
 #[pyfunction]
-#[pyo3(signature = (sweep, out, shard = None))]
-fn batch(py: Python<'_>, sweep: PathBuf, out: PathBuf, shard: Option<(usize, usize)>) -> PyResult<String> {
-    let args = undersea::batch_cmd::BatchArgs { sweep, out, shard: shard.map(|(i, n)| format!("{i}/{n}")) };
+#[pyo3(signature = (sweep, out, shard = None, coco = None))]
+fn batch(py: Python<'_>, sweep: PathBuf, out: PathBuf, shard: Option<(usize, usize)>, coco: Option<PathBuf>) -> PyResult<String> {
+    let args = undersea::batch_cmd::BatchArgs { sweep, out, shard: shard.map(|(i, n)| format!("{i}/{n}")), coco };
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     let result = interruptible(py, stop, move || {

@@ -9,6 +9,10 @@
   to the bow) with a deckhouse, two materials (rust, weathered paint).
 
 Run it again to rebuild the files bit for bit: python3 scenes/objects/make_objects.py
+
+`python3 scenes/objects/make_objects.py --grid N OUT.glb` writes instead a
+rippled N x N vertex sheet (2 (N - 1)^2 triangles; N = 708 gives 10^6) for
+timing the load of a large mesh (BENCHMARKS.md); it needs numpy.
 """
 import base64
 import json
@@ -169,5 +173,50 @@ def main():
     write_glb(HERE / "wreck.glb", [flat(hull()) + (0,), flat(house) + (1,)], [("rust", (0.30, 0.14, 0.07)), ("weathered paint", (0.55, 0.55, 0.5))])
 
 
+def grid_glb(n, path):
+    import numpy as np
+
+    c = np.linspace(-5.0, 5.0, n, dtype=np.float32)
+    x, z = np.meshgrid(c, c)
+    y = 0.2 * np.sin(3.0 * x) * np.cos(2.0 * z)
+    pos = np.stack([x, y, z], axis=-1).reshape(-1, 3).astype("<f4")
+    nrm = np.zeros_like(pos)
+    nrm[:, 1] = 1.0
+    i = np.arange(n * n, dtype=np.uint32).reshape(n, n)
+    a, b, c2, d = i[:-1, :-1], i[:-1, 1:], i[1:, 1:], i[1:, :-1]
+    idx = np.stack([a, d, c2, a, c2, b], axis=-1).reshape(-1).astype("<u4")
+    blob = pos.tobytes() + nrm.tobytes() + idx.tobytes()
+    doc = {
+        "asset": {"version": "2.0", "generator": "undersea scenes/objects/make_objects.py --grid"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2, "mode": 4}]}],
+        "buffers": [{"byteLength": len(blob)}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": pos.nbytes},
+            {"buffer": 0, "byteOffset": pos.nbytes, "byteLength": nrm.nbytes},
+            {"buffer": 0, "byteOffset": 2 * pos.nbytes, "byteLength": idx.nbytes},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": n * n, "type": "VEC3", "min": pos.min(0).tolist(), "max": pos.max(0).tolist()},
+            {"bufferView": 1, "componentType": 5126, "count": n * n, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5125, "count": int(idx.size), "type": "SCALAR"},
+        ],
+    }
+    js = json.dumps(doc, separators=(",", ":")).encode()
+    js += b" " * (-len(js) % 4)
+    total = 12 + 8 + len(js) + 8 + len(blob)
+    with open(path, "wb") as f:
+        f.write(struct.pack("<4sII", b"glTF", 2, total))
+        f.write(struct.pack("<I4s", len(js), b"JSON") + js)
+        f.write(struct.pack("<I4s", len(blob), b"BIN\0") + blob)
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if len(sys.argv) == 4 and sys.argv[1] == "--grid":
+        grid_glb(int(sys.argv[2]), sys.argv[3])
+    else:
+        main()

@@ -48,8 +48,8 @@ fn a_scene_change_rebuilds_only_what_depends_on_it_and_renders_as_a_fresh_sessio
     let base = load(&[]);
     // (change, items that must be taken over)
     let cases: [(&[&str], &[&str]); 2] = [
-        (&["sun.zenith_deg=50"], &["ocean spectrum and FFT", "heightmap", "surface mesh", "caustics", "passes (pipelines, images)"]),
-        (&["water.optics.chl_mg_m3=2"], &["ocean spectrum and FFT", "heightmap", "surface mesh", "caustics", "passes (pipelines, images)"]),
+        (&["sun.zenith_deg=50"], &["ocean spectrum and FFT", "heightmap", "objects", "surface mesh", "caustics", "passes (pipelines, images)"]),
+        (&["water.optics.chl_mg_m3=2"], &["ocean spectrum and FFT", "heightmap", "objects", "surface mesh", "caustics", "passes (pipelines, images)"]),
     ];
     for (change, reused) in cases {
         let mut session = RenderSession::new(ctx.clone(), &base).unwrap();

@@ -54,6 +54,9 @@ pub struct BatchArgs {
     /// Render only shard I of N (1-based): the items i with i mod N = I − 1.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// Afterwards, write COCO instance annotations (RLE masks, boxes) of every finished item in the folder (the sweep needs aov = ["instance", …]).
+    #[arg(long, value_name = "FILE.json")]
+    pub coco: Option<PathBuf>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -251,6 +254,18 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
 /// [`run`], stopping before the next item once `stop()` says so (the Python
 /// package's Ctrl-C): the items done so far stay complete, and a rerun resumes.
 pub fn run_until(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool) -> Result<(), CliError> {
+    if let Some(c) = &args.coco {
+        crate::output::check_file_target("--coco", c)?;
+    }
+    render_items(args, out, stop)?;
+    if let Some(c) = &args.coco {
+        let n = crate::coco::write(&args.out, c)?;
+        writeln!(out, "batch: {n} instance annotations -> {}", c.display()).context("write")?;
+    }
+    Ok(())
+}
+
+fn render_items(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool) -> Result<(), CliError> {
     let (shard, count) = match &args.shard {
         Some(s) => parse_shard(s)?,
         None => (1, 1),
@@ -262,6 +277,9 @@ pub fn run_until(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool)
     let all = expand(&sweep, &origin)?;
     let (base, fixed) = (sweep.scene.clone(), sweep.set.clone());
     let aovs = if sweep.aov.is_empty() { Vec::new() } else { crate::aov::Aov::parse_list(&sweep.aov.join(",")).map_err(|e| usage(format!("{origin}: aov: {e}")))? };
+    if args.coco.is_some() && !aovs.contains(&crate::aov::Aov::Instance) {
+        return Err(usage(format!("--coco: {origin} must ask for the instance channel: aov = [\"instance\", …]")));
+    }
     if sweep.aov_format.is_some() && aovs.is_empty() {
         return Err(usage(format!("{origin}: aov_format needs aov = [...] (it is the format of those channels)")));
     }

@@ -6,6 +6,7 @@ pub mod aov;
 pub mod batch_cmd;
 pub mod bench_cmd;
 pub mod cli;
+pub mod coco;
 pub mod compare_cmd;
 pub mod evaluate_cmd;
 pub mod evaluate_grid;

@@ -217,3 +217,94 @@ fn bad_object_files_exit_2_naming_the_field_and_the_file() {
     assert!(code == 2 && err.contains("objects[0].scale"), "{err}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn a_batch_writes_coco_instance_annotations_that_decode_to_its_masks() {
+    let d = temp("coco");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let sweep = d.join("sweep.toml");
+    // Two views (the box and the sphere in each, the second from farther away).
+    std::fs::write(
+        &sweep,
+        format!("scene = {:?}\nset = [\"render.width=48\", \"render.height=27\", \"water.optics.band_count=4\", \"render.march_steps=8\"]\naov = [\"instance\", \"semantic\"]\n[grid]\n\"camera.position_m\" = [[0.0, -10.0, 0.0], [-4.0, -10.0, 0.0]]\n", scene.display().to_string()),
+    )
+    .unwrap();
+    let out = d.join("set");
+    let coco = d.join("coco.json");
+    let (code, text, err) = run(&["batch", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--coco", coco.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("instance annotations"), "{text}");
+    let c: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&coco).unwrap()).unwrap();
+    let cats: Vec<(u64, &str)> = c["categories"].as_array().unwrap().iter().map(|k| (k["id"].as_u64().unwrap(), k["name"].as_str().unwrap())).collect();
+    assert_eq!(cats, vec![(1, "crate"), (2, "buoy")]);
+    let images = c["images"].as_array().unwrap();
+    assert_eq!(images.len(), 2);
+    let anns = c["annotations"].as_array().unwrap();
+    assert_eq!(anns.len(), 4, "both objects in both views");
+    for a in anns {
+        let img = &images[a["image_id"].as_u64().unwrap() as usize - 1];
+        let (w, h) = (img["width"].as_u64().unwrap() as usize, img["height"].as_u64().unwrap() as usize);
+        let item = img["file_name"].as_str().unwrap().trim_end_matches(".png");
+        let (_, inst) = npy(&out.join(format!("{item}-aov/instance.npy")));
+        // Decode the RLE (column-major runs, zeros first) and compare with the instance mask.
+        let counts: Vec<usize> = a["segmentation"]["counts"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+        assert_eq!(counts.iter().sum::<usize>(), w * h);
+        let mut mask = vec![false; w * h];
+        let (mut k, mut on) = (0usize, false);
+        for run_len in counts {
+            for _ in 0..run_len {
+                let (x, y) = (k / h, k % h);
+                mask[y * w + x] = on;
+                k += 1;
+            }
+            on = !on;
+        }
+        let id = a["instance"].as_u64().unwrap() as f32;
+        let want: Vec<bool> = inst.iter().map(|&v| v == id).collect();
+        assert_eq!(mask, want, "annotation {}", a["id"]);
+        assert_eq!(a["area"].as_u64().unwrap() as usize, want.iter().filter(|&&m| m).count());
+        assert_eq!(a["category_id"].as_u64(), Some(id as u64), "crate is objects[0], buoy objects[1]");
+        // The box [x, y, w, h] is the mask's.
+        let px: Vec<(usize, usize)> = (0..w * h).filter(|&i| want[i]).map(|i| (i % w, i / w)).collect();
+        let (x0, y0) = (px.iter().map(|p| p.0).min().unwrap(), px.iter().map(|p| p.1).min().unwrap());
+        let (x1, y1) = (px.iter().map(|p| p.0).max().unwrap() + 1, px.iter().map(|p| p.1).max().unwrap() + 1);
+        let b: Vec<usize> = a["bbox"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+        assert_eq!(b, vec![x0, y0, x1 - x0, y1 - y0]);
+    }
+    // A sweep without the instance channel cannot make COCO annotations: exit 2, naming it.
+    std::fs::write(&sweep, format!("scene = {:?}\nset = [\"render.width=16\", \"render.height=9\"]\naov = [\"depth\"]\n", scene.display().to_string())).unwrap();
+    let (code, _, err) = run(&["batch", sweep.to_str().unwrap(), "--out", d.join("set2").to_str().unwrap(), "--coco", d.join("c2.json").to_str().unwrap()]);
+    assert!(code == 2 && err.contains("--coco") && err.contains("instance"), "{err}");
+    assert!(!d.join("c2.json").exists());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn with_an_object_in_view_the_real_time_image_matches_the_reference_on_its_shadowed_side() {
+    // The scene above with its default sun (30° from the zenith, ahead of the
+    // camera: the faces seen are in their own shadow, lit by the diffuse light
+    // field): each object's mean luminance within 10% of the path tracer's and
+    // the ΔE2000 of its mean colour ≤ 3 (issue 16's bar; 96×54, 1024 spp). The
+    // old blend of E_d and E_u by the normal gave +28% and +44% here.
+    let d = temp("vsref");
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let s = scene.to_str().unwrap();
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let (code, _, err) = run(&["reference", "--scene", s, "--width", "96", "--height", "54", "--spp", "1024", "--xyz", &p("ref.npy")]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(&["render", "--scene", s, "--width", "96", "--height", "54", "--xyz", &p("rt.npy"), "--out", &p("rt.png"), "--aov", "instance", "--aov-dir", &p("aov")]);
+    assert_eq!(code, 0, "{err}");
+    let (code, text, err) = run(&["compare", &p("ref.npy"), &p("rt.npy"), "--mask", &p("aov/instance.npy"), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let masks = r["masks"].as_array().unwrap();
+    assert_eq!(masks.len(), 3);
+    for m in &masks[1..] {
+        let (lum, de) = (m["luminance_rel_error"].as_f64().unwrap(), m["mean_colour_delta_e"].as_f64().unwrap());
+        eprintln!("object {}: luminance {:+.1}%, ΔE of the mean colour {de:.2}", m["id"], 100.0 * lum);
+        assert!(lum.abs() < 0.10 && de <= 3.0, "object {}: luminance {lum}, ΔE {de}", m["id"]);
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
