@@ -101,6 +101,25 @@ def test_a_heightmap_scene_loaded_from_another_folder_renders_as_the_cli(rendere
         renderer.render(scene)
 
 
+def test_the_wreck_scene_renders_its_objects_with_instance_ground_truth_as_the_cli(renderer, cli, tmp_path, monkeypatch):
+    # scenes/wreck.toml names its objects and its seabed relative to itself;
+    # loaded from elsewhere they resolve, and the instance channel and the
+    # per-object boxes are the CLI's.
+    monkeypatch.chdir(tmp_path)
+    scene = undersea.Scene.load(REPO / "scenes" / "wreck.toml", set=SMALL)
+    f = renderer.render(scene, aov=["instance", "semantic"])
+    cli("render", "--scene", REPO / "scenes" / "wreck.toml", *sets_args(SMALL), "--out", tmp_path / "cli.png", "--aov", "instance,semantic", "--aov-dir", tmp_path / "aov")
+    assert np.array_equal(f.aov["instance"], np.load(tmp_path / "aov" / "instance.npy"))
+    labels = [o["label"] for o in f.camera["objects"]]
+    assert labels == ["wreck", "crate"]
+    wreck = f.camera["objects"][0]
+    assert wreck["pixels"] == int((f.aov["instance"] == 1).sum()) > 0, "the wreck is in view"
+    x0, y0, x1, y1 = wreck["bbox_px"]
+    ys, xs = np.nonzero(f.aov["instance"] == 1)
+    assert (x0, y0, x1, y1) == (xs.min(), ys.min(), xs.max() + 1, ys.max() + 1)
+    assert set(np.unique(f.aov["semantic"])) <= {0.0, 1.0, 2.0}
+
+
 def test_a_new_pose_renders_in_place_as_a_fresh_session_would(renderer):
     s = small_scene()
     renderer.render(s)

@@ -255,7 +255,8 @@ pub fn run(args: &BatchArgs, out: &mut dyn Write) -> Result<(), CliError> {
 /// package's Ctrl-C): the items done so far stay complete, and a rerun resumes.
 pub fn run_until(args: &BatchArgs, out: &mut dyn Write, stop: &dyn Fn() -> bool) -> Result<(), CliError> {
     if let Some(c) = &args.coco {
-        crate::output::check_file_target("--coco", c)?;
+        // The file may go into the output folder, which the batch makes.
+        crate::output::check_file_target_in("--coco", c, &[args.out.as_path()])?;
     }
     render_items(args, out, stop)?;
     if let Some(c) = &args.coco {

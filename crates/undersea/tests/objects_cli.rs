@@ -231,7 +231,8 @@ fn a_batch_writes_coco_instance_annotations_that_decode_to_its_masks() {
     )
     .unwrap();
     let out = d.join("set");
-    let coco = d.join("coco.json");
+    // Into the output folder, which the batch makes (the documented use).
+    let coco = out.join("coco.json");
     let (code, text, err) = run(&["batch", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--coco", coco.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     assert!(text.contains("instance annotations"), "{text}");
