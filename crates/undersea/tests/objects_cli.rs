@@ -4,7 +4,9 @@
 //! an oriented box, the sphere mesh as its own triangles in f64, and within the
 //! polygonal sagitta of the true sphere); instance ids and the 2-D boxes in
 //! camera.json are exact at pixel centres; bad object files exit 2 naming
-//! the field and the file, with nothing written.
+//! the field and the file, with nothing written; an object's shadow on the
+//! floor lies along the refracted sun; a batch writes COCO annotations that
+//! decode to its instance masks; against the reference on the shadowed side.
 
 mod common;
 use common::run;
@@ -307,5 +309,75 @@ fn with_an_object_in_view_the_real_time_image_matches_the_reference_on_its_shado
         eprintln!("object {}: luminance {:+.1}%, ΔE of the mean colour {de:.2}", m["id"], 100.0 * lum);
         assert!(lum.abs() < 0.10 && de <= 3.0, "object {}: luminance {lum}, ΔE {de}", m["id"]);
     }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
+    // Looking straight down at a flat floor 10 m deep from 5 m, a box between
+    // them, the sun 40° from the zenith: a floor pixel is in the box's shadow
+    // exactly where the CPU's ray from its floor point toward the refracted sun
+    // meets the box. The floor's own radiance (the `clean` channel) tells lit
+    // from shadowed; pixels next to the CPU's shadow edge are not judged.
+    let d = temp("shadow");
+    let scene = d.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!("[camera]\nposition_m = [0.0, -5.0, 0.0]\npitch_deg = -90.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 40.0\nazimuth_deg = 30.0\n[terrain]\nkind = \"flat\"\ndepth_m = 10.0\n[water.surface]\nwind_mps = 0.0\n[[objects]]\nfile = \"{}\"\nposition_m = [0.5, -7.5, -0.3]\nrotation_deg = [20.0, 0.0, 0.0]\nscale = 1.5\n", asset("box.gltf")),
+    )
+    .unwrap();
+    let (w, h) = (160usize, 90usize);
+    let aov_dir = d.join("aov");
+    let (code, _, err) = run(&["render", "--scene", scene.to_str().unwrap(), "--width", &w.to_string(), "--height", &h.to_string(), "--out", d.join("image.png").to_str().unwrap(), "--aov", "instance,clean", "--aov-dir", aov_dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let cam: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(aov_dir.join("camera.json")).unwrap()).unwrap();
+    let (_, instance) = npy(&aov_dir.join("instance.npy"));
+    let (_, clean) = npy(&aov_dir.join("clean.npy"));
+    let s = undersea_scene::load_scene(Some(&scene), &[]).unwrap();
+    let world = undersea_world::World::new(&s).unwrap();
+    let l = world.sun.dir_water.map(|v| -v);
+    let f = |k: &str| cam[k].as_f64().unwrap();
+    let r = |i: usize, j: usize| cam["rotation_camera_to_world"][i][j].as_f64().unwrap();
+    let c: Vec<f64> = (0..3).map(|k| cam["position_m"][k].as_f64().unwrap()).collect();
+    // CPU shadow per floor pixel (None: the box hides the floor there).
+    let shadow: Vec<Option<bool>> = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let v = [(x as f64 + 0.5 - f("cx_px")) / f("fx_px"), (y as f64 + 0.5 - f("cy_px")) / f("fy_px"), 1.0];
+            let wv: Vec<f64> = (0..3).map(|k| r(k, 0) * v[0] + r(k, 1) * v[1] + r(k, 2) * v[2]).collect();
+            let t = (-10.0 - c[1]) / wv[1];
+            let q = [c[0] + wv[0] * t, -10.0, c[2] + wv[2] * t];
+            (instance[i] == 0.0).then(|| world.objects.intersect([q[0] + l[0] * 1e-3, q[1] + l[1] * 1e-3, q[2] + l[2] * 1e-3], l, 1e3).is_some())
+        })
+        .collect();
+    let lum = |i: usize| clean[3 * i + 1] as f64;
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let lit: Vec<f64> = (0..w * h).filter(|&i| shadow[i] == Some(false)).map(lum).collect();
+    let dark: Vec<f64> = (0..w * h).filter(|&i| shadow[i] == Some(true)).map(lum).collect();
+    assert!(dark.len() > 300 && lit.len() > 3000, "{} shadowed, {} lit floor pixels", dark.len(), lit.len());
+    let (m_lit, m_dark) = (median(lit), median(dark));
+    assert!(m_dark < 0.6 * m_lit, "the shadow is dark: {m_dark} against {m_lit}");
+    let threshold = 0.5 * (m_lit + m_dark);
+    let (mut wrong, mut judged) = (0, 0);
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let i = y * w + x;
+            let Some(want) = shadow[i] else { continue };
+            // Next to the edge (or to the box): not judged.
+            let near_edge = (-1i32..=1).any(|dy| (-1i32..=1).any(|dx| shadow[((y as i32 + dy) as usize) * w + (x as i32 + dx) as usize] != Some(want)));
+            if near_edge {
+                continue;
+            }
+            judged += 1;
+            if (lum(i) < threshold) != want {
+                wrong += 1;
+            }
+        }
+    }
+    eprintln!("shadow: {judged} pixels judged, {wrong} wrong; lit {m_lit:.3}, shadowed {m_dark:.3}");
+    assert_eq!(wrong, 0, "{wrong} of {judged} floor pixels lit or shadowed against the CPU");
     std::fs::remove_dir_all(&d).ok();
 }
