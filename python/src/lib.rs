@@ -262,6 +262,10 @@ fn array_f32<'py>(py: Python<'py>, data: Vec<f32>, shape: &[usize]) -> PyResult<
     Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
 }
 
+fn array_u32<'py>(py: Python<'py>, data: Vec<u32>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
+}
+
 fn array_u8<'py>(py: Python<'py>, data: Vec<u8>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
     Ok(PyArray1::from_vec(py, data).reshape(shape)?.into_any())
 }
@@ -323,7 +327,11 @@ impl Frame {
         let srgb: Vec<u8> = undersea_world::tonemap::xyz_to_srgb8(&out.xyz, &display).into_iter().flatten().collect();
         let aov = PyDict::new(py);
         for c in &channels {
-            aov.set_item(c.aov.name(), array_f32(py, c.data.clone(), &c.shape)?)?;
+            if c.integer {
+                aov.set_item(c.aov.name(), array_u32(py, c.data.iter().map(|&v| v as u32).collect(), &c.shape)?)?;
+            } else {
+                aov.set_item(c.aov.name(), array_f32(py, c.data.clone(), &c.shape)?)?;
+            }
         }
         let pass_ms = PyDict::new(py);
         for (name, ms) in &out.pass_ms {
@@ -366,7 +374,7 @@ impl Frame {
                 let dir = folder.join(format!("{stem}-aov"));
                 std::fs::create_dir_all(&dir).map_err(|e| CliError::Usage(format!("folder: cannot create {}: {e}", dir.display())))?;
                 for c in &self.channels {
-                    undersea::output::write_atomically(&dir.join(undersea::aov::file_name(c.aov, format)), |wr| format.write(wr, &c.shape, &c.data))?;
+                    undersea::output::write_atomically(&dir.join(undersea::aov::file_name(c.aov, format)), |wr| format.write_channel(wr, c))?;
                 }
                 let camera_json = match format {
                     undersea::aov::AovFormat::Npy => self.camera_json.clone(),

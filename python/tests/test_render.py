@@ -109,6 +109,7 @@ def test_the_wreck_scene_renders_its_objects_with_instance_ground_truth_as_the_c
     scene = undersea.Scene.load(REPO / "scenes" / "wreck.toml", set=SMALL)
     f = renderer.render(scene, aov=["instance", "semantic"])
     cli("render", "--scene", REPO / "scenes" / "wreck.toml", *sets_args(SMALL), "--out", tmp_path / "cli.png", "--aov", "instance,semantic", "--aov-dir", tmp_path / "aov")
+    assert f.aov["instance"].dtype == np.uint32
     assert np.array_equal(f.aov["instance"], np.load(tmp_path / "aov" / "instance.npy"))
     labels = [o["label"] for o in f.camera["objects"]]
     assert labels == ["wreck", "crate"]

@@ -88,8 +88,12 @@ mod tests {
             for n in [[r * a.cos(), r * a.sin(), z], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0]] {
                 let n32 = n.map(|v| v as f32);
                 let m = oct_decode(oct_encode(n32));
-                let c: f64 = (0..3).map(|k| n[k] * m[k] as f64).sum();
-                worst = worst.max(c.min(1.0).acos().to_degrees());
+                // The angle by atan2(|n × m|, n · m): acos of a dot product near 1 cannot resolve f32 normals.
+                let m: Vec<f64> = m.iter().map(|&v| v as f64).collect();
+                let c: f64 = (0..3).map(|k| n[k] * m[k]).sum();
+                let x = [n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]];
+                let s = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+                worst = worst.max(s.atan2(c).to_degrees());
             }
         }
         assert!(worst < 0.01, "worst {worst} deg");

@@ -32,12 +32,12 @@ pub struct Scene {
 }
 
 /// A mesh placed in the world (docs/scenes.md): a glTF 2.0 file (.gltf with
-/// its buffers, or .glb) whose own frame (y up, the asset's front along +z,
-/// metres) is scaled, rotated and moved to `position_m`.
+/// its buffers, or .glb) or a Wavefront .obj (with its .mtl) whose own frame
+/// (y up, the asset's front along +z, metres) is scaled, rotated and moved to `position_m`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Object {
-    /// The glTF file; a relative path in a scene file resolves against the scene file's folder.
+    /// The glTF (.gltf, .glb) or OBJ file; a relative path in a scene file resolves against the scene file's folder.
     pub file: String,
     /// Where the asset's origin goes [m] (world: y up, depth = −y).
     pub position_m: [f64; 3],
@@ -541,8 +541,8 @@ impl Scene {
         for (i, o) in self.objects.iter().enumerate() {
             let field = format!("objects[{i}]");
             let lower = o.file.trim().to_ascii_lowercase();
-            if !(lower.ends_with(".gltf") || lower.ends_with(".glb")) {
-                return Err(ValidationError::Invalid { field: format!("{field}.file"), message: format!("a glTF 2.0 file (.gltf or .glb) is needed (got {:?})", o.file) });
+            if !(lower.ends_with(".gltf") || lower.ends_with(".glb") || lower.ends_with(".obj")) {
+                return Err(ValidationError::Invalid { field: format!("{field}.file"), message: format!("a glTF 2.0 file (.gltf or .glb) or a Wavefront .obj is needed (got {:?})", o.file) });
             }
             for (j, v) in o.position_m.iter().enumerate() {
                 CAMERA_POSITION_M.check(&format!("{field}.position_m[{j}]"), *v)?;

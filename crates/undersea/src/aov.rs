@@ -16,7 +16,8 @@
 //! - `instance`: 0 where no object is seen first, i + 1 where `objects[i]` is;
 //! - `semantic`: the id of that object's label (`semantic_ids` in camera.json), 0 for none.
 //!
-//! The ids are integers stored in float32 (exact below 2²⁴). The object each
+//! `instance` and `semantic` are uint32 (.npy `<u4`, an EXR `Y` channel of
+//! uint samples); every other channel is float32. The object each
 //! pixel sees first is the water pass's (the triangle it ends the primary view
 //! on); its normal is the triangle's interpolated vertex normal at the point.
 //! camera.json lists per object its label, semantic id, visible pixel count
@@ -92,6 +93,18 @@ impl AovFormat {
         match self {
             Self::Npy => Ok(crate::npy::write_f32(w, shape, data)?),
             Self::Exr => crate::exr_io::write_f32(w, shape, data, crate::exr_io::Meaning::Data),
+        }
+    }
+
+    /// Writes a channel in this format: float32, or uint32 for the id channels.
+    pub fn write_channel(self, w: &mut dyn std::io::Write, c: &Channel) -> anyhow::Result<()> {
+        if !c.integer {
+            return self.write(w, &c.shape, &c.data);
+        }
+        let ids: Vec<u32> = c.data.iter().map(|&v| v as u32).collect();
+        match self {
+            Self::Npy => Ok(crate::npy::write_u32(w, &c.shape, &ids)?),
+            Self::Exr => Ok(w.write_all(&crate::exr_io::encode_u32(&c.shape, &ids)?)?),
         }
     }
 }
@@ -288,13 +301,17 @@ struct ChannelDoc {
     name: &'static str,
     file: String,
     shape: Vec<usize>,
+    /// "float32" or "uint32".
+    dtype: &'static str,
     unit: &'static str,
 }
 
 /// One ground-truth channel of an image, row-major.
 pub struct Channel {
     pub aov: Aov,
+    /// The values (the id channels' exact integers, written as uint32 where `integer`).
     pub data: Vec<f32>,
+    pub integer: bool,
     /// [H, W] or [H, W, 3].
     pub shape: Vec<usize>,
     pub unit: &'static str,
@@ -316,7 +333,7 @@ pub fn channels(scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]], aovs: 
                 Aov::Backscatter => (formation.iter().flat_map(|f| [f[1][0], f[1][1], f[1][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
                 Aov::Clean => (formation.iter().flat_map(|f| [f[2][0], f[2][1], f[2][2]]).collect(), vec![h, w, 3], "XYZ, W/(m²·sr)"),
             };
-            Channel { aov, data, shape, unit }
+            Channel { aov, data, shape, unit, integer: matches!(aov, Aov::Instance | Aov::Semantic) }
         })
         .collect()
 }
@@ -348,7 +365,7 @@ pub fn camera_json(scene: &Scene, objects: &[ObjectDoc], channels: &[Channel], f
             let bands = scene.water.optics.bands().map_err(|e| CliError::Usage(format!("water.optics.{}", e)))?;
             scene.camera.sensor.response.band_weights(&bands).1
         },
-        channels: channels.iter().map(|c| ChannelDoc { name: c.aov.name(), file: file_name(c.aov, format), shape: c.shape.clone(), unit: c.unit }).collect(),
+        channels: channels.iter().map(|c| ChannelDoc { name: c.aov.name(), file: file_name(c.aov, format), shape: c.shape.clone(), dtype: if c.integer { "uint32" } else { "float32" }, unit: c.unit }).collect(),
         segmentation_ids: [("open water", SEGMENT_OPEN_WATER), ("sky", SEGMENT_SKY), ("sea surface", SEGMENT_SURFACE), ("sand floor", SEGMENT_SAND), ("rock", SEGMENT_ROCK), ("object", SEGMENT_OBJECT)],
         semantic_ids: {
             let mut ids: Vec<(String, u32)> = Vec::new();
@@ -371,7 +388,7 @@ pub fn write(dir: &Path, scene: &Scene, g: &Geometry, formation: &[[[f32; 4]; 3]
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
     let channels = channels(scene, g, formation, aovs);
     for c in &channels {
-        crate::output::write_atomically(&dir.join(file_name(c.aov, format)), |wr| format.write(wr, &c.shape, &c.data))?;
+        crate::output::write_atomically(&dir.join(file_name(c.aov, format)), |wr| format.write_channel(wr, c))?;
     }
     let text = camera_json(scene, &g.objects, &channels, format)?;
     crate::output::write_atomically(&dir.join("camera.json"), |wr| Ok(wr.write_all(text.as_bytes())?))?;

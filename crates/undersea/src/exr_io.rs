@@ -60,6 +60,17 @@ pub fn encode_f32(shape: &[usize], data: &[f32], meaning: Meaning) -> anyhow::Re
     Ok(bytes.into_inner())
 }
 
+/// An EXR file of one uint32 `Y` channel of shape [H, W] (the id channels).
+pub fn encode_u32(shape: &[usize], data: &[u32]) -> anyhow::Result<Vec<u8>> {
+    let [h, w] = *shape else { anyhow::bail!("exr: an id channel is [H, W], not {shape:?}") };
+    anyhow::ensure!(h * w == data.len() && h > 0 && w > 0, "exr: shape {shape:?} does not match {} samples", data.len());
+    let channels: Vec<AnyChannel<FlatSamples>> = vec![AnyChannel::new("Y", FlatSamples::U32(data.to_vec()))];
+    let layer = Layer::new((w, h), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels.into()));
+    let mut bytes = Cursor::new(Vec::new());
+    Image::from_layer(layer).write().to_buffered(&mut bytes).map_err(|e| anyhow::anyhow!("exr: {e}"))?;
+    Ok(bytes.into_inner())
+}
+
 /// Writes an EXR file of `data` (see [`encode_f32`]) to `w`.
 pub fn write_f32(w: &mut dyn Write, shape: &[usize], data: &[f32], meaning: Meaning) -> anyhow::Result<()> {
     w.write_all(&encode_f32(shape, data, meaning)?)?;
@@ -139,6 +150,16 @@ pub fn read_xyz(path: &std::path::Path, bytes: &[u8]) -> Result<(Vec<usize>, Vec
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn uint_id_channels_round_trip() {
+        let ids: Vec<u32> = (0..12).map(|i| (i * 7) % 5).collect();
+        let bytes = encode_u32(&[3, 4], &ids).unwrap();
+        let (shape, back, _) = read_f32(&bytes).unwrap();
+        assert_eq!(shape, vec![3, 4]);
+        assert_eq!(back, ids.iter().map(|&v| v as f32).collect::<Vec<f32>>());
+        assert!(encode_u32(&[3, 4, 3], &ids).is_err());
+    }
 
     #[test]
     fn round_trip_is_exact_for_scalar_vector_and_xyz_images() {

@@ -196,6 +196,11 @@ fn placed_objects_have_exact_depth_range_instances_and_boxes() {
     }
     let ids = cam["semantic_ids"].as_array().unwrap();
     assert_eq!(ids.len(), 2);
+    // The id channels are uint32, and camera.json says so.
+    let header = std::fs::read(aov_dir.join("instance.npy")).unwrap();
+    assert!(String::from_utf8_lossy(&header[..80]).contains("'descr': '<u4'"));
+    let dtype = |name: &str| cam["channels"].as_array().unwrap().iter().find(|c| c["name"] == name).unwrap()["dtype"].as_str().unwrap().to_string();
+    assert_eq!((dtype("instance"), dtype("semantic"), dtype("depth")), ("uint32".into(), "uint32".into(), "float32".into()));
     std::fs::remove_dir_all(&d).ok();
 }
 
@@ -203,7 +208,8 @@ fn placed_objects_have_exact_depth_range_instances_and_boxes() {
 fn bad_object_files_exit_2_naming_the_field_and_the_file() {
     let d = temp("bad");
     std::fs::write(d.join("junk.glb"), b"not a glb").unwrap();
-    for (file, says) in [("missing.gltf", "no such file"), ("junk.glb", "not a readable glTF"), ("box.obj", "glTF 2.0 file")] {
+    std::fs::write(d.join("junk.obj"), b"not an obj\n").unwrap();
+    for (file, says) in [("missing.gltf", "no such file"), ("junk.glb", "not a readable glTF"), ("junk.obj", "has no faces"), ("box.stl", "glTF 2.0 file")] {
         let scene = d.join("scene.toml");
         std::fs::write(&scene, format!("[[objects]]\nfile = \"{file}\"\n")).unwrap();
         let out = d.join("image.png");

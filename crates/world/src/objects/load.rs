@@ -1,4 +1,4 @@
-//! Reading one glTF 2.0 file into triangles in the asset's frame (what
+//! Reading one glTF 2.0 or OBJ file into triangles in the asset's frame (what
 //! mod.rs lists as supported, ignored and refused).
 
 use gltf::mesh::Mode;
@@ -53,6 +53,9 @@ fn triangles(mode: Mode, idx: &[u32]) -> Option<Vec<[u32; 3]>> {
 pub(super) fn load(path: &str) -> Result<Mesh, String> {
     if !std::path::Path::new(path).is_file() {
         return Err("no such file".into());
+    }
+    if path.to_ascii_lowercase().ends_with(".obj") {
+        return load_obj(path);
     }
     let (doc, buffers, _images) = gltf::import(path).map_err(|e| format!("not a readable glTF 2.0 file ({e})"))?;
     let required: Vec<&str> = doc.extensions_required().collect();
@@ -145,6 +148,58 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
     }
     if !ignored.is_empty() {
         eprintln!("note: {path}: ignored {}", ignored.join(", "));
+    }
+    Ok(mesh)
+}
+
+/// A Wavefront OBJ file (the `tobj` crate): its polygons as triangle fans, its
+/// normals, each material's diffuse colour Kd from its MTL file (white where
+/// there is none or the MTL cannot be read, with a note).
+fn load_obj(path: &str) -> Result<Mesh, String> {
+    let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true, ..Default::default() };
+    let (models, materials) = tobj::load_obj(path, &options).map_err(|e| format!("not a readable OBJ file ({e})"))?;
+    let materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("note: {path}: its materials cannot be read ({e}); every face is white");
+            Vec::new()
+        }
+    };
+    let mut mesh = Mesh { positions: Vec::new(), normals: Vec::new(), material: Vec::new(), base_colours: Vec::new() };
+    // OBJ material index (None: the default white) → index into base_colours.
+    let mut used: Vec<(Option<usize>, u32)> = Vec::new();
+    for model in &models {
+        let m = &model.mesh;
+        let p: Vec<[f64; 3]> = m.positions.chunks_exact(3).map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]).collect();
+        if p.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(format!("object {:?} has non-finite positions", model.name));
+        }
+        let n: Vec<[f64; 3]> = m.normals.chunks_exact(3).map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]).collect();
+        if let Some(&bad) = m.indices.iter().find(|&&i| i as usize >= p.len()) {
+            return Err(format!("object {:?} has index {bad} beyond its {} vertices", model.name, p.len()));
+        }
+        let key = m.material_id.filter(|&i| i < materials.len());
+        let local = match used.iter().find(|(k, _)| *k == key) {
+            Some(&(_, i)) => i,
+            None => {
+                let kd = key.and_then(|i| materials[i].diffuse).unwrap_or([1.0; 3]);
+                mesh.base_colours.push([kd[0] as f64, kd[1] as f64, kd[2] as f64]);
+                used.push((key, mesh.base_colours.len() as u32 - 1));
+                mesh.base_colours.len() as u32 - 1
+            }
+        };
+        for t in m.indices.chunks_exact(3) {
+            let t = [t[0] as usize, t[1] as usize, t[2] as usize];
+            mesh.positions.push(t.map(|i| p[i]));
+            mesh.normals.push(t.map(|i| n.get(i).map(|v| {
+                let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                v.map(|x| x / l)
+            })));
+            mesh.material.push(local);
+        }
+    }
+    if mesh.positions.is_empty() {
+        return Err("has no faces".into());
     }
     Ok(mesh)
 }

@@ -1,4 +1,4 @@
-//! Mesh objects (`[[objects]]`): glTF 2.0 files placed in the world, their
+//! Mesh objects (`[[objects]]`): glTF 2.0 (or OBJ) files placed in the world, their
 //! triangles in world coordinates in the leaf order of one bounding-volume
 //! hierarchy ([`bvh`]), their materials as spectral albedos ([`uplift`]).
 //! Both renderers trace these same triangles: the reference through
@@ -9,6 +9,7 @@
 //! every mesh of the file's default scene (or its first), through the node
 //! hierarchy's transforms; vertex normals (computed from the faces where the
 //! file has none); the base colour factor of the metallic-roughness material.
+//! OBJ (`tobj`): polygons as fans, normals, the MTL's diffuse colour Kd.
 //! Ignored, with a note in the log: points and lines (no surface), base-colour
 //! and normal textures, metallic and roughness (every surface is Lambertian),
 //! skins, morph targets, animations, cameras and lights. Errors: a file that

@@ -171,6 +171,10 @@ fn bad_files_are_clear_errors() {
     assert!(e.field == "objects[0].file" && e.message.contains("no such file"), "{e}");
     let e = err(write(&dir, "junk.gltf", "{ not json"));
     assert!(e.message.contains("not a readable glTF"), "{e}");
+    let e = err(write(&dir, "junk.obj", "not an obj\n"));
+    assert!(e.message.contains("has no faces"), "{e}");
+    let e = err(write(&dir, "bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n"));
+    assert!(e.message.contains("OBJ") || e.message.contains("index"), "{e}");
     let e = err(write(&dir, "lines.gltf", &gltf_text(&p, &idx, 1, None, [1.0; 3], "")));
     assert!(e.message.contains("no triangles"), "{e}");
     let e = err(write(&dir, "ext.gltf", &gltf_text(&p, &idx, 4, None, [1.0; 3], r#","extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"]"#)));
@@ -180,5 +184,36 @@ fn bad_files_are_clear_errors() {
     let text = gltf_text(&bad, &idx, 4, None, [1.0; 3], "").replace("NaN", "0.0");
     let e = err(write(&dir, "nan.gltf", &text));
     assert!(e.message.contains("non-finite"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_obj_with_its_mtl_loads_the_same_cube_as_gltf() {
+    let dir = std::env::temp_dir().join(format!("undersea-objects-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (p, idx) = cube();
+    let mut obj = String::from("mtllib cube.mtl\nusemtl red\n");
+    for v in &p {
+        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+    }
+    // Quads (two triangles each in the glTF index list): OBJ faces are 1-based.
+    for q in idx.chunks(6) {
+        obj += &format!("f {} {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1, q[5] + 1);
+    }
+    write(&dir, "cube.mtl", "newmtl red\nKd 0.8 0.1 0.1\n");
+    let obj_file = write(&dir, "cube.obj", &obj);
+    let gltf_file = write(&dir, "cube.gltf", &gltf_text(&p, &idx, 4, None, [0.8, 0.1, 0.1], ""));
+    let place = |file: String| Object { file, position_m: [1.0, -3.0, 2.0], rotation_deg: [10.0, 20.0, 30.0], scale: 2.0, label: String::new() };
+    let a = Objects::load(&[place(obj_file)]).unwrap();
+    let b = Objects::load(&[place(gltf_file)]).unwrap();
+    assert_eq!(a.positions.len(), 12);
+    let key = |o: &Objects| {
+        let mut t: Vec<Vec<i64>> = o.positions.iter().map(|t| t.iter().flatten().map(|v| (v * 1e4).round() as i64).collect()).collect();
+        t.sort();
+        t
+    };
+    assert_eq!(key(&a), key(&b), "the same placed triangles");
+    assert_eq!(a.materials[0].base_colour, [0.800000011920929, 0.10000000149011612, 0.10000000149011612]);
+    assert_eq!(a.info[0].label, "cube");
     std::fs::remove_dir_all(&dir).ok();
 }
