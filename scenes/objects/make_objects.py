@@ -73,7 +73,11 @@ def write_gltf(path, prims, materials):
 
 
 def write_glb(path, prims, materials):
-    doc, blob = document(prims, materials)
+    write_glb_document(path, *document(prims, materials))
+
+
+def write_glb_document(path, doc, blob):
+    """A binary glTF: the header, the JSON chunk and the BIN chunk, each padded to 4 bytes."""
     js = json.dumps(doc, separators=(",", ":")).encode()
     js += b" " * (-len(js) % 4)
     blob += b"\0" * (-len(blob) % 4)
@@ -204,13 +208,7 @@ def grid_glb(n, path):
             {"bufferView": 2, "componentType": 5125, "count": int(idx.size), "type": "SCALAR"},
         ],
     }
-    js = json.dumps(doc, separators=(",", ":")).encode()
-    js += b" " * (-len(js) % 4)
-    total = 12 + 8 + len(js) + 8 + len(blob)
-    with open(path, "wb") as f:
-        f.write(struct.pack("<4sII", b"glTF", 2, total))
-        f.write(struct.pack("<I4s", len(js), b"JSON") + js)
-        f.write(struct.pack("<I4s", len(blob), b"BIN\0") + blob)
+    write_glb_document(path, doc, blob)
 
 
 if __name__ == "__main__":
