@@ -486,7 +486,7 @@ impl Renderer {
                 } else {
                     let points = session.read_world_points().map_err(gpu_err)?;
                     let formation = session.read_image_formation().map_err(gpu_err)?;
-                    let g = undersea::aov::geometry(&tree, &points, &formation).map_err(cli_err)?;
+                    let g = undersea::aov::geometry(&tree, session.world(), &points, &formation).map_err(cli_err)?;
                     (undersea::aov::channels(&tree, &g, &formation, &aovs), g.objects)
                 };
                 Ok((out, channels, objects))

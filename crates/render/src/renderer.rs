@@ -492,6 +492,11 @@ fn structure(scene: &Scene) -> Scene {
 }
 
 impl RenderSession {
+    /// The scene resolved on the CPU that this session draws (its floor, objects, optics).
+    pub fn world(&self) -> &undersea_world::World {
+        &self.res.frame.world
+    }
+
     pub fn new(ctx: Arc<GpuContext>, scene: &Scene) -> Result<Self, GpuError> {
         let res = FrameResources::new(&ctx, scene)?;
         Self::with_resources(ctx, scene, res)

@@ -104,7 +104,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("lights.spectrum", "\"blackbody\" (temperature_k) or a CIE LED illuminant: \"led-b1\" ... \"led-b5\", \"led-bh1\", \"led-rgb1\", \"led-v1\", \"led-v2\""),
     ("lights.temperature_k", "blackbody temperature [K]"),
     ("objects", "optional [[objects]] tables: glTF 2.0 meshes placed in the world (docs/scenes.md)"),
-    ("objects.file", "a .gltf (with its buffers), .glb or .obj (with its .mtl) file; relative to the scene file's folder"),
+    ("objects.file", "a .gltf (with its buffers), .glb, .obj (with its .mtl) or .stl (binary or ASCII) file; relative to the scene file's folder"),
     ("objects.position_m", "where the asset's origin goes, world [x, y, z] [m]"),
     ("objects.rotation_deg", "[yaw, pitch, roll]: the asset's front (+z) looks as a camera with this yaw and pitch, then rolls about it"),
     ("objects.scale", "uniform scale of the asset (1 = its own metres)"),

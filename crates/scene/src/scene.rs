@@ -32,7 +32,7 @@ pub struct Scene {
 }
 
 /// A mesh placed in the world (docs/scenes.md): a glTF 2.0 file (.gltf with
-/// its buffers, or .glb) or a Wavefront .obj (with its .mtl) whose own frame
+/// its buffers, or .glb), a Wavefront .obj (with its .mtl) or an STL whose own frame
 /// (y up, the asset's front along +z, metres) is scaled, rotated and moved to `position_m`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -541,8 +541,8 @@ impl Scene {
         for (i, o) in self.objects.iter().enumerate() {
             let field = format!("objects[{i}]");
             let lower = o.file.trim().to_ascii_lowercase();
-            if !(lower.ends_with(".gltf") || lower.ends_with(".glb") || lower.ends_with(".obj")) {
-                return Err(ValidationError::Invalid { field: format!("{field}.file"), message: format!("a glTF 2.0 file (.gltf or .glb) or a Wavefront .obj is needed (got {:?})", o.file) });
+            if ![".gltf", ".glb", ".obj", ".stl"].iter().any(|e| lower.ends_with(e)) {
+                return Err(ValidationError::Invalid { field: format!("{field}.file"), message: format!("a glTF 2.0 file (.gltf or .glb), a Wavefront .obj or an .stl is needed (got {:?})", o.file) });
             }
             for (j, v) in o.position_m.iter().enumerate() {
                 CAMERA_POSITION_M.check(&format!("{field}.position_m[{j}]"), *v)?;

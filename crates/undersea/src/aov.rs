@@ -41,7 +41,6 @@ use anyhow::Context;
 use serde::Serialize;
 use undersea_ocean::cascade::OceanState;
 use undersea_world::camera_basis;
-use undersea_world::Floor;
 use undersea_scene::Scene;
 
 use crate::cli::CliError;
@@ -165,7 +164,7 @@ pub fn render_with(ctx: std::sync::Arc<undersea_render::GpuContext>, scene: &Sce
     let img = session.render_still().map_err(e)?;
     let points = session.read_world_points().map_err(e)?;
     let formation = session.read_image_formation().map_err(e)?;
-    write(dir, scene, &geometry(scene, &points, &formation)?, &formation, aovs, format)?;
+    write(dir, scene, &geometry(scene, session.world(), &points, &formation)?, &formation, aovs, format)?;
     Ok(img)
 }
 
@@ -194,11 +193,12 @@ pub struct ObjectDoc {
 
 /// Channels from the first world points (`RenderSession::read_world_points`)
 /// and the objects the primary views end on (`read_image_formation`'s
-/// `[2][3]`: the triangle + 1 as bits, 0 for none).
-pub fn geometry(scene: &Scene, points: &[[f32; 4]], formation: &[[[f32; 4]; 3]]) -> Result<Geometry, CliError> {
+/// `[2][3]`: the triangle + 1 as bits, 0 for none), with the floor and the
+/// objects of the session's `world` (`RenderSession::world`).
+pub fn geometry(scene: &Scene, world: &undersea_world::World, points: &[[f32; 4]], formation: &[[[f32; 4]; 3]]) -> Result<Geometry, CliError> {
     let c = scene.camera.position_m;
     let [fwd, _, _] = camera_basis(scene.camera.yaw_deg, scene.camera.pitch_deg);
-    let floor = Floor::new(&scene.terrain).map_err(|e| CliError::Usage(e.to_string()))?;
+    let floor = &world.floor;
     let waves: Option<OceanState> = if scene.water.surface.wind_mps > 0.0 {
         let mut s = scene.water.surface.ocean().map_err(|e| CliError::Usage(e.to_string()))?.update(scene.render.time_s);
         // The cascades the water pass draws, so that normals and heights are its surface's.
@@ -212,7 +212,7 @@ pub fn geometry(scene: &Scene, points: &[[f32; 4]], formation: &[[[f32; 4]; 3]])
         (s.displacement_m[1], s.normal)
     });
     let camera_under = c[1] < surface_at(c[0], c[2]).0;
-    let objects = undersea_world::Objects::load_cached(&scene.objects).map_err(|e| CliError::Usage(e.to_string()))?;
+    let objects = &world.objects;
     let n = points.len();
     let w = scene.render.width as usize;
     let mut g = Geometry {

@@ -209,7 +209,8 @@ fn bad_object_files_exit_2_naming_the_field_and_the_file() {
     let d = temp("bad");
     std::fs::write(d.join("junk.glb"), b"not a glb").unwrap();
     std::fs::write(d.join("junk.obj"), b"not an obj\n").unwrap();
-    for (file, says) in [("missing.gltf", "no such file"), ("junk.glb", "not a readable glTF"), ("junk.obj", "has no faces"), ("box.stl", "glTF 2.0 file")] {
+    std::fs::write(d.join("junk.stl"), b"not an stl\n").unwrap();
+    for (file, says) in [("missing.gltf", "no such file"), ("junk.glb", "not a readable glTF"), ("junk.obj", "has no faces"), ("junk.stl", "neither a binary STL"), ("box.ply", "glTF 2.0 file")] {
         let scene = d.join("scene.toml");
         std::fs::write(&scene, format!("[[objects]]\nfile = \"{file}\"\n")).unwrap();
         let out = d.join("image.png");
@@ -332,7 +333,8 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
         format!("[camera]\nposition_m = [0.0, -5.0, 0.0]\npitch_deg = -90.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 40.0\nazimuth_deg = 30.0\n[terrain]\nkind = \"flat\"\ndepth_m = 10.0\n[water.surface]\nwind_mps = 0.0\n[[objects]]\nfile = \"{}\"\nposition_m = [0.5, -7.5, -0.3]\nrotation_deg = [20.0, 0.0, 0.0]\nscale = 1.5\n", asset("box.gltf")),
     )
     .unwrap();
-    let (w, h) = (160usize, 90usize);
+    // The issue's size: an edge within 1 pixel at 640×360.
+    let (w, h) = (640usize, 360usize);
     let aov_dir = d.join("aov");
     let (code, _, err) = run(&["render", "--scene", scene.to_str().unwrap(), "--width", &w.to_string(), "--height", &h.to_string(), "--out", d.join("image.png").to_str().unwrap(), "--aov", "instance,clean", "--aov-dir", aov_dir.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
@@ -363,7 +365,7 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
     };
     let lit: Vec<f64> = (0..w * h).filter(|&i| shadow[i] == Some(false)).map(lum).collect();
     let dark: Vec<f64> = (0..w * h).filter(|&i| shadow[i] == Some(true)).map(lum).collect();
-    assert!(dark.len() > 300 && lit.len() > 3000, "{} shadowed, {} lit floor pixels", dark.len(), lit.len());
+    assert!(dark.len() > 4800 && lit.len() > 48000, "{} shadowed, {} lit floor pixels", dark.len(), lit.len());
     let (m_lit, m_dark) = (median(lit), median(dark));
     assert!(m_dark < 0.6 * m_lit, "the shadow is dark: {m_dark} against {m_lit}");
     let threshold = 0.5 * (m_lit + m_dark);
@@ -385,5 +387,201 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
     }
     eprintln!("shadow: {judged} pixels judged, {wrong} wrong; lit {m_lit:.3}, shadowed {m_dark:.3}");
     assert_eq!(wrong, 0, "{wrong} of {judged} floor pixels lit or shadowed against the CPU");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Pearson correlation of two equally long series.
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+#[test]
+fn caustics_on_an_objects_top_have_the_flat_seas_mean_and_the_pattern_of_their_own_depth() {
+    // Looking straight down from 8 m under a 5 m/s sea (sun 30° from the
+    // zenith): (A) a flat floor 10 m deep; (B) the floor at 20 m and a box whose
+    // top lies at 10 m, filling the view. Each again under a flat sea. Bars
+    // (written before measuring): on the box's top the mean of its own light
+    // (`clean`) under waves is the flat sea's within 5% (issue 16); its caustic
+    // pattern is the floor's at the same depth (correlation ≥ 0.7 pixel by pixel,
+    // the relative fluctuation within 25%), not the pattern of the floor 10 m
+    // below it, which the floor map holds.
+    let d = temp("toppattern");
+    let scene = |floor_m: f64, with_box: bool| {
+        let mut t = format!("[camera]\nposition_m = [0.3, -8.0, -0.2]\npitch_deg = -90.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 30.0\nazimuth_deg = 20.0\n[terrain]\nkind = \"flat\"\ndepth_m = {floor_m}\n[water.surface]\nwind_mps = 5.0\n");
+        if with_box {
+            t += &format!("[[objects]]\nfile = \"{}\"\nposition_m = [0.0, -14.0, 0.0]\nscale = 8.0\n", asset("box.gltf"));
+        }
+        t
+    };
+    let render = |name: &str, text: &str, wind: &str| {
+        let path = d.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let dir = d.join(format!("{name}-{wind}"));
+        let (code, _, err) = run(&["render", "--scene", path.to_str().unwrap(), "--set", &format!("water.surface.wind_mps={wind}"), "--width", "160", "--height", "90", "--out", d.join(format!("{name}-{wind}.png")).to_str().unwrap(), "--aov", "clean,instance", "--aov-dir", dir.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+        let (_, clean) = npy(&dir.join("clean.npy"));
+        let (_, instance) = npy(&dir.join("instance.npy"));
+        (clean.chunks(3).map(|c| c[1] as f64).collect::<Vec<f64>>(), instance)
+    };
+    let (floor_waves, _) = render("floor", &scene(10.0, false), "5.0");
+    let (floor_flat, _) = render("floor", &scene(10.0, false), "0.0");
+    let (top_waves, inst) = render("box", &scene(20.0, true), "5.0");
+    let (top_flat, inst_flat) = render("box", &scene(20.0, true), "0.0");
+    assert!(inst.iter().chain(&inst_flat).all(|&i| i == 1.0), "the box's top fills the view");
+    let ratio = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x / y).collect::<Vec<f64>>();
+    let (r_floor, r_top) = (ratio(&floor_waves, &floor_flat), ratio(&top_waves, &top_flat));
+    let stats = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (m, (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64).sqrt() / m)
+    };
+    let ((m_floor, cv_floor), (m_top, cv_top)) = (stats(&r_floor), stats(&r_top));
+    let corr = correlation(&r_floor, &r_top);
+    eprintln!("floor at 10 m: mean {m_floor:.4}, CV {cv_floor:.3}; box top at 10 m: mean {m_top:.4}, CV {cv_top:.3}; correlation {corr:.3}");
+    assert!((m_top - 1.0).abs() < 0.05, "the top's mean under waves is {m_top} of the flat sea's");
+    assert!(cv_floor > 0.05, "the floor shows caustics (CV {cv_floor})");
+    assert!((cv_top / cv_floor - 1.0).abs() < 0.25, "the top's fluctuation {cv_top} against the floor's {cv_floor} at its depth");
+    assert!(corr >= 0.7, "the top's pattern against the floor's at its depth: correlation {corr}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_spot_lights_an_objects_face_and_casts_its_shadow_as_the_reference_does() {
+    // No daylight; a spot light in the water aimed at a box floating 0.25 m over
+    // a flat floor, the camera looking down 50° past the light: the box's lit
+    // faces, the floor in the beam and the floor in the box's shadow against the
+    // single-scattering reference (the real-time lights have no multiple
+    // scattering: docs/robotics.md). Bars written before measuring: the box's
+    // mean luminance within 10% and ΔE2000 of its mean colour ≤ 3 (issue 16's
+    // object bar); the lit floor within 5% (the lights' floor bar); the shadow
+    // within 10% of the reference's and under half the lit floor's luminance.
+    let d = temp("spot");
+    let scene = d.join("scene.toml");
+    let (light, aim) = ([1.5, -11.0, 1.5], [2.5f64, -4.0, -1.5]);
+    let yaw = aim[2].atan2(aim[0]).to_degrees();
+    let pitch = aim[1].atan2(aim[0].hypot(aim[2])).to_degrees();
+    std::fs::write(
+        &scene,
+        format!(
+            "[camera]\nposition_m = [0.0, -10.0, 0.0]\npitch_deg = -50.0\nvfov_deg = 60.0\n[sky]\nmodel = \"none\"\n[terrain]\nkind = \"flat\"\ndepth_m = 16.0\nalbedo = 0.5\n[water.surface]\nwind_mps = 0.0\n[water.optics]\nchl_mg_m3 = 0.5\n[caustics]\nsurface = false\nvolume = false\n[render]\nmarch_steps = 32\n[[lights]]\nkind = \"spot\"\nmount = \"world\"\nposition_m = {light:?}\nyaw_deg = {yaw}\npitch_deg = {pitch}\ninner_cone_deg = 25.0\nouter_cone_deg = 35.0\nluminous_flux_lm = 3000.0\nspectrum = \"led-b4\"\n[[objects]]\nfile = \"{}\"\nposition_m = [4.0, -15.0, 0.0]\nrotation_deg = [15.0, 0.0, 0.0]\nscale = 1.5\n",
+            asset("box.gltf")
+        ),
+    )
+    .unwrap();
+    let (w, h) = (96usize, 54usize);
+    let s = scene.to_str().unwrap();
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let (code, _, err) = run(&["reference", "--scene", s, "--width", "96", "--height", "54", "--spp", "1024", "--max-events", "1", "--xyz", &p("ref.npy")]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(&["render", "--scene", s, "--width", "96", "--height", "54", "--xyz", &p("rt.npy"), "--out", &p("rt.png"), "--aov", "instance", "--aov-dir", &p("aov")]);
+    assert_eq!(code, 0, "{err}");
+    let (code, text, err) = run(&["compare", &p("ref.npy"), &p("rt.npy"), "--mask", &p("aov/instance.npy"), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let m = &r["masks"].as_array().unwrap()[1];
+    let (lum, de) = (m["luminance_rel_error"].as_f64().unwrap(), m["mean_colour_delta_e"].as_f64().unwrap());
+    eprintln!("the box in the spot's light: luminance {:+.1}%, ΔE of the mean colour {de:.2}", 100.0 * lum);
+    assert!(lum.abs() < 0.10 && de <= 3.0, "the lit box: luminance {lum}, ΔE {de}");
+    // The floor's pixels by the CPU: in the beam's inner cone, lit or in the box's shadow.
+    let cam: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("aov/camera.json")).unwrap()).unwrap();
+    let (_, instance) = npy(&d.join("aov/instance.npy"));
+    let (_, rt) = npy(&d.join("rt.npy"));
+    let (_, rf) = npy(&d.join("ref.npy"));
+    let objects = undersea_world::World::new(&undersea_scene::load_scene(Some(&scene), &[]).unwrap()).unwrap().objects;
+    let f = |k: &str| cam[k].as_f64().unwrap();
+    let rot = |i: usize, j: usize| cam["rotation_camera_to_world"][i][j].as_f64().unwrap();
+    let c: Vec<f64> = (0..3).map(|k| cam["position_m"][k].as_f64().unwrap()).collect();
+    let aim_n = { let l = (aim[0] * aim[0] + aim[1] * aim[1] + aim[2] * aim[2]).sqrt(); aim.map(|v| v / l) };
+    // A floor pixel at sub-pixel offset (sx, sy): (seen past the box and inside
+    // the beam's inner 22°, shadowed by the box).
+    let floor_state = |i: usize, sx: f64, sy: f64| {
+        let v = [((i % w) as f64 + 0.5 + sx - f("cx_px")) / f("fx_px"), ((i / w) as f64 + 0.5 + sy - f("cy_px")) / f("fy_px"), 1.0];
+        let wv: Vec<f64> = (0..3).map(|k| rot(k, 0) * v[0] + rot(k, 1) * v[1] + rot(k, 2) * v[2]).collect();
+        let t_floor = (-16.0 - c[1]) / wv[1];
+        let q = [c[0] + wv[0] * t_floor, -16.0, c[2] + wv[2] * t_floor];
+        let len = (wv[0] * wv[0] + wv[1] * wv[1] + wv[2] * wv[2]).sqrt();
+        let seen = objects.intersect([c[0], c[1], c[2]], [wv[0] / len, wv[1] / len, wv[2] / len], t_floor * len).is_none();
+        let to_light = [light[0] - q[0], light[1] - q[1], light[2] - q[2]];
+        let dist = (to_light[0] * to_light[0] + to_light[1] * to_light[1] + to_light[2] * to_light[2]).sqrt();
+        let l = to_light.map(|x| x / dist);
+        let in_cone = (-(l[0] * aim_n[0] + l[1] * aim_n[1] + l[2] * aim_n[2])).acos().to_degrees() < 22.0;
+        (seen && in_cone, objects.intersect([q[0] + l[0] * 1e-3, q[1] + l[1] * 1e-3, q[2] + l[2] * 1e-3], l, dist).is_some())
+    };
+    // Judged only where the pixel's centre and its four corners agree (the
+    // reference averages over the pixel, the real-time renderer takes its centre).
+    let (mut lit, mut shadow) = (Vec::new(), Vec::new());
+    for i in (0..w * h).filter(|&i| instance[i] == 0.0) {
+        let states: Vec<(bool, bool)> = [(0.0, 0.0), (-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)].iter().map(|&(a, b)| floor_state(i, a, b)).collect();
+        if states.iter().all(|&s| s == (true, states[0].1)) {
+            if states[0].1 { shadow.push(i) } else { lit.push(i) }
+        }
+    }
+    let mean = |img: &[f32], px: &[usize]| px.iter().map(|&i| img[3 * i + 1] as f64).sum::<f64>() / px.len() as f64;
+    assert!(lit.len() > 100 && shadow.len() > 20, "{} lit and {} shadowed floor pixels judged", lit.len(), shadow.len());
+    let (lit_rt, lit_ref, sh_rt, sh_ref) = (mean(&rt, &lit), mean(&rf, &lit), mean(&rt, &shadow), mean(&rf, &shadow));
+    eprintln!("floor in the beam ({} px): {:.3e} vs {:.3e} ({:+.1}%); in the shadow ({} px): {:.3e} vs {:.3e} ({:+.1}%)", lit.len(), lit_rt, lit_ref, 100.0 * (lit_rt / lit_ref - 1.0), shadow.len(), sh_rt, sh_ref, 100.0 * (sh_rt / sh_ref - 1.0));
+    assert!((lit_rt / lit_ref - 1.0).abs() < 0.05, "the lit floor: {lit_rt} against {lit_ref}");
+    assert!((sh_rt / sh_ref - 1.0).abs() < 0.10, "the shadow: {sh_rt} against {sh_ref}");
+    assert!(sh_ref < 0.5 * lit_ref && sh_rt < 0.5 * lit_rt, "the shadow is dark");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn an_object_shadows_the_water_below_it_as_the_reference_does() {
+    // The sun overhead, a black sky (uniform, radiance 0), single scattering in both renderers (the
+    // real-time light field does not know objects): a 12 m box whose bottom
+    // lies at 13 m, the camera at 20 m looking level under it. Over the pixels
+    // whose rays cross at least 5 m of the box's shadow column (and miss the
+    // box), the darkening D = 1 − L(with the box) / L(without) of the real-time
+    // image within 15% of the reference's (bar written before measuring; before
+    // the march tested the objects, D was 0).
+    let d = temp("watershadow");
+    let (w, h) = (96usize, 54usize);
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let base = "[camera]\nposition_m = [0.0, -20.0, 0.0]\npitch_deg = 0.0\nvfov_deg = 50.0\n[sun]\nzenith_deg = 0.0\n[sky]\nmodel = \"uniform\"\nradiance = 0.0\n[terrain]\nkind = \"flat\"\ndepth_m = 60.0\n[water.surface]\nwind_mps = 0.0\n[caustics]\nsurface = false\nvolume = false\n[render]\nmultiple_scattering = false\n";
+    let with_box = format!("{base}[[objects]]\nfile = \"{}\"\nposition_m = [14.0, -7.0, 0.0]\nscale = 12.0\n", asset("box.gltf"));
+    let mut images = Vec::new();
+    for (name, text) in [("with", with_box.as_str()), ("without", base)] {
+        let scene = d.join(format!("{name}.toml"));
+        std::fs::write(&scene, text).unwrap();
+        let s = scene.to_str().unwrap();
+        let (code, _, err) = run(&["reference", "--scene", s, "--width", "96", "--height", "54", "--spp", "512", "--max-events", "1", "--xyz", &p(&format!("ref_{name}.npy"))]);
+        assert_eq!(code, 0, "{err}");
+        let (code, _, err) = run(&["render", "--scene", s, "--width", "96", "--height", "54", "--xyz", &p(&format!("rt_{name}.npy")), "--out", &p(&format!("rt_{name}.png")), "--aov", "instance", "--aov-dir", &p(&format!("aov_{name}"))]);
+        assert_eq!(code, 0, "{err}");
+        images.push((npy(&d.join(format!("rt_{name}.npy"))).1, npy(&d.join(format!("ref_{name}.npy"))).1));
+    }
+    let cam: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("aov_with/camera.json")).unwrap()).unwrap();
+    let (_, instance) = npy(&d.join("aov_with/instance.npy"));
+    let f = |k: &str| cam[k].as_f64().unwrap();
+    let rot = |i: usize, j: usize| cam["rotation_camera_to_world"][i][j].as_f64().unwrap();
+    let c: Vec<f64> = (0..3).map(|k| cam["position_m"][k].as_f64().unwrap()).collect();
+    // Length of the pixel-centre ray inside the column x 8…20, z −6…6, y < −13 (0.05 m steps to 80 m).
+    let in_shadow_m = |i: usize| {
+        let v = [((i % w) as f64 + 0.5 - f("cx_px")) / f("fx_px"), ((i / w) as f64 + 0.5 - f("cy_px")) / f("fy_px"), 1.0];
+        let wv: Vec<f64> = (0..3).map(|k| rot(k, 0) * v[0] + rot(k, 1) * v[1] + rot(k, 2) * v[2]).collect();
+        let len = wv.iter().map(|x| x * x).sum::<f64>().sqrt();
+        (0..1600).map(|k| (k as f64 + 0.5) * 0.05 / len).filter(|&t| {
+            let q = [c[0] + wv[0] * t, c[1] + wv[1] * t, c[2] + wv[2] * t];
+            (8.0..20.0).contains(&q[0]) && q[2].abs() < 6.0 && q[1] < -13.0
+        }).count() as f64 * 0.05
+    };
+    let region: Vec<usize> = (0..w * h).filter(|&i| instance[i] == 0.0 && in_shadow_m(i) >= 5.0).collect();
+    assert!(region.len() > 200, "{} pixels cross the shadow", region.len());
+    let mean = |img: &[f32]| region.iter().map(|&i| img[3 * i + 1] as f64).sum::<f64>() / region.len() as f64;
+    let (rt_with, ref_with) = (&images[0].0, &images[0].1);
+    let (rt_without, ref_without) = (&images[1].0, &images[1].1);
+    let d_rt = 1.0 - mean(rt_with) / mean(rt_without);
+    let d_ref = 1.0 - mean(ref_with) / mean(ref_without);
+    eprintln!("darkening under the box ({} px): real time {d_rt:.3}, reference {d_ref:.3}", region.len());
+    assert!(d_ref > 0.05, "the reference's shadow shows: {d_ref}");
+    assert!((d_rt / d_ref - 1.0).abs() < 0.15, "darkening {d_rt} against the reference's {d_ref}");
     std::fs::remove_dir_all(&d).ok();
 }

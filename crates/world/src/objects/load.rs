@@ -2,6 +2,7 @@
 //! mod.rs lists as supported, ignored and refused).
 
 use gltf::mesh::Mode;
+use std::path::Path;
 
 /// One file's triangles in its own frame (metres, y up), after the node transforms.
 pub(super) struct Mesh {
@@ -54,10 +55,18 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
     if !std::path::Path::new(path).is_file() {
         return Err("no such file".into());
     }
-    if path.to_ascii_lowercase().ends_with(".obj") {
+    let lower = path.to_ascii_lowercase();
+    if lower.ends_with(".obj") {
         return load_obj(path);
     }
-    let (doc, buffers, _images) = gltf::import(path).map_err(|e| format!("not a readable glTF 2.0 file ({e})"))?;
+    if lower.ends_with(".stl") {
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot be read ({e})"))?;
+        return stl(&bytes);
+    }
+    // The document and its buffers only: images are not read (textures are ignored).
+    let unreadable = |e: gltf::Error| format!("not a readable glTF 2.0 file ({e})");
+    let gltf::Gltf { document: doc, blob } = gltf::Gltf::open(path).map_err(unreadable)?;
+    let buffers = gltf::import_buffers(&doc, Some(Path::new(path).parent().unwrap_or_else(|| Path::new("./"))), blob).map_err(unreadable)?;
     let required: Vec<&str> = doc.extensions_required().collect();
     if !required.is_empty() {
         return Err(format!("requires the glTF extension(s) {} (none are supported)", required.join(", ")));
@@ -202,4 +211,60 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
         return Err("has no faces".into());
     }
     Ok(mesh)
+}
+
+/// An STL file, binary or ASCII: its triangles, one white material (STL has
+/// no colour), face normals (the files' stored normals are often missing or
+/// wrong, so they are not read). Binary when its length is 84 + 50 × the
+/// count in its header (an ASCII file's text could begin like a binary
+/// header, "solid …", but not with that length).
+pub(super) fn stl(bytes: &[u8]) -> Result<Mesh, String> {
+    let mut positions = Vec::new();
+    let count = bytes.get(80..84).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]) as usize);
+    match count {
+        Some(n) if bytes.len() == 84 + 50 * n => {
+            for f in bytes[84..].chunks_exact(50) {
+                let v = |k: usize| f64::from(f32::from_le_bytes([f[12 + 4 * k], f[13 + 4 * k], f[14 + 4 * k], f[15 + 4 * k]]));
+                positions.push([[v(0), v(1), v(2)], [v(3), v(4), v(5)], [v(6), v(7), v(8)]]);
+            }
+        }
+        _ => {
+            let text = std::str::from_utf8(bytes).map_err(|_| "is neither a binary STL (its length does not match its triangle count) nor an ASCII one (not text)".to_string())?;
+            if !text.trim_start().starts_with("solid") {
+                return Err("is neither a binary STL (its length does not match its triangle count) nor an ASCII one (no 'solid' line)".into());
+            }
+            let mut corners: Vec<[f64; 3]> = Vec::new();
+            for (line_no, line) in text.lines().enumerate() {
+                let mut words = line.split_whitespace();
+                match words.next() {
+                    Some("vertex") => {
+                        let v: Vec<f64> = words.map(str::parse).collect::<Result<_, _>>().map_err(|_| format!("line {}: a vertex needs three numbers", line_no + 1))?;
+                        if v.len() != 3 {
+                            return Err(format!("line {}: a vertex needs three numbers", line_no + 1));
+                        }
+                        corners.push([v[0], v[1], v[2]]);
+                    }
+                    Some("endloop") => {
+                        // Polygons of more than three corners as fans.
+                        if corners.len() < 3 {
+                            return Err(format!("line {}: a facet needs at least three vertices", line_no + 1));
+                        }
+                        for i in 2..corners.len() {
+                            positions.push([corners[0], corners[i - 1], corners[i]]);
+                        }
+                        corners.clear();
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    if positions.iter().flatten().flatten().any(|v| !v.is_finite()) {
+        return Err("has non-finite vertex positions".into());
+    }
+    if positions.is_empty() {
+        return Err("has no facets".into());
+    }
+    let n = positions.len();
+    Ok(Mesh { positions, normals: vec![[None; 3]; n], material: vec![0; n], base_colours: vec![[1.0; 3]] })
 }

@@ -10,6 +10,8 @@
 //! hierarchy's transforms; vertex normals (computed from the faces where the
 //! file has none); the base colour factor of the metallic-roughness material.
 //! OBJ (`tobj`): polygons as fans, normals, the MTL's diffuse colour Kd.
+//! STL, binary or ASCII (read here): its facets, white, face normals (its
+//! stored normals are not read); like OBJ, its numbers are taken as metres, y up.
 //! Ignored, with a note in the log: points and lines (no surface), base-colour
 //! and normal textures, metallic and roughness (every surface is Lambertian),
 //! skins, morph targets, animations, cameras and lights. Errors: a file that
@@ -200,16 +202,12 @@ impl Objects {
 
     /// The nearest triangle hit of o + t d with 0 < t < t_max.
     pub fn intersect(&self, o: [f64; 3], d: [f64; 3], t_max: f64) -> Option<ObjectHit> {
-        let mut uv = (0.0, 0.0);
+        // The traversal accepts only nearer hits, so the last one accepted is the nearest.
         let mut best_uv = (0.0, 0.0);
         let (t, triangle) = self.bvh.traverse(o, d, t_max, |tri, t_best| {
-            let r = intersect_triangle(&self.positions[tri as usize], o, d, t_best);
-            if let Some((t, u, v)) = r {
-                uv = (u, v);
-                best_uv = uv;
-                return Some(t);
-            }
-            None
+            let (t, u, v) = intersect_triangle(&self.positions[tri as usize], o, d, t_best)?;
+            best_uv = (u, v);
+            Some(t)
         })?;
         Some(ObjectHit { t, triangle, u: best_uv.0, v: best_uv.1 })
     }

@@ -217,3 +217,62 @@ fn an_obj_with_its_mtl_loads_the_same_cube_as_gltf() {
     assert_eq!(a.info[0].label, "cube");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn binary_and_ascii_stl_load_the_same_cube_as_gltf() {
+    let dir = std::env::temp_dir().join(format!("undersea-objects-stl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (p, idx) = cube();
+    let tris: Vec<[[f32; 3]; 3]> = idx.chunks(3).map(|t| [p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]]).collect();
+    // Binary: 80-byte header (beginning "solid", as some writers do), count, 50 bytes per facet (a zero normal: not read).
+    let mut bin = b"solid written by a careless exporter".to_vec();
+    bin.resize(80, b' ');
+    bin.extend((tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        bin.extend([0u8; 12]);
+        for v in t.iter().flatten() {
+            bin.extend(v.to_le_bytes());
+        }
+        bin.extend([0u8; 2]);
+    }
+    let bin_file = dir.join("cube.stl");
+    std::fs::write(&bin_file, &bin).unwrap();
+    let mut text = String::from("solid cube\n");
+    for t in &tris {
+        text += "  facet normal 0 0 0\n    outer loop\n";
+        for v in t {
+            text += &format!("      vertex {:e} {:e} {:e}\n", v[0], v[1], v[2]);
+        }
+        text += "    endloop\n  endfacet\n";
+    }
+    text += "endsolid cube\n";
+    let ascii_file = write(&dir, "cube_ascii.STL", &text);
+    let gltf_file = write(&dir, "cube.gltf", &gltf_text(&p, &idx, 4, None, [1.0; 3], ""));
+    let place = |file: String| Object { file, position_m: [1.0, -3.0, 2.0], rotation_deg: [10.0, 20.0, 30.0], scale: 2.0, label: String::new() };
+    let key = |o: &Objects| {
+        let mut t: Vec<Vec<i64>> = o.positions.iter().map(|t| t.iter().flatten().map(|v| (v * 1e4).round() as i64).collect()).collect();
+        t.sort();
+        t
+    };
+    let g = Objects::load(&[place(gltf_file)]).unwrap();
+    for file in [bin_file.display().to_string(), ascii_file] {
+        let s = Objects::load(&[place(file.clone())]).unwrap();
+        assert_eq!(key(&s), key(&g), "{file}: the same placed triangles");
+        assert_eq!(s.materials.len(), 1);
+        assert_eq!(s.materials[0].base_colour, [1.0; 3], "STL has no colour: glTF's default white");
+        // Face normals (the file's zero normals are not read): outward, as the glTF cube's.
+        for (t, n) in s.positions.iter().zip(&s.normals) {
+            let f = face_normal(t);
+            assert!(n.iter().all(|v| dot(v.map(f64::from), f.map(f64::from)) > 0.999), "{file}: a face normal");
+        }
+    }
+    let err = |name: &str, bytes: &[u8]| {
+        std::fs::write(dir.join(name), bytes).unwrap();
+        Objects::load(&[Object { file: dir.join(name).display().to_string(), ..Default::default() }]).unwrap_err().message
+    };
+    assert!(err("short.stl", &bin[..bin.len() - 7]).contains("neither a binary STL"), "a truncated binary file");
+    assert!(err("empty.stl", b"solid nothing\nendsolid nothing\n").contains("no facets"));
+    assert!(err("bad.stl", b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n").contains("line 4"));
+    assert!(err("nan.stl", b"solid x\nouter loop\nvertex 0 0 0\nvertex 1 0 NaN\nvertex 0 1 0\nendloop\n").contains("non-finite"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -107,6 +107,26 @@ fn volume_slice(p: vec3<f32>, k: u32) -> f32 {
     return mix(far, near, w);
 }
 
+// The caustic factor on an object's facet at p: the beams' irradiance at p's
+// own depth relative to a flat sea (the volume slices, which the beams cross
+// whatever the facet's tilt), box-filtered over `footprint_m` by 2 × 2 taps in
+// x, z. The floor map holds the pattern at the floor's depth, so it serves
+// only below the deepest slice or with the volume off.
+fn object_caustic(p: vec3<f32>, footprint_m: f32) -> f32 {
+    let slices = frame.caustics.slices;
+    if (slices == 0u || -p.y > f32(slices) * frame.caustics.slice_spacing_m) {
+        return floor_caustic(p.xz, footprint_m);
+    }
+    // Taps at ±w/4: the 2 × 2 set's variance (w/4)² per axis, near a box's w²/12.
+    let h = 0.25 * footprint_m;
+    var sum = 0.0;
+    for (var j = 0u; j < 4u; j += 1u) {
+        let o = vec2<f32>(select(-h, h, (j & 1u) != 0u), select(-h, h, (j & 2u) != 0u));
+        sum += volume_caustic(p + vec3<f32>(o.x, 0.0, o.y));
+    }
+    return 0.25 * sum;
+}
+
 // Layer `layer` of the volume slices at q, bilinear: a map of side `size_m`
 // whose corner is `origin`, tiled (periodic) or clamped at its edges.
 fn slice_bilinear(q: vec2<f32>, origin: vec2<f32>, size_m: f32, layer: i32, periodic: bool) -> f32 {
@@ -158,6 +178,19 @@ fn sun_visibility(p: vec3<f32>) -> f32 {
     let t_top = max(0.0, -p.y) / max(l.y, 1e-3);
     let t = intersect_solid(p + l * 0.05, l, min(t_top, 60.0));
     return select(1.0, 0.0, t < INF);
+}
+
+// The objects' shadow in the water: 0 where an object lies between p and the
+// surface along the refracted sun (a traced ray, only below the objects' top,
+// the only place one can), else 1. The floor's relief does not shadow the
+// water here (the reference's does).
+fn object_shadow(p: vec3<f32>) -> f32 {
+    if (meshes.node_count == 0u || p.y >= meshes.top_m) {
+        return 1.0;
+    }
+    let l = -frame.sun.dir_water;
+    let t_top = (meshes.top_m - p.y) / max(l.y, 1e-3);
+    return select(1.0, 0.0, intersect_objects(p, l, t_top).tri != NO_TRIANGLE);
 }
 
 // ---- artificial lights (docs/rendering.md, "artificial lights") ---------------
@@ -383,6 +416,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
             let fade = frame.march.shaft_fade * clamp((h_sub - frame.caustics.slice_spacing_m) / frame.caustics.slice_spacing_m, 0.0, 1.0);
             beam_c = mix(c_sum / f32(n_sub), 1.0, fade);
         }
+        beam_c *= object_shadow(o + d * (t0 + 0.5 * h));
         let s1 = depth_sample(z1);
         let inside = z1 <= zmax;
         for (var g = 0u; g < groups; g += 1u) {
@@ -449,7 +483,12 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
             // Pixel footprint on the floor: distance × pixel angle / |cos| of the view incidence.
             let pixel_angle = 2.0 * frame.view.tan_half_vfov / f32(frame.image.height);
             let pixel_m = footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2);
-            c = floor_caustic(p.xz, sqrt(pixel_m * pixel_m + sun_blur_m(-p.y) * sun_blur_m(-p.y)));
+            let footprint_m = sqrt(pixel_m * pixel_m + sun_blur_m(-p.y) * sun_blur_m(-p.y));
+            if (on_object) {
+                c = object_caustic(p, footprint_m);
+            } else {
+                c = floor_caustic(p.xz, footprint_m);
+            }
         }
         seg.floor_c = c;
         seg.floor_n = n;
