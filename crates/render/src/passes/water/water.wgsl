@@ -193,6 +193,76 @@ fn object_shadow(p: vec3<f32>) -> f32 {
     return select(1.0, 0.0, intersect_objects(p, l, t_top).tri != NO_TRIANGLE);
 }
 
+// Directions per pixel in which the objects' occlusion of the diffuse light
+// is traced, and how far [m].
+const OCCLUSION_RAYS: u32 = 8u;
+const OCCLUSION_RANGE_M: f32 = 30.0;
+
+// The factor by which the objects change the diffuse irradiance E(n) on a
+// facet at p (normal n, depth z), per band group: in the directions where an
+// object lies, the facet sees the object's own diffuse light through the water
+// between instead of the light field's. Directions cosine-distributed about n
+// (a Fibonacci spiral turned by the pixel's jitter u); the light field's
+// radiance arriving from w taken as E(w)/pi, the irradiance on a facet facing w
+// (its radiance blurred by a cosine: exact where the light is isotropic); an
+// object's as albedo/pi times the diffuse irradiance on its facet (its sun
+// and the depth between are left out). 1 where no object is in reach.
+fn diffuse_occlusion(p: vec3<f32>, n: vec3<f32>, z: f32, u: f32) -> array<vec4<f32>, 8> {
+    var f: array<vec4<f32>, 8>;
+    let groups = frame.light_field.groups;
+    for (var g = 0u; g < groups; g += 1u) {
+        f[g] = vec4<f32>(1.0);
+    }
+    if (meshes.node_count == 0u) {
+        return f;
+    }
+    let nb = frame.image.band_count;
+    // A tangent: perpendicular to the x axis where n is far from it, else to the y axis.
+    let t1 = normalize(select(vec3<f32>(n.z, 0.0, -n.x), vec3<f32>(0.0, -n.z, n.y), abs(n.x) < 0.7));
+    let t2 = cross(n, t1);
+    let o = p + n * 0.01;
+    let sm = depth_sample(z);
+    var num: array<vec4<f32>, 8>;
+    var den: array<vec4<f32>, 8>;
+    var any_hit = false;
+    for (var i = 0u; i < OCCLUSION_RAYS; i += 1u) {
+        let r = sqrt((f32(i) + 0.5) / f32(OCCLUSION_RAYS));
+        let phi = 2.3999632 * f32(i) + 2.0 * PI * u;
+        let w = normalize(t1 * (r * cos(phi)) + t2 * (r * sin(phi)) + n * sqrt(max(0.0, 1.0 - r * r)));
+        let hit = intersect_objects(o, w, OCCLUSION_RANGE_M);
+        let blocked = hit.tri != NO_TRIANGLE;
+        any_hit = any_hit || blocked;
+        var n_hit = vec3<f32>(0.0, 1.0, 0.0);
+        var m = 0u;
+        if (blocked) {
+            n_hit = object_normal(hit, w);
+            m = object_material(hit.tri);
+        }
+        for (var g = 0u; g < groups; g += 1u) {
+            let l = lf_facet_group(w, z, g);
+            den[g] += l;
+            if (!blocked) {
+                num[g] += l;
+                continue;
+            }
+            let e_hit = lf_facet_group(n_hit, z, g);
+            var seen = vec4<f32>(0.0);
+            for (var k = 0u; k < 4u; k += 1u) {
+                let b = min(4u * g + k, nb - 1u);
+                let tr = exp(-sigma_t_view(iop_s(sm, b)) * hit.t);
+                seen[k] = object_albedo(m, b, nb) * e_hit[k] * tr + l[k] * (1.0 - tr);
+            }
+            num[g] += seen;
+        }
+    }
+    if (any_hit) {
+        for (var g = 0u; g < groups; g += 1u) {
+            f[g] = num[g] / max(den[g], vec4<f32>(1e-20));
+        }
+    }
+    return f;
+}
+
 // ---- artificial lights (docs/rendering.md, "artificial lights") ---------------
 
 // Equiangular samples per light along a view segment.
@@ -497,8 +567,9 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         let l_sun = -frame.sun.dir_water;
         // The diffuse light on this facet, by its orientation.
         var facet: array<vec4<f32>, 8>;
+        let occlusion = diffuse_occlusion(p, n, z, u);
         for (var g = 0u; g < frame.light_field.groups; g += 1u) {
-            facet[g] = lf_facet_group(n, z, g);
+            facet[g] = lf_facet_group(n, z, g) * occlusion[g];
         }
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
