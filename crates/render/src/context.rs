@@ -127,8 +127,16 @@ impl GpuContext {
     }
 
     /// Runs `f` inside a validation error scope; a validation error becomes [`GpuError::Validation`].
-    /// (Native wgpu answers the scope at once; where it cannot — a browser —
-    /// the error goes to the device's uncaptured-error handler instead.)
+    /// Native wgpu answers the scope at once. A browser answers it later, and an
+    /// error a scope caught would be lost: there no scope is pushed, and errors
+    /// reach the device's uncaptured-error handler (the web page shows them).
+    #[cfg(target_arch = "wasm32")]
+    pub fn checked<T>(&self, _context: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        Ok(f())
+    }
+
+    /// Runs `f` inside a validation error scope; a validation error becomes [`GpuError::Validation`].
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn checked<T>(&self, context: &str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let out = f();

@@ -162,7 +162,7 @@ impl LightFieldTable {
     }
 
     pub fn build_from(inputs: &LightFieldInputs) -> Result<Self, GpuError> {
-        let start = std::time::Instant::now();
+        let start = web_time::Instant::now();
         let world = &inputs.world;
         let nb = world.bands.count();
         let groups = nb.div_ceil(4);

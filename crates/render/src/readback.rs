@@ -68,8 +68,11 @@ impl<F: std::future::Future + Unpin> std::future::Future for PollingDevice<'_, F
     fn poll(mut self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> std::task::Poll<Self::Output> {
         let _ = self.device.poll(wgpu::PollType::Poll);
         let r = std::pin::Pin::new(&mut self.inner).poll(cx);
+        // Natively nothing else would wake us: ask to be polled again. In a browser the
+        // mapping's callback wakes the task; waking ourselves would starve the page's
+        // event loop, so that the callback never came.
+        #[cfg(not(target_arch = "wasm32"))]
         if r.is_pending() {
-            // Natively nothing else would wake us: ask to be polled again.
             cx.waker().wake_by_ref();
         }
         r
@@ -145,6 +148,26 @@ pub fn read_r_at(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u
 
 /// The bytes of one mip level and layer, rows unpadded.
 fn read_texel_rows(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u32, texel_bytes: u64) -> Result<Vec<u8>, GpuError> {
+    let staged = stage_texel_rows(ctx, texture, level, layer, texel_bytes)?;
+    let bytes = read_buffer(ctx, &staged.buffer)?;
+    Ok(staged.unpad(&bytes))
+}
+
+/// A level and layer of a texture copied into a mappable buffer, rows padded to wgpu's alignment.
+struct Staged {
+    buffer: wgpu::Buffer,
+    unpadded: usize,
+    padded: usize,
+}
+
+impl Staged {
+    fn unpad(&self, bytes: &[u8]) -> Vec<u8> {
+        bytes.chunks_exact(self.padded).flat_map(|row| row[..self.unpadded].iter().copied()).collect()
+    }
+}
+
+/// Records and submits the copy of one mip level and layer into a new mappable buffer.
+fn stage_texel_rows(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer: u32, texel_bytes: u64) -> Result<Staged, GpuError> {
     if level >= texture.mip_level_count() || layer >= texture.depth_or_array_layers() {
         return Err(GpuError::Readback(format!(
             "mip level {level} / layer {layer} of a texture with {} levels and {} layers (allowed: level 0..={}, layer 0..={})",
@@ -166,12 +189,18 @@ fn read_texel_rows(ctx: &GpuContext, texture: &wgpu::Texture, level: u32, layer:
         wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
     );
     ctx.queue.submit([enc.finish()]);
-    let bytes = read_buffer(ctx, &buffer)?;
-    let mut out = Vec::with_capacity((unpadded * h as u64) as usize);
-    for row in bytes.chunks_exact(padded as usize) {
-        out.extend_from_slice(&row[..unpadded as usize]);
-    }
-    Ok(out)
+    Ok(Staged { buffer, unpadded: unpadded as usize, padded: padded as usize })
+}
+
+/// [`read_rgba8_texture`] without blocking (a browser page): the copy is
+/// submitted now, the bytes (RGBA rows, 4 per texel) arrive when the GPU has mapped them.
+pub fn read_rgba8_texture_async(ctx: &std::sync::Arc<GpuContext>, texture: &wgpu::Texture) -> Result<impl std::future::Future<Output = Result<Vec<u8>, GpuError>> + 'static, GpuError> {
+    let staged = stage_texel_rows(ctx, texture, 0, 0, 4)?;
+    let ctx = ctx.clone();
+    Ok(async move {
+        let bytes = read_buffer_async(&ctx, &staged.buffer).await?;
+        Ok(staged.unpad(&bytes))
+    })
 }
 
 /// The same for mip level `level` of array layer `layer`.

@@ -271,9 +271,9 @@ impl FrameResources {
     /// surface mesh, the caustics pass); [`Self::rebuilt`] says what was made and how long it took.
     pub fn build(ctx: &GpuContext, scene: &Scene, light_field: impl FnOnce(&Frame) -> Result<std::sync::Arc<crate::light_field::LightFieldTable>, GpuError>, previous: Option<&Self>) -> Result<Self, GpuError> {
         let mut rebuilt = Vec::new();
-        let mut clock = std::time::Instant::now();
+        let mut clock = web_time::Instant::now();
         let mut lap = |item: &'static str, reused: bool| {
-            let now = std::time::Instant::now();
+            let now = web_time::Instant::now();
             rebuilt.push(RebuiltItem { item, ms: (now - clock).as_secs_f64() * 1e3, reused });
             clock = now;
         };
@@ -585,7 +585,7 @@ impl RenderSession {
             )?;
             let same_size = (scene.render.width, scene.render.height) == (self.scene.render.width, self.scene.render.height);
             if same_size && scene.render.forward_scatter_blur == self.scene.render.forward_scatter_blur {
-                let start = std::time::Instant::now();
+                let start = web_time::Instant::now();
                 self.blur = match self.blur.take() {
                     Some((pass, _)) => Some((pass, blur_setup(scene)?)),
                     None => None,
@@ -596,7 +596,7 @@ impl RenderSession {
                 self.pending = pending;
                 self.frames = 0;
             } else {
-                let start = std::time::Instant::now();
+                let start = web_time::Instant::now();
                 let mut next = Self::with_resources(self.ctx.clone(), scene, res)?;
                 next.res.rebuilt.push(RebuiltItem { item: "passes (pipelines, images)", ms: start.elapsed().as_secs_f64() * 1e3, reused: false });
                 next.background_solves = background;
@@ -731,6 +731,18 @@ impl RenderSession {
             Some((b, _)) => &b.output,
             None => self.temporal.output(),
         }
+    }
+
+    /// Frame `k` (from 0) of a still of `render.still_frames` frames, left on the GPU in
+    /// [`Self::output`] without waiting (a browser cannot wait): frame 0 starts a new
+    /// history; after the last one the output equals [`Self::render_still`]'s.
+    pub fn advance_still(&mut self, k: u32) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        if k == 0 {
+            self.poll_solve()?;
+            self.reset_history();
+        }
+        self.encode_frame(self.scene.render.still_frames)?;
+        self.timer.collect(&self.ctx)
     }
 
     /// One frame of a running view (history `render.temporal_frames`) and its XYZ image.

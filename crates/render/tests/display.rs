@@ -141,3 +141,44 @@ fn the_default_scene_highlights_go_toward_white_and_the_dim_water_keeps_its_hue(
     let (_, c_old, _) = results.iter().find(|r| r.0 == Tonemap::AcesFitted).copied().unwrap();
     assert!(c_old > c + 10.0, "the old curve's highlights ({c_old:.1}) should be the saturated ones");
 }
+
+/// The present pass (the web page's canvas) shows the display pass's image texel for
+/// texel in a Bgra8Unorm target (the canvas format a copy cannot reach) and in Rgba8Unorm.
+#[test]
+fn present_pass_copies_the_display_image_texel_for_texel() {
+    use undersea_render::passes::present::{presentable, PresentPass};
+    let Some(ctx) = context() else { return };
+    let (w, h) = (37u32, 19u32);
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let xyz: Vec<[f32; 4]> = (0..w * h)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let y = 10f64.powf(-2.0 + 3.0 * ((state >> 11) as f64 / (1u64 << 53) as f64));
+            [(0.9 * y) as f32, y as f32, (1.2 * y) as f32, 1.0]
+        })
+        .collect();
+    let tex = undersea_render::passes::layout::upload_rgba32f(&ctx, "xyz", w, h, &xyz);
+    let mut display = DisplayPass::new(&ctx, w, h).unwrap();
+    display.prepare(&ctx, &undersea_scene::scene::Render { exposure_ev: 11.0, ..Default::default() }, None);
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    display.encode(&ctx, &mut enc, &tex, None);
+    ctx.queue.submit([enc.finish()]);
+    let shown = display.read(&ctx).unwrap();
+    assert!(shown.iter().any(|p| p[0] != shown[0][0]), "a varied image");
+    assert!(!presentable(wgpu::TextureFormat::Bgra8UnormSrgb), "an sRGB target would encode twice");
+    for (format, swap) in [(wgpu::TextureFormat::Bgra8Unorm, true), (wgpu::TextureFormat::Rgba8Unorm, false)] {
+        let present = PresentPass::new(&ctx, format).unwrap();
+        let target = ctx.create_texture(&wgpu::TextureDescriptor { label: Some("canvas"), size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 }, mip_level_count: 1, sample_count: 1, dimension: wgpu::TextureDimension::D2, format, usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC, view_formats: &[] });
+        let view = ctx.create_view(&target, &Default::default());
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        present.encode(&ctx, &mut enc, display.output(), &view);
+        ctx.queue.submit([enc.finish()]);
+        let got = undersea_render::readback::read_rgba8_texture(&ctx, &target).unwrap();
+        for (i, (g, s)) in got.iter().zip(&shown).enumerate() {
+            let g = if swap { [g[2], g[1], g[0], g[3]] } else { *g };
+            assert_eq!(g, *s, "{format:?}: texel {i} ({}, {})", i as u32 % w, i as u32 / w);
+        }
+    }
+}

@@ -641,13 +641,19 @@ pub fn load_scene(path: Option<&Path>, sets: &[String]) -> Result<Scene, SceneEr
         Some(p) => (p.display().to_string(), read_text_file(p)?),
         None => ("default scene".to_string(), Scene::default().to_toml()),
     };
-    let table: toml::Table = toml::from_str(&text).map_err(|e| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
-    // A file is read on top of the defaults: absent keys keep their default values.
-    let mut scene_from_file: Scene = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Parse { origin: origin.clone(), message: one_line(&e.to_string()) })?;
+    let mut scene_from_file = parse_scene_text(&text, &origin)?;
     if let Some(p) = path {
         scene_from_file.resolve_paths(p.parent().unwrap_or(Path::new("")));
     }
     scene_from_file.with_sets(sets)
+}
+
+/// A scene from the TOML `text` of a scene file (`origin` names it in errors), on top of
+/// the defaults (absent keys keep their default values); not yet validated
+/// ([`Scene::with_sets`] validates). The web page's scene files come this way.
+pub fn parse_scene_text(text: &str, origin: &str) -> Result<Scene, SceneError> {
+    let table: toml::Table = toml::from_str(text).map_err(|e| SceneError::Parse { origin: origin.to_string(), message: one_line(&e.to_string()) })?;
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| SceneError::Parse { origin: origin.to_string(), message: one_line(&e.to_string()) })
 }
 
 impl Scene {

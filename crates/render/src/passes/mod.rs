@@ -6,6 +6,7 @@ pub mod display;
 pub mod forward_blur;
 pub mod layout;
 pub mod ocean_fft;
+pub mod present;
 pub mod surface_mesh;
 pub mod temporal;
 pub mod water;

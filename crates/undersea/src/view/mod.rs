@@ -9,7 +9,7 @@
 //! pauses the waves. `--frames N [--screenshot out.png]` renders N frames in
 //! the real window, saves the window (scene + GUI) and exits.
 
-pub mod camera;
+use undersea_world::fly_camera as camera;
 pub mod plots;
 pub mod profiler;
 pub mod settings;

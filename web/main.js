@@ -1,0 +1,170 @@
+// Undersea's web page: the canvas, the settings panel and the frame loop.
+// The renderer is the Rust crate undersea-web (pkg/, made by build.sh); this
+// file only reads the URL, forwards input and shows what the renderer says.
+// window.undersea is the page's state for people and tests:
+//   { ready, frames, done, error, firstFrameMs, adapter, viewer }.
+
+const state = (window.undersea = { ready: false, frames: 0, done: false, error: null, firstFrameMs: null, adapter: null, viewer: null });
+const $ = (id) => document.getElementById(id);
+const canvas = $('view');
+
+function showMessage(text) {
+  const m = $('message');
+  m.textContent = text;
+  m.hidden = false;
+  $('panel').hidden = true;
+}
+
+function showError(e) {
+  const text = e instanceof Error ? e.message : String(e);
+  $('error').textContent = text;
+  return text;
+}
+
+const NO_WEBGPU = `This page needs WebGPU, and this browser does not offer it.
+
+Undersea renders with compute shaders on the GPU through WebGPU. It runs in:
+  • Chrome and Edge 113 or newer (Windows, macOS, ChromeOS, Android; on Linux start Chrome with --enable-unsafe-webgpu, and --enable-features=Vulkan where needed)
+  • Safari 26 or newer (macOS, iOS, iPadOS)
+  • Firefox 141 or newer on Windows (elsewhere: dom.webgpu.enabled in about:config, Nightly)
+
+Without a GPU at all, Chromium can use its software device: --enable-unsafe-webgpu --enable-unsafe-swiftshader --use-webgpu-adapter=swiftshader.
+The native program (undersea render / undersea view) needs none of this.`;
+
+async function main() {
+  if (!('gpu' in navigator)) {
+    state.error = 'no-webgpu';
+    showMessage(NO_WEBGPU);
+    return;
+  }
+  const probe = await navigator.gpu.requestAdapter();
+  if (!probe) {
+    state.error = 'no-adapter';
+    showMessage('This browser has WebGPU but gave the page no GPU adapter (blocked, or no usable GPU).\n\n' + NO_WEBGPU.split('\n\n').slice(1).join('\n\n'));
+    return;
+  }
+  const wasm = await import('./pkg/undersea_web.js');
+  await wasm.default();
+  const params = new URLSearchParams(location.search);
+  const sceneUrl = params.get('scene');
+  const still = params.has('still');
+  let applied = params.getAll('set');
+  let sceneText = '';
+  if (sceneUrl) {
+    const r = await fetch(sceneUrl);
+    if (!r.ok) throw new Error(`scene ${sceneUrl}: HTTP ${r.status} ${r.statusText}`);
+    sceneText = await r.text();
+  }
+  // The image fills the window at render.viewer_scale unless the URL sets its size.
+  const sized = applied.some((s) => /^\s*render\.(width|height)\s*=/.test(s));
+  const fill = sized ? [0, 0] : [Math.round(innerWidth * devicePixelRatio), Math.round(innerHeight * devicePixelRatio)];
+  const viewer = await wasm.Viewer.create(canvas, sceneText, applied, still, fill[0], fill[1]);
+  state.viewer = viewer;
+  if (params.has('paused')) viewer.set_paused(true);
+  state.adapter = viewer.adapter();
+  const place = () => {
+    if (sized) {
+      canvas.classList.remove('fill');
+      canvas.style.width = `${viewer.width() / devicePixelRatio}px`;
+      canvas.style.height = `${viewer.height() / devicePixelRatio}px`;
+    } else {
+      canvas.classList.add('fill');
+    }
+  };
+  place();
+  $('scene').value = viewer.scene_toml();
+  state.ready = true;
+
+  const edit = (f) => {
+    try {
+      f();
+      $('error').textContent = '';
+      $('scene').value = viewer.scene_toml();
+      state.done = false;
+      place();
+      return true;
+    } catch (e) {
+      showError(e);
+      return false;
+    }
+  };
+  $('apply').onclick = () => {
+    const sets = $('sets').value.split('\n').map((s) => s.trim()).filter((s) => s);
+    if (edit(() => viewer.apply(sets))) applied = applied.concat(sets);
+  };
+  $('apply-scene').onclick = () => {
+    if (edit(() => viewer.load($('scene').value))) applied = [];
+  };
+  $('file').onchange = async () => {
+    const f = $('file').files[0];
+    if (!f) return;
+    const text = await f.text();
+    if (edit(() => viewer.load(text))) applied = [];
+  };
+  $('toggle').onclick = () => $('panel').classList.toggle('hidden');
+  $('share').onclick = async () => {
+    const u = new URL(location.href);
+    u.search = '';
+    if (sceneUrl) u.searchParams.set('scene', sceneUrl);
+    if (still) u.searchParams.set('still', '');
+    for (const s of applied) u.searchParams.append('set', s);
+    history.replaceState(null, '', u);
+    try { await navigator.clipboard.writeText(u.href); $('error').textContent = 'URL copied'; } catch { $('error').textContent = u.href; }
+  };
+  $('screenshot').onclick = async () => {
+    const rgba = await viewer.pixels();
+    const c = document.createElement('canvas');
+    [c.width, c.height] = [viewer.width(), viewer.height()];
+    c.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(rgba.buffer), c.width, c.height), 0, 0);
+    const stamp = new Date().toISOString().replace(/[:.]/g, '-');
+    const save = (blob, name) => { const a = document.createElement('a'); a.href = URL.createObjectURL(blob); a.download = name; a.click(); };
+    c.toBlob((png) => save(png, `undersea-${stamp}.png`));
+    save(new Blob([viewer.scene_toml()], { type: 'text/plain' }), `undersea-${stamp}.toml`);
+  };
+  // The FPS camera: drag to look, keys to move (not while typing in the panel).
+  let drag = null;
+  canvas.addEventListener('pointerdown', (e) => { drag = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); canvas.focus(); });
+  canvas.addEventListener('pointerup', () => { drag = null; });
+  canvas.addEventListener('pointermove', (e) => {
+    if (!drag) return;
+    viewer.look(e.clientX - drag[0], e.clientY - drag[1]);
+    drag = [e.clientX, e.clientY];
+    state.done = false;
+  });
+  const typing = () => ['TEXTAREA', 'INPUT'].includes(document.activeElement?.tagName);
+  addEventListener('keydown', (e) => { if (!typing() && viewer.key(e.code, true)) e.preventDefault(); });
+  addEventListener('keyup', (e) => { if (viewer.key(e.code, false)) e.preventDefault(); });
+  addEventListener('blur', () => ['KeyW', 'KeyA', 'KeyS', 'KeyD', 'Space', 'KeyC', 'ShiftLeft'].forEach((k) => viewer.key(k, false)));
+
+  let lastStatus = 0;
+  let frameTimes = [];
+  const tick = (t) => {
+    try {
+      if (viewer.frame(t)) {
+        frameTimes.push(t);
+        if (state.firstFrameMs === null) state.firstFrameMs = performance.now();
+      }
+    } catch (e) {
+      state.error = showError(e);
+      return;
+    }
+    state.frames = viewer.frames();
+    state.done = viewer.done();
+    canvas.dataset.frames = String(state.frames);
+    canvas.dataset.done = state.done ? '1' : '0';
+    if (t - lastStatus > 500) {
+      lastStatus = t;
+      frameTimes = frameTimes.filter((x) => t - x < 2000);
+      const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / (frameTimes[frameTimes.length - 1] - frameTimes[0]) : 0;
+      $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames${state.done ? ' (still done)' : ''}\n${state.adapter}`;
+      $('timings').textContent = viewer.timings() || '(no GPU timestamps in this browser)';
+    }
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+}
+
+main().catch((e) => {
+  state.error = e instanceof Error ? e.message : String(e);
+  showMessage('Undersea could not start:\n\n' + state.error);
+});

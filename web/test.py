@@ -1,0 +1,193 @@
+"""The web page in a real browser (headless Chromium on SwiftShader's WebGPU),
+against the native renderer (lavapipe). Run by web/test.sh after web/build.sh.
+
+Bars, written before the first measurement (issue 17):
+  1. the default scene (160 x 90, a still): the canvas as the page shows it
+     (a screenshot) equals `undersea render` of the same scene: mean absolute
+     sRGB difference <= 2/255, and no 16 x 16 block off by more than the
+     native image's own temporal noise (block mean |still of 2 frames - still
+     of 1 frame|, at least 2/255);
+  2. settings edited in the page's panel (chlorophyll 2 mg/m^3, then the sun
+     at 60 deg) give the native picture of the same settings within bar 1's
+     mean, and each edit changes the picture by at least 5x that tolerance;
+  3. an invalid value (sun.zenith_deg = 200) is refused with the validator's
+     message (the CLI's, word for word) shown in the page, the picture kept;
+  4. a browser without WebGPU shows the explanation, not a blank page.
+Printed, not asserted: .wasm size, time to the first frame, the time of a
+640 x 360 still in the browser and natively.
+"""
+
+import base64
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from webdriver import Browser, StaticServer, read_png_rgba  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DIST = os.path.join(ROOT, "web", "dist")
+NATIVE = os.environ.get("UNDERSEA_BIN", os.path.join(ROOT, "target", "debug", "undersea"))
+# SwiftShader's WebGPU, and a compositor that can show a WebGPU canvas in headless mode
+# (without the Vulkan + ANGLE SwiftShader pair the canvas's swap chain fails and the device is lost).
+WEBGPU = ["--enable-unsafe-webgpu", "--enable-unsafe-swiftshader", "--use-webgpu-adapter=swiftshader", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader"]
+SIZE = ["render.width=160", "render.height=90"]
+TOLERANCE = 2.0  # mean |difference| [1/255]
+BLOCK = 16
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok   " if ok else "FAIL ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+
+
+def native(sets, tmp, name):
+    out = os.path.join(tmp, name + ".png")
+    args = [NATIVE, "render", "--out", out]
+    for s in sets:
+        args += ["--set", s]
+    r = subprocess.run(args, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"undersea render {sets}: {r.stderr}")
+    return read_png_rgba(open(out, "rb").read())
+
+
+def mad(a, b):
+    d = [abs(a[i] - b[i]) for i in range(len(a)) if i % 4 != 3]
+    return sum(d) / len(d)
+
+
+def block_mads(w, h, a, b):
+    out = []
+    for by in range(0, h, BLOCK):
+        for bx in range(0, w, BLOCK):
+            s = n = 0
+            for y in range(by, min(by + BLOCK, h)):
+                for x in range(bx, min(bx + BLOCK, w)):
+                    i = 4 * (y * w + x)
+                    s += abs(a[i] - b[i]) + abs(a[i + 1] - b[i + 1]) + abs(a[i + 2] - b[i + 2])
+                    n += 3
+            out.append(s / n)
+    return out
+
+
+def canvas_shot(b):
+    """The canvas as the page shows it: a screenshot of the page, cropped to the canvas."""
+    r = b.js("const r = document.getElementById('view').getBoundingClientRect(); return [r.left, r.top, r.width, r.height, devicePixelRatio];")
+    x0, y0, w, h, dpr = (round(v) if i < 4 else v for i, v in enumerate(r))
+    assert dpr == 1, f"devicePixelRatio {dpr}: the comparison needs 1"
+    pw, ph, page = read_png_rgba(base64.b64decode(b.cmd("GET", "/screenshot")))
+    rows = [page[4 * ((y0 + y) * pw + x0):4 * ((y0 + y) * pw + x0 + w)] for y in range(h)]
+    return w, h, b"".join(rows)
+
+
+def wait_still(b, what):
+    b.wait("window.undersea && (window.undersea.error || (window.undersea.done && window.undersea.frames > 0))", 600, what)
+    err = b.js("return window.undersea.error")
+    if err:
+        raise RuntimeError(f"{what}: the page reports {err}")
+    time.sleep(1.0)  # the compositor shows the last frame
+
+
+def compare(label, web, nat, noise_blocks=None):
+    (w, h, a), (w2, h2, n) = web, nat
+    check((w, h) == (w2, h2), f"{label}: size {w}x{h} equals the native {w2}x{h2}")
+    m = mad(a, n)
+    check(m <= TOLERANCE, f"{label}: mean |page - native| = {m:.3f}/255 <= {TOLERANCE}/255")
+    if noise_blocks is not None:
+        blocks = block_mads(w, h, a, n)
+        worst = max(range(len(blocks)), key=lambda k: blocks[k] - max(noise_blocks[k], TOLERANCE))
+        limit = max(noise_blocks[worst], TOLERANCE)
+        check(all(blocks[k] <= max(noise_blocks[k], TOLERANCE) for k in range(len(blocks))), f"{label}: worst 16x16 block {blocks[worst]:.2f}/255 <= its temporal noise bar {limit:.2f}/255 ({len(blocks)} blocks)")
+    return m
+
+
+def main():
+    if not os.path.exists(os.path.join(DIST, "index.html")):
+        sys.exit("web/dist is missing: run web/build.sh first")
+    tmp = tempfile.mkdtemp(prefix="undersea-web-")
+    srv = StaticServer(DIST)
+    raw = os.path.getsize(os.path.join(DIST, "pkg", "undersea_web_bg.wasm"))
+    print(f"wasm: {raw / 1024:.0f} KiB raw", flush=True)
+    try:
+        b = Browser(WEBGPU)
+        try:
+            # 1. The default scene.
+            t0 = time.time()
+            b.open(srv.url + "/index.html?still&" + "&".join("set=" + s for s in SIZE))
+            wait_still(b, "default scene")
+            first = b.js("return window.undersea.firstFrameMs")
+            print(f"adapter: {b.js('return window.undersea.adapter')}; first frame {first:.0f} ms after navigation start (wall {time.time() - t0:.1f} s)", flush=True)
+            page = canvas_shot(b)
+            nat = native(SIZE, tmp, "default")
+            nat2 = native(SIZE + ["render.still_frames=2"], tmp, "default2")
+            noise = block_mads(nat[0], nat[1], nat[2], nat2[2])
+            print(f"native temporal noise (still of 2 frames vs 1): mean {mad(nat[2], nat2[2]):.2f}/255, worst block {max(noise):.2f}/255", flush=True)
+            compare("default scene", page, nat, noise)
+
+            # 2. Edits through the panel.
+            before = page
+            for edit in ["water.optics.chl_mg_m3=2", "sun.zenith_deg=60"]:
+                b.type_into("#sets", edit)
+                b.click("#apply")
+                wait_still(b, edit)
+                check(b.js("return document.getElementById('error').textContent") == "", f"{edit}: no error shown")
+                page = canvas_shot(b)
+                sets = SIZE + (["water.optics.chl_mg_m3=2"] if edit.startswith("sun") else []) + [edit]
+                m = compare(edit, page, native(sets, tmp, edit.split("=")[0]))
+                change = mad(before[2], page[2])
+                check(change >= 5 * TOLERANCE, f"{edit}: the picture changed by {change:.2f}/255 >= {5 * TOLERANCE}/255 (page vs native after it: {m:.3f})")
+                before = page
+
+            # 3. An invalid value.
+            bad = "sun.zenith_deg=200"
+            r = subprocess.run([NATIVE, "render", "--set", bad, "--out", os.path.join(tmp, "bad.png")], capture_output=True, text=True)
+            cli = r.stderr.strip().removeprefix("error: ")
+            check(r.returncode == 2 and "sun.zenith_deg" in cli, f"the CLI refuses {bad} (exit {r.returncode}): {cli}")
+            b.type_into("#sets", bad)
+            b.click("#apply")
+            time.sleep(0.5)
+            shown = b.js("return document.getElementById('error').textContent")
+            check(shown == cli, f"the page shows the validator's message: {shown!r}")
+            check(b.js("return window.undersea.viewer.scene_toml().includes('zenith_deg = 60.0')"), "the page kept the scene (sun at 60 deg)")
+            b.js("document.getElementById('sets').value = '';")
+
+            # Speed (printed): a 640 x 360 still, navigation to its pixels read back, vs the native
+            # `undersea render` of it (process start to PNG), on this machine in this run.
+            big = ["render.width=640", "render.height=360"]
+            t = time.time()
+            b.open(srv.url + "/index.html?still&" + "&".join("set=" + s for s in big))
+            wait_still(b, "640x360 still")
+            b.cmd("POST", "/timeouts", {"script": 600_000})
+            n = b.cmd("POST", "/execute/async", {"script": "const done = arguments[arguments.length - 1]; window.undersea.viewer.pixels().then(a => done(a.length), e => done(String(e)));", "args": []})
+            browser_s = time.time() - t - 1.0  # less wait_still's pause for the compositor
+            t = time.time()
+            native(big, tmp, "big")
+            print(f"640x360 still: browser {browser_s:.1f} s to its pixels ({n} bytes), native undersea render {time.time() - t:.1f} s", flush=True)
+        finally:
+            b.close()
+
+        # 4. No WebGPU.
+        b = Browser(["--disable-features=WebGPU"])
+        try:
+            b.open(srv.url + "/index.html")
+            b.wait("window.undersea && window.undersea.error", 60, "the no-WebGPU page")
+            err = b.js("return window.undersea.error")
+            msg = b.js("const m = document.getElementById('message'); return m.hidden ? '' : m.textContent;")
+            check(err in ("no-webgpu", "no-adapter") and "WebGPU" in msg and "Chrome" in msg, f"without WebGPU the page explains ({err}): {msg[:70]!r}…")
+        finally:
+            b.close()
+    finally:
+        srv.close()
+    if failures:
+        sys.exit(f"{len(failures)} web check(s) failed:\n  " + "\n  ".join(failures))
+    print("web: all checks passed")
+
+
+if __name__ == "__main__":
+    main()
