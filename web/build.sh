@@ -5,9 +5,18 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
-export CARGO_TARGET_DIR="$root/target/web"
+# Where `cargo install` puts wasm-bindgen (not on PATH with Debian's own cargo).
+export PATH="${CARGO_HOME:-$HOME/.cargo}/bin:$PATH"
+want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/"/, "", $3); print $3; exit }' Cargo.lock)
+if [ "${1:-}" = "--wasm-bindgen-version" ]; then
+  echo "$want"
+  exit 0
+fi
+# Its own target folder (std is built from source for wasm32); UNDERSEA_WEB_TARGET_DIR moves it.
+export CARGO_TARGET_DIR="${UNDERSEA_WEB_TARGET_DIR:-$root/target/web}"
 wasm="$CARGO_TARGET_DIR/wasm32-unknown-unknown/release/undersea_web.wasm"
-if rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
+targets=$(rustup target list --installed 2>/dev/null || true)
+if grep -qx wasm32-unknown-unknown <<<"$targets"; then
   # An ordinary developer machine: the rustup target.
   cargo build --release --locked -p undersea-web --target wasm32-unknown-unknown
 elif [ -x /usr/bin/cargo ] && [ -d /usr/lib/rustlib/src/rust/library ] && command -v wasm-ld >/dev/null 2>&1; then
@@ -19,7 +28,6 @@ else
   echo "  or on Debian 'apt-get install rustc-web cargo-web rust-web-src lld'" >&2
   exit 2
 fi
-want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/"/, "", $3); print $3; exit }' Cargo.lock)
 have=$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)
 if [ "$have" != "$want" ]; then
   echo "web/build.sh: wasm-bindgen-cli $want is needed (found: ${have:-none}): cargo install wasm-bindgen-cli --version $want" >&2
@@ -30,7 +38,11 @@ tmp=$(mktemp -d "$root/web/.dist.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 wasm-bindgen --target web --no-typescript --out-dir "$tmp/pkg" "$wasm"
 cp web/index.html web/main.js "$tmp/"
-mkdir -p "$tmp/scenes" && cp scenes/*.toml "$tmp/scenes/"
+# The scenes a page can draw (no model or heightmap files).
+mkdir -p "$tmp/scenes"
+for f in scenes/*.toml; do
+  grep -q '^\[\[objects\]\]' "$f" || grep -q '^heightmap = "[^"]' "$f" || cp "$f" "$tmp/scenes/"
+done
 rm -rf web/dist
 mv "$tmp" web/dist
 trap - EXIT

@@ -31,6 +31,61 @@ Undersea renders with compute shaders on the GPU through WebGPU. It runs in:
 Without a GPU at all, Chromium can use its software device: --enable-unsafe-webgpu --enable-unsafe-swiftshader --use-webgpu-adapter=swiftshader.
 The native program (undersea render / undersea view) needs none of this.`;
 
+// The water-column plots (the data and its units come from the renderer: viewer.plots()).
+function drawPlots(viewer) {
+  const box = $('plots');
+  box.textContent = '';
+  let plots;
+  try {
+    plots = JSON.parse(viewer.plots());
+  } catch (e) {
+    box.textContent = e instanceof Error ? e.message : String(e);
+    return;
+  }
+  for (const p of plots) {
+    const title = document.createElement('div');
+    title.textContent = p.title;
+    const c = document.createElement('canvas');
+    [c.width, c.height] = [300, 120];
+    c.className = 'plot';
+    const g = c.getContext('2d');
+    const pts = p.series.flatMap((s) => s.points).filter(([x, y]) => x !== null && y !== null);
+    g.strokeStyle = '#888';
+    g.strokeRect(0.5, 0.5, c.width - 1, c.height - 1);
+    if (pts.length) {
+      const xs = pts.map((q) => q[0]), ys = pts.map((q) => q[1]);
+      const [x0, x1] = [Math.min(...xs), Math.max(...xs)];
+      let [y0, y1] = [Math.min(0, ...ys), Math.max(...ys)];
+      if (!(y1 > y0)) [y0, y1] = [0, Math.max(y0, 1e-9)];
+      y1 += 0.05 * (y1 - y0); // headroom: a flat line stays off the frame
+      const sx = (x) => ((x - x0) / Math.max(x1 - x0, 1e-12)) * c.width;
+      const sy = (y) => (1 - (y - y0) / (y1 - y0)) * c.height;
+      for (const s of p.series) {
+        g.strokeStyle = `rgb(${s.rgb.join(',')})`;
+        g.lineWidth = 1.5;
+        g.beginPath();
+        s.points.forEach(([x, y], i) => (i ? g.lineTo(sx(x), sy(y)) : g.moveTo(sx(x), sy(y))));
+        g.stroke();
+      }
+      g.fillStyle = '#aaa';
+      g.font = '10px monospace';
+      g.fillText(x0.toFixed(0), 2, c.height - 3);
+      const right = `${x1.toFixed(0)} ${p.x_label}`;
+      g.fillText(right, c.width - 2 - g.measureText(right).width, c.height - 3);
+      g.fillText(y1.toPrecision(3), 2, 11);
+    }
+    const legend = document.createElement('div');
+    legend.className = 'legend';
+    for (const s of p.series) {
+      const span = document.createElement('span');
+      span.textContent = s.name;
+      span.style.color = `rgb(${s.rgb.join(',')})`;
+      legend.append(span);
+    }
+    box.append(title, c, legend);
+  }
+}
+
 async function main() {
   if (!('gpu' in navigator)) {
     state.error = 'no-webgpu';
@@ -48,17 +103,19 @@ async function main() {
   const params = new URLSearchParams(location.search);
   const sceneUrl = params.get('scene');
   const still = params.has('still');
-  let applied = params.getAll('set');
+  const sets = params.getAll('set');
+  // The scene file a shared URL names (until the user replaces the scene).
   let sceneText = '';
+  let baseUrl = sceneUrl;
   if (sceneUrl) {
     const r = await fetch(sceneUrl);
     if (!r.ok) throw new Error(`scene ${sceneUrl}: HTTP ${r.status} ${r.statusText}`);
     sceneText = await r.text();
   }
   // The image fills the window at render.viewer_scale unless the URL sets its size.
-  const sized = applied.some((s) => /^\s*render\.(width|height)\s*=/.test(s));
+  const sized = sets.some((s) => /^\s*render\.(width|height)\s*=/.test(s));
   const fill = sized ? [0, 0] : [Math.round(innerWidth * devicePixelRatio), Math.round(innerHeight * devicePixelRatio)];
-  const viewer = await wasm.Viewer.create(canvas, sceneText, applied, still, fill[0], fill[1]);
+  const viewer = await wasm.Viewer.create(canvas, sceneText, sets, still, fill[0], fill[1]);
   state.viewer = viewer;
   if (params.has('paused')) viewer.set_paused(true);
   state.adapter = viewer.adapter();
@@ -73,15 +130,23 @@ async function main() {
   };
   place();
   $('scene').value = viewer.scene_toml();
+  drawPlots(viewer);
   state.ready = true;
 
+  let stopped = false;
   const edit = (f) => {
     try {
       f();
       $('error').textContent = '';
       $('scene').value = viewer.scene_toml();
+      drawPlots(viewer);
       state.done = false;
+      state.error = null;
       place();
+      if (stopped) {
+        stopped = false;
+        requestAnimationFrame(tick);
+      }
       return true;
     } catch (e) {
       showError(e);
@@ -89,26 +154,34 @@ async function main() {
     }
   };
   $('apply').onclick = () => {
-    const sets = $('sets').value.split('\n').map((s) => s.trim()).filter((s) => s);
-    if (edit(() => viewer.apply(sets))) applied = applied.concat(sets);
+    const edits = $('sets').value.split('\n').map((s) => s.trim()).filter((s) => s);
+    edit(() => viewer.apply(edits));
   };
   $('apply-scene').onclick = () => {
-    if (edit(() => viewer.load($('scene').value))) applied = [];
+    if (edit(() => viewer.load($('scene').value))) [sceneText, baseUrl] = ['', null];
   };
   $('file').onchange = async () => {
     const f = $('file').files[0];
     if (!f) return;
     const text = await f.text();
-    if (edit(() => viewer.load(text))) applied = [];
+    if (edit(() => viewer.load(text))) [sceneText, baseUrl] = ['', null];
   };
   $('toggle').onclick = () => $('panel').classList.toggle('hidden');
   $('share').onclick = async () => {
+    let edits;
+    try {
+      edits = viewer.share_sets(sceneText);
+    } catch (e) {
+      showError(e);
+      return;
+    }
     const u = new URL(location.href);
     u.search = '';
-    if (sceneUrl) u.searchParams.set('scene', sceneUrl);
+    if (baseUrl) u.searchParams.set('scene', baseUrl);
     if (still) u.searchParams.set('still', '');
-    for (const s of applied) u.searchParams.append('set', s);
+    for (const s of edits) u.searchParams.append('set', s);
     history.replaceState(null, '', u);
+    state.shared = u.href;
     try { await navigator.clipboard.writeText(u.href); $('error').textContent = 'URL copied'; } catch { $('error').textContent = u.href; }
   };
   $('screenshot').onclick = async () => {
@@ -125,6 +198,7 @@ async function main() {
   let drag = null;
   canvas.addEventListener('pointerdown', (e) => { drag = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); canvas.focus(); });
   canvas.addEventListener('pointerup', () => { drag = null; });
+  canvas.addEventListener('pointercancel', () => { drag = null; });
   canvas.addEventListener('pointermove', (e) => {
     if (!drag) return;
     viewer.look(e.clientX - drag[0], e.clientY - drag[1]);
@@ -134,7 +208,14 @@ async function main() {
   const typing = () => ['TEXTAREA', 'INPUT'].includes(document.activeElement?.tagName);
   addEventListener('keydown', (e) => { if (!typing() && viewer.key(e.code, true)) e.preventDefault(); });
   addEventListener('keyup', (e) => { if (viewer.key(e.code, false)) e.preventDefault(); });
-  addEventListener('blur', () => ['KeyW', 'KeyA', 'KeyS', 'KeyD', 'Space', 'KeyC', 'ShiftLeft'].forEach((k) => viewer.key(k, false)));
+  addEventListener('blur', () => viewer.release_keys());
+  // A window that fills the page follows its size (after the resizing stops).
+  let resizing = null;
+  addEventListener('resize', () => {
+    if (sized) return;
+    clearTimeout(resizing);
+    resizing = setTimeout(() => edit(() => viewer.fill(Math.round(innerWidth * devicePixelRatio), Math.round(innerHeight * devicePixelRatio))), 300);
+  });
 
   let lastStatus = 0;
   let frameTimes = [];
@@ -146,6 +227,7 @@ async function main() {
       }
     } catch (e) {
       state.error = showError(e);
+      stopped = true;
       return;
     }
     state.frames = viewer.frames();
@@ -156,7 +238,7 @@ async function main() {
       lastStatus = t;
       frameTimes = frameTimes.filter((x) => t - x < 2000);
       const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / (frameTimes[frameTimes.length - 1] - frameTimes[0]) : 0;
-      $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames${state.done ? ' (still done)' : ''}\n${state.adapter}`;
+      $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames${state.done ? ' (still done)' : ''}${viewer.previewing() ? ' (preview while moving)' : ''}\n${state.adapter}`;
       $('timings').textContent = viewer.timings() || '(no GPU timestamps in this browser)';
     }
     requestAnimationFrame(tick);

@@ -10,9 +10,14 @@ Bars, written before the first measurement (issue 17):
   2. settings edited in the page's panel (chlorophyll 2 mg/m^3, then the sun
      at 60 deg) give the native picture of the same settings within bar 1's
      mean, and each edit changes the picture by at least 5x that tolerance;
+     and the panel's plotted absorption a(440 nm) at least doubles with the chlorophyll;
   3. an invalid value (sun.zenith_deg = 200) is refused with the validator's
      message (the CLI's, word for word) shown in the page, the picture kept;
-  4. a browser without WebGPU shows the explanation, not a blank page.
+  4. a browser without WebGPU (navigator.gpu absent; WebGPU switched off) shows
+     the explanation, not a blank page.
+Also: the invalid edit leaves the picture as it was; the page's shared URL
+draws the same picture in a new page; a scene file by URL (?scene=) equals
+`undersea render --scene` within bar 1's mean.
 Printed, not asserted: .wasm size, time to the first frame, the time of a
 640 x 360 still in the browser and natively.
 """
@@ -40,15 +45,23 @@ BLOCK = 16
 failures = []
 
 
+BROWSER = None  # the session open now (its console is printed on a failure)
+
+
 def check(ok, what):
     print(("ok   " if ok else "FAIL ") + what, flush=True)
     if not ok:
         failures.append(what)
+        if BROWSER is not None:
+            try:
+                print("  browser console:\n    " + "\n    ".join(BROWSER.console()[-20:]), flush=True)
+            except Exception as e:  # the console is a diagnosis, not a check
+                print(f"  (no browser console: {e})", flush=True)
 
 
-def native(sets, tmp, name):
+def native(sets, tmp, name, scene=None):
     out = os.path.join(tmp, name + ".png")
-    args = [NATIVE, "render", "--out", out]
+    args = [NATIVE, "render", "--out", out] + (["--scene", scene] if scene else [])
     for s in sets:
         args += ["--set", s]
     r = subprocess.run(args, capture_output=True, text=True)
@@ -115,7 +128,8 @@ def main():
     raw = os.path.getsize(os.path.join(DIST, "pkg", "undersea_web_bg.wasm"))
     print(f"wasm: {raw / 1024:.0f} KiB raw", flush=True)
     try:
-        b = Browser(WEBGPU)
+        global BROWSER
+        b = BROWSER = Browser(WEBGPU)
         try:
             # 1. The default scene.
             t0 = time.time()
@@ -130,7 +144,17 @@ def main():
             print(f"native temporal noise (still of 2 frames vs 1): mean {mad(nat[2], nat2[2]):.2f}/255, worst block {max(noise):.2f}/255", flush=True)
             compare("default scene", page, nat, noise)
 
-            # 2. Edits through the panel.
+            # 2. Edits through the panel (and the water-column plots follow them).
+            import json
+
+            def a_440():
+                plots = json.loads(b.js("return window.undersea.viewer.plots()"))
+                spectra = next(p for p in plots if p["title"].startswith("surface a, b"))
+                return next(y for x, y in spectra["series"][0]["points"] if x == 440)
+
+            shown_plots = b.js("return document.querySelectorAll('#plots canvas').length")
+            check(shown_plots == 4, f"the panel shows the 4 water-column plots ({shown_plots})")
+            a_before = a_440()
             before = page
             for edit in ["water.optics.chl_mg_m3=2", "sun.zenith_deg=60"]:
                 b.type_into("#sets", edit)
@@ -142,6 +166,9 @@ def main():
                 m = compare(edit, page, native(sets, tmp, edit.split("=")[0]))
                 change = mad(before[2], page[2])
                 check(change >= 5 * TOLERANCE, f"{edit}: the picture changed by {change:.2f}/255 >= {5 * TOLERANCE}/255 (page vs native after it: {m:.3f})")
+                if edit.startswith("water"):
+                    a_after = a_440()
+                    check(a_after > 2 * a_before, f"the plotted a(440 nm) follows the chlorophyll: {a_before:.4f} -> {a_after:.4f} 1/m")
                 before = page
 
             # 3. An invalid value.
@@ -155,7 +182,24 @@ def main():
             shown = b.js("return document.getElementById('error').textContent")
             check(shown == cli, f"the page shows the validator's message: {shown!r}")
             check(b.js("return window.undersea.viewer.scene_toml().includes('zenith_deg = 60.0')"), "the page kept the scene (sun at 60 deg)")
+            kept = canvas_shot(b)
+            check(mad(kept[2], before[2]) == 0, f"the page kept the picture ({mad(kept[2], before[2]):.3f}/255 from it)")
             b.js("document.getElementById('sets').value = '';")
+
+            # The shared URL gives the same picture in a new page.
+            b.click("#share")
+            shared = b.wait("window.undersea.shared", 10, "the shared URL")
+            check("set=water.optics.chl_mg_m3" in shared and "set=sun.zenith_deg" in shared, f"the shared URL carries the edits: {shared[len(srv.url):]}")
+            b.open(shared)
+            wait_still(b, "the shared URL")
+            again = canvas_shot(b)
+            check(mad(again[2], before[2]) <= 0.01, f"the shared URL draws the same picture ({mad(again[2], before[2]):.3f}/255)")
+
+            # A scene file by URL, against `undersea render --scene`.
+            scene = "scenes/green_coastal.toml"
+            b.open(srv.url + f"/index.html?still&scene={scene}&" + "&".join("set=" + s for s in SIZE))
+            wait_still(b, scene)
+            compare(f"?scene={scene}", canvas_shot(b), native(SIZE, tmp, "green", scene=os.path.join(ROOT, scene)))
 
             # Speed (printed): a 640 x 360 still, navigation to its pixels read back, vs the native
             # `undersea render` of it (process start to PNG), on this machine in this run.
@@ -163,8 +207,7 @@ def main():
             t = time.time()
             b.open(srv.url + "/index.html?still&" + "&".join("set=" + s for s in big))
             wait_still(b, "640x360 still")
-            b.cmd("POST", "/timeouts", {"script": 600_000})
-            n = b.cmd("POST", "/execute/async", {"script": "const done = arguments[arguments.length - 1]; window.undersea.viewer.pixels().then(a => done(a.length), e => done(String(e)));", "args": []})
+            n = b.js_async("const done = arguments[arguments.length - 1]; window.undersea.viewer.pixels().then(a => done(a.length), e => done(String(e)));")
             browser_s = time.time() - t - 1.0  # less wait_still's pause for the compositor
             t = time.time()
             native(big, tmp, "big")
@@ -172,16 +215,21 @@ def main():
         finally:
             b.close()
 
-        # 4. No WebGPU.
-        b = Browser(["--disable-features=WebGPU"])
-        try:
-            b.open(srv.url + "/index.html")
-            b.wait("window.undersea && window.undersea.error", 60, "the no-WebGPU page")
-            err = b.js("return window.undersea.error")
-            msg = b.js("const m = document.getElementById('message'); return m.hidden ? '' : m.textContent;")
-            check(err in ("no-webgpu", "no-adapter") and "WebGPU" in msg and "Chrome" in msg, f"without WebGPU the page explains ({err}): {msg[:70]!r}…")
-        finally:
-            b.close()
+        # 4. No WebGPU: a browser without it (navigator.gpu absent, as in a browser that has
+        # none), and Chromium with WebGPU switched off (navigator.gpu there, no adapter).
+        for label, args, script in [("navigator.gpu absent", [], "delete Navigator.prototype.gpu;"), ("WebGPU disabled", ["--disable-features=WebGPU"], None)]:
+            b = BROWSER = Browser(args)
+            try:
+                if script:
+                    b.before_each_page(script)
+                b.open(srv.url + "/index.html")
+                b.wait("window.undersea && window.undersea.error", 60, f"the page with {label}")
+                err = b.js("return window.undersea.error")
+                msg = b.js("const m = document.getElementById('message'); return m.hidden ? '' : m.textContent;")
+                want = "no-webgpu" if script else "no-adapter"
+                check(err == want and "WebGPU" in msg and "Chrome" in msg and "Safari" in msg, f"{label}: the page explains ({err}): {msg[:70]!r}…")
+            finally:
+                b.close()
     finally:
         srv.close()
     if failures:

@@ -22,5 +22,6 @@ set -e
 if [ $rc -eq 2 ] && [ "${CI:-}" != "true" ]; then echo "web/test.sh: no web toolchain (above): skipped" >&2; exit 0; fi
 [ $rc -eq 0 ] || exit $rc
 cargo build --workspace --locked --bins --quiet
+export UNDERSEA_BIN="${CARGO_TARGET_DIR:-$PWD/target}/debug/undersea"
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 python3 web/test.py

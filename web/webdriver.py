@@ -6,6 +6,7 @@ import functools
 import http.server
 import json
 import os
+import shutil
 import socket
 import struct
 import subprocess
@@ -42,7 +43,8 @@ class StaticServer:
 class Browser:
     """One headless Chromium session through chromedriver."""
 
-    def __init__(self, args, chromium="/usr/bin/chromium", chromedriver="chromedriver", window=(1280, 800)):
+    def __init__(self, args, chromium=None, chromedriver="chromedriver", window=(1280, 800)):
+        chromium = chromium or shutil.which("chromium") or shutil.which("chromium-browser") or "/usr/bin/chromium"
         self.port = free_port()
         self.driver = subprocess.Popen([chromedriver, f"--port={self.port}", *os.environ.get("CHROMEDRIVER_ARGS", "").split()], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.base = f"http://127.0.0.1:{self.port}"
@@ -52,7 +54,7 @@ class Browser:
                 break
             except OSError:
                 time.sleep(0.1)
-        caps = {"capabilities": {"alwaysMatch": {"browserName": "chrome", "goog:loggingPrefs": {"browser": "ALL"}, "goog:chromeOptions": {"binary": chromium, "args": [*(["--headless=new"] if os.environ.get("UNDERSEA_HEADLESS", "1") == "1" else []), "--no-sandbox", "--disable-gpu-sandbox", "--force-device-scale-factor=1", f"--window-size={window[0]},{window[1]}", *args]}}}}
+        caps = {"capabilities": {"alwaysMatch": {"browserName": "chrome", "goog:loggingPrefs": {"browser": "ALL"}, "goog:chromeOptions": {"binary": chromium, "args": [*(["--headless=new"] if os.environ.get("UNDERSEA_HEADLESS", "1") == "1" else []), "--no-sandbox", "--disable-gpu-sandbox", "--disable-dev-shm-usage", "--force-device-scale-factor=1", f"--window-size={window[0]},{window[1]}", *args]}}}}
         try:
             self.session = self._call("POST", "/session", caps)["sessionId"]
         except Exception:
@@ -98,9 +100,9 @@ class Browser:
     def click(self, css):
         self.cmd("POST", f"/element/{self.element(css)}/click", {})
 
-    def screenshot(self, css):
-        """PNG bytes of one element as the page shows it."""
-        return base64.b64decode(self.cmd("GET", f"/element/{self.element(css)}/screenshot"))
+    def before_each_page(self, source):
+        """Runs the JavaScript `source` in every page before its own scripts (DevTools protocol)."""
+        self.cmd("POST", "/goog/cdp/execute", {"cmd": "Page.addScriptToEvaluateOnNewDocument", "params": {"source": source}})
 
     def wait(self, script, timeout_s, what):
         """Polls `script` (an expression) until it is truthy; returns its value."""

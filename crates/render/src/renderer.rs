@@ -745,6 +745,11 @@ impl RenderSession {
         self.timer.collect(&self.ctx)
     }
 
+    /// The newest pass timings the GPU has answered, without waiting or drawing (a browser's finished still).
+    pub fn collect_timings(&mut self) -> Result<Vec<(&'static str, f64)>, GpuError> {
+        self.timer.collect(&self.ctx)
+    }
+
     /// One frame of a running view (history `render.temporal_frames`) and its XYZ image.
     pub fn render(&mut self) -> Result<RenderOutput, GpuError> {
         self.encode_frame(self.scene.render.temporal_frames)?;

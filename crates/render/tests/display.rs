@@ -181,4 +181,16 @@ fn present_pass_copies_the_display_image_texel_for_texel() {
             assert_eq!(g, *s, "{format:?}: texel {i} ({}, {})", i as u32 % w, i as u32 / w);
         }
     }
+    // A preview (the image at half the target's size) fills the target, each texel 2 × 2.
+    let present = PresentPass::new(&ctx, wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let target = ctx.create_texture(&wgpu::TextureDescriptor { label: Some("canvas 2x"), size: wgpu::Extent3d { width: 2 * w, height: 2 * h, depth_or_array_layers: 1 }, mip_level_count: 1, sample_count: 1, dimension: wgpu::TextureDimension::D2, format: wgpu::TextureFormat::Rgba8Unorm, usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC, view_formats: &[] });
+    let view = ctx.create_view(&target, &Default::default());
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    present.encode(&ctx, &mut enc, display.output(), &view);
+    ctx.queue.submit([enc.finish()]);
+    let got = undersea_render::readback::read_rgba8_texture(&ctx, &target).unwrap();
+    for (i, g) in got.iter().enumerate() {
+        let (x, y) = (i as u32 % (2 * w), i as u32 / (2 * w));
+        assert_eq!(*g, shown[((y / 2) * w + x / 2) as usize], "2x: pixel ({x}, {y})");
+    }
 }

@@ -689,6 +689,38 @@ impl Scene {
     }
 }
 
+/// The `KEY=VALUE` assignments ([`apply_set`]'s rule) that turn `base` into `target`:
+/// every leaf value that differs, lists of tables of the same length entry by
+/// entry, a list of another length whole (an inline TOML array).
+pub fn sets_between(base: &Scene, target: &Scene) -> Result<Vec<String>, String> {
+    fn table(s: &Scene) -> Result<toml::Table, String> {
+        toml::from_str(&s.to_toml()).map_err(|e| one_line(&e.to_string()))
+    }
+    fn walk(path: &str, a: &toml::Table, b: &toml::Table, out: &mut Vec<String>) -> Result<(), String> {
+        for (k, vb) in b {
+            let key = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+            match (a.get(k), vb) {
+                (Some(va), _) if va == vb => {}
+                (Some(toml::Value::Table(ta)), toml::Value::Table(tb)) => walk(&key, ta, tb, out)?,
+                // Lists of tables of the same length entry by entry (`lights.0.yaw_deg=…`).
+                (Some(toml::Value::Array(xa)), toml::Value::Array(xb)) if xa.len() == xb.len() && xa.iter().chain(xb).all(|v| v.is_table()) && !xb.is_empty() => {
+                    for (i, (ea, eb)) in xa.iter().zip(xb).enumerate() {
+                        if let (toml::Value::Table(ta), toml::Value::Table(tb)) = (ea, eb) {
+                            walk(&format!("{key}.{i}"), ta, tb, out)?;
+                        }
+                    }
+                }
+                // Anything else that differs as a whole value (a list of another length inline).
+                (_, v) => out.push(format!("{key}={v}")),
+            }
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    walk("", &table(base)?, &table(target)?, &mut out)?;
+    Ok(out)
+}
+
 fn one_line(s: &str) -> String {
     s.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
 }
@@ -696,6 +728,31 @@ fn one_line(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sets_between_two_scenes_rebuild_the_second_from_the_first() {
+        let base = Scene::default();
+        let target = base
+            .with_sets(&["water.optics.chl_mg_m3=2".into(), "sun.zenith_deg=60".into(), "camera.position_m=[1.5, -3.25, 2]".into(), "sky.model=uniform".into(), "render.time_s=12.5".into()])
+            .unwrap();
+        let sets = sets_between(&base, &target).unwrap();
+        assert!(sets.iter().any(|s| s == "sun.zenith_deg=60.0"), "{sets:?}");
+        assert_eq!(base.with_sets(&sets).unwrap(), target, "{sets:?}");
+        assert!(sets_between(&target, &target).unwrap().is_empty());
+        // A light more than the base: the list whole; then one of two lights turned.
+        let mut lit = target.clone();
+        lit.lights.push(Default::default());
+        let sets = sets_between(&target, &lit).unwrap();
+        assert!(sets.len() == 1 && sets[0].starts_with("lights=["), "{sets:?}");
+        assert_eq!(target.with_sets(&sets).unwrap(), lit);
+        let mut two = lit.clone();
+        two.lights.push(Default::default());
+        let mut turned = two.clone();
+        turned.lights[1].yaw_deg = 30.0;
+        let sets = sets_between(&two, &turned).unwrap();
+        assert_eq!(sets, vec!["lights.1.yaw_deg=30.0".to_string()]);
+        assert_eq!(two.with_sets(&sets).unwrap(), turned);
+    }
 
     #[test]
     fn default_is_valid_and_round_trips() {

@@ -40,8 +40,13 @@ fn the_readme_gives_the_driver_line_before_the_two_commands_and_ci_runs_the_test
     let block = &section[section.find("```sh").unwrap()..];
     let driver = section.find("apt-get install mesa-vulkan-drivers").expect("the driver install line");
     assert!(driver < section.find("```sh").unwrap(), "the driver line must come before the commands");
-    let test_cmd = "cargo test --workspace --locked && python/test.sh";
-    assert!(block.lines().nth(2).unwrap().starts_with(test_cmd), "{block}");
+    // The test command (before its comment) runs the Rust tests first, then every other suite.
+    let line = block.lines().nth(2).unwrap();
+    let test_cmd = line.split("  #").next().unwrap().trim();
+    assert!(test_cmd.starts_with("cargo test --workspace --locked && "), "{block}");
+    for suite in ["python/test.sh", "web/test.sh"] {
+        assert!(test_cmd.split(" && ").any(|c| c == suite), "the test command misses {suite}: {test_cmd}");
+    }
     let ci = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../.ci/run")).unwrap();
     assert_eq!(ci.lines().filter(|l| !l.trim_start().starts_with('#')).last().map(str::trim), Some(test_cmd));
     // The first screen is short: the three-line description and the picture come first.

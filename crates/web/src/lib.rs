@@ -19,7 +19,8 @@ use undersea_render::passes::present::{self, PresentPass};
 use undersea_render::renderer::RenderSession;
 use undersea_render::GpuContext;
 use undersea_scene::Scene;
-use undersea_world::fly_camera::{self, MoveKeys};
+use undersea_world::viewer::camera::{self as fly_camera, MoveKeys};
+use undersea_world::viewer::{internal_size, plots, preview_scene, PREVIEW_BUDGET_MS};
 use wasm_bindgen::prelude::*;
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
@@ -47,12 +48,6 @@ fn refuse_files(scene: &Scene) -> Result<(), JsError> {
     Ok(())
 }
 
-/// Checks a scene file's text and edits without drawing: the validated scene as TOML, or the validator's message.
-#[wasm_bindgen]
-pub fn check_scene(text: &str, sets: Vec<String>) -> Result<String, JsError> {
-    Ok(parse(text, &sets)?.to_toml())
-}
-
 /// The renderer on a canvas: a running view (waves moving, temporal
 /// accumulation, the FPS camera) or a still of `render.still_frames` frames
 /// at the scene's time, the picture `undersea render` writes.
@@ -62,8 +57,9 @@ pub struct Viewer {
     canvas: web_sys::HtmlCanvasElement,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
-    session: RenderSession,
-    display: DisplayPass,
+    /// The scene at full quality, and the cheap preview shown while the view moves on a slow device.
+    full: View,
+    preview: Option<View>,
     present: PresentPass,
     /// The scene as set (its `render.time_s` is the start of the waves' clock).
     scene: Scene,
@@ -76,12 +72,31 @@ pub struct Viewer {
     clock_s: f64,
     last_ms: Option<f64>,
     keys: MoveKeys,
+    /// The page's clock until which a mouse look counts as moving [ms].
+    looking_until_ms: f64,
+    /// The time of the last full-quality running frame [ms] and the interval between the last two.
+    last_full_at_ms: Option<f64>,
+    full_frame_ms: f64,
     timings: Vec<(&'static str, f64)>,
+    /// Whether `timings` hold a finished still's own timings.
+    timings_final: bool,
     /// GPU errors the browser reported outside an error scope, and a lost device (shown in the page).
     gpu_errors: Arc<Mutex<Vec<String>>>,
 }
 
 /// Configures the canvas in its first 8-bit non-sRGB format (the display pass's values are sRGB-encoded already).
+/// A session with its display pass (tone mapping into an 8-bit image of its size).
+struct View {
+    session: RenderSession,
+    display: DisplayPass,
+}
+
+impl View {
+    fn new(ctx: &Arc<GpuContext>, scene: &Scene) -> Result<Self, JsError> {
+        Ok(View { session: RenderSession::new(ctx.clone(), scene).map_err(js_err)?, display: DisplayPass::new(ctx, scene.render.width, scene.render.height).map_err(js_err)? })
+    }
+}
+
 fn configure(ctx: &GpuContext, surface: &wgpu::Surface<'static>, width: u32, height: u32) -> Result<wgpu::SurfaceConfiguration, JsError> {
     let caps = surface.get_capabilities(&ctx.adapter);
     let format = caps.formats.iter().copied().find(|f| present::presentable(*f)).ok_or_else(|| JsError::new(&format!("the canvas offers {:?}; Bgra8Unorm or Rgba8Unorm is needed", caps.formats)))?;
@@ -110,8 +125,8 @@ impl Viewer {
     pub async fn create(canvas: web_sys::HtmlCanvasElement, text: String, sets: Vec<String>, still: bool, fill_width: u32, fill_height: u32) -> Result<Viewer, JsError> {
         let mut scene = parse(&text, &sets)?;
         if fill_width > 0 && fill_height > 0 {
-            let s = |v: u32| ((v as f64 * scene.render.viewer_scale).round() as u32).clamp(8, 8192);
-            scene = scene.with_sets(&[format!("render.width={}", s(fill_width)), format!("render.height={}", s(fill_height))]).map_err(js_err)?;
+            let (w, h) = internal_size((fill_width as f32, fill_height as f32), scene.render.viewer_scale);
+            scene = scene.with_sets(&[format!("render.width={w}"), format!("render.height={h}")]).map_err(js_err)?;
         }
         let (w, h) = (scene.render.width, scene.render.height);
         canvas.set_width(w);
@@ -123,10 +138,9 @@ impl Viewer {
         let errors = gpu_errors.clone();
         ctx.device.set_device_lost_callback(move |reason, message| errors.lock().unwrap_or_else(|p| p.into_inner()).push(format!("the GPU device was lost ({reason:?}): {message}")));
         let config = configure(&ctx, &surface, w, h)?;
-        let session = RenderSession::new(ctx.clone(), &scene).map_err(js_err)?;
-        let display = DisplayPass::new(&ctx, w, h).map_err(js_err)?;
+        let full = View::new(&ctx, &scene)?;
         let present = PresentPass::new(&ctx, config.format).map_err(js_err)?;
-        Ok(Viewer { ctx, canvas, surface, config, session, display, present, scene, still, paused: false, frames: 0, clock_s: 0.0, last_ms: None, keys: MoveKeys::default(), timings: Vec::new(), gpu_errors })
+        Ok(Viewer { ctx, canvas, surface, config, full, preview: None, present, scene, still, paused: false, frames: 0, clock_s: 0.0, last_ms: None, keys: MoveKeys::default(), looking_until_ms: 0.0, last_full_at_ms: None, full_frame_ms: 0.0, timings: Vec::new(), timings_final: false, gpu_errors })
     }
 
     /// The adapter the page got (name and backend).
@@ -142,14 +156,21 @@ impl Viewer {
         }
         let dt_s = self.last_ms.map(|l| ((now_ms - l) / 1000.0).clamp(0.0, 0.25));
         self.last_ms = Some(now_ms);
+        if self.done() {
+            if !self.timings_final {
+                // The still's own timings, once the GPU has answered.
+                self.timings = self.full.session.collect_timings().map_err(js_err)?;
+                self.timings_final = !self.timings.is_empty();
+            }
+            return Ok(false);
+        }
+        // The canvas's texture first: a frame that cannot be shown is not advanced either.
+        let mut preview_shown = false;
         if self.still {
-            if self.done() {
-                return Ok(false);
-            }
             if self.frames == 0 {
-                self.session.set_scene(&self.scene).map_err(js_err)?;
+                self.full.session.set_scene(&self.scene).map_err(js_err)?;
             }
-            self.timings = self.session.advance_still(self.frames).map_err(js_err)?;
+            self.timings = self.full.session.advance_still(self.frames).map_err(js_err)?;
         } else {
             let dt = dt_s.unwrap_or(0.0);
             fly_camera::fly(&mut self.scene.camera, &self.keys, dt);
@@ -158,10 +179,29 @@ impl Viewer {
             }
             let mut shown = self.scene.clone();
             shown.render.time_s = self.scene.render.time_s + self.clock_s;
-            self.session.set_scene(&shown).map_err(js_err)?;
-            self.timings = self.session.advance().map_err(js_err)?;
+            // On a device too slow for the full frame, a moving view shows the preview (as `undersea view`).
+            let moving = self.keys != MoveKeys::default() || now_ms < self.looking_until_ms;
+            preview_shown = shown.render.viewer_preview && moving && self.full_frame_ms > PREVIEW_BUDGET_MS;
+            let view = if preview_shown {
+                let p = preview_scene(&shown);
+                match &mut self.preview {
+                    Some(v) => v.session.set_scene(&p).map_err(js_err)?,
+                    None => self.preview = Some(View::new(&self.ctx, &p)?),
+                }
+                self.last_full_at_ms = None;
+                self.preview.as_mut().expect("made above")
+            } else {
+                self.full.session.set_scene(&shown).map_err(js_err)?;
+                if let Some(t) = self.last_full_at_ms {
+                    self.full_frame_ms = now_ms - t;
+                }
+                self.last_full_at_ms = Some(now_ms);
+                &mut self.full
+            };
+            self.timings = view.session.advance().map_err(js_err)?;
         }
-        self.display.prepare(&self.ctx, &self.scene.render, if self.still { None } else { dt_s });
+        let view = if preview_shown { self.preview.as_mut().expect("made above") } else { &mut self.full };
+        view.display.prepare(&self.ctx, &self.scene.render, if self.still { None } else { dt_s });
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Outdated => {
@@ -171,7 +211,8 @@ impl Viewer {
             other => return Err(JsError::new(&format!("the canvas gave no texture to draw into ({other:?})"))),
         };
         let ctx = self.ctx.clone();
-        let (display, present, session) = (&self.display, &self.present, &self.session);
+        let view = if preview_shown { self.preview.as_ref().expect("made above") } else { &self.full };
+        let (display, present, session) = (&view.display, &self.present, &view.session);
         let target = frame.texture.create_view(&Default::default());
         ctx.checked("display", || {
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("page") });
@@ -200,9 +241,37 @@ impl Viewer {
         self.timings.iter().map(|(n, ms)| format!("{n} {ms:.2}\n")).collect()
     }
 
-    /// The scene in use, as a scene file (TOML, every key).
+    /// The scene as shown (camera and the waves' time included), as a scene file (TOML, every key).
     pub fn scene_toml(&self) -> String {
-        self.scene.to_toml()
+        self.shown().to_toml()
+    }
+
+    /// The `KEY=VALUE` list that turns the scene file `base_text` (empty: the default scene)
+    /// into the scene as shown: what a shared URL carries.
+    pub fn share_sets(&self, base_text: &str) -> Result<Vec<String>, JsError> {
+        let base = if base_text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(base_text, "scene file").map_err(js_err)? };
+        undersea_scene::scene::sets_between(&base, &self.shown()).map_err(|e| JsError::new(&e))
+    }
+
+    fn shown(&self) -> Scene {
+        let mut s = self.scene.clone();
+        s.render.time_s += self.clock_s;
+        s
+    }
+
+    /// Resizes the image to fill a canvas area of `width` × `height` device pixels
+    /// (times `render.viewer_scale`, as at the start).
+    pub fn fill(&mut self, width: u32, height: u32) -> Result<(), JsError> {
+        let (w, h) = internal_size((width as f32, height as f32), self.scene.render.viewer_scale);
+        if (w, h) == (self.config.width, self.config.height) {
+            return Ok(());
+        }
+        self.apply(vec![format!("render.width={w}"), format!("render.height={h}")])
+    }
+
+    /// Releases every camera key (the page lost the focus).
+    pub fn release_keys(&mut self) {
+        self.keys = MoveKeys::default();
     }
 
     /// Applies `KEY=VALUE` edits to the scene (the CLI's `--set` rule and validation);
@@ -219,15 +288,20 @@ impl Viewer {
         self.replace(next)
     }
 
-    fn replace(&mut self, next: Scene) -> Result<(), JsError> {
+    fn replace(&mut self, mut next: Scene) -> Result<(), JsError> {
+        // The waves go on from where they were; errors of the previous scene are forgotten.
+        next.render.time_s += if next.render.time_s == self.scene.render.time_s { self.clock_s } else { 0.0 };
+        self.gpu_errors.lock().unwrap_or_else(|p| p.into_inner()).retain(|e| e.starts_with("the GPU device was lost"));
         let (w, h) = (next.render.width, next.render.height);
         if (w, h) != (self.config.width, self.config.height) {
             self.canvas.set_width(w);
             self.canvas.set_height(h);
             self.config = configure(&self.ctx, &self.surface, w, h)?;
-            self.display = DisplayPass::new(&self.ctx, w, h).map_err(js_err)?;
+            self.full.display = DisplayPass::new(&self.ctx, w, h).map_err(js_err)?;
         }
-        self.session.set_scene(&next).map_err(js_err)?;
+        self.full.session.set_scene(&next).map_err(js_err)?;
+        self.preview = None;
+        self.last_full_at_ms = None;
         self.scene = next;
         self.restart();
         Ok(())
@@ -235,12 +309,13 @@ impl Viewer {
 
     fn restart(&mut self) {
         self.frames = 0;
+        self.timings_final = false;
         self.clock_s = 0.0;
-        self.session.reset_history();
+        self.full.session.reset_history();
     }
 
-    /// A key went down or up (`KeyboardEvent.code`): W A S D move, Space and C rise and sink, Shift is faster.
-    /// Returns whether the key is one of the camera's.
+    /// A key went down or up (`KeyboardEvent.code`): W A S D (or the arrows) move, Space and C
+    /// rise and sink, Shift is faster; in a still nothing moves. Returns whether the key is one of the camera's.
     pub fn key(&mut self, code: &str, down: bool) -> bool {
         let k = &mut self.keys;
         let slot = match code {
@@ -253,10 +328,9 @@ impl Viewer {
             "ShiftLeft" | "ShiftRight" => &mut k.fast,
             _ => return false,
         };
-        *slot = down;
-        if self.still && down {
-            // A still restarts from its new camera (the move itself happens in a running view only).
-            self.still = false;
+        // A still does not fly (drag to look restarts it at the new view).
+        if !self.still {
+            *slot = down;
         }
         true
     }
@@ -269,18 +343,33 @@ impl Viewer {
     /// Mouse look by (dx, dy) pixels (right and down positive).
     pub fn look(&mut self, dx: f64, dy: f64) {
         fly_camera::look(&mut self.scene.camera, dx, dy);
+        self.looking_until_ms = self.last_ms.unwrap_or(0.0) + 250.0;
         if self.still {
-            self.frames = 0;
+            self.restart();
         }
     }
 
     /// The picture on the canvas as RGBA rows (a promise of a `Uint8Array`, width × height × 4).
     pub fn pixels(&self) -> Result<js_sys::Promise, JsError> {
-        let read = undersea_render::readback::read_rgba8_texture_async(&self.ctx, self.display.output()).map_err(js_err)?;
+        let read = undersea_render::readback::read_rgba8_texture_async(&self.ctx, self.full.display.output()).map_err(js_err)?;
         Ok(wasm_bindgen_futures::future_to_promise(async move {
             let bytes = read.await.map_err(|e| JsValue::from_str(&e.to_string()))?;
             Ok(js_sys::Uint8Array::from(bytes.as_slice()).into())
         }))
+    }
+
+    /// The water-column plots (the scene's optics and its solved light field) as a JSON
+    /// array of `{title, x_label, series: [{name, rgb, points}]}`; an invalid optics model is an error.
+    pub fn plots(&self) -> Result<String, JsError> {
+        let mut all = plots::water_column(&self.scene).map_err(|e| JsError::new(&e))?;
+        let t = self.full.session.light_field();
+        all.extend(plots::light_field(&t.irradiance, t.band_count, t.depth_count, t.depth_step_m));
+        Ok(format!("[{}]", all.iter().map(|p| p.to_json()).collect::<Vec<_>>().join(",")))
+    }
+
+    /// Whether the last frame was the preview (the view moving on a slow device).
+    pub fn previewing(&self) -> bool {
+        self.preview.is_some() && self.last_full_at_ms.is_none() && !self.still
     }
 
     /// The canvas's size in pixels.

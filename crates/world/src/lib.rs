@@ -9,7 +9,6 @@
 //! [`World`] into GPU constants; the reference path tracer
 //! (`undersea-reference`) reads it directly.
 
-pub mod fly_camera;
 pub mod geometry;
 pub mod heightmap;
 pub mod housing;
@@ -20,6 +19,7 @@ pub mod sensor;
 pub mod sky;
 pub mod terrain;
 pub mod tonemap;
+pub mod viewer;
 
 use undersea_optics::colour::SpectralBands;
 use undersea_optics::gpu_tables::{OpticsTables, TableConfig};

@@ -2,7 +2,7 @@
 //! render target of any non-sRGB 8-bit colour format, texel for texel (a web
 //! canvas offers `Bgra8Unorm`, which a texture copy from the display pass's
 //! `Rgba8Unorm` cannot reach). Input: an `Rgba8Unorm` texture; output: the
-//! target view, of the same size.
+//! target view, of the same size (a smaller image, a preview, is scaled up to the nearest texel).
 
 use crate::context::{GpuContext, GpuError};
 use crate::passes::bind_cache::{BindCache, Bound};
@@ -45,7 +45,7 @@ impl PresentPass {
         })
     }
 
-    /// Draws `image` into `target` (the same size).
+    /// Draws `image` into all of `target` (texel for texel at the same size).
     pub fn encode(&self, ctx: &GpuContext, enc: &mut wgpu::CommandEncoder, image: &wgpu::Texture, target: &wgpu::TextureView) {
         let bind = self.bind.get_or(vec![Bound::Texture(image.clone())], || {
             let v = ctx.create_view(image, &Default::default());

@@ -1,4 +1,4 @@
-//! The viewers' FPS camera (the native window and the web page): position and Euler angles (yaw about +y, 0 = +x,
+//! The FPS camera: position and Euler angles (yaw about +y, 0 = +x,
 //! 90 = +z; pitch up positive, as `camera.*` in the scene and the thesis),
 //! moved by WASD / Space / C (Shift for speed) and turned by mouse look. It
 //! moves freely through the water surface.
