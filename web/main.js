@@ -209,6 +209,11 @@ async function main() {
   addEventListener('keydown', (e) => { if (!typing() && viewer.key(e.code, true)) e.preventDefault(); });
   addEventListener('keyup', (e) => { if (viewer.key(e.code, false)) e.preventDefault(); });
   addEventListener('blur', () => viewer.release_keys());
+  for (const button of document.querySelectorAll('#touch button')) {
+    const key = button.dataset.key;
+    button.addEventListener('pointerdown', (e) => { e.preventDefault(); viewer.key(key, true); });
+    for (const up of ['pointerup', 'pointercancel', 'pointerleave']) button.addEventListener(up, () => viewer.key(key, false));
+  }
   // A window that fills the page follows its size (after the resizing stops).
   let resizing = null;
   addEventListener('resize', () => {
@@ -239,7 +244,7 @@ async function main() {
       frameTimes = frameTimes.filter((x) => t - x < 2000);
       const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / (frameTimes[frameTimes.length - 1] - frameTimes[0]) : 0;
       $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames${state.done ? ' (still done)' : ''}${viewer.previewing() ? ' (preview while moving)' : ''}\n${state.adapter}`;
-      $('timings').textContent = viewer.timings() || '(no GPU timestamps in this browser)';
+      $('timings').textContent = viewer.timings() || '(no GPU pass timings yet)';
     }
     requestAnimationFrame(tick);
   };

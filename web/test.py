@@ -94,7 +94,17 @@ def canvas_shot(b):
     r = b.js("const r = document.getElementById('view').getBoundingClientRect(); return [r.left, r.top, r.width, r.height, devicePixelRatio];")
     x0, y0, w, h, dpr = (round(v) if i < 4 else v for i, v in enumerate(r))
     assert dpr == 1, f"devicePixelRatio {dpr}: the comparison needs 1"
-    pw, ph, page = read_png_rgba(base64.b64decode(b.cmd("GET", "/screenshot")))
+    # The GPU done first (a read-back of the image resolves then): a screenshot waits for the
+    # compositor, and chromedriver gives the page only 10 s for that. One retry on a slow machine.
+    b.js_async("const done = arguments[arguments.length - 1]; window.undersea.viewer.pixels().then(() => done(1), (e) => done(String(e)));")
+    time.sleep(0.5)
+    try:
+        shot = b.cmd("GET", "/screenshot")
+    except RuntimeError as e:
+        print(f"  (screenshot retried: {str(e)[:120]})", flush=True)
+        time.sleep(5)
+        shot = b.cmd("GET", "/screenshot")
+    pw, ph, page = read_png_rgba(base64.b64decode(shot))
     rows = [page[4 * ((y0 + y) * pw + x0):4 * ((y0 + y) * pw + x0 + w)] for y in range(h)]
     return w, h, b"".join(rows)
 
@@ -104,7 +114,7 @@ def wait_still(b, what):
     err = b.js("return window.undersea.error")
     if err:
         raise RuntimeError(f"{what}: the page reports {err}")
-    time.sleep(1.0)  # the compositor shows the last frame
+    time.sleep(0.5)  # the compositor shows the last frame
 
 
 def compare(label, web, nat, noise_blocks=None):
@@ -208,7 +218,7 @@ def main():
             b.open(srv.url + "/index.html?still&" + "&".join("set=" + s for s in big))
             wait_still(b, "640x360 still")
             n = b.js_async("const done = arguments[arguments.length - 1]; window.undersea.viewer.pixels().then(a => done(a.length), e => done(String(e)));")
-            browser_s = time.time() - t - 1.0  # less wait_still's pause for the compositor
+            browser_s = time.time() - t - 0.5  # less wait_still's pause for the compositor
             t = time.time()
             native(big, tmp, "big")
             print(f"640x360 still: browser {browser_s:.1f} s to its pixels ({n} bytes), native undersea render {time.time() - t:.1f} s", flush=True)

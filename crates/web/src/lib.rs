@@ -143,9 +143,9 @@ impl Viewer {
         Ok(Viewer { ctx, canvas, surface, config, full, preview: None, present, scene, still, paused: false, frames: 0, clock_s: 0.0, last_ms: None, keys: MoveKeys::default(), looking_until_ms: 0.0, last_full_at_ms: None, full_frame_ms: 0.0, timings: Vec::new(), timings_final: false, gpu_errors })
     }
 
-    /// The adapter the page got (name and backend).
+    /// The adapter the page got (name, backend) and whether GPU timestamps are on.
     pub fn adapter(&self) -> String {
-        self.ctx.describe()
+        format!("{} · GPU timestamps {}", self.ctx.describe(), if self.ctx.timestamps { "on" } else { "not granted" })
     }
 
     /// Draws one frame at the page's clock `now_ms` (requestAnimationFrame's time);
