@@ -23,6 +23,7 @@ Printed, not asserted: .wasm size, time to the first frame, the time of a
 """
 
 import base64
+import json
 import os
 import subprocess
 import sys
@@ -155,8 +156,6 @@ def main():
             compare("default scene", page, nat, noise)
 
             # 2. Edits through the panel (and the water-column plots follow them).
-            import json
-
             def a_440():
                 plots = json.loads(b.js("return window.undersea.viewer.plots()"))
                 spectra = next(p for p in plots if p["title"].startswith("surface a, b"))

@@ -696,17 +696,17 @@ pub fn sets_between(base: &Scene, target: &Scene) -> Result<Vec<String>, String>
     fn table(s: &Scene) -> Result<toml::Table, String> {
         toml::from_str(&s.to_toml()).map_err(|e| one_line(&e.to_string()))
     }
-    fn walk(path: &str, a: &toml::Table, b: &toml::Table, out: &mut Vec<String>) -> Result<(), String> {
+    fn walk(path: &str, a: &toml::Table, b: &toml::Table, out: &mut Vec<String>) {
         for (k, vb) in b {
             let key = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
             match (a.get(k), vb) {
                 (Some(va), _) if va == vb => {}
-                (Some(toml::Value::Table(ta)), toml::Value::Table(tb)) => walk(&key, ta, tb, out)?,
+                (Some(toml::Value::Table(ta)), toml::Value::Table(tb)) => walk(&key, ta, tb, out),
                 // Lists of tables of the same length entry by entry (`lights.0.yaw_deg=…`).
                 (Some(toml::Value::Array(xa)), toml::Value::Array(xb)) if xa.len() == xb.len() && xa.iter().chain(xb).all(|v| v.is_table()) && !xb.is_empty() => {
                     for (i, (ea, eb)) in xa.iter().zip(xb).enumerate() {
                         if let (toml::Value::Table(ta), toml::Value::Table(tb)) = (ea, eb) {
-                            walk(&format!("{key}.{i}"), ta, tb, out)?;
+                            walk(&format!("{key}.{i}"), ta, tb, out);
                         }
                     }
                 }
@@ -714,10 +714,9 @@ pub fn sets_between(base: &Scene, target: &Scene) -> Result<Vec<String>, String>
                 (_, v) => out.push(format!("{key}={v}")),
             }
         }
-        Ok(())
     }
     let mut out = Vec::new();
-    walk("", &table(base)?, &table(target)?, &mut out)?;
+    walk("", &table(base)?, &table(target)?, &mut out);
     Ok(out)
 }
 

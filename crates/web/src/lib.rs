@@ -165,6 +165,14 @@ impl Viewer {
             return Ok(false);
         }
         // The canvas's texture first: a frame that cannot be shown is not advanced either.
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated => {
+                self.surface.configure(&self.ctx.device, &self.config);
+                return Ok(false);
+            }
+            other => return Err(JsError::new(&format!("the canvas gave no texture to draw into ({other:?})"))),
+        };
         let mut preview_shown = false;
         if self.still {
             if self.frames == 0 {
@@ -177,8 +185,7 @@ impl Viewer {
             if !self.paused {
                 self.clock_s += dt;
             }
-            let mut shown = self.scene.clone();
-            shown.render.time_s = self.scene.render.time_s + self.clock_s;
+            let shown = self.shown();
             // On a device too slow for the full frame, a moving view shows the preview (as `undersea view`).
             let moving = self.keys != MoveKeys::default() || now_ms < self.looking_until_ms;
             preview_shown = shown.render.viewer_preview && moving && self.full_frame_ms > PREVIEW_BUDGET_MS;
@@ -202,22 +209,13 @@ impl Viewer {
         }
         let view = if preview_shown { self.preview.as_mut().expect("made above") } else { &mut self.full };
         view.display.prepare(&self.ctx, &self.scene.render, if self.still { None } else { dt_s });
-        let frame = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Outdated => {
-                self.surface.configure(&self.ctx.device, &self.config);
-                return Ok(false);
-            }
-            other => return Err(JsError::new(&format!("the canvas gave no texture to draw into ({other:?})"))),
-        };
-        let ctx = self.ctx.clone();
-        let view = if preview_shown { self.preview.as_ref().expect("made above") } else { &self.full };
-        let (display, present, session) = (&view.display, &self.present, &view.session);
+        let view: &View = view;
+        let (ctx, present) = (&self.ctx, &self.present);
         let target = frame.texture.create_view(&Default::default());
         ctx.checked("display", || {
             let mut enc = ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("page") });
-            display.encode(&ctx, &mut enc, session.output(), None);
-            present.encode(&ctx, &mut enc, display.output(), &target);
+            view.display.encode(ctx, &mut enc, view.session.output(), None);
+            present.encode(ctx, &mut enc, view.display.output(), &target);
             ctx.queue.submit([enc.finish()]);
         })
         .map_err(js_err)?;
