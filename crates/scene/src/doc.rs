@@ -92,7 +92,7 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("render.forward_scatter_deg", "particle scattering within this angle of a view ray stays on it: the view attenuates by c - F b_p (0 = beam attenuation c, the thesis; 0-20)"),
     ("render.multiple_scattering", "the diffuse (multiple-scattering) term of the water; false = single scattering only, for validation"),
     ("render.forward_scatter_blur", "blur the forward-scattered share of each pixel's direct signal by its small-angle spread (Jaffe-McGlamery forward component; uses forward_scatter_deg); true or false"),
-    ("render.viewer_preview", "viewer: while the view changes on a device too slow for the full frame (> 100 ms), show a cheaper preview (half resolution, 8 bands, 12 steps, no god rays)"),
+    ("render.viewer_preview", "viewer: while the view changes on a device too slow for the full frame (> 100 ms), show a cheaper preview (half resolution, 8 bands, 4 steps, no god rays)"),
     ("lights.kind", "\"point\" or \"spot\""),
     ("lights.mount", "\"world\" or \"rig\" (on the camera: position [right, up, forward] from the pinhole, aim relative to the view)"),
     ("lights.position_m", "world [x, y, z] or rig [right, up, forward] [m]"),

@@ -366,7 +366,7 @@ impl Default for Terrain {
 
 impl Default for Render {
     fn default() -> Self {
-        Self { width: 1280, height: 720, march_steps: 24, exposure_ev: 12.5, auto_exposure: false, exposure_compensation_ev: 0.0, exposure_adaptation_s: 0.5, tonemap: Tonemap::Agx, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true, forward_scatter_blur: false }
+        Self { width: 1280, height: 720, march_steps: 8, exposure_ev: 12.5, auto_exposure: false, exposure_compensation_ev: 0.0, exposure_adaptation_s: 0.5, tonemap: Tonemap::Agx, time_s: 0.0, temporal_frames: 8, still_frames: 1, viewer_scale: 1.0, viewer_preview: true, forward_scatter_deg: 3.0, multiple_scattering: true, forward_scatter_blur: false }
     }
 }
 

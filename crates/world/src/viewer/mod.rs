@@ -12,7 +12,7 @@ use undersea_scene::Scene;
 pub const PREVIEW_BUDGET_MS: f64 = 100.0;
 
 /// The cheap version of `scene` shown while the view changes on a slow device:
-/// half the internal resolution, at most 8 bands and 12 march steps, no volume
+/// half the internal resolution, at most 8 bands and 4 march steps, no volume
 /// caustics, a photon grid of at most 128². Everything else (waves, water,
 /// floor caustics, camera, time) is the scene's.
 pub fn preview_scene(scene: &Scene) -> Scene {
@@ -20,7 +20,7 @@ pub fn preview_scene(scene: &Scene) -> Scene {
     p.render.width = (scene.render.width / 2).max(8);
     p.render.height = (scene.render.height / 2).max(8);
     p.water.optics.band_count = scene.water.optics.band_count.min(8);
-    p.render.march_steps = scene.render.march_steps.min(12);
+    p.render.march_steps = scene.render.march_steps.min(4);
     p.caustics.volume = false;
     p.caustics.photon_grid = scene.caustics.photon_grid.min(128);
     p
@@ -41,7 +41,7 @@ mod tests {
         let p = super::preview_scene(&s);
         assert!(p.validate().is_ok());
         assert_eq!((p.render.width, p.render.height), (640, 360));
-        assert!(p.water.optics.band_count <= 8 && p.render.march_steps <= 12 && !p.caustics.volume && p.caustics.photon_grid <= 128);
+        assert!(p.water.optics.band_count <= 8 && p.render.march_steps <= 4 && !p.caustics.volume && p.caustics.photon_grid <= 128);
         assert_eq!((p.camera.clone(), p.render.time_s, p.water.surface.clone()), (s.camera.clone(), s.render.time_s, s.water.surface.clone()));
     }
 

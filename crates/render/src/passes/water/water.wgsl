@@ -52,8 +52,11 @@ fn floor_caustic(xz: vec2<f32>, footprint_m: f32) -> f32 {
     return mix(far, near, w);
 }
 
-// Most points per march step at which the volume caustics are read, and their
-// spacing [m] (the shafts are decimetres wide).
+// Points per march step at which the sun beam's caustic factor is read (the
+// spectral sources between them are smooth, the shafts are not), at most
+// VOLUME_SUBSTEPS times as many in a frame that stands alone, and their
+// spacing there [m] (the shafts are decimetres wide).
+const SHAFT_POINTS: u32 = 3u;
 const VOLUME_SUBSTEPS: u32 = 4u;
 const VOLUME_SUBSTEP_M: f32 = 0.25;
 
@@ -412,6 +415,90 @@ struct Segment {
     object_tri: u32,
 }
 
+// The two sources of the march at one point, per band: (x) the refracted
+// sun's (delta-M) beam, beam-normal, single-scattered with the whole phase
+// function (without the caustic factor), (y) everything else, scattered in
+// from the light field. io: the IOPs there, g: the view's (tau, int K_d),
+// deficit: the delta-M beam's, lf_value: the light-field table's value toward
+// the camera, ph: the phase table toward the camera.
+fn march_sources(io: vec4<f32>, g: vec2<f32>, deficit: f32, lf_value: f32, ph: vec4<f32>, b: u32) -> vec2<f32> {
+    let cos_w = frame.sun.cos_water;
+    let beam = bands[b].ed_sun_below / cos_w * exp(-(g.x - deficit) / cos_w);
+    let p = io.w * ph.y + (1.0 - io.w) * ph.x;
+    return vec2<f32>(io.y * p * beam, diffuse_source(lf_value, g.y, b));
+}
+
+// int_0^1 S(x) e^{-dtau x} dx for a source S exponential in x from s0 to s1
+// (e = e^{-dtau}): s0 (1 - e s1/s0) / a with a = dtau - ln(s1/s0) (x), and a
+// (y, the integrand's own rate over the piece). Exact for the e^{-K z} that
+// the sun's beam and the solved light field follow; a source that is zero at
+// one end is taken linear in x instead.
+fn exp_piece(s0: f32, s1: f32, dtau: f32, e: f32) -> vec2<f32> {
+    if (s0 <= 1e-30 || s1 <= 1e-30) {
+        // Linear source: s0 int (1 - x) e^{-dtau x} + s1 int x e^{-dtau x}.
+        if (dtau < 1e-3) {
+            return vec2<f32>(s0 * (0.5 - dtau / 6.0) + s1 * (0.5 - dtau / 3.0), dtau);
+        }
+        let d2 = dtau * dtau;
+        return vec2<f32>((s0 * (dtau - 1.0 + e) + s1 * (1.0 - e * (1.0 + dtau))) / d2, dtau);
+    }
+    let r = s1 / s0;
+    let a = dtau - log(r);
+    if (abs(a) < 1e-3) {
+        return vec2<f32>(s0 * (1.0 - a * (0.5 - a / 6.0)), a);
+    }
+    return vec2<f32>(s0 * (1.0 - e * r) / a, a);
+}
+
+// The sun beam's factor averaged over the march piece [t0, t0 + h] of the ray
+// o + t d: the volume caustics (the refracted sun's beams focused by the
+// waves) times the objects' shadow, at SHAFT_POINTS points (up to
+// VOLUME_SUBSTEPS times as many, VOLUME_SUBSTEP_M apart, in a frame that
+// stands alone: fewer aliased the decimetre shafts into per-pixel noise),
+// weighted by e^{-rate t}, the sun source's shape along the piece. The points
+// move with the steps' jitter, so under temporal accumulation (shaft_fade = 0)
+// they resolve the shafts over frames. Where the points are further apart
+// than the slice spacing they average over many shafts, whose mean is 1
+// (energy conservation), so in a lone frame the caustics fade to 1 there
+// instead of aliasing into bands.
+fn shaft_factor(o: vec3<f32>, d: vec3<f32>, t0: f32, h: f32, rate: f32) -> f32 {
+    let shafts = frame.caustics.slices > 0u;
+    let shadows = meshes.node_count > 0u;
+    if (!shafts && !shadows) {
+        return 1.0;
+    }
+    var n = SHAFT_POINTS;
+    if (frame.march.shaft_fade != 0.0) {
+        n = clamp(u32(ceil(h / VOLUME_SUBSTEP_M)), SHAFT_POINTS, SHAFT_POINTS * VOLUME_SUBSTEPS);
+    }
+    let h_sub = h / f32(n);
+    let q = exp(clamp(-rate * h, -10.0, 10.0) / f32(n));
+    var w = 1.0;
+    var sum_c = 0.0;
+    var sum_s = 0.0;
+    var sum_w = 0.0;
+    for (var j = 0u; j < n; j += 1u) {
+        let p = o + d * (t0 + h_sub * (f32(j) + 0.5));
+        var shadow = 1.0;
+        if (shadows) {
+            shadow = object_shadow(p);
+        }
+        var c = shadow;
+        if (shafts) {
+            c *= volume_caustic(p);
+        }
+        sum_c += w * c;
+        sum_s += w * shadow;
+        sum_w += w;
+        w *= q;
+    }
+    var fade = 0.0;
+    if (shafts) {
+        fade = frame.march.shaft_fade * clamp((h_sub - frame.caustics.slice_spacing_m) / frame.caustics.slice_spacing_m, 0.0, 1.0);
+    }
+    return mix(sum_c, sum_s, fade) / sum_w;
+}
+
 // The march covers T = min(t_end, the opaque distance) in `steps` steps
 // uniform in s = sqrt(t / T), ds = 1 / steps, whose boundaries are shifted by
 // u·ds (u in [0, 1), per frame and pixel, for temporal accumulation): steps + 1
@@ -442,13 +529,24 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
     let lf_uv = lf_direction(d);
     let groups = frame.light_field.groups;
     var lf: array<vec4<f32>, 8>;
-    // tau and int K_d at the start of the current step, per band (carried along).
-    var g_prev: array<vec2<f32>, MAX_BANDS>;
+    // At the start of the current piece, per band (carried along): tau and
+    // int K_d (x, y) and the two sources (z: the sun beam's single scattering
+    // without the caustic factor, w: the light field's in-scattering).
+    var at_prev: array<vec4<f32>, MAX_BANDS>;
     let z_start = -o.y;
+    let s_start = depth_sample(z_start);
+    for (var g = 0u; g < groups; g += 1u) {
+        lf[g] = lf_group(lf_uv, z_start, g);
+    }
+    let lfi_start = lf_index(z_start);
     for (var b = 0u; b < nb; b += 1u) {
-        g_prev[b] = integral_at(z_start, b);
+        let g0 = integral_at(z_start, b);
+        at_prev[b] = vec4<f32>(g0, march_sources(iop_s(s_start, b), g0, lf_deficit(lfi_start, b), lf[b / 4u][b % 4u], ph, b));
     }
     let zmax = frame.medium.max_depth_m;
+    // The sun source's luminance-weighted exponential rate along the ray [1/m]
+    // (from the previous piece): weights the shaft points within a piece.
+    var shaft_rate = 0.0;
     for (var i = 0u; i <= steps; i += 1u) {
         let sa = max(ds * (f32(i) - 1.0 + u), 0.0);
         let sb = min(ds * (f32(i) + u), 1.0);
@@ -460,66 +558,39 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         let h = t1 - t0;
         let z0 = -(o.y + d.y * t0);
         let z1 = -(o.y + d.y * t1);
-        let zm = 0.5 * (z0 + z1);
-        let sm = depth_sample(zm);
-        // Volumetric caustics: the refracted sun's beams focused by the waves,
-        // averaged over the step at up to VOLUME_SUBSTEPS points VOLUME_SUBSTEP_M
-        // apart (they move with the step's jitter): one point per step aliased
-        // the decimetre shafts into per-pixel noise. Only in a frame that stands
-        // alone (shaft_fade = 1): under temporal accumulation the jittered steps
-        // converge over frames at no cost. Where even the sub-steps are
-        // longer than the slice spacing they average over many shafts, whose
-        // mean is 1 (energy conservation), so the factor fades to 1 there
-        // instead of aliasing into bands; under temporal accumulation
-        // (shaft_fade = 0) the jittered steps resolve the shafts over frames.
-        var n_sub = clamp(u32(ceil(h / VOLUME_SUBSTEP_M)), 1u, VOLUME_SUBSTEPS);
-        if (frame.march.shaft_fade == 0.0) {
-            n_sub = 1u;
-        }
-        let h_sub = h / f32(n_sub);
-        var beam_c = 1.0;
-        if (frame.caustics.slices > 0u) {
-            var c_sum = 0.0;
-            for (var j = 0u; j < n_sub; j += 1u) {
-                c_sum += volume_caustic(o + d * (t0 + h_sub * (f32(j) + 0.5)));
-            }
-            let fade = frame.march.shaft_fade * clamp((h_sub - frame.caustics.slice_spacing_m) / frame.caustics.slice_spacing_m, 0.0, 1.0);
-            beam_c = mix(c_sum / f32(n_sub), 1.0, fade);
-        }
-        beam_c *= object_shadow(o + d * (t0 + 0.5 * h));
+        let beam_c = shaft_factor(o, d, t0, h, shaft_rate);
         let s1 = depth_sample(z1);
         let inside = z1 <= zmax;
         for (var g = 0u; g < groups; g += 1u) {
-            lf[g] = lf_group(lf_uv, zm, g);
+            lf[g] = lf_group(lf_uv, z1, g);
         }
-        let lfi = lf_index(zm);
+        let lfi = lf_index(z1);
+        var rate_sum = 0.0;
+        var weight_sum = 0.0;
         for (var b = 0u; b < nb; b += 1u) {
-            let io = iop_s(sm, b);
-            let g0 = g_prev[b];
+            let io = iop_s(s1, b);
+            let a0 = at_prev[b];
             var g1: vec2<f32>;
             if (inside) {
                 g1 = integral_s(s1, b);
             } else {
                 g1 = integral_at(z1, b);
             }
-            g_prev[b] = g1;
-            let dtau = step_optical_depth(g0.x, g1.x, sigma_t_view(io), z0, z1, h);
-            let gm = 0.5 * (g0 + g1);
-            let ed_sun = bands[b].ed_sun_below;
-            // The refracted sun's (delta-M) beam, beam-normal, and its single scattering
-            // with the whole phase function; everything else scatters in from the light field.
-            let beam = ed_sun / cos_w * exp(-(gm.x - lf_deficit(lfi, b)) / cos_w) * beam_c;
-            let p = io.w * ph.y + (1.0 - io.w) * ph.x;
-            let source = io.y * p * beam + diffuse_source(lf[b / 4u][b % 4u], gm.y, b);
-            // Hillaire (2015), corrected (SPEC 5): L += T (S - S e^{-dtau}) / sigma_t.
+            let a1 = vec4<f32>(g1, march_sources(io, g1, lf_deficit(lfi, b), lf[b / 4u][b % 4u], ph, b));
+            at_prev[b] = a1;
+            let dtau = step_optical_depth(a0.x, a1.x, sigma_t_view(io), z0, z1, h);
             let e = exp(-dtau);
-            var contrib = source * h;
-            if (dtau > 1e-6) {
-                contrib = source * (1.0 - e) * h / dtau;
-            }
-            seg.radiance[b] += seg.transmittance[b] * contrib;
+            // Each source exponential in t over the piece (exact for the e^{-K z}
+            // of the solve's light and the beam), times the exact transmittance.
+            let sun = exp_piece(a0.z, a1.z, dtau, e);
+            let diffuse = exp_piece(a0.w, a1.w, dtau, e);
+            seg.radiance[b] += seg.transmittance[b] * h * (sun.x * beam_c + diffuse.x);
+            let y = bands[b].xyz_y * seg.transmittance[b] * sun.x;
+            rate_sum += y * sun.y;
+            weight_sum += y;
             seg.transmittance[b] *= e;
         }
+        shaft_rate = select(0.0, rate_sum / (weight_sum * h), weight_sum > 0.0 && h > 0.0);
     }
     if (frame.image.light_count > 0u) {
         for (var li = 0u; li < frame.image.light_count; li += 1u) {
