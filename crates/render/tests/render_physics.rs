@@ -335,3 +335,30 @@ fn the_cpu_floor_is_the_shaders_floor() {
     // The shader stops at a bound-scaled distance of 2e-3 (1 + t); the bound here is √(1 + g²) ≈ 1.7.
     assert!(worst < 5e-3, "{worst}");
 }
+
+/// The march takes both spectral sources as exponentials along each step (what
+/// they are in a uniform layer), so few steps integrate them as a fine march
+/// does: the default 8 steps against 256, level and 45° down, clear to turbid,
+/// without the shafts (their sampling is tested in caustics_denoise.rs). With
+/// the sources at the steps' middles instead, 8 steps were 0.3–1.3% off a
+/// third of the image here (bench/march_steps.py); the bar is 0.5%.
+#[test]
+fn eight_march_steps_integrate_the_water_like_a_fine_march() {
+    let Some(r) = renderer() else { return };
+    for (pitch, chl) in [(0.0, 0.5), (0.0, 5.0), (-45.0, 0.5), (20.0, 5.0)] {
+        let view = |steps: u32| {
+            let sets = [
+                format!("camera.pitch_deg={pitch}"), format!("water.optics.chl_mg_m3={chl}"), format!("render.march_steps={steps}"),
+                "caustics.volume=false".into(), "render.width=32".into(), "render.height=18".into(), "water.optics.band_count=8".into(),
+            ];
+            r.render(&scene(&sets.iter().map(String::as_str).collect::<Vec<_>>())).unwrap()
+        };
+        let (coarse, fine) = (view(8), view(256));
+        let third = |img: &RenderOutput, k: u32| (6 * k..6 * k + 6).flat_map(|y| (0..32).map(move |x| (x, y))).map(|(x, y)| luminance(img, x, y)).sum::<f64>();
+        for k in 0..3 {
+            let ratio = third(&coarse, k) / third(&fine, k);
+            eprintln!("pitch {pitch} chl {chl} third {k}: 8 / 256 steps = {ratio:.4}");
+            assert!((ratio - 1.0).abs() < 0.005, "pitch {pitch} chl {chl}, third {k}: 8 steps / 256 = {ratio}");
+        }
+    }
+}
