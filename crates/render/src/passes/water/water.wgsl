@@ -155,9 +155,13 @@ fn slice_bilinear(q: vec2<f32>, origin: vec2<f32>, size_m: f32, layer: i32, peri
 // t < INF) or an object (its hit); t = INF for neither.
 fn first_solid(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> ObjectHit {
     let tf = intersect_terrain(o, d, tmax);
-    let h = intersect_objects(o, d, min(tf, tmax));
-    if (h.tri != NO_TRIANGLE) {
-        return h;
+    // (Called only when there are objects: on lavapipe the traversal's inlined
+    // code costs even where it returns at once.)
+    if (meshes.node_count > 0u) {
+        let h = intersect_objects(o, d, min(tf, tmax));
+        if (h.tri != NO_TRIANGLE) {
+            return h;
+        }
     }
     return ObjectHit(tf, NO_TRIANGLE, 0.0, 0.0);
 }
@@ -638,9 +642,14 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         let l_sun = -frame.sun.dir_water;
         // The diffuse light on this facet, by its orientation.
         var facet: array<vec4<f32>, 8>;
-        let occlusion = diffuse_occlusion(p, n, z, u);
         for (var g = 0u; g < frame.light_field.groups; g += 1u) {
-            facet[g] = lf_facet_group(n, z, g) * occlusion[g];
+            facet[g] = lf_facet_group(n, z, g);
+        }
+        if (meshes.node_count > 0u) {
+            let occlusion = diffuse_occlusion(p, n, z, u);
+            for (var g = 0u; g < frame.light_field.groups; g += 1u) {
+                facet[g] *= occlusion[g];
+            }
         }
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
