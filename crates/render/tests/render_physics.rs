@@ -338,7 +338,7 @@ fn the_cpu_floor_is_the_shaders_floor() {
 
 /// The march takes both spectral sources as exponentials along each step (what
 /// they are in a uniform layer), so few steps integrate them as a fine march
-/// does: the default 8 steps against 256, level and 45° down, clear to turbid,
+/// does: the default 8 steps against 256, level, 45° down and 20° up, chlorophyll 0.5 and 5,
 /// without the shafts (their sampling is tested in caustics_denoise.rs). With
 /// the sources at the steps' middles instead, 8 steps were 0.3–1.3% off a
 /// third of the image here (bench/march_steps.py); the bar is 0.5%.

@@ -434,22 +434,26 @@ fn march_sources(io: vec4<f32>, g: vec2<f32>, deficit: f32, lf_value: f32, ph: v
 
 // int_0^1 S(x) e^{-dtau x} dx for a source S exponential in x from s0 to s1
 // (e = e^{-dtau}): s0 (1 - e s1/s0) / a with a = dtau - ln(s1/s0) (x), and a
-// (y, the integrand's own rate over the piece). Exact for the e^{-K z} that
-// the sun's beam and the solved light field follow; a source that is zero at
-// one end is taken linear in x instead.
+// (y, the integrand's own rate over the piece). Exact for a source e^{-K z}
+// with K constant over the piece, which the sun's beam and the solved light
+// field nearly are (their tables are linear between depth samples); a source
+// that is zero at one end is taken linear in x instead.
 fn exp_piece(s0: f32, s1: f32, dtau: f32, e: f32) -> vec2<f32> {
-    if (s0 <= 1e-30 || s1 <= 1e-30) {
-        // Linear source: s0 int (1 - x) e^{-dtau x} + s1 int x e^{-dtau x}.
-        if (dtau < 1e-3) {
-            return vec2<f32>(s0 * (0.5 - dtau / 6.0) + s1 * (0.5 - dtau / 3.0), dtau);
+    // (A ratio beyond 10^±6 over one step is no exponential of a layer, and
+    // would overflow e·r: taken linear too.)
+    if (s0 <= 1e-30 || s1 <= 1e-30 || s1 > 1e6 * s0 || s0 > 1e6 * s1) {
+        // Linear source: s0 int (1 - x) e^{-dtau x} + s1 int x e^{-dtau x}
+        // (series below 0.05, where the closed form cancels in f32).
+        if (dtau < 0.05) {
+            return vec2<f32>(s0 * (0.5 - dtau * (1.0 / 6.0 - dtau / 24.0)) + s1 * (0.5 - dtau * (1.0 / 3.0 - dtau / 8.0)), dtau);
         }
         let d2 = dtau * dtau;
         return vec2<f32>((s0 * (dtau - 1.0 + e) + s1 * (1.0 - e * (1.0 + dtau))) / d2, dtau);
     }
     let r = s1 / s0;
     let a = dtau - log(r);
-    if (abs(a) < 1e-3) {
-        return vec2<f32>(s0 * (1.0 - a * (0.5 - a / 6.0)), a);
+    if (abs(a) < 0.01) {
+        return vec2<f32>(s0 * (1.0 - a * (0.5 - a * (1.0 / 6.0 - a / 24.0))), a);
     }
     return vec2<f32>(s0 * (1.0 - e * r) / a, a);
 }
@@ -481,10 +485,13 @@ fn shaft_factor(o: vec3<f32>, d: vec3<f32>, t0: f32, h: f32, rate: f32) -> f32 {
     var sum_c = 0.0;
     var sum_s = 0.0;
     var sum_w = 0.0;
+    var shadow = 1.0;
     for (var j = 0u; j < n; j += 1u) {
         let p = o + d * (t0 + h_sub * (f32(j) + 0.5));
-        var shadow = 1.0;
-        if (shadows) {
+        // The objects' shadow (a traced ray) at SHAFT_POINTS of the n points,
+        // held between them: the shafts need the finer points, the shadow's
+        // edges do not pay for them.
+        if (shadows && (j * SHAFT_POINTS) % n < SHAFT_POINTS) {
             shadow = object_shadow(p);
         }
         var c = shadow;
@@ -594,7 +601,10 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
             weight_sum += y;
             seg.transmittance[b] *= e;
         }
-        shaft_rate = select(0.0, rate_sum / (weight_sum * h), weight_sum > 0.0 && h > 0.0);
+        // (Kept from the last piece long enough for the rate to be resolved in f32.)
+        if (h > 1e-3 && weight_sum * h > 1e-30) {
+            shaft_rate = rate_sum / (weight_sum * h);
+        }
     }
     if (frame.image.light_count > 0u) {
         for (var li = 0u; li < frame.image.light_count; li += 1u) {
