@@ -10,6 +10,7 @@ import shutil
 import socket
 import struct
 import subprocess
+import tempfile
 import threading
 import time
 import urllib.request
@@ -45,8 +46,15 @@ class Browser:
 
     def __init__(self, args, chromium=None, chromedriver="chromedriver", window=(1280, 800)):
         chromium = chromium or shutil.which("chromium") or shutil.which("chromium-browser") or "/usr/bin/chromium"
+        # The browser's profile and temporary files in a folder of our own,
+        # removed on close (Chromium otherwise leaves an org.chromium.* folder
+        # in /tmp for every session).
+        self.profile = tempfile.mkdtemp(prefix="undersea-chromium-")
+        os.mkdir(os.path.join(self.profile, "tmp"))
+        args = [f"--user-data-dir={os.path.join(self.profile, 'profile')}", *args]
+        env = {**os.environ, "TMPDIR": os.path.join(self.profile, "tmp")}
         self.port = free_port()
-        self.driver = subprocess.Popen([chromedriver, f"--port={self.port}", *os.environ.get("CHROMEDRIVER_ARGS", "").split()], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.driver = subprocess.Popen([chromedriver, f"--port={self.port}", *os.environ.get("CHROMEDRIVER_ARGS", "").split()], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
         self.base = f"http://127.0.0.1:{self.port}"
         for _ in range(100):
             try:
@@ -59,6 +67,7 @@ class Browser:
             self.session = self._call("POST", "/session", caps)["sessionId"]
         except Exception:
             self.driver.kill()
+            shutil.rmtree(self.profile, ignore_errors=True)
             raise
 
     def _call(self, method, path, body=None, timeout=600):
@@ -120,6 +129,7 @@ class Browser:
         finally:
             self.driver.kill()
             self.driver.wait()
+            shutil.rmtree(self.profile, ignore_errors=True)
 
 
 def read_png_rgba(data):
