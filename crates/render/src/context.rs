@@ -40,6 +40,15 @@ pub struct GpuContext {
     pub timestamps: bool,
     /// GPU objects created through this context so far ([`Self::created`]).
     counts: Counts,
+    /// Compute pipelines by what they were compiled from ([`Self::compiled_compute`]).
+    compiled: std::sync::Mutex<std::collections::HashMap<String, CompiledCompute>>,
+}
+
+/// A compute pipeline and the bind group layout it was made with (both shared handles).
+#[derive(Debug, Clone)]
+pub struct CompiledCompute {
+    pub layout: wgpu::BindGroupLayout,
+    pub pipeline: wgpu::ComputePipeline,
 }
 
 #[derive(Debug, Default)]
@@ -123,7 +132,7 @@ impl GpuContext {
             })
             .await
             .map_err(|e| GpuError::NoDevice { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(Arc::new(Self { timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY), adapter, device, queue, info, counts: Counts::default() }))
+        Ok(Arc::new(Self { timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY), adapter, device, queue, info, counts: Counts::default(), compiled: Default::default() }))
     }
 
     /// Runs `f` inside a validation error scope; a validation error becomes [`GpuError::Validation`].
@@ -156,6 +165,23 @@ impl GpuContext {
         let c = &self.counts;
         let r = |a: &AtomicU64| a.load(Ordering::Relaxed);
         Created { buffers: r(&c.buffers), textures: r(&c.textures), views: r(&c.views), bind_groups: r(&c.bind_groups), samplers: r(&c.samplers), query_sets: r(&c.query_sets), pipelines: r(&c.pipelines) }
+    }
+
+    /// The pipeline `build` compiles, compiled once per context: later calls with the
+    /// same `key` get the same pipeline. `key` must name everything the pipeline is
+    /// made of (its shader source, entry point and layout). A session is built per
+    /// scene (every item of a batch, every `Renderer::render`), and the water
+    /// shader alone takes 4 s to compile on lavapipe; this keeps it to once per device.
+    pub fn compiled_compute(&self, key: &str, build: impl FnOnce() -> Result<CompiledCompute, GpuError>) -> Result<CompiledCompute, GpuError> {
+        // Held while building: a second session asking for the same pipeline waits
+        // for the first compile instead of compiling it again.
+        let mut compiled = self.compiled.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(c) = compiled.get(key) {
+            return Ok(c.clone());
+        }
+        let c = build()?;
+        compiled.insert(key.to_string(), c.clone());
+        Ok(c)
     }
 
     pub fn create_buffer(&self, desc: &wgpu::BufferDescriptor<'_>) -> wgpu::Buffer {

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{context, scene};
+use common::{context, fresh_context, scene};
 use undersea_render::renderer::RenderSession;
 
 fn sets(extra: &[&str]) -> Vec<String> {
@@ -23,7 +23,7 @@ fn load(extra: &[&str]) -> undersea_scene::Scene {
 
 #[test]
 fn a_camera_move_creates_no_gpu_objects() {
-    let Some(ctx) = context() else { return };
+    let Some(ctx) = fresh_context() else { return };
     let mut s = load(&[]);
     let mut session = RenderSession::new(ctx.clone(), &s).unwrap();
     // Two frames warm every cache (bind groups are made on first use).
@@ -44,7 +44,7 @@ fn a_camera_move_creates_no_gpu_objects() {
 
 #[test]
 fn a_scene_change_rebuilds_only_what_depends_on_it_and_renders_as_a_fresh_session() {
-    let Some(ctx) = context() else { return };
+    let Some(ctx) = fresh_context() else { return };
     let base = load(&[]);
     // (change, items that must be taken over)
     let cases: [(&[&str], &[&str]); 2] = [
@@ -72,6 +72,27 @@ fn a_scene_change_rebuilds_only_what_depends_on_it_and_renders_as_a_fresh_sessio
         let old = RenderSession::new(ctx.clone(), &base).unwrap().render_still().unwrap();
         assert!(kept.xyz.iter().zip(&old.xyz).any(|(a, b)| a != b), "{change:?} changed nothing");
     }
+}
+
+#[test]
+fn the_water_shader_compiles_once_per_device_not_once_per_session() {
+    // A batch builds a session per item and `Renderer::render` one per call; the
+    // water pipeline (seconds to compile on lavapipe) is the device's, made once.
+    let Some(ctx) = fresh_context() else { return };
+    let before = ctx.created();
+    let first = RenderSession::new(ctx.clone(), &load(&[])).unwrap();
+    let made_first = ctx.created().since(&before);
+    let before = ctx.created();
+    let mut second = RenderSession::new(ctx.clone(), &load(&["water.optics.chl_mg_m3=2", "render.width=48"])).unwrap();
+    let made_second = ctx.created().since(&before);
+    assert_eq!(made_second.pipelines, made_first.pipelines - 1, "the second session compiled the water pipeline again: first {made_first:?}, second {made_second:?}");
+    // The shared pipeline renders the second scene as a session on a device of its own does.
+    let shared = second.render_still().unwrap();
+    let Some(own) = fresh_context() else { return };
+    let alone = RenderSession::new(own, &load(&["water.optics.chl_mg_m3=2", "render.width=48"])).unwrap().render_still().unwrap();
+    assert_eq!(shared.width, 48);
+    assert!(shared.xyz.iter().zip(&alone.xyz).all(|(a, b)| a.iter().zip(b).all(|(u, v)| u.to_bits() == v.to_bits())), "the shared pipeline's image differs");
+    drop(first);
 }
 
 #[test]

@@ -4,8 +4,16 @@
 use undersea_render::renderer::Renderer;
 use undersea_render::GpuContext;
 
-/// The device, or a skip when none exists outside CI (CI installs lavapipe and must not skip).
+/// The device shared by this test binary's tests (a pipeline compiles once per
+/// device: the water shader takes seconds on lavapipe), or a skip when none
+/// exists outside CI (CI installs lavapipe and must not skip).
 pub fn context() -> Option<std::sync::Arc<GpuContext>> {
+    static SHARED: std::sync::OnceLock<Option<std::sync::Arc<GpuContext>>> = std::sync::OnceLock::new();
+    SHARED.get_or_init(fresh_context).clone()
+}
+
+/// A device of the test's own (for counting what the renderer creates on it).
+pub fn fresh_context() -> Option<std::sync::Arc<GpuContext>> {
     match pollster::block_on(GpuContext::new_headless()) {
         Ok(c) => Some(c),
         Err(e) if std::env::var_os("CI").is_none() => {

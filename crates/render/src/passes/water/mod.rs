@@ -3,7 +3,7 @@
 //! [`crate::passes::ocean_fft`]; output an `Rgba32Float` image of linear CIE
 //! XYZ (W/(m²·sr); ×683 for cd/m²). One GPU timing scope, "water".
 
-use crate::context::{GpuContext, GpuError};
+use crate::context::{CompiledCompute, GpuContext, GpuError};
 use crate::passes::bind_cache::{BindCache, Bound};
 use crate::passes::layout;
 use crate::frame::{Frame, FrameParams};
@@ -200,19 +200,27 @@ impl WaterPass {
     pub fn new(ctx: &GpuContext, width: u32, height: u32) -> Result<Self, GpuError> {
         let d = &ctx.device;
         let src = crate::shader::compose_for(include_str!("water.wgsl"), "water.wgsl")?;
-        ctx.checked("water pipeline", || {
-            let module = crate::shader::create_module(d, "water.wgsl", src);
-            let entries: Vec<wgpu::BindGroupLayoutEntry> = BINDINGS.iter().map(|(binding, slot)| slot.layout_entry(*binding)).collect();
-            let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("water"), entries: &entries });
-            let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-            let pipeline = ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("water render"),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some("render"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = BINDINGS.iter().map(|(binding, slot)| slot.layout_entry(*binding)).collect();
+        // Compiled once per device (seconds on a software device), shared by every session.
+        let key = format!("water.wgsl render {entries:?}\n{src}");
+        let compiled = ctx.compiled_compute(&key, || {
+            ctx.checked("water pipeline", || {
+                let module = crate::shader::create_module(d, "water.wgsl", src);
+                let layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("water"), entries: &entries });
+                let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("water"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+                let pipeline = ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("water render"),
+                    layout: Some(&pl),
+                    module: &module,
+                    entry_point: Some("render"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                CompiledCompute { layout, pipeline }
+            })
+        })?;
+        let CompiledCompute { layout: bind_layout, pipeline } = compiled;
+        ctx.checked("water pass", || {
             let params = ctx.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("frame params"),
                 size: std::mem::size_of::<FrameParams>() as u64,
@@ -229,7 +237,7 @@ impl WaterPass {
             let (output, floor_sun, floor_geometry, reproject) = (image("water xyz"), image("floor sun"), image("floor geometry"), image("reprojection points"));
             let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
             let views = [view(&output), view(&floor_sun), view(&floor_geometry), view(&reproject)];
-            Self { pipeline, probe_pipeline: std::sync::OnceLock::new(), layout, params, output, floor_sun, floor_geometry, reproject, views, formation, width, height, bind: BindCache::default() }
+            Self { pipeline, probe_pipeline: std::sync::OnceLock::new(), layout: bind_layout, params, output, floor_sun, floor_geometry, reproject, views, formation, width, height, bind: BindCache::default() }
         })
     }
 
