@@ -7,7 +7,20 @@ use crate::context::{GpuContext, GpuError};
 pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
     let mapping = map_read(buffer);
     ctx.wait()?;
-    crate::context::ready_now(mapping).ok_or_else(|| GpuError::Readback("the mapping was not done after the device finished".into()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
+    let mut done = mapping.take();
+    // On a device that several threads use, another thread's poll can collect
+    // this mapping's callback and run it a moment after our wait returns: poll
+    // again until it has (bounded; the device has finished our work already).
+    #[cfg(not(target_arch = "wasm32"))]
+    for _ in 0..10_000 {
+        if done.is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+        ctx.wait()?;
+        done = mapping.take();
+    }
+    done.ok_or_else(|| GpuError::Readback("the mapping was not done after the device finished".into()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
     let bytes = buffer.slice(..).get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
     buffer.unmap();
     Ok(bytes)
@@ -27,6 +40,13 @@ pub async fn read_buffer_async(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Resul
 /// The result of a buffer mapping, delivered by wgpu's callback.
 struct Mapping {
     state: std::sync::Arc<std::sync::Mutex<(Option<Result<(), wgpu::BufferAsyncError>>, Option<std::task::Waker>)>>,
+}
+
+impl Mapping {
+    /// The result if the callback has run.
+    fn take(&self) -> Option<Result<(), wgpu::BufferAsyncError>> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner()).0.take()
+    }
 }
 
 impl std::future::Future for Mapping {

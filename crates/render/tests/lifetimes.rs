@@ -142,3 +142,34 @@ fn reading_a_missing_mip_level_is_an_error_not_a_panic() {
     let err = session.read_caustics_map(40).unwrap_err().to_string();
     assert!(err.contains("mip level 40") && err.contains("allowed"), "{err}");
 }
+
+#[test]
+fn readbacks_from_several_threads_on_one_device_all_arrive() {
+    // One device serves several threads (the test binaries share one; so can an
+    // application's): a thread's wait can return while another thread's poll is
+    // still running its mapping callback. Each read must still get its bytes.
+    let Some(ctx) = fresh_context() else { return };
+    let threads: Vec<_> = (0..4u32)
+        .map(|t| {
+            let ctx = ctx.clone();
+            std::thread::spawn(move || {
+                for i in 0..40u32 {
+                    // 4 MiB through a copy on the GPU, so that the threads' waits overlap.
+                    let data: Vec<u32> = (0..1u32 << 20).map(|k| t * 1_000_000 + i * 1000 + k).collect();
+                    let size = 4u64 << 20;
+                    let source = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("readback race source"), size, usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+                    let buffer = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("readback race"), size, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+                    ctx.queue.write_buffer(&source, 0, bytemuck::cast_slice(&data));
+                    let mut enc = ctx.device.create_command_encoder(&Default::default());
+                    enc.copy_buffer_to_buffer(&source, 0, &buffer, 0, size);
+                    ctx.queue.submit([enc.finish()]);
+                    let bytes = undersea_render::readback::read_buffer(&ctx, &buffer).unwrap_or_else(|e| panic!("thread {t}, read {i}: {e}"));
+                    assert_eq!(bytemuck::cast_slice::<u8, u32>(&bytes), &data[..], "thread {t}, read {i}");
+                }
+            })
+        })
+        .collect();
+    for t in threads {
+        t.join().unwrap();
+    }
+}

@@ -4,12 +4,11 @@
 use undersea_render::renderer::Renderer;
 use undersea_render::GpuContext;
 
-/// The device shared by this test binary's tests (a pipeline compiles once per
-/// device: the water shader takes seconds on lavapipe), or a skip when none
+/// The device for one test (each test its own: the renderer compiles the water
+/// pipeline once per device, so a test's renders share it), or a skip when none
 /// exists outside CI (CI installs lavapipe and must not skip).
 pub fn context() -> Option<std::sync::Arc<GpuContext>> {
-    static SHARED: std::sync::OnceLock<Option<std::sync::Arc<GpuContext>>> = std::sync::OnceLock::new();
-    SHARED.get_or_init(fresh_context).clone()
+    fresh_context()
 }
 
 /// A device of the test's own (for counting what the renderer creates on it).
