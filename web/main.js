@@ -2,9 +2,12 @@
 // The renderer is the Rust crate undersea-web (pkg/, made by build.sh); this
 // file only reads the URL, forwards input and shows what the renderer says.
 // window.undersea is the page's state for people and tests:
-//   { ready, frames, done, error, firstFrameMs, adapter, viewer }.
+//   { ready, frames, done, finishedFrames, finished, error, firstFrameMs, firstShownMs, adapter, viewer }
+// (frames and done count what the page has submitted; finishedFrames and finished what the GPU has
+// done: a software adapter runs tens of seconds behind. firstFrameMs: the first frame submitted,
+// firstShownMs: the first finished, both on performance.now()'s clock from navigation start).
 
-const state = (window.undersea = { ready: false, frames: 0, done: false, error: null, firstFrameMs: null, adapter: null, viewer: null });
+const state = (window.undersea = { ready: false, frames: 0, done: false, finishedFrames: 0, finished: false, error: null, firstFrameMs: null, firstShownMs: null, adapter: null, viewer: null });
 const $ = (id) => document.getElementById(id);
 const canvas = $('view');
 
@@ -141,6 +144,7 @@ async function main() {
       $('scene').value = viewer.scene_toml();
       drawPlots(viewer);
       state.done = false;
+      state.finished = false;
       state.error = null;
       place();
       if (stopped) {
@@ -204,6 +208,7 @@ async function main() {
     viewer.look(e.clientX - drag[0], e.clientY - drag[1]);
     drag = [e.clientX, e.clientY];
     state.done = false;
+    state.finished = false;
   });
   const typing = () => ['TEXTAREA', 'INPUT'].includes(document.activeElement?.tagName);
   addEventListener('keydown', (e) => { if (!typing() && viewer.key(e.code, true)) e.preventDefault(); });
@@ -237,13 +242,16 @@ async function main() {
     }
     state.frames = viewer.frames();
     state.done = viewer.done();
+    state.finishedFrames = viewer.finished_frames();
+    state.finished = viewer.finished();
+    if (state.firstShownMs === null && state.finishedFrames > 0) state.firstShownMs = performance.now();
     canvas.dataset.frames = String(state.frames);
     canvas.dataset.done = state.done ? '1' : '0';
     if (t - lastStatus > 500) {
       lastStatus = t;
       frameTimes = frameTimes.filter((x) => t - x < 2000);
       const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / (frameTimes[frameTimes.length - 1] - frameTimes[0]) : 0;
-      $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames${state.done ? ' (still done)' : ''}${viewer.previewing() ? ' (preview while moving)' : ''}\n${state.adapter}`;
+      $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames, ${state.finishedFrames} finished on the GPU${state.finished ? ' (still done)' : state.done ? ' (still submitted, the GPU is still working)' : ''}${viewer.previewing() ? ' (preview while moving)' : ''}\n${state.adapter}`;
       $('timings').textContent = viewer.timings() || '(no GPU pass timings yet)';
     }
     requestAnimationFrame(tick);

@@ -149,6 +149,17 @@ def main():
             first = b.js("return window.undersea.firstFrameMs")
             print(f"adapter: {b.js('return window.undersea.adapter')}; first frame {first:.0f} ms after navigation start (wall {time.time() - t0:.1f} s)", flush=True)
             page = canvas_shot(b)
+            # The GPU's own account: the still finished (canvas_shot waited for its pixels), and
+            # with timestamp queries granted, the page shows every pass's time.
+            b.wait("window.undersea.finished", 120, "the still finished on the GPU")
+            shown = b.js("return window.undersea.firstShownMs")
+            print(f"first frame finished on the GPU {shown:.0f} ms after navigation start", flush=True)
+            if "timestamps on" in b.js("return window.undersea.adapter"):
+                b.wait("window.undersea.viewer.timings().includes('water ')", 60, "the pass timings")
+                lines = [l.split() for l in b.js("return window.undersea.viewer.timings()").splitlines()]
+                times = {n: float(ms) for n, ms in lines}
+                check({"ocean_fft", "water", "temporal"} <= set(times) and all(t > 0 for t in times.values()), f"the page shows the GPU pass timings: {times}")
+                b.wait("document.getElementById('timings').textContent.includes('water ')", 10, "the timings in the panel")
             nat = native(SIZE, tmp, "default")
             nat2 = native(SIZE + ["render.still_frames=2"], tmp, "default2")
             noise = block_mads(nat[0], nat[1], nat[2], nat2[2])

@@ -720,6 +720,21 @@ impl SourceGrid {
         Self { mu, phi, lam_out, lam_streams, weights, correction }
     }
 
+    /// The diffuse radiance L at node k, `[o * phi.len() + p]` ([`BandField::radiance`] on the grid).
+    pub fn radiance(&self, field: &BandField, k: usize) -> Vec<f64> {
+        let np = self.phi.len();
+        let modes = field.radiance.len();
+        let mut out = Vec::with_capacity(self.mu.len() * np);
+        for (o, &mu) in self.mu.iter().enumerate() {
+            let l_m: Vec<f64> = (0..modes).map(|m| field.mode_radiance(m, k, mu)).collect();
+            for (p, &phi) in self.phi.iter().enumerate() {
+                let solved: f64 = l_m.iter().enumerate().map(|(m, l)| (m as f64 * phi).cos() * l).sum();
+                out.push(solved + self.correction[o * np + p][k]);
+            }
+        }
+        out
+    }
+
     /// J at node k, `[o * phi.len() + p]`.
     pub fn evaluate(&self, field: &BandField, k: usize) -> Vec<f64> {
         let nn = self.weights.len();

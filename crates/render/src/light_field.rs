@@ -10,6 +10,9 @@
 //!   refracted sun's azimuth), a 3-D `Rgba16Float` texture (x = φ, y = θ,
 //!   z = depth, 4 bands per texel, the band groups stacked in z), filtered by the
 //!   sampler;
+//! * the diffuse radiance L(z, θ, φ) itself on the same grid, stacked after J in
+//!   the same texture (z = (groups + group) · depth_count + depth): what the objects
+//!   hide from a facet (the light field is peaked around the refracted sun);
 //! * the diffuse irradiances E_d, E_u, E_o and the δ-M beam's optical-depth
 //!   deficit ∫ f b′ dz (`irradiance[depth · bands + band]`);
 //! * the diffuse irradiance E(n) on a facet of every orientation
@@ -46,9 +49,11 @@ pub struct LightFieldTable {
     pub depth_count: usize,
     /// 4 bands per texel.
     pub groups: usize,
-    /// `Rgba16Float` texels (f16 bits), x = φ, y = θ, z = group · depth_count + depth.
+    /// `Rgba16Float` texels (f16 bits), x = φ, y = θ, z = group · depth_count + depth for J,
+    /// (groups + group) · depth_count + depth for L.
     pub texels: Vec<[u16; 4]>,
-    /// The same values in f32 (`[((group · depth_count + depth) · THETA_COUNT + θ) · PHI_COUNT + φ][band % 4]`), for CPU checks.
+    /// The same values in f32 (`[((group · depth_count + depth) · THETA_COUNT + θ) · PHI_COUNT + φ][band % 4]`,
+    /// L from group index `groups` on), for CPU checks.
     pub values: Vec<[f32; 4]>,
     /// Per depth and band: E_d, E_u, E_o of the diffuse light (normalised), ∫₀^z f b′ dz′.
     pub irradiance: Vec<[f32; 4]>,
@@ -174,45 +179,48 @@ impl LightFieldTable {
         let pi = std::f64::consts::PI;
         let normals: Vec<(f64, f64)> = (0..FACET_THETA_COUNT).flat_map(|i| (0..FACET_PHI_COUNT).map(move |j| (pi * i as f64 / (FACET_THETA_COUNT - 1) as f64, pi * j as f64 / (FACET_PHI_COUNT - 1) as f64))).collect();
         use rayon::prelude::*;
-        type PerBand = (Vec<Vec<f64>>, Vec<[f32; 4]>, Vec<Vec<f64>>);
+        type PerBand = (Vec<Vec<f64>>, Vec<[f32; 4]>, Vec<Vec<f64>>, Vec<Vec<f64>>);
         let per_band: Vec<PerBand> = (0..nb)
             .into_par_iter()
             .map(|b| {
                 let Some(field) = &solved.fields[b] else {
-                    return (vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count], vec![[0.0; 4]; depth_count], vec![vec![0.0; normals.len()]; depth_count]);
+                    return (vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count], vec![[0.0; 4]; depth_count], vec![vec![0.0; normals.len()]; depth_count], vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count]);
                 };
                 let grid = SourceGrid::new(field, mus.clone(), phis.clone());
                 let kernel = undersea_lightfield::FacetKernel::new(field, &normals);
                 let mut j = Vec::with_capacity(depth_count);
                 let mut irr = Vec::with_capacity(depth_count);
                 let mut facets = Vec::with_capacity(depth_count);
+                let mut radiance = Vec::with_capacity(depth_count);
                 for t in 0..depth_count {
                     let k = solved.node(b, t);
                     let z = t.min(solved.solved_count[b] - 1) as f64 * depth_step_m;
                     let n = solved.e0[b] * (-world.tables.kd_integral(b, z)).exp();
                     let n = if n > 0.0 { 1.0 / n } else { 0.0 };
                     j.push(grid.evaluate(field, k).iter().map(|v| v.max(0.0) * n).collect());
+                    radiance.push(grid.radiance(field, k).iter().map(|v| v.max(0.0) * n).collect());
                     let e = field.irradiance(k);
                     irr.push([(e.down * n) as f32, (e.up * n) as f32, (e.scalar * n) as f32, field.forward_depth[k] as f32]);
                     facets.push(kernel.evaluate(field, k).iter().map(|v| v.max(0.0) * n).collect());
                 }
-                (j, irr, facets)
+                (j, irr, facets, radiance)
             })
             .collect();
 
-        let mut values = vec![[0.0f32; 4]; groups * depth_count * THETA_COUNT * PHI_COUNT];
-        for (b, (j, _, _)) in per_band.iter().enumerate() {
-            let g = b / 4;
-            for (t, row) in j.iter().enumerate() {
-                for (o, v) in row.iter().enumerate() {
-                    values[(g * depth_count + t) * THETA_COUNT * PHI_COUNT + o][b % 4] = *v as f32;
+        let mut values = vec![[0.0f32; 4]; 2 * groups * depth_count * THETA_COUNT * PHI_COUNT];
+        for (b, (j, _, _, radiance)) in per_band.iter().enumerate() {
+            for (block, rows) in [(b / 4, j), (groups + b / 4, radiance)] {
+                for (t, row) in rows.iter().enumerate() {
+                    for (o, v) in row.iter().enumerate() {
+                        values[(block * depth_count + t) * THETA_COUNT * PHI_COUNT + o][b % 4] = *v as f32;
+                    }
                 }
             }
         }
         let texels = values.iter().map(|v| v.map(|x| half::f16::from_f32(x).to_bits())).collect();
         let mut irradiance = vec![[0.0f32; 4]; depth_count * nb];
         let mut facet_values = vec![[0.0f32; 4]; groups * depth_count * normals.len()];
-        for (b, (_, irr, facets)) in per_band.iter().enumerate() {
+        for (b, (_, irr, facets, _)) in per_band.iter().enumerate() {
             for (t, e) in irr.iter().enumerate() {
                 irradiance[t * nb + b] = *e;
             }
@@ -231,9 +239,14 @@ impl LightFieldTable {
         self.values[((band / 4 * self.depth_count + depth) * THETA_COUNT + theta) * PHI_COUNT + phi][band % 4]
     }
 
-    /// Texture size (x, y, z).
+    /// L [W/(m²·sr·nm)] at a table sample as the shader reads it, without the normalisation (CPU checks).
+    pub fn normalised_radiance(&self, band: usize, depth: usize, theta: usize, phi: usize) -> f32 {
+        self.values[(((self.groups + band / 4) * self.depth_count + depth) * THETA_COUNT + theta) * PHI_COUNT + phi][band % 4]
+    }
+
+    /// Texture size (x, y, z): J's band groups, then L's.
     pub fn extent(&self) -> [u32; 3] {
-        [PHI_COUNT as u32, THETA_COUNT as u32, (self.groups * self.depth_count) as u32]
+        [PHI_COUNT as u32, THETA_COUNT as u32, (2 * self.groups * self.depth_count) as u32]
     }
 
     /// The facet texture's size (x, y, z).

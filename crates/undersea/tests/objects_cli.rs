@@ -383,8 +383,15 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
     assert!(dark.len() > 4800 && lit.len() > 48000, "{} shadowed, {} lit floor pixels", dark.len(), lit.len());
     let (m_lit, m_dark) = (median(lit), median(dark));
     assert!(m_dark < 0.6 * m_lit, "the shadow is dark: {m_dark} against {m_lit}");
-    let threshold = 0.5 * (m_lit + m_dark);
-    let (mut wrong, mut judged) = (0, 0);
+    // Lit or not by the sun's beam: the lit side keeps the beam, the shadow side loses it.
+    // The diffuse light's own shadow is a soft penumbra around the beam's (the box hides
+    // the bright sky around the refracted sun from lit points beside the edge, and most
+    // of the sky from points a few cm from its wall): it lowers lit pixels there toward
+    // the shadow's level (to 0.67× the lit median 2–3 cm from the wall) but never below
+    // the beam, so the threshold sits nearer the shadow's median than the midpoint (at
+    // the midpoint 3 lit pixels beside the wall and the shadow's corner fell under it).
+    let threshold = m_dark + 0.35 * (m_lit - m_dark);
+    let (mut wrong, mut judged, mut judged_at_edge) = (0, 0, 0);
     for y in 1..h - 1 {
         for x in 1..w - 1 {
             let i = y * w + x;
@@ -394,13 +401,21 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
             if near_edge {
                 continue;
             }
+            let beside_edge = (-2i32..=2).any(|dy| (-2i32..=2).any(|dx| {
+                let (xx, yy) = (x as i32 + dx, y as i32 + dy);
+                xx >= 0 && yy >= 0 && (xx as usize) < w && (yy as usize) < h && shadow[yy as usize * w + xx as usize].is_some_and(|v| v != want)
+            }));
+            if beside_edge {
+                judged_at_edge += 1;
+            }
             judged += 1;
             if (lum(i) < threshold) != want {
                 wrong += 1;
             }
         }
     }
-    eprintln!("shadow: {judged} pixels judged, {wrong} wrong; lit {m_lit:.3}, shadowed {m_dark:.3}");
+    eprintln!("shadow: {judged} pixels judged ({judged_at_edge} two pixels from the shadow's edge), {wrong} wrong; lit {m_lit:.3}, shadowed {m_dark:.3}");
+    assert!(judged_at_edge > 200, "the shadow's edge is judged: {judged_at_edge} pixels two from it");
     assert_eq!(wrong, 0, "{wrong} of {judged} floor pixels lit or shadowed against the CPU");
     std::fs::remove_dir_all(&d).ok();
 }
@@ -603,10 +618,12 @@ fn the_floor_beside_and_under_an_object_loses_the_diffuse_light_the_object_hides
     // shadow or not): (a) the floor in its shadow, lit by the diffuse light
     // alone, part of which the box hides; (b) the sunlit floor within 1.5 m of
     // the box's footprint. Bars written before measuring: (a) within 10% of the
-    // reference's mean luminance, (b) within 5%. (a) is NOT met (+51%; +66%
-    // before the objects occluded the diffuse light; docs/scenes.md): it is
-    // printed, and only its sign is asserted (the shadow is darker than the
-    // sunlit floor); (b) was +5.0% before, +1.2% now.
+    // reference's mean luminance, (b) within 5%. (a) is NOT met (+28.6%; +51%
+    // with the occlusion weighted by E(w)/π, +66% before the objects occluded
+    // the diffuse light; docs/scenes.md): it is printed, and asserted only to be
+    // darker than the sunlit floor by what the solve's peaked radiance hides
+    // (below 0.75× the ring; it was 0.80× with E(w)/π); (b) was +5.0% before the
+    // occlusion rays, +3.3% now.
     let d = temp("occlusion");
     let scene = d.join("scene.toml");
     std::fs::write(&scene, format!("[camera]\nposition_m = [0.0, -14.0, 0.0]\npitch_deg = -40.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 40.0\nazimuth_deg = 90.0\n[terrain]\nkind = \"flat\"\ndepth_m = 20.0\n[water.surface]\nwind_mps = 0.0\n[[objects]]\nfile = \"{}\"\nposition_m = [6.0, -18.7, 0.0]\nscale = 2.0\n", asset("box.gltf"))).unwrap();
@@ -650,7 +667,7 @@ fn the_floor_beside_and_under_an_object_loses_the_diffuse_light_the_object_hides
     let mean = |img: &[f32], px: &[usize]| px.iter().map(|&i| img[3 * i + 1] as f64).sum::<f64>() / px.len() as f64;
     let (a, b) = (mean(&rt, &shadowed) / mean(&rf, &shadowed) - 1.0, mean(&rt, &ring) / mean(&rf, &ring) - 1.0);
     eprintln!("the floor in the box's shadow ({} px): {:+.1}%; the sunlit floor within 1.5 m ({} px): {:+.1}%", shadowed.len(), 100.0 * a, ring.len(), 100.0 * b);
-    assert!(mean(&rt, &shadowed) < 0.9 * mean(&rt, &ring), "the box's shadow is darker than the sunlit floor beside it");
+    assert!(mean(&rt, &shadowed) < 0.75 * mean(&rt, &ring), "the box's shadow is darker than the sunlit floor beside it: {:.3}× it", mean(&rt, &shadowed) / mean(&rt, &ring));
     assert!(b.abs() < 0.05, "the sunlit floor beside the box: {b:+.3}");
     std::fs::remove_dir_all(&d).ok();
 }

@@ -82,6 +82,17 @@ pub struct Viewer {
     timings_final: bool,
     /// GPU errors the browser reported outside an error scope, and a lost device (shown in the page).
     gpu_errors: Arc<Mutex<Vec<String>>>,
+    /// Which restart the frames belong to, and how many of its frames the GPU has finished
+    /// (set by the queue's work-done callbacks: "drawn" means submitted, not shown).
+    generation: u64,
+    finished: Arc<Mutex<Finished>>,
+}
+
+/// Frames of one restart that the GPU has finished.
+#[derive(Default)]
+struct Finished {
+    generation: u64,
+    frames: u32,
 }
 
 /// Configures the canvas in its first 8-bit non-sRGB format (the display pass's values are sRGB-encoded already).
@@ -140,7 +151,7 @@ impl Viewer {
         let config = configure(&ctx, &surface, w, h)?;
         let full = View::new(&ctx, &scene)?;
         let present = PresentPass::new(&ctx, config.format).map_err(js_err)?;
-        Ok(Viewer { ctx, canvas, surface, config, full, preview: None, present, scene, still, paused: false, frames: 0, clock_s: 0.0, last_ms: None, keys: MoveKeys::default(), looking_until_ms: 0.0, last_full_at_ms: None, full_frame_ms: 0.0, timings: Vec::new(), timings_final: false, gpu_errors })
+        Ok(Viewer { ctx, canvas, surface, config, full, preview: None, present, scene, still, paused: false, frames: 0, clock_s: 0.0, last_ms: None, keys: MoveKeys::default(), looking_until_ms: 0.0, last_full_at_ms: None, full_frame_ms: 0.0, timings: Vec::new(), timings_final: false, gpu_errors, generation: 0, finished: Arc::new(Mutex::new(Finished::default())) })
     }
 
     /// The adapter the page got (name, backend) and whether GPU timestamps are on.
@@ -221,7 +232,26 @@ impl Viewer {
         .map_err(js_err)?;
         self.ctx.queue.present(frame);
         self.frames += 1;
+        let (finished, generation, index) = (self.finished.clone(), self.generation, self.frames);
+        self.ctx.queue.on_submitted_work_done(move || {
+            let mut f = finished.lock().unwrap_or_else(|p| p.into_inner());
+            if f.generation == generation {
+                f.frames = f.frames.max(index);
+            }
+        });
         Ok(true)
+    }
+
+    /// Frames since the last change that the GPU has finished (at most [`Self::frames`]; a
+    /// software adapter can be tens of seconds behind the page).
+    pub fn finished_frames(&self) -> u32 {
+        let f = self.finished.lock().unwrap_or_else(|p| p.into_inner());
+        if f.generation == self.generation { f.frames } else { 0 }
+    }
+
+    /// Whether a still is finished on the GPU too (its picture shown, its timings on the way).
+    pub fn finished(&self) -> bool {
+        self.done() && self.finished_frames() >= self.frames
     }
 
     /// Frames drawn since the last change of scene or camera.
@@ -307,6 +337,8 @@ impl Viewer {
 
     fn restart(&mut self) {
         self.frames = 0;
+        self.generation += 1;
+        *self.finished.lock().unwrap_or_else(|p| p.into_inner()) = Finished { generation: self.generation, frames: 0 };
         self.timings_final = false;
         self.clock_s = 0.0;
         self.full.session.reset_history();

@@ -14,7 +14,8 @@ use crate::World;
 /// Streams per hemisphere and azimuthal modes of the solve (docs/light_field.md: convergence).
 pub const STREAMS_PER_HEMISPHERE: usize = 16;
 pub const MODES: usize = 12;
-/// Most depth samples of the table (the texture's depth is this × band groups ≤ 2048, WebGPU's 3-D limit).
+/// Most depth samples of the table (the texture's depth is this × band groups × 2, the in-scattering
+/// and the radiance, ≤ 2048, WebGPU's 3-D limit).
 pub const MAX_DEPTH_SAMPLES: usize = 257;
 /// The table's finest depth step [m].
 pub const MIN_DEPTH_STEP_M: f64 = 0.5;
@@ -66,7 +67,7 @@ pub fn solve_fields(scene: &Scene, world: &World) -> SolvedColumn {
     let mean_floor_m = world.floor.light_field_depth_m();
     let floor = (mean_floor_m > 0.0 && mean_floor_m < header.max_depth_m as f64).then_some(mean_floor_m);
     let bottom = floor.unwrap_or(header.max_depth_m as f64);
-    let max_samples = MAX_DEPTH_SAMPLES.min(2048 / groups.max(1));
+    let max_samples = MAX_DEPTH_SAMPLES.min(2048 / (2 * groups.max(1)));
     let depth_step_m = (bottom / (max_samples - 1) as f64).max(MIN_DEPTH_STEP_M);
     let depth_count = ((bottom / depth_step_m).ceil() as usize + 1).max(2);
     let depth_step_m = bottom / (depth_count - 1) as f64;

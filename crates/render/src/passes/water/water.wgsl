@@ -201,19 +201,31 @@ fn object_shadow(p: vec3<f32>) -> f32 {
 }
 
 // Directions per pixel in which the objects' occlusion of the diffuse light
-// is traced, and how far [m].
+// is traced (half cosine-distributed about the facet's normal, half in a cone
+// about the refracted sun, where the diffuse light is brightest), the cone's
+// half-angle, and how far [m].
 const OCCLUSION_RAYS: u32 = 8u;
+const OCCLUSION_CONE_COS: f32 = 0.8660254; // cos 30 deg
 const OCCLUSION_RANGE_M: f32 = 30.0;
 
 // The factor by which the objects change the diffuse irradiance E(n) on a
 // facet at p (normal n, depth z), per band group: in the directions where an
 // object lies, the facet sees the object's own diffuse light through the water
-// between instead of the light field's. Directions cosine-distributed about n
-// (a Fibonacci spiral turned by the pixel's jitter u); the light field's
-// radiance arriving from w taken as E(w)/pi, the irradiance on a facet facing w
-// (its radiance blurred by a cosine: exact where the light is isotropic); an
-// object's as albedo/pi times the diffuse irradiance on its facet (its sun
-// and the depth between are left out). 1 where no object is in reach.
+// between instead of the light field's. The light field's radiance arriving
+// from w is the solve's L(z, -w), peaked around the refracted sun (an object
+// toward the sun hides far more than its solid angle's share: 44-75% of E_d
+// on the floor in a 2 m box's shadow, where a cosine-blurred E(w)/pi weighting
+// gave 15-34%); an object's radiance is albedo/pi times the diffuse irradiance
+// on its facet (its sun and the depth between are left out), and the water
+// between scatters L(1 - T) toward p unless its middle is in the object's sun
+// shadow (then it is taken as dark, as it is when the object lies toward the
+// sun). The hidden part,
+// the integral of (L - what is seen instead) cos over the blocked directions,
+// is estimated from the two sample sets with the balance heuristic
+// (sum f / (n_1 p_1 + n_2 p_2)) and subtracted from the solve's own E(n).
+// The samples are turned per point (a hash of p) and per frame (u), so that a
+// one-frame still has noise rather than one set of directions everywhere.
+// 1 where no object is in reach.
 fn diffuse_occlusion(p: vec3<f32>, n: vec3<f32>, z: f32, u: f32) -> array<vec4<f32>, 8> {
     var f: array<vec4<f32>, 8>;
     let groups = frame.light_field.groups;
@@ -224,47 +236,67 @@ fn diffuse_occlusion(p: vec3<f32>, n: vec3<f32>, z: f32, u: f32) -> array<vec4<f
         return f;
     }
     let nb = frame.image.band_count;
-    // A tangent: perpendicular to the x axis where n is far from it, else to the y axis.
+    let turn = fract(u + pixel_hash(vec2<u32>(bitcast<u32>(p.x), bitcast<u32>(p.z) ^ bitcast<u32>(p.y))));
+    // Frames about the normal and about the direction toward the refracted sun.
+    let l_sun = -frame.sun.dir_water;
     let t1 = normalize(select(vec3<f32>(n.z, 0.0, -n.x), vec3<f32>(0.0, -n.z, n.y), abs(n.x) < 0.7));
     let t2 = cross(n, t1);
+    let s1 = normalize(select(vec3<f32>(l_sun.z, 0.0, -l_sun.x), vec3<f32>(0.0, -l_sun.z, l_sun.y), abs(l_sun.x) < 0.7));
+    let s2 = cross(l_sun, s1);
+    let half_n = OCCLUSION_RAYS / 2u;
+    let cone_sr = 2.0 * PI * (1.0 - OCCLUSION_CONE_COS);
     let o = p + n * 0.01;
     let sm = depth_sample(z);
-    var num: array<vec4<f32>, 8>;
-    var den: array<vec4<f32>, 8>;
+    var hidden: array<vec4<f32>, 8>;
     var any_hit = false;
     for (var i = 0u; i < OCCLUSION_RAYS; i += 1u) {
-        let r = sqrt((f32(i) + 0.5) / f32(OCCLUSION_RAYS));
-        let phi = 2.3999632 * f32(i) + 2.0 * PI * u;
-        let w = normalize(t1 * (r * cos(phi)) + t2 * (r * sin(phi)) + n * sqrt(max(0.0, 1.0 - r * r)));
-        let hit = intersect_objects(o, w, OCCLUSION_RANGE_M);
-        let blocked = hit.tri != NO_TRIANGLE;
-        any_hit = any_hit || blocked;
-        var n_hit = vec3<f32>(0.0, 1.0, 0.0);
-        var m = 0u;
-        if (blocked) {
-            n_hit = object_normal(hit, w);
-            m = object_material(hit.tri);
+        let k = i % half_n;
+        let phi = 2.3999632 * f32(k) + 2.0 * PI * turn;
+        let q = (f32(k) + fract(turn * 7.0 + 0.5)) / f32(half_n);
+        var w: vec3<f32>;
+        if (i < half_n) {
+            let r = sqrt(q);
+            w = t1 * (r * cos(phi)) + t2 * (r * sin(phi)) + n * sqrt(max(0.0, 1.0 - r * r));
+        } else {
+            let c = 1.0 - q * (1.0 - OCCLUSION_CONE_COS);
+            let sn = sqrt(max(0.0, 1.0 - c * c));
+            w = s1 * (sn * cos(phi)) + s2 * (sn * sin(phi)) + l_sun * c;
         }
+        w = normalize(w);
+        let cos_n = dot(w, n);
+        if (cos_n <= 0.0) {
+            continue;
+        }
+        let hit = intersect_objects(o, w, OCCLUSION_RANGE_M);
+        if (hit.tri == NO_TRIANGLE) {
+            continue;
+        }
+        any_hit = true;
+        // The two sets' densities at w [1/sr], n_1 p_1 + n_2 p_2.
+        let in_cone = select(0.0, 1.0 / cone_sr, dot(w, l_sun) >= OCCLUSION_CONE_COS);
+        let weight = cos_n / (f32(half_n) * (cos_n / PI + in_cone));
+        let n_hit = object_normal(hit, w);
+        let m = object_material(hit.tri);
+        let uv = lf_direction(w);
+        // The water between scatters the light field toward p where the sun reaches it
+        // (its middle as the test): toward the sun it lies in the object's own shadow.
+        let lit_between = object_shadow(o + w * (0.5 * hit.t));
         for (var g = 0u; g < groups; g += 1u) {
-            let l = lf_facet_group(w, z, g);
-            den[g] += l;
-            if (!blocked) {
-                num[g] += l;
-                continue;
-            }
+            let l = lf_radiance_group(uv, z, g);
             let e_hit = lf_facet_group(n_hit, z, g);
             var seen = vec4<f32>(0.0);
-            for (var k = 0u; k < 4u; k += 1u) {
-                let b = min(4u * g + k, nb - 1u);
+            for (var j = 0u; j < 4u; j += 1u) {
+                let b = min(4u * g + j, nb - 1u);
                 let tr = exp(-sigma_t_view(iop_s(sm, b)) * hit.t);
-                seen[k] = object_albedo(m, b, nb) * e_hit[k] * tr + l[k] * (1.0 - tr);
+                seen[j] = object_albedo(m, b, nb) * e_hit[j] / PI * tr + l[j] * (1.0 - tr) * lit_between;
             }
-            num[g] += seen;
+            hidden[g] += weight * (l - seen);
         }
     }
     if (any_hit) {
         for (var g = 0u; g < groups; g += 1u) {
-            f[g] = num[g] / max(den[g], vec4<f32>(1e-20));
+            let e = lf_facet_group(n, z, g);
+            f[g] = max(vec4<f32>(0.0), vec4<f32>(1.0) - hidden[g] / max(e, vec4<f32>(1e-20)));
         }
     }
     return f;

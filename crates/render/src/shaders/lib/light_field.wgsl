@@ -28,9 +28,20 @@ fn lf_direction(d: vec3<f32>) -> vec2<f32> {
 // The normalised in-scattering of the 4 bands of group g at depth z (linear in
 // depth, angle and azimuth by the sampler; clamped to the table's depths).
 fn lf_group(uv: vec2<f32>, z: f32, g: u32) -> vec4<f32> {
+    return lf_block(uv, z, g);
+}
+
+// The normalised diffuse radiance L of the 4 bands of group g at depth z,
+// propagating along the direction `uv` stands for (the texture's second half).
+fn lf_radiance_group(uv: vec2<f32>, z: f32, g: u32) -> vec4<f32> {
+    return lf_block(uv, z, frame.light_field.groups + g);
+}
+
+// Block k of the texture (k < groups: J of group k; then L), linear in depth within the block.
+fn lf_block(uv: vec2<f32>, z: f32, k: u32) -> vec4<f32> {
     let nz = f32(frame.light_field.depth_count);
     let t = clamp(z / frame.light_field.depth_step_m, 0.0, nz - 1.0);
-    let w = (f32(g) * nz + t + 0.5) / (nz * f32(frame.light_field.groups));
+    let w = (f32(k) * nz + t + 0.5) / (nz * f32(2u * frame.light_field.groups));
     return textureSampleLevel(light_field_tex, light_field_sampler, vec3<f32>(uv, w), 0.0);
 }
 
