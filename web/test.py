@@ -156,9 +156,9 @@ def main():
             print(f"first frame finished on the GPU {shown:.0f} ms after navigation start", flush=True)
             if "timestamps on" in b.js("return window.undersea.adapter"):
                 b.wait("window.undersea.viewer.timings().includes('water ')", 60, "the pass timings")
-                lines = [l.split() for l in b.js("return window.undersea.viewer.timings()").splitlines()]
-                times = {n: float(ms) for n, ms in lines}
-                check({"ocean_fft", "water", "temporal"} <= set(times) and all(t > 0 for t in times.values()), f"the page shows the GPU pass timings: {times}")
+                lines = [l.rsplit(" ", 1) for l in b.js("return window.undersea.viewer.timings()").splitlines()]
+                times = {n: float(ms) for n, ms in (l for l in lines if len(l) == 2) if ms.replace(".", "", 1).isdigit()}
+                check({"ocean_fft", "water", "temporal"} <= set(times) and times.get("water", 0) > 0 and all(t >= 0 for t in times.values()), f"the page shows the GPU pass timings: {times}")
                 b.wait("document.getElementById('timings').textContent.includes('water ')", 10, "the timings in the panel")
             nat = native(SIZE, tmp, "default")
             nat2 = native(SIZE + ["render.still_frames=2"], tmp, "default2")

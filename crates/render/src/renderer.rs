@@ -100,6 +100,15 @@ impl Renderer {
         let out = water.probe(ctx, &res.frame, &res.inputs(), probes)?;
         Ok((out, res.frame))
     }
+
+    /// The water shader's light-field samples for `probes` (see [`WaterPass::probe_light_field`]).
+    pub fn probe_light_field(&self, scene: &Scene, probes: &[Probe]) -> Result<(Vec<[f32; 4]>, Frame), GpuError> {
+        let ctx = &*self.ctx;
+        let res = FrameResources::new(ctx, scene)?;
+        let water = WaterPass::new(ctx, 8, 8)?;
+        let out = water.probe_light_field(ctx, &res.frame, &res.inputs(), probes)?;
+        Ok((out, res.frame))
+    }
 }
 
 /// The light-field table on the GPU: the in-scattering texture's view, its linear sampler, the irradiance buffer.

@@ -1,7 +1,10 @@
 //! The light-field table the water pass reads (light_field.rs): the solve of
 //! the scene's water column conserves energy through the whole assembly, single
-//! scattering keeps only the unscattered sky, and the table is reused while its
-//! inputs are unchanged.
+//! scattering keeps only the unscattered sky, the table is reused while its
+//! inputs are unchanged, its radiance block integrates to its irradiances, and
+//! the shader samples J and L as the CPU table interpolates (GPU against CPU).
+
+mod common;
 
 use std::sync::Arc;
 use undersea_render::frame::Frame;
@@ -89,8 +92,6 @@ fn the_table_is_reused_until_its_inputs_change() {
     assert!(key(&a) != key(&c) && !Arc::ptr_eq(&t1, &t3) && t3.solve_s > 0.0);
 }
 
-mod common;
-
 #[test]
 fn the_viewer_session_solves_a_changed_water_in_the_background() {
     let Some(ctx) = common::context() else { return };
@@ -158,4 +159,64 @@ fn the_tabulated_radiance_integrates_to_the_irradiances_and_peaks_toward_the_sun
             }
         }
     }
+}
+
+#[test]
+fn the_shader_samples_the_in_scattering_and_the_radiance_as_the_cpu_table_interpolates() {
+    // The water pass's light-field look-ups (lf_group, lf_radiance_group through
+    // lf_direction) at 300 random (depth, propagation direction, band) against a
+    // trilinear interpolation of the CPU table's values on the same grid: within
+    // 1% of the largest of the 8 texels around the point (half floats and the
+    // sampler's fixed-point weights), for J and for L (the second half of the texture).
+    use undersea_render::light_field::{PHI_COUNT, THETA_COUNT};
+    use undersea_render::passes::water::Probe;
+    let Some(r) = common::renderer() else { return };
+    let s = scene(&[]);
+    let frame = Frame::new(&s, u32::MAX).unwrap();
+    let table = table_for(&s, &frame).unwrap();
+    let pi = std::f64::consts::PI;
+    let mut x = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let depth_max = (table.depth_count - 1) as f64 * table.depth_step_m;
+    let probes: Vec<Probe> = (0..300)
+        .map(|_| Probe { depth_a_m: (depth_max * 1.05 * next()) as f32, depth_b_m: (pi * next()) as f32, length_m: (pi * next()) as f32, band: (next() * table.band_count as f64) as u32 % table.band_count as u32 })
+        .collect();
+    let (out, _) = r.probe_light_field(&s, &probes).unwrap();
+    let interp = |block: usize, b: usize, z: f64, th: f64, ph: f64| {
+        let fx = (ph / pi * (PHI_COUNT - 1) as f64).clamp(0.0, (PHI_COUNT - 1) as f64);
+        let fy = (th / pi * (THETA_COUNT - 1) as f64).clamp(0.0, (THETA_COUNT - 1) as f64);
+        let fz = (z / table.depth_step_m).clamp(0.0, (table.depth_count - 1) as f64);
+        let (x0, y0, z0) = (fx.floor() as usize, fy.floor() as usize, fz.floor() as usize);
+        let (x1, y1, z1) = ((x0 + 1).min(PHI_COUNT - 1), (y0 + 1).min(THETA_COUNT - 1), (z0 + 1).min(table.depth_count - 1));
+        let (ax, ay, az) = (fx - x0 as f64, fy - y0 as f64, fz - z0 as f64);
+        let at = |xi: usize, yi: usize, zi: usize| table.values[((block * table.depth_count + zi) * THETA_COUNT + yi) * PHI_COUNT + xi][b % 4] as f64;
+        let mut v = 0.0;
+        let mut most = 0.0f64;
+        for (zi, wz) in [(z0, 1.0 - az), (z1, az)] {
+            for (yi, wy) in [(y0, 1.0 - ay), (y1, ay)] {
+                for (xi, wx) in [(x0, 1.0 - ax), (x1, ax)] {
+                    v += wz * wy * wx * at(xi, yi, zi);
+                    most = most.max(at(xi, yi, zi).abs());
+                }
+            }
+        }
+        (v, most)
+    };
+    let mut worst = [0.0f64; 2];
+    for (p, o) in probes.iter().zip(&out) {
+        let b = p.band as usize;
+        let (z, th, ph) = (p.depth_a_m as f64, p.depth_b_m as f64, p.length_m as f64);
+        for (k, block) in [b / 4, table.groups + b / 4].into_iter().enumerate() {
+            let (cpu, most) = interp(block, b, z, th, ph);
+            let err = (o[k] as f64 - cpu).abs() / most.max(1e-12);
+            worst[k] = worst[k].max(err);
+            assert!(err < 0.01, "{} at z {z:.2} m, θ {th:.3}, φ {ph:.3}, band {b}: GPU {} against the CPU's {cpu} (largest texel {most})", ["J", "L"][k], o[k]);
+        }
+    }
+    eprintln!("light-field samples, worst |GPU − CPU| / largest texel: J {:.2e}, L {:.2e}", worst[0], worst[1]);
 }

@@ -340,12 +340,14 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
     // them, the sun 40° from the zenith: a floor pixel is in the box's shadow
     // exactly where the CPU's ray from its floor point toward the refracted sun
     // meets the box. The floor's own radiance (the `clean` channel) tells lit
-    // from shadowed; pixels next to the CPU's shadow edge are not judged.
+    // from shadowed; pixels next to the CPU's shadow edge are not judged. A still
+    // of 4 frames: the objects' occlusion of the diffuse light is traced with 8
+    // rays per pixel and frame, and averaging frames keeps its noise from deciding.
     let d = temp("shadow");
     let scene = d.join("scene.toml");
     std::fs::write(
         &scene,
-        format!("[camera]\nposition_m = [0.0, -5.0, 0.0]\npitch_deg = -90.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 40.0\nazimuth_deg = 30.0\n[terrain]\nkind = \"flat\"\ndepth_m = 10.0\n[water.surface]\nwind_mps = 0.0\n[[objects]]\nfile = \"{}\"\nposition_m = [0.5, -7.5, -0.3]\nrotation_deg = [20.0, 0.0, 0.0]\nscale = 1.5\n", asset("box.gltf")),
+        format!("[camera]\nposition_m = [0.0, -5.0, 0.0]\npitch_deg = -90.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 40.0\nazimuth_deg = 30.0\n[terrain]\nkind = \"flat\"\ndepth_m = 10.0\n[water.surface]\nwind_mps = 0.0\n[[objects]]\nfile = \"{}\"\nposition_m = [0.5, -7.5, -0.3]\nrotation_deg = [20.0, 0.0, 0.0]\nscale = 1.5\n[render]\nstill_frames = 4\n", asset("box.gltf")),
     )
     .unwrap();
     // The size: an edge within 1 pixel at 640×360.
@@ -396,9 +398,20 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
         for x in 1..w - 1 {
             let i = y * w + x;
             let Some(want) = shadow[i] else { continue };
-            // Next to the edge (or to the box): not judged.
+            // Next to the edge (or to the box): not judged. Nor within NEAR_BOX_PX (13 cm)
+            // of the box's pixels: a lit floor point a few cm from its wall rightly loses
+            // most of its diffuse light (the wall hides the bright sky about the refracted
+            // sun), down to 0.58× the lit median, so brightness does not tell the sun's
+            // shadow there.
+            const NEAR_BOX_PX: i32 = 8;
             let near_edge = (-1i32..=1).any(|dy| (-1i32..=1).any(|dx| shadow[((y as i32 + dy) as usize) * w + (x as i32 + dx) as usize] != Some(want)));
-            if near_edge {
+            let near_box = (-NEAR_BOX_PX..=NEAR_BOX_PX).any(|dy| {
+                (-NEAR_BOX_PX..=NEAR_BOX_PX).any(|dx| {
+                    let (xx, yy) = (x as i32 + dx, y as i32 + dy);
+                    xx >= 0 && yy >= 0 && (xx as usize) < w && (yy as usize) < h && instance[yy as usize * w + xx as usize] != 0.0
+                })
+            });
+            if near_edge || near_box {
                 continue;
             }
             let beside_edge = (-2i32..=2).any(|dy| (-2i32..=2).any(|dx| {
@@ -411,6 +424,7 @@ fn an_objects_shadow_on_the_floor_lies_along_the_refracted_sun() {
             judged += 1;
             if (lum(i) < threshold) != want {
                 wrong += 1;
+                eprintln!("misjudged floor pixel ({x}, {y}): in the CPU's shadow {want}, luminance {:.3}, threshold {threshold:.3}", lum(i));
             }
         }
     }
@@ -618,12 +632,12 @@ fn the_floor_beside_and_under_an_object_loses_the_diffuse_light_the_object_hides
     // shadow or not): (a) the floor in its shadow, lit by the diffuse light
     // alone, part of which the box hides; (b) the sunlit floor within 1.5 m of
     // the box's footprint. Bars written before measuring: (a) within 10% of the
-    // reference's mean luminance, (b) within 5%. (a) is NOT met (+28.6%; +51%
+    // reference's mean luminance, (b) within 5%. (a) is NOT met (+31.4%; +51%
     // with the occlusion weighted by E(w)/π, +66% before the objects occluded
-    // the diffuse light; docs/scenes.md): it is printed, and asserted only to be
-    // darker than the sunlit floor by what the solve's peaked radiance hides
-    // (below 0.75× the ring; it was 0.80× with E(w)/π); (b) was +5.0% before the
-    // occlusion rays, +3.3% now.
+    // the diffuse light; docs/scenes.md): it is printed, and held between −10%
+    // (not darker than the reference beyond the bar) and +35% (the E(w)/π
+    // weights fail it), and the shadow below 0.75× the ring (0.80× with E(w)/π);
+    // (b) was +5.0% before the occlusion rays, +3.3% now.
     let d = temp("occlusion");
     let scene = d.join("scene.toml");
     std::fs::write(&scene, format!("[camera]\nposition_m = [0.0, -14.0, 0.0]\npitch_deg = -40.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 40.0\nazimuth_deg = 90.0\n[terrain]\nkind = \"flat\"\ndepth_m = 20.0\n[water.surface]\nwind_mps = 0.0\n[[objects]]\nfile = \"{}\"\nposition_m = [6.0, -18.7, 0.0]\nscale = 2.0\n", asset("box.gltf"))).unwrap();
@@ -668,6 +682,7 @@ fn the_floor_beside_and_under_an_object_loses_the_diffuse_light_the_object_hides
     let (a, b) = (mean(&rt, &shadowed) / mean(&rf, &shadowed) - 1.0, mean(&rt, &ring) / mean(&rf, &ring) - 1.0);
     eprintln!("the floor in the box's shadow ({} px): {:+.1}%; the sunlit floor within 1.5 m ({} px): {:+.1}%", shadowed.len(), 100.0 * a, ring.len(), 100.0 * b);
     assert!(mean(&rt, &shadowed) < 0.75 * mean(&rt, &ring), "the box's shadow is darker than the sunlit floor beside it: {:.3}× it", mean(&rt, &shadowed) / mean(&rt, &ring));
+    assert!(a > -0.10 && a < 0.35, "the floor in the box's shadow against the reference: {a:+.3}");
     assert!(b.abs() < 0.05, "the sunlit floor beside the box: {b:+.3}");
     std::fs::remove_dir_all(&d).ok();
 }

@@ -249,7 +249,8 @@ impl Viewer {
         if f.generation == self.generation { f.frames } else { 0 }
     }
 
-    /// Whether a still is finished on the GPU too (its picture shown, its timings on the way).
+    /// Whether a still's GPU work is finished too (the queue's work-done callback of its last
+    /// frame has run: its picture is on its way to the screen, its timings to the page).
     pub fn finished(&self) -> bool {
         self.done() && self.finished_frames() >= self.frames
     }

@@ -69,7 +69,8 @@ pub fn solve_fields(scene: &Scene, world: &World) -> SolvedColumn {
     let bottom = floor.unwrap_or(header.max_depth_m as f64);
     let max_samples = MAX_DEPTH_SAMPLES.min(2048 / (2 * groups.max(1)));
     let depth_step_m = (bottom / (max_samples - 1) as f64).max(MIN_DEPTH_STEP_M);
-    let depth_count = ((bottom / depth_step_m).ceil() as usize + 1).max(2);
+    // (bottom / step can land a rounding above an integer: clamped, so the texture stays within its limit.)
+    let depth_count = ((bottom / depth_step_m - 1e-9).ceil() as usize + 1).clamp(2, max_samples.max(2));
     let depth_step_m = bottom / (depth_count - 1) as f64;
     // Where a band is dark its solve can stop (its table continues with its last values).
     let solved_count: Vec<usize> = (0..nb)

@@ -33,6 +33,7 @@ pub struct WaterPass {
     pipeline: wgpu::ComputePipeline,
     /// The probe's pipeline (its own shader, probe.wgsl), made on first use.
     probe_pipeline: std::sync::OnceLock<wgpu::ComputePipeline>,
+    probe_light_field_pipeline: std::sync::OnceLock<wgpu::ComputePipeline>,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
     pub output: wgpu::Texture,
@@ -237,7 +238,7 @@ impl WaterPass {
             let (output, floor_sun, floor_geometry, reproject) = (image("water xyz"), image("floor sun"), image("floor geometry"), image("reprojection points"));
             let view = |t: &wgpu::Texture| ctx.create_view(t, &Default::default());
             let views = [view(&output), view(&floor_sun), view(&floor_geometry), view(&reproject)];
-            Self { pipeline, probe_pipeline: std::sync::OnceLock::new(), layout: bind_layout, params, output, floor_sun, floor_geometry, reproject, views, formation, width, height, bind: BindCache::default() }
+            Self { pipeline, probe_pipeline: std::sync::OnceLock::new(), probe_light_field_pipeline: std::sync::OnceLock::new(), layout: bind_layout, params, output, floor_sun, floor_geometry, reproject, views, formation, width, height, bind: BindCache::default() }
         })
     }
 
@@ -248,6 +249,28 @@ impl WaterPass {
     /// Runs the shader's table look-ups for `probes` (the CPU reference is
     /// `OpticsTables`): per probe (τ(a), ∫K_d(a), σ_t(a), T(a → b over length)).
     pub fn probe(&self, ctx: &GpuContext, frame: &Frame, inputs: &WaterInputs, probes: &[Probe]) -> Result<Vec<[f32; 4]>, GpuError> {
+        let entries = [
+            wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: inputs.iops.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: inputs.integrals.as_entire_binding() },
+        ];
+        self.run_probe(ctx, frame, probes, "probe", &self.probe_pipeline, &entries)
+    }
+
+    /// Samples the light field as the pass does for `probes` read as (depth [m], propagation
+    /// zenith from straight down [rad], azimuth from the refracted sun's [rad], band): per probe
+    /// (J, L, 0, 0) of the band, normalised as the table stores them (the CPU reference is
+    /// `LightFieldTable::values`).
+    pub fn probe_light_field(&self, ctx: &GpuContext, frame: &Frame, inputs: &WaterInputs, probes: &[Probe]) -> Result<Vec<[f32; 4]>, GpuError> {
+        let entries = [
+            wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 19, resource: wgpu::BindingResource::TextureView(inputs.light_field) },
+            wgpu::BindGroupEntry { binding: 20, resource: wgpu::BindingResource::Sampler(inputs.light_field_sampler) },
+        ];
+        self.run_probe(ctx, frame, probes, "probe_light_field", &self.probe_light_field_pipeline, &entries)
+    }
+
+    fn run_probe(&self, ctx: &GpuContext, frame: &Frame, probes: &[Probe], entry: &'static str, cell: &std::sync::OnceLock<wgpu::ComputePipeline>, inputs: &[wgpu::BindGroupEntry]) -> Result<Vec<[f32; 4]>, GpuError> {
         self.prepare(ctx, frame);
         let d = &ctx.device;
         let inb = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("probe in"), size: (probes.len().max(1) * 16) as u64, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
@@ -257,22 +280,15 @@ impl WaterPass {
         let readb = ctx.create_buffer(&wgpu::BufferDescriptor { label: Some("probe read"), size, usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ, mapped_at_creation: false });
         let src = crate::shader::compose_for(include_str!("probe.wgsl"), "probe.wgsl")?;
         ctx.checked("water probe", || {
-            let pipeline = self.probe_pipeline.get_or_init(|| {
+            let pipeline = cell.get_or_init(|| {
                 let module = crate::shader::create_module(d, "probe.wgsl", src);
-                ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("water probe"), layout: None, module: &module, entry_point: Some("probe"), compilation_options: Default::default(), cache: None })
+                ctx.create_compute_pipeline(&wgpu::ComputePipelineDescriptor { label: Some("water probe"), layout: None, module: &module, entry_point: Some(entry), compilation_options: Default::default(), cache: None })
             });
             let layout = pipeline.get_bind_group_layout(0);
-            let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("water probe"),
-                layout: &layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: self.params.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: inputs.iops.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: inputs.integrals.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 8, resource: inb.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 9, resource: outb.as_entire_binding() },
-                ],
-            });
+            let mut entries = inputs.to_vec();
+            entries.push(wgpu::BindGroupEntry { binding: 8, resource: inb.as_entire_binding() });
+            entries.push(wgpu::BindGroupEntry { binding: 9, resource: outb.as_entire_binding() });
+            let bind = ctx.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("water probe"), layout: &layout, entries: &entries });
             let mut enc = d.create_command_encoder(&Default::default());
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("water probe"), timestamp_writes: None });

@@ -38,3 +38,25 @@ fn probe(@builtin(global_invocation_id) gid: vec3<u32>) {
     probe_out[i] = vec4<f32>(ga.x, ga.y, sigma_t_view(io_a), exp(-tau));
 }
 
+
+// The light field as the water pass samples it, for tests against the CPU table
+// (LightFieldTable::values): per probe (z = depth_a_m, propagation zenith from
+// straight down = depth_b_m [rad], azimuth from the refracted sun's propagation
+// = length_m [rad], band): (J, L) of that band, normalised as stored.
+@compute @workgroup_size(64, 1, 1)
+fn probe_light_field(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= arrayLength(&probe_in)) {
+        return;
+    }
+    let q = probe_in[i];
+    let s = normalize(frame.sun.dir_water.xz);
+    let s_perp = vec2<f32>(-s.y, s.x);
+    // The propagation's horizontal part; the view direction d is the opposite of the propagation.
+    let h = sin(q.depth_b_m) * (s * cos(q.length_m) + s_perp * sin(q.length_m));
+    let d = vec3<f32>(-h.x, cos(q.depth_b_m), -h.y);
+    let uv = lf_direction(d);
+    let g = q.band / 4u;
+    let k = q.band % 4u;
+    probe_out[i] = vec4<f32>(lf_group(uv, q.depth_a_m, g)[k], lf_radiance_group(uv, q.depth_a_m, g)[k], 0.0, 0.0);
+}

@@ -223,8 +223,8 @@ const OCCLUSION_RANGE_M: f32 = 30.0;
 // the integral of (L - what is seen instead) cos over the blocked directions,
 // is estimated from the two sample sets with the balance heuristic
 // (sum f / (n_1 p_1 + n_2 p_2)) and subtracted from the solve's own E(n).
-// The samples are turned per point (a hash of p) and per frame (u), so that a
-// one-frame still has noise rather than one set of directions everywhere.
+// The samples are turned and jittered per point (a hash of p) and per frame (u), so that
+// a one-frame still has noise rather than one set of directions everywhere.
 // 1 where no object is in reach.
 fn diffuse_occlusion(p: vec3<f32>, n: vec3<f32>, z: f32, u: f32) -> array<vec4<f32>, 8> {
     var f: array<vec4<f32>, 8>;
@@ -236,7 +236,10 @@ fn diffuse_occlusion(p: vec3<f32>, n: vec3<f32>, z: f32, u: f32) -> array<vec4<f
         return f;
     }
     let nb = frame.image.band_count;
+    // Two independent numbers per point and frame: the spiral's turn and the strata's jitter
+    // (one number for both would put every frame's samples on one line through the strata).
     let turn = fract(u + pixel_hash(vec2<u32>(bitcast<u32>(p.x), bitcast<u32>(p.z) ^ bitcast<u32>(p.y))));
+    let jitter = pixel_hash(vec2<u32>(bitcast<u32>(turn), bitcast<u32>(p.y) ^ 0x68bc21ebu));
     // Frames about the normal and about the direction toward the refracted sun.
     let l_sun = -frame.sun.dir_water;
     let t1 = normalize(select(vec3<f32>(n.z, 0.0, -n.x), vec3<f32>(0.0, -n.z, n.y), abs(n.x) < 0.7));
@@ -252,7 +255,7 @@ fn diffuse_occlusion(p: vec3<f32>, n: vec3<f32>, z: f32, u: f32) -> array<vec4<f
     for (var i = 0u; i < OCCLUSION_RAYS; i += 1u) {
         let k = i % half_n;
         let phi = 2.3999632 * f32(k) + 2.0 * PI * turn;
-        let q = (f32(k) + fract(turn * 7.0 + 0.5)) / f32(half_n);
+        let q = (f32(k) + jitter) / f32(half_n);
         var w: vec3<f32>;
         if (i < half_n) {
             let r = sqrt(q);
