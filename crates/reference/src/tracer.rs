@@ -364,6 +364,10 @@ impl World<'_> {
                 let t_max = t_surf.unwrap_or(f64::INFINITY).min(t_floor).min(1e5);
                 match medium.fly(p, d, t_max, rng) {
                     Flight::Collision(t) => {
+                        if events >= self.max_events {
+                            // Past the last allowed event the path only looks for the sky unscattered.
+                            break;
+                        }
                         let first = first_diffuse.is_none();
                         first_diffuse.get_or_insert(true);
                         straight_from_first = first && self.light_traced_sun == LightTracedSun::FirstEvent;
@@ -376,12 +380,11 @@ impl World<'_> {
                         let sun = if straight_from_first { 0.0 } else { nee_share * self.sun_nee(band, p, eval, eval, rng) };
                         l += beta * (sun + self.lights_nee(band, p, eval, rng));
                         events += 1;
-                        if events >= self.max_events {
-                            break;
-                        }
                         // With probability α (the balance heuristic counts α samples of it; the
                         // next vertex's NEE keeps the complement whether or not one was drawn).
-                        if let Some(a) = axis.filter(|_| uniform(rng) < self.aureole_share) {
+                        // After the last allowed event there is no next vertex: the path goes on
+                        // only to meet the sky (and the sun's disk, MIS) without scattering again.
+                        if let Some(a) = axis.filter(|_| events < self.max_events && uniform(rng) < self.aureole_share) {
                             l += beta * self.aureole_connection(band, p, eval, a, rng);
                         }
                         let cos_t = phase.sample(uniform(rng), uniform(rng));
@@ -391,6 +394,9 @@ impl World<'_> {
                         specular_only = false;
                     }
                     Flight::Through if t_max == t_floor => {
+                        if events >= self.max_events {
+                            break;
+                        }
                         let first = first_diffuse.is_none();
                         first_diffuse.get_or_insert(true);
                         straight_from_first = first && self.light_traced_sun == LightTracedSun::FirstEvent;
@@ -400,12 +406,11 @@ impl World<'_> {
                         let sun = if straight_from_first { 0.0 } else { nee_share * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) };
                         l += beta * (sun + self.lights_nee(band, p, |s| rho * cosine(s), rng));
                         events += 1;
-                        if events >= self.max_events {
-                            break;
-                        }
                         // With probability α (the balance heuristic counts α samples of it; the
                         // next vertex's NEE keeps the complement whether or not one was drawn).
-                        if let Some(a) = axis.filter(|_| uniform(rng) < self.aureole_share) {
+                        // After the last allowed event there is no next vertex: the path goes on
+                        // only to meet the sky (and the sun's disk, MIS) without scattering again.
+                        if let Some(a) = axis.filter(|_| events < self.max_events && uniform(rng) < self.aureole_share) {
                             l += beta * rho * self.aureole_connection(band, p, cosine, a, rng);
                         }
                         // Cosine-weighted bounce: the estimator's weight is the albedo.

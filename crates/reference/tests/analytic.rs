@@ -103,6 +103,45 @@ fn absorbing_slab_over_a_lambertian_floor() {
 }
 
 #[test]
+fn single_scattering_of_the_sky_is_one_event_and_equals_the_quadrature() {
+    // `max_events = 1` means every path with at most one scattering event, the
+    // sky reached after it included (before, the path stopped at its event and
+    // single scattering held the sun's NEE alone: the real-time/reference split
+    // read 1.36 for single scattering in clear water). A level ray at depth z₀ in
+    // homogeneous water under a uniform sky 1 (black floor far below): the
+    // refracted sky n² T(θ_a) e^{−σ_t z₀/μ} scattered once into the ray,
+    // L = σ_s/σ_t ∫∫ p(cos Θ) n² T e^{−σ_t z₀/μ} dμ dφ over Snell's cone.
+    let (sigma_s, sigma_t, z0, n) = (0.2f64, 0.3f64, 3.0f64, 1.34f64);
+    let mut w = world(Coefficients { sigma_s_per_m: sigma_s, sigma_t_per_m: sigma_t, water_fraction: 0.3 }, 1000.0, 0.0, 1.0);
+    w.max_events = 1;
+    let d = [1.0, 0.0, 0.0];
+    let phase = w.media[0].phase(z0);
+    let mu_c = (1.0 - 1.0 / (n * n)).sqrt();
+    let (nm, nphi) = (1500, 720);
+    let mut s = 0.0;
+    for i in 0..nm {
+        let mu = mu_c + (i as f64 + 0.5) * (1.0 - mu_c) / nm as f64;
+        let sin_w = (1.0 - mu * mu).sqrt();
+        let cos_a = (1.0 - (n * sin_w).powi(2)).max(0.0).sqrt();
+        let l_in = n * n * (1.0 - fresnel::reflectance(cos_a, 1.0, n)) * (-sigma_t * z0 / mu).exp();
+        for j in 0..nphi {
+            let phi = (j as f64 + 0.5) * std::f64::consts::TAU / nphi as f64;
+            // The light travels along ω′ = (sin_w cos φ, −μ, sin_w sin φ); the ray's radiance comes from −d.
+            let cos_theta = -(sin_w * phi.cos() * d[0]);
+            s += phase.eval(cos_theta) * l_in;
+        }
+    }
+    let expected = sigma_s / sigma_t * s * (1.0 - mu_c) / nm as f64 * std::f64::consts::TAU / nphi as f64;
+    let (m, se) = estimate(&w, [0.0, -z0, 0.0], d, 4_000_000, 29);
+    eprintln!("single-scattered sky into a level ray at {z0} m: {m:.5} ± {se:.5}, quadrature {expected:.5}");
+    assert!(expected > 0.0 && (m - expected).abs() < 4.0 * se + 0.01 * expected, "{m} ± {se} vs {expected}");
+    // And no more than one event: the full path tracer's answer is larger.
+    w.max_events = undersea_reference::tracer::MAX_BOUNCES;
+    let (full, se_full) = estimate(&w, [0.0, -z0, 0.0], d, 100_000, 24);
+    assert!(full > m + 4.0 * (se + se_full), "all orders {full} vs one event {m}");
+}
+
+#[test]
 fn transmittance_through_the_stratified_profile_equals_the_tau_tables() {
     use undersea_optics::settings::WaterOpticsSettings;
     let s = WaterOpticsSettings { preset: Some("deep-chlorophyll-maximum".into()), ..Default::default() };
