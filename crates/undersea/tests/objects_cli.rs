@@ -637,7 +637,10 @@ fn the_floor_beside_and_under_an_object_loses_the_diffuse_light_the_object_hides
     // the diffuse light; docs/scenes.md): it is printed, and held between −10%
     // (not darker than the reference beyond the bar) and +35% (the E(w)/π
     // weights fail it), and the shadow below 0.75× the ring (0.80× with E(w)/π);
-    // (b) was +5.0% before the occlusion rays, +3.3% now.
+    // (b) was +5.0% before the occlusion rays, +3.3% now. What is left of (a) is
+    // not the occlusion (its factor averages 0.45 here, as a CPU quadrature of the
+    // table says) but the floor's sunlit-everywhere up-welling light that the light
+    // field scatters into the view ray near the dark shadow (docs/scenes.md).
     let d = temp("occlusion");
     let scene = d.join("scene.toml");
     std::fs::write(&scene, format!("[camera]\nposition_m = [0.0, -14.0, 0.0]\npitch_deg = -40.0\nvfov_deg = 60.0\n[sun]\nzenith_deg = 40.0\nazimuth_deg = 90.0\n[terrain]\nkind = \"flat\"\ndepth_m = 20.0\n[water.surface]\nwind_mps = 0.0\n[[objects]]\nfile = \"{}\"\nposition_m = [6.0, -18.7, 0.0]\nscale = 2.0\n", asset("box.gltf"))).unwrap();
