@@ -107,38 +107,47 @@ fn single_scattering_of_the_sky_is_one_event_and_equals_the_quadrature() {
     // `max_events = 1` means every path with at most one scattering event, the
     // sky reached after it included (before, the path stopped at its event and
     // single scattering held the sun's NEE alone: the real-time/reference split
-    // read 1.36 for single scattering in clear water). A level ray at depth z₀ in
+    // read 1.36 for single scattering in clear water). Rays from depth z₀ in
     // homogeneous water under a uniform sky 1 (black floor far below): the
-    // refracted sky n² T(θ_a) e^{−σ_t z₀/μ} scattered once into the ray,
-    // L = σ_s/σ_t ∫∫ p(cos Θ) n² T e^{−σ_t z₀/μ} dμ dφ over Snell's cone.
+    // refracted sky n² T(θ_a) e^{−σ_t z/μ} scattered once into the ray,
+    // L = ∫ σ_s e^{−σ_t t} S(z(t)) dt with S(z) = ∫∫ p(cos Θ) n² T e^{−σ_t z/μ} dμ dφ
+    // over Snell's cone: a level ray (S constant: σ_s/σ_t S) and one looking 30°
+    // down (the phase function's argument is not symmetric there).
     let (sigma_s, sigma_t, z0, n) = (0.2f64, 0.3f64, 3.0f64, 1.34f64);
     let mut w = world(Coefficients { sigma_s_per_m: sigma_s, sigma_t_per_m: sigma_t, water_fraction: 0.3 }, 1000.0, 0.0, 1.0);
-    w.max_events = 1;
-    let d = [1.0, 0.0, 0.0];
     let phase = w.media[0].phase(z0);
     let mu_c = (1.0 - 1.0 / (n * n)).sqrt();
-    let (nm, nphi) = (1500, 720);
-    let mut s = 0.0;
-    for i in 0..nm {
-        let mu = mu_c + (i as f64 + 0.5) * (1.0 - mu_c) / nm as f64;
-        let sin_w = (1.0 - mu * mu).sqrt();
-        let cos_a = (1.0 - (n * sin_w).powi(2)).max(0.0).sqrt();
-        let l_in = n * n * (1.0 - fresnel::reflectance(cos_a, 1.0, n)) * (-sigma_t * z0 / mu).exp();
-        for j in 0..nphi {
-            let phi = (j as f64 + 0.5) * std::f64::consts::TAU / nphi as f64;
-            // The light travels along ω′ = (sin_w cos φ, −μ, sin_w sin φ); the ray's radiance comes from −d.
-            let cos_theta = -(sin_w * phi.cos() * d[0]);
-            s += phase.eval(cos_theta) * l_in;
+    let (nm, nphi) = (400, 240);
+    let source = |d: [f64; 3], z: f64| {
+        let mut s = 0.0;
+        for i in 0..nm {
+            let mu = mu_c + (i as f64 + 0.5) * (1.0 - mu_c) / nm as f64;
+            let sin_w = (1.0 - mu * mu).sqrt();
+            let cos_a = (1.0 - (n * sin_w).powi(2)).max(0.0).sqrt();
+            let l_in = n * n * (1.0 - fresnel::reflectance(cos_a, 1.0, n)) * (-sigma_t * z / mu).exp();
+            for j in 0..nphi {
+                let phi = (j as f64 + 0.5) * std::f64::consts::TAU / nphi as f64;
+                // The light travels along ω′ = (sin_w cos φ, −μ, sin_w sin φ); the ray's radiance comes from −d.
+                let cos_theta = -(d[0] * sin_w * phi.cos() - d[1] * mu + d[2] * sin_w * phi.sin());
+                s += phase.eval(cos_theta) * l_in;
+            }
         }
+        s * (1.0 - mu_c) / nm as f64 * std::f64::consts::TAU / nphi as f64
+    };
+    let down = 30f64.to_radians();
+    for (d, label, samples, seed) in [([1.0, 0.0, 0.0], "level", 4_000_000, 29), ([down.cos(), -down.sin(), 0.0], "30° down", 4_000_000, 31)] {
+        // t by the transmittance: u = 1 − e^{−σ_t t}, ∫ σ_s e^{−σ_t t} S dt = σ_s/σ_t ∫₀¹ S du.
+        let nu = if d[1] == 0.0 { 1 } else { 160 };
+        let expected = sigma_s / sigma_t * (0..nu).map(|k| source(d, z0 - d[1] * (-(1.0 - (k as f64 + 0.5) / nu as f64).ln() / sigma_t))).sum::<f64>() / nu as f64;
+        w.max_events = 1;
+        let (m, se) = estimate(&w, [0.0, -z0, 0.0], d, samples, seed);
+        eprintln!("single-scattered sky into a ray {label} from {z0} m: {m:.5} ± {se:.5}, quadrature {expected:.5}");
+        assert!(expected > 0.0 && (m - expected).abs() < 4.0 * se + 0.01 * expected, "{label}: {m} ± {se} vs {expected}");
+        // And no more than one event: the full path tracer's answer is larger.
+        w.max_events = undersea_reference::tracer::MAX_BOUNCES;
+        let (full, se_full) = estimate(&w, [0.0, -z0, 0.0], d, 100_000, seed + 1);
+        assert!(full > m + 4.0 * (se + se_full), "{label}: all orders {full} vs one event {m}");
     }
-    let expected = sigma_s / sigma_t * s * (1.0 - mu_c) / nm as f64 * std::f64::consts::TAU / nphi as f64;
-    let (m, se) = estimate(&w, [0.0, -z0, 0.0], d, 4_000_000, 29);
-    eprintln!("single-scattered sky into a level ray at {z0} m: {m:.5} ± {se:.5}, quadrature {expected:.5}");
-    assert!(expected > 0.0 && (m - expected).abs() < 4.0 * se + 0.01 * expected, "{m} ± {se} vs {expected}");
-    // And no more than one event: the full path tracer's answer is larger.
-    w.max_events = undersea_reference::tracer::MAX_BOUNCES;
-    let (full, se_full) = estimate(&w, [0.0, -z0, 0.0], d, 100_000, 24);
-    assert!(full > m + 4.0 * (se + se_full), "all orders {full} vs one event {m}");
 }
 
 #[test]
@@ -196,18 +205,26 @@ fn sun_nee_with_mis_equals_paths_alone() {
     // against phase / cosine sampling must give what paths that happen to hit
     // the disk give (a 6° disk so that they do often enough), in the water and
     // off the floor, for Henyey–Greenstein g = 0.9 (a strong forward peak).
+    // The same at most 1 and 2 events per path: after its last allowed event a
+    // path still meets the disk (MIS against that event's NEE), and at 2 the
+    // aureole connections of the first vertex pair with the second's NEE.
     let c = Coefficients { sigma_s_per_m: 0.25, sigma_t_per_m: 0.35, water_fraction: 0.2 };
-    for (o, d, label) in [
-        ([0.0, -3.0, 0.0], dir(60.0, false), "scattered light, looking down 60°"),
-        ([0.0, -3.0, 0.0], dir(35.0, true), "toward the sun's side, up 35°"),
-        ([0.0, -1.0, 0.0], dir(0.0, false), "the floor 2 m below"),
-    ] {
-        let (a, sa) = estimate(&sunlit(c, 3.0, 0.5, 30.0, 6.0, true), o, d, 200_000, 5);
-        let (b, sb) = estimate(&sunlit(c, 3.0, 0.5, 30.0, 6.0, false), o, d, 1_000_000, 6);
-        let se = (sa * sa + sb * sb).sqrt();
-        eprintln!("{label}: NEE+MIS {a:.5} ± {sa:.5}, paths {b:.5} ± {sb:.5}");
-        assert!((a - b).abs() < 4.0 * se, "{label}: {a} vs {b} (σ {se})");
-        assert!(sa < sb, "{label}: NEE must reduce the variance ({sa} vs {sb})");
+    for events in [undersea_reference::tracer::MAX_BOUNCES, 1, 2] {
+        for (o, d, label) in [
+            ([0.0, -3.0, 0.0], dir(60.0, false), "scattered light, looking down 60°"),
+            ([0.0, -3.0, 0.0], dir(35.0, true), "toward the sun's side, up 35°"),
+            ([0.0, -1.0, 0.0], dir(0.0, false), "the floor 2 m below"),
+        ] {
+            let (mut nee, mut paths) = (sunlit(c, 3.0, 0.5, 30.0, 6.0, true), sunlit(c, 3.0, 0.5, 30.0, 6.0, false));
+            nee.max_events = events;
+            paths.max_events = events;
+            let (a, sa) = estimate(&nee, o, d, 200_000, 5);
+            let (b, sb) = estimate(&paths, o, d, 1_000_000, 6);
+            let se = (sa * sa + sb * sb).sqrt();
+            eprintln!("{label}, at most {events} events: NEE+MIS {a:.5} ± {sa:.5}, paths {b:.5} ± {sb:.5}");
+            assert!(b > 0.0 && (a - b).abs() < 4.0 * se, "{label}, {events} events: {a} vs {b} (σ {se})");
+            assert!(sa < sb, "{label}: NEE must reduce the variance ({sa} vs {sb})");
+        }
     }
 }
 
