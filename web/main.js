@@ -241,6 +241,7 @@ async function main() {
       return;
     }
     state.frames = viewer.frames();
+    state.solving = viewer.solving();
     state.done = viewer.done();
     state.finishedFrames = viewer.finished_frames();
     state.finished = viewer.finished();
@@ -251,7 +252,7 @@ async function main() {
       lastStatus = t;
       frameTimes = frameTimes.filter((x) => t - x < 2000);
       const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / (frameTimes[frameTimes.length - 1] - frameTimes[0]) : 0;
-      $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames, ${state.finishedFrames} finished on the GPU${state.finished ? ' (still done)' : state.done ? ' (still submitted, the GPU is still working)' : ''}${viewer.previewing() ? ' (preview while moving)' : ''}\n${state.adapter}`;
+      $('status').textContent = `${viewer.width()}×${viewer.height()} · ${fps.toFixed(1)} fps · ${state.frames} frames, ${state.finishedFrames} finished on the GPU${state.finished ? ' (still done)' : state.done ? ' (still submitted, the GPU is still working)' : ''}${viewer.previewing() ? ' (preview while moving)' : ''}${state.solving ? ' (solving the changed light field, a band per frame)' : ''}\n${state.adapter}`;
       $('timings').textContent = viewer.timings() || '(no GPU pass timings yet)';
     }
     requestAnimationFrame(tick);

@@ -221,6 +221,26 @@ def main():
             wait_still(b, scene)
             compare(f"?scene={scene}", canvas_shot(b), native(SIZE, tmp, "green", scene=os.path.join(ROOT, scene)))
 
+            # A running view keeps drawing while a changed scene's light field is solved (a band
+            # per frame, the previous table meanwhile): the page's longest pause between frames
+            # during the solve is well under the solve's length (one blocking solve would be all of it).
+            # (A small, cheap frame, so that the frames are not what makes the pauses: 8 bands, 9 steps.)
+            cheap = ["render.width=32", "render.height=18", "caustics.surface=false", "caustics.volume=false", "water.optics.band_count=8"]
+            b.open(srv.url + "/index.html?" + "&".join("set=" + s for s in cheap))
+            b.wait("window.undersea && (window.undersea.error || window.undersea.frames > 3)", 600, "the running view")
+            b.js("window.__ticks = []; const rec = () => { window.__ticks.push([performance.now(), window.undersea.viewer.solving()]); if (window.__ticks.length < 200000) requestAnimationFrame(rec); }; requestAnimationFrame(rec);")
+            b.type_into("#sets", "water.optics.chl_mg_m3=3")
+            b.click("#apply")
+            b.wait("window.__ticks.some(x => x[1]) && !window.__ticks[window.__ticks.length - 1][1]", 600, "the solve in the running view")
+            ticks = b.js("return window.__ticks")
+            first = next(i for i, x in enumerate(ticks) if x[1])
+            last = max(i for i, x in enumerate(ticks) if x[1]) + 1  # the first frame with the new table
+            span = ticks[last][0] - ticks[first][0]
+            gaps = [ticks[i + 1][0] - ticks[i][0] for i in range(first, last)]
+            print(f"running view: the solve took {span:.0f} ms over {last - first} frames, longest pause {max(gaps):.0f} ms", flush=True)
+            check(b.js("return window.undersea.error") is None and last - first >= 4 and max(gaps) < 0.5 * span, f"the page drew {last - first} frames while it solved the light field ({span:.0f} ms), longest pause {max(gaps):.0f} ms < half of it")
+            b.js("document.getElementById('sets').value = '';")
+
             # Speed (printed): a 640 x 360 still, navigation to its pixels read back, vs the native
             # `undersea render` of it (process start to PNG), on this machine in this run.
             big = ["render.width=640", "render.height=360"]

@@ -39,7 +39,7 @@ pub const PHI_COUNT: usize = 17;
 /// Facet normal samples: zenith over [0, π] (facing up … down), azimuth over [0, π] (facing the sun's side … away).
 pub const FACET_THETA_COUNT: usize = 13;
 pub const FACET_PHI_COUNT: usize = 9;
-pub use undersea_world::light_field::{solve_fields, SolvedColumn, DARK_KD_INTEGRAL, MAX_DEPTH_SAMPLES, MAX_LAYER_OPTICAL_DEPTH, MIN_DEPTH_STEP_M, MODES, STREAMS_PER_HEMISPHERE};
+pub use undersea_world::light_field::{solve_fields, ColumnPlan, SolvedColumn, DARK_KD_INTEGRAL, MAX_DEPTH_SAMPLES, MAX_LAYER_OPTICAL_DEPTH, MIN_DEPTH_STEP_M, MODES, STREAMS_PER_HEMISPHERE};
 
 /// The tabulated light field of one scene.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,14 +115,18 @@ pub fn cached(key: &str) -> Option<Arc<LightFieldTable>> {
 
 /// Solves `inputs` and keeps the result as the cached table.
 pub fn solve_and_cache(inputs: &LightFieldInputs) -> Result<Arc<LightFieldTable>, GpuError> {
-    let table = Arc::new(LightFieldTable::build_from(inputs)?);
+    Ok(cache_table(inputs.key(), LightFieldTable::build_from(inputs)?))
+}
+
+/// Keeps `table` as the cached table of `key`.
+fn cache_table(key: String, table: LightFieldTable) -> Arc<LightFieldTable> {
+    let table = Arc::new(table);
     if let Ok(mut guard) = CACHE.lock() {
-        let key = inputs.key();
         guard.retain(|(k, _)| *k != key);
         guard.insert(0, (key, table.clone()));
         guard.truncate(CACHE_TABLES);
     }
-    Ok(table)
+    table
 }
 
 /// The scene's table, from the last one built when the solver's inputs are unchanged.
@@ -134,29 +138,173 @@ pub fn table_for(scene: &Scene, frame: &Frame) -> Result<Arc<LightFieldTable>, G
     }
 }
 
-/// A solve running on its own thread (the viewer keeps drawing with the previous table meanwhile).
+/// A solve running beside the frames (the viewer keeps drawing with the previous table
+/// meanwhile): natively on its own thread; in a browser, which gives the page no thread,
+/// one band per [`PendingSolve::poll`] (one per frame), so that the page stays responsive.
 pub struct PendingSolve {
     pub key: String,
+    #[cfg(not(target_arch = "wasm32"))]
     rx: std::sync::mpsc::Receiver<Result<Arc<LightFieldTable>, GpuError>>,
+    #[cfg(target_arch = "wasm32")]
+    steps: SteppedSolve,
+}
+
+/// A solve done a band at a time ([`PendingSolve`] in a browser; natively only in tests).
+pub struct SteppedSolve {
+    inputs: LightFieldInputs,
+    build: TableBuild,
+    rows: Vec<BandRows>,
+    busy_s: f64,
+}
+
+impl SteppedSolve {
+    pub fn new(inputs: LightFieldInputs) -> Self {
+        let start = web_time::Instant::now();
+        let build = TableBuild::new(&inputs);
+        Self { inputs, build, rows: Vec::new(), busy_s: start.elapsed().as_secs_f64() }
+    }
+
+    /// Does the next band (or, after the last, assembles the table): the table once done.
+    pub fn step(&mut self) -> Option<LightFieldTable> {
+        let start = web_time::Instant::now();
+        let nb = self.inputs.world.bands.count();
+        if self.rows.len() < nb {
+            let b = self.rows.len();
+            self.rows.push(self.build.band(&self.inputs.world, b));
+            self.busy_s += start.elapsed().as_secs_f64();
+            return None;
+        }
+        let rows = std::mem::take(&mut self.rows);
+        let mut table = self.build.assemble(rows);
+        table.solve_s = self.busy_s + start.elapsed().as_secs_f64();
+        Some(table)
+    }
+
+    /// The steps in all: one per band and the assembly.
+    pub fn steps(&self) -> usize {
+        self.inputs.world.bands.count() + 1
+    }
 }
 
 impl PendingSolve {
     pub fn start(inputs: LightFieldInputs) -> Self {
         let key = inputs.key();
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            let _ = tx.send(solve_and_cache(&inputs));
-        });
-        Self { key, rx }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let (tx, rx) = std::sync::mpsc::channel();
+            std::thread::spawn(move || {
+                let _ = tx.send(solve_and_cache(&inputs));
+            });
+            Self { key, rx }
+        }
+        #[cfg(target_arch = "wasm32")]
+        Self { key, steps: SteppedSolve::new(inputs) }
     }
 
-    /// The table once the solve has finished (`None` while it runs).
-    pub fn poll(&self) -> Option<Result<Arc<LightFieldTable>, GpuError>> {
-        match self.rx.try_recv() {
+    /// The table once the solve has finished (`None` while it runs; in a browser each call
+    /// solves one more band).
+    pub fn poll(&mut self) -> Option<Result<Arc<LightFieldTable>, GpuError>> {
+        #[cfg(not(target_arch = "wasm32"))]
+        return match self.rx.try_recv() {
             Ok(r) => Some(r),
             Err(std::sync::mpsc::TryRecvError::Empty) => None,
             Err(std::sync::mpsc::TryRecvError::Disconnected) => Some(Err(GpuError::Unsupported { field: "light field".into(), message: "the solver thread ended without a result".into() })),
+        };
+        #[cfg(target_arch = "wasm32")]
+        return self.steps.step().map(|t| Ok(cache_table(self.key.clone(), t)));
+    }
+}
+
+/// One band's rows of the table, per depth sample: J and L over the table's
+/// directions, the irradiances, the facets' irradiances (normalised).
+pub struct BandRows {
+    j: Vec<Vec<f64>>,
+    irradiance: Vec<[f32; 4]>,
+    facets: Vec<Vec<f64>>,
+    radiance: Vec<Vec<f64>>,
+}
+
+/// What the bands of one table share: the column's plan and the table's directions.
+struct TableBuild {
+    plan: ColumnPlan,
+    band_count: usize,
+    mus: Vec<f64>,
+    phis: Vec<f64>,
+    /// Facet normals (θ_n, φ_n).
+    normals: Vec<(f64, f64)>,
+}
+
+impl TableBuild {
+    fn new(inputs: &LightFieldInputs) -> Self {
+        let pi = std::f64::consts::PI;
+        let thetas: Vec<f64> = (0..THETA_COUNT).map(|i| pi * i as f64 / (THETA_COUNT - 1) as f64).collect();
+        Self {
+            plan: ColumnPlan::new(&inputs.scene, &inputs.world),
+            band_count: inputs.world.bands.count(),
+            mus: thetas.iter().map(|t| t.cos()).collect(),
+            phis: (0..PHI_COUNT).map(|j| pi * j as f64 / (PHI_COUNT - 1) as f64).collect(),
+            normals: (0..FACET_THETA_COUNT).flat_map(|i| (0..FACET_PHI_COUNT).map(move |j| (pi * i as f64 / (FACET_THETA_COUNT - 1) as f64, pi * j as f64 / (FACET_PHI_COUNT - 1) as f64))).collect(),
         }
+    }
+
+    /// Solves band `b` and tabulates it.
+    fn band(&self, world: &World, b: usize) -> BandRows {
+        let plan = &self.plan;
+        let depth_count = plan.depth_count;
+        let Some(field) = plan.solve(world, b) else {
+            return BandRows {
+                j: vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count],
+                irradiance: vec![[0.0; 4]; depth_count],
+                facets: vec![vec![0.0; self.normals.len()]; depth_count],
+                radiance: vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count],
+            };
+        };
+        let grid = SourceGrid::new(&field, self.mus.clone(), self.phis.clone());
+        let kernel = undersea_lightfield::FacetKernel::new(&field, &self.normals);
+        let mut rows = BandRows { j: Vec::with_capacity(depth_count), irradiance: Vec::with_capacity(depth_count), facets: Vec::with_capacity(depth_count), radiance: Vec::with_capacity(depth_count) };
+        for t in 0..depth_count {
+            let k = plan.node(b, t);
+            let z = t.min(plan.solved_count[b] - 1) as f64 * plan.depth_step_m;
+            let n = plan.e0[b] * (-world.tables.kd_integral(b, z)).exp();
+            let n = if n > 0.0 { 1.0 / n } else { 0.0 };
+            rows.j.push(grid.evaluate(&field, k).iter().map(|v| v.max(0.0) * n).collect());
+            rows.radiance.push(grid.radiance(&field, k).iter().map(|v| v.max(0.0) * n).collect());
+            let e = field.irradiance(k);
+            rows.irradiance.push([(e.down * n) as f32, (e.up * n) as f32, (e.scalar * n) as f32, field.forward_depth[k] as f32]);
+            rows.facets.push(kernel.evaluate(&field, k).iter().map(|v| v.max(0.0) * n).collect());
+        }
+        rows
+    }
+
+    /// The table of every band's rows (in band order; `solve_s` left 0).
+    fn assemble(&self, per_band: Vec<BandRows>) -> LightFieldTable {
+        let (nb, depth_count, normals) = (self.band_count, self.plan.depth_count, self.normals.len());
+        let groups = nb.div_ceil(4);
+        let mut values = vec![[0.0f32; 4]; 2 * groups * depth_count * THETA_COUNT * PHI_COUNT];
+        for (b, rows) in per_band.iter().enumerate() {
+            for (block, rows) in [(b / 4, &rows.j), (groups + b / 4, &rows.radiance)] {
+                for (t, row) in rows.iter().enumerate() {
+                    for (o, v) in row.iter().enumerate() {
+                        values[(block * depth_count + t) * THETA_COUNT * PHI_COUNT + o][b % 4] = *v as f32;
+                    }
+                }
+            }
+        }
+        let texels = values.iter().map(|v| v.map(|x| half::f16::from_f32(x).to_bits())).collect();
+        let mut irradiance = vec![[0.0f32; 4]; depth_count * nb];
+        let mut facet_values = vec![[0.0f32; 4]; groups * depth_count * normals];
+        for (b, rows) in per_band.iter().enumerate() {
+            for (t, e) in rows.irradiance.iter().enumerate() {
+                irradiance[t * nb + b] = *e;
+            }
+            for (t, row) in rows.facets.iter().enumerate() {
+                for (o, v) in row.iter().enumerate() {
+                    facet_values[((b / 4) * depth_count + t) * normals + o][b % 4] = *v as f32;
+                }
+            }
+        }
+        let facet_texels = facet_values.iter().map(|v| v.map(|x| half::f16::from_f32(x).to_bits())).collect();
+        LightFieldTable { band_count: nb, depth_step_m: self.plan.depth_step_m, depth_count, groups, texels, values, irradiance, facet_texels, facet_values, solve_s: 0.0 }
     }
 }
 
@@ -168,70 +316,12 @@ impl LightFieldTable {
 
     pub fn build_from(inputs: &LightFieldInputs) -> Result<Self, GpuError> {
         let start = web_time::Instant::now();
-        let world = &inputs.world;
-        let nb = world.bands.count();
-        let groups = nb.div_ceil(4);
-        let solved = solve_fields(&inputs.scene, world);
-        let (depth_step_m, depth_count) = (solved.depth_step_m, solved.depth_count);
-        let thetas: Vec<f64> = (0..THETA_COUNT).map(|i| std::f64::consts::PI * i as f64 / (THETA_COUNT - 1) as f64).collect();
-        let phis: Vec<f64> = (0..PHI_COUNT).map(|j| std::f64::consts::PI * j as f64 / (PHI_COUNT - 1) as f64).collect();
-        let mus: Vec<f64> = thetas.iter().map(|t| t.cos()).collect();
-        let pi = std::f64::consts::PI;
-        let normals: Vec<(f64, f64)> = (0..FACET_THETA_COUNT).flat_map(|i| (0..FACET_PHI_COUNT).map(move |j| (pi * i as f64 / (FACET_THETA_COUNT - 1) as f64, pi * j as f64 / (FACET_PHI_COUNT - 1) as f64))).collect();
+        let build = TableBuild::new(inputs);
         use rayon::prelude::*;
-        type PerBand = (Vec<Vec<f64>>, Vec<[f32; 4]>, Vec<Vec<f64>>, Vec<Vec<f64>>);
-        let per_band: Vec<PerBand> = (0..nb)
-            .into_par_iter()
-            .map(|b| {
-                let Some(field) = &solved.fields[b] else {
-                    return (vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count], vec![[0.0; 4]; depth_count], vec![vec![0.0; normals.len()]; depth_count], vec![vec![0.0; THETA_COUNT * PHI_COUNT]; depth_count]);
-                };
-                let grid = SourceGrid::new(field, mus.clone(), phis.clone());
-                let kernel = undersea_lightfield::FacetKernel::new(field, &normals);
-                let mut j = Vec::with_capacity(depth_count);
-                let mut irr = Vec::with_capacity(depth_count);
-                let mut facets = Vec::with_capacity(depth_count);
-                let mut radiance = Vec::with_capacity(depth_count);
-                for t in 0..depth_count {
-                    let k = solved.node(b, t);
-                    let z = t.min(solved.solved_count[b] - 1) as f64 * depth_step_m;
-                    let n = solved.e0[b] * (-world.tables.kd_integral(b, z)).exp();
-                    let n = if n > 0.0 { 1.0 / n } else { 0.0 };
-                    j.push(grid.evaluate(field, k).iter().map(|v| v.max(0.0) * n).collect());
-                    radiance.push(grid.radiance(field, k).iter().map(|v| v.max(0.0) * n).collect());
-                    let e = field.irradiance(k);
-                    irr.push([(e.down * n) as f32, (e.up * n) as f32, (e.scalar * n) as f32, field.forward_depth[k] as f32]);
-                    facets.push(kernel.evaluate(field, k).iter().map(|v| v.max(0.0) * n).collect());
-                }
-                (j, irr, facets, radiance)
-            })
-            .collect();
-
-        let mut values = vec![[0.0f32; 4]; 2 * groups * depth_count * THETA_COUNT * PHI_COUNT];
-        for (b, (j, _, _, radiance)) in per_band.iter().enumerate() {
-            for (block, rows) in [(b / 4, j), (groups + b / 4, radiance)] {
-                for (t, row) in rows.iter().enumerate() {
-                    for (o, v) in row.iter().enumerate() {
-                        values[(block * depth_count + t) * THETA_COUNT * PHI_COUNT + o][b % 4] = *v as f32;
-                    }
-                }
-            }
-        }
-        let texels = values.iter().map(|v| v.map(|x| half::f16::from_f32(x).to_bits())).collect();
-        let mut irradiance = vec![[0.0f32; 4]; depth_count * nb];
-        let mut facet_values = vec![[0.0f32; 4]; groups * depth_count * normals.len()];
-        for (b, (_, irr, facets, _)) in per_band.iter().enumerate() {
-            for (t, e) in irr.iter().enumerate() {
-                irradiance[t * nb + b] = *e;
-            }
-            for (t, row) in facets.iter().enumerate() {
-                for (o, v) in row.iter().enumerate() {
-                    facet_values[((b / 4) * depth_count + t) * normals.len() + o][b % 4] = *v as f32;
-                }
-            }
-        }
-        let facet_texels = facet_values.iter().map(|v| v.map(|x| half::f16::from_f32(x).to_bits())).collect();
-        Ok(Self { band_count: nb, depth_step_m, depth_count, groups, texels, values, irradiance, facet_texels, facet_values, solve_s: start.elapsed().as_secs_f64() })
+        let rows: Vec<BandRows> = (0..build.band_count).into_par_iter().map(|b| build.band(&inputs.world, b)).collect();
+        let mut table = build.assemble(rows);
+        table.solve_s = start.elapsed().as_secs_f64();
+        Ok(table)
     }
 
     /// J [W/(m³·sr·nm)] at a table sample as the shader reads it, without the normalisation (CPU checks).

@@ -7,6 +7,7 @@ use crate::context::{GpuContext, GpuError};
 pub fn read_buffer(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
     let mapping = map_read(buffer);
     ctx.wait()?;
+    #[cfg_attr(target_arch = "wasm32", allow(unused_mut))]
     let mut done = mapping.take();
     // On a device that several threads use, another thread's poll can collect
     // this mapping's callback and run it a moment after our wait returns: poll

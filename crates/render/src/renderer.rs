@@ -538,7 +538,7 @@ impl RenderSession {
 
     /// Swaps in a finished background solve (and restarts the history).
     fn poll_solve(&mut self) -> Result<(), GpuError> {
-        let Some(p) = &self.pending else { return Ok(()) };
+        let Some(p) = &mut self.pending else { return Ok(()) };
         let Some(result) = p.poll() else { return Ok(()) };
         let table = result?;
         let still_wanted = crate::light_field::LightFieldInputs::new(&self.scene, &self.res.frame).key() == p.key;

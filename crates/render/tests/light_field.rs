@@ -93,6 +93,30 @@ fn the_table_is_reused_until_its_inputs_change() {
 }
 
 #[test]
+fn a_solve_a_band_at_a_time_gives_the_threaded_solves_table() {
+    // The browser's solve (one band per frame, no thread) against the native one (every band at once).
+    let s = scene(&["sky.model=uniform", "water.optics.particle_phase=henyey-greenstein"]);
+    let inputs = undersea_render::light_field::LightFieldInputs::new(&s, &Frame::new(&s, u32::MAX).unwrap());
+    let mut whole = LightFieldTable::build_from(&inputs).unwrap();
+    let mut stepped = undersea_render::light_field::SteppedSolve::new(inputs);
+    let steps = stepped.steps();
+    assert_eq!(steps, 9, "8 bands and the assembly");
+    let mut taken = 0;
+    let mut table = loop {
+        taken += 1;
+        assert!(taken <= steps, "the stepped solve did not finish in {steps} steps");
+        if let Some(t) = stepped.step() {
+            break t;
+        }
+    };
+    assert_eq!(taken, steps);
+    assert!(table.solve_s > 0.0 && whole.solve_s > 0.0);
+    (table.solve_s, whole.solve_s) = (0.0, 0.0);
+    assert!(table.values.iter().any(|v| v.iter().any(|&x| x > 0.0)));
+    assert!(table == whole, "the stepped table differs from the threaded one");
+}
+
+#[test]
 fn the_viewer_session_solves_a_changed_water_in_the_background() {
     let Some(ctx) = common::context() else { return };
     let small = ["render.width=16", "render.height=9", "render.march_steps=4", "caustics.surface=false", "caustics.volume=false"];

@@ -8,8 +8,10 @@
 //!
 //! What a browser cannot do is not called here: scenes arrive as TOML text
 //! (the page fetches them), the light field is solved on the page's thread
-//! (no background thread), and nothing waits for the GPU (frames are left on
-//! it, pixels come back through a promise). Natively the crate is empty.
+//! (no background thread: a running view solves a changed scene one band per
+//! frame and draws with the previous table meanwhile, a still solves before its
+//! first frame), and nothing waits for the GPU (frames are left on it, pixels
+//! come back through a promise). Natively the crate is empty.
 #![cfg(target_arch = "wasm32")]
 
 use std::sync::{Arc, Mutex};
@@ -103,8 +105,12 @@ struct View {
 }
 
 impl View {
-    fn new(ctx: &Arc<GpuContext>, scene: &Scene) -> Result<Self, JsError> {
-        Ok(View { session: RenderSession::new(ctx.clone(), scene).map_err(js_err)?, display: DisplayPass::new(ctx, scene.render.width, scene.render.height).map_err(js_err)? })
+    /// `still`: a changed scene is solved before its frame; else a band per frame, drawing
+    /// with the previous light field meanwhile (as `undersea view` does on a thread).
+    fn new(ctx: &Arc<GpuContext>, scene: &Scene, still: bool) -> Result<Self, JsError> {
+        let mut session = RenderSession::new(ctx.clone(), scene).map_err(js_err)?;
+        session.set_background_solves(!still);
+        Ok(View { session, display: DisplayPass::new(ctx, scene.render.width, scene.render.height).map_err(js_err)? })
     }
 }
 
@@ -149,7 +155,7 @@ impl Viewer {
         let errors = gpu_errors.clone();
         ctx.device.set_device_lost_callback(move |reason, message| errors.lock().unwrap_or_else(|p| p.into_inner()).push(format!("the GPU device was lost ({reason:?}): {message}")));
         let config = configure(&ctx, &surface, w, h)?;
-        let full = View::new(&ctx, &scene)?;
+        let full = View::new(&ctx, &scene, still)?;
         let present = PresentPass::new(&ctx, config.format).map_err(js_err)?;
         Ok(Viewer { ctx, canvas, surface, config, full, preview: None, present, scene, still, paused: false, frames: 0, clock_s: 0.0, last_ms: None, keys: MoveKeys::default(), looking_until_ms: 0.0, last_full_at_ms: None, full_frame_ms: 0.0, timings: Vec::new(), timings_final: false, gpu_errors, generation: 0, finished: Arc::new(Mutex::new(Finished::default())) })
     }
@@ -204,7 +210,7 @@ impl Viewer {
                 let p = preview_scene(&shown);
                 match &mut self.preview {
                     Some(v) => v.session.set_scene(&p).map_err(js_err)?,
-                    None => self.preview = Some(View::new(&self.ctx, &p)?),
+                    None => self.preview = Some(View::new(&self.ctx, &p, false)?),
                 }
                 self.last_full_at_ms = None;
                 self.preview.as_mut().expect("made above")
@@ -253,6 +259,12 @@ impl Viewer {
     /// frame has run: its picture is on its way to the screen, its timings to the page).
     pub fn finished(&self) -> bool {
         self.done() && self.finished_frames() >= self.frames
+    }
+
+    /// Whether a changed scene's light field is being solved (a band per frame; the
+    /// picture uses the previous one meanwhile).
+    pub fn solving(&self) -> bool {
+        self.full.session.solving()
     }
 
     /// Frames drawn since the last change of scene or camera.

@@ -5,7 +5,7 @@
 //! Both renderers read it: the real-time one tabulates it for the GPU, the
 //! reference's tests compare it with the path tracer (docs/light_field.md).
 
-use undersea_lightfield::{phase_moments, sky_fourier, solve_band, BandField, Boundary, Column, Settings};
+use undersea_lightfield::{phase_moments, sky_fourier, solve_band, BandField, Boundary, Column, PhaseMoments, Settings};
 use undersea_scene::scene::SkyModel;
 use undersea_scene::Scene;
 
@@ -57,57 +57,98 @@ impl SolvedColumn {
     }
 }
 
+/// What every band's solve shares: the depth grid, the phase moments, the sky
+/// and the boundaries. [`ColumnPlan::solve`] then solves one band, so that a
+/// caller can spread the bands over threads ([`solve_fields`]) or over the
+/// frames of a page that has no threads.
+pub struct ColumnPlan {
+    pub depth_step_m: f64,
+    pub depth_count: usize,
+    pub solved_count: Vec<usize>,
+    pub sub: usize,
+    pub e0: Vec<f64>,
+    /// The floor's depth [m] (`None`: deep water below the column).
+    floor_m: Option<f64>,
+    forward: f64,
+    settings: Settings,
+    moments: PhaseMoments,
+    sky: Vec<Vec<Vec<f64>>>,
+    ior: f64,
+}
+
+impl ColumnPlan {
+    pub fn new(scene: &Scene, world: &World) -> Self {
+        let nb = world.bands.count();
+        let groups = nb.div_ceil(4);
+        let header = &world.tables.header;
+        // The column: to the floor (a heightmap's deepest point), or the tables' depth (deep water below).
+        let mean_floor_m = world.floor.light_field_depth_m();
+        let floor_m = (mean_floor_m > 0.0 && mean_floor_m < header.max_depth_m as f64).then_some(mean_floor_m);
+        let bottom = floor_m.unwrap_or(header.max_depth_m as f64);
+        let max_samples = MAX_DEPTH_SAMPLES.min(2048 / (2 * groups.max(1)));
+        let depth_step_m = (bottom / (max_samples - 1) as f64).max(MIN_DEPTH_STEP_M);
+        // (bottom / step can land a rounding above an integer: clamped, so the texture stays within its limit.)
+        let depth_count = ((bottom / depth_step_m - 1e-9).ceil() as usize + 1).clamp(2, max_samples.max(2));
+        let depth_step_m = bottom / (depth_count - 1) as f64;
+        // Where a band is dark its solve can stop (its table continues with its last values).
+        let solved_count: Vec<usize> = (0..nb)
+            .map(|b| (0..depth_count).find(|&t| world.tables.kd_integral(b, t as f64 * depth_step_m) > DARK_KD_INTEGRAL).map_or(depth_count, |t| (t + 1).max(2)))
+            .collect();
+        // The solver's nodes: each table step split into equal layers of c′Δz ≤ MAX_LAYER_OPTICAL_DEPTH.
+        let c_max = (0..nb).map(|b| world.tables.max_sigma_t(b)).fold(0.0, f64::max);
+        let sub = ((c_max * depth_step_m / MAX_LAYER_OPTICAL_DEPTH).ceil() as usize).max(1);
+        Self {
+            depth_step_m,
+            depth_count,
+            solved_count,
+            sub,
+            e0: world.ed_below(),
+            floor_m,
+            forward: world.forward_share,
+            settings: Settings { streams_per_hemisphere: STREAMS_PER_HEMISPHERE, modes: MODES, scattering: scene.render.multiple_scattering },
+            moments: phase_moments(world.particle, scene.render.forward_scatter_deg.to_radians(), STREAMS_PER_HEMISPHERE),
+            sky: sky_fourier_bands(world),
+            ior: scene.water.ior,
+        }
+    }
+
+    /// The solver node of band b's table sample t (clamped to the solved part).
+    pub fn node(&self, b: usize, t: usize) -> usize {
+        t.min(self.solved_count[b] - 1) * self.sub
+    }
+
+    /// Solves band `b` of `world` (the world the plan was made for); `None` where it has no daylight.
+    pub fn solve(&self, world: &World, b: usize) -> Option<BandField> {
+        if self.e0[b] <= 0.0 {
+            return None;
+        }
+        let (sub, n) = (self.sub, self.solved_count[b]);
+        let nodes: Vec<f64> = (0..=(n - 1) * sub).map(|k| k as f64 * self.depth_step_m / sub as f64).collect();
+        let cut = n < self.depth_count;
+        let column = band_column(world, b, &nodes, self.forward);
+        let cos_w = world.sun.cos_water;
+        let boundary = Boundary {
+            ior: self.ior,
+            sun_cos: cos_w,
+            sun_beam: world.sun.ed_below[b] / cos_w,
+            sky: self.sky[b].clone(),
+            floor_albedo: if cut { None } else { self.floor_m.map(|_| world.floor_albedo[b]) },
+        };
+        Some(solve_band(&column, &self.moments, &boundary, &self.settings))
+    }
+
+    /// The column of `fields` (one per band, from [`Self::solve`]).
+    pub fn with_fields(self, fields: Vec<Option<BandField>>) -> SolvedColumn {
+        SolvedColumn { fields, depth_step_m: self.depth_step_m, depth_count: self.depth_count, solved_count: self.solved_count, sub: self.sub, e0: self.e0 }
+    }
+}
+
 /// Solves every band of the scene's water column (in parallel).
 pub fn solve_fields(scene: &Scene, world: &World) -> SolvedColumn {
-    let nb = world.bands.count();
-    let groups = nb.div_ceil(4);
-    let particle = world.particle;
-    let header = &world.tables.header;
-    // The column: to the floor (a heightmap's deepest point), or the tables' depth (deep water below).
-    let mean_floor_m = world.floor.light_field_depth_m();
-    let floor = (mean_floor_m > 0.0 && mean_floor_m < header.max_depth_m as f64).then_some(mean_floor_m);
-    let bottom = floor.unwrap_or(header.max_depth_m as f64);
-    let max_samples = MAX_DEPTH_SAMPLES.min(2048 / (2 * groups.max(1)));
-    let depth_step_m = (bottom / (max_samples - 1) as f64).max(MIN_DEPTH_STEP_M);
-    // (bottom / step can land a rounding above an integer: clamped, so the texture stays within its limit.)
-    let depth_count = ((bottom / depth_step_m - 1e-9).ceil() as usize + 1).clamp(2, max_samples.max(2));
-    let depth_step_m = bottom / (depth_count - 1) as f64;
-    // Where a band is dark its solve can stop (its table continues with its last values).
-    let solved_count: Vec<usize> = (0..nb)
-        .map(|b| (0..depth_count).find(|&t| world.tables.kd_integral(b, t as f64 * depth_step_m) > DARK_KD_INTEGRAL).map_or(depth_count, |t| (t + 1).max(2)))
-        .collect();
-    // The solver's nodes: each table step split into equal layers of c′Δz ≤ MAX_LAYER_OPTICAL_DEPTH.
-    let forward = world.forward_share;
-    let c_max = (0..nb).map(|b| world.tables.max_sigma_t(b)).fold(0.0, f64::max);
-    let sub = ((c_max * depth_step_m / MAX_LAYER_OPTICAL_DEPTH).ceil() as usize).max(1);
-
-    let settings = Settings { streams_per_hemisphere: STREAMS_PER_HEMISPHERE, modes: MODES, scattering: scene.render.multiple_scattering };
-    let moments = phase_moments(particle, scene.render.forward_scatter_deg.to_radians(), STREAMS_PER_HEMISPHERE);
-    let e0 = world.ed_below();
-    let cos_w = world.sun.cos_water;
-    let sky = sky_fourier_bands(world);
-    let albedo = &world.floor_albedo;
+    let plan = ColumnPlan::new(scene, world);
     use rayon::prelude::*;
-    let fields = (0..nb)
-        .into_par_iter()
-        .map(|b| {
-            if e0[b] <= 0.0 {
-                return None;
-            }
-            let nodes: Vec<f64> = (0..=(solved_count[b] - 1) * sub).map(|k| k as f64 * depth_step_m / sub as f64).collect();
-            let cut = solved_count[b] < depth_count;
-            let column = band_column(world, b, &nodes, forward);
-            let boundary = Boundary {
-                ior: scene.water.ior,
-                sun_cos: cos_w,
-                sun_beam: world.sun.ed_below[b] / cos_w,
-                sky: sky[b].clone(),
-                floor_albedo: if cut { None } else { floor.map(|_| albedo[b]) },
-            };
-            Some(solve_band(&column, &moments, &boundary, &settings))
-        })
-        .collect();
-    SolvedColumn { fields, depth_step_m, depth_count, solved_count, sub, e0 }
+    let fields = (0..world.bands.count()).into_par_iter().map(|b| plan.solve(world, b)).collect();
+    plan.with_fields(fields)
 }
 
 /// The sky's Fourier coefficients below the surface per band (`[band][mode][stream]`).
