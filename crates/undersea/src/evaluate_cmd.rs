@@ -58,6 +58,10 @@ pub struct EvaluateArgs {
     /// Reference samples per pixel of the grid's cases.
     #[arg(long, default_value_t = 1024)]
     pub grid_spp: u32,
+    /// The most reference samples per pixel of a grid case whose reference is noisy
+    /// (its samples are doubled while its Monte Carlo error exceeds 2%).
+    #[arg(long, default_value_t = 8192)]
+    pub grid_max_spp: u32,
 }
 
 /// One image case: name, what it isolates, the scene's --set list.
@@ -178,6 +182,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     undersea_validate::Limit::closed(8.0, 1024.0, "pixels").check("--grid-width", args.grid_width as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(6.0, 1024.0, "pixels").check("--grid-height", args.grid_height as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--grid-spp", args.grid_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(args.grid_spp as f64, 1e6, "samples").check("--grid-max-spp", args.grid_max_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(64.0, 16384.0, "photons").check("--photons", args.photons as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     crate::output::check_dir_target("--out-dir", &args.out_dir)?;
     crate::output::check_file_target_in("--report", &args.report, &[args.out_dir.as_path()])?;
@@ -229,8 +234,8 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     } else {
         let t = Instant::now();
         let cases = crate::evaluate_grid::cases(args.grid == "ci");
-        let results = crate::evaluate_grid::run(&renderer, &cases, args.grid_width, args.grid_height, args.grid_spp, out)?;
-        Some(crate::evaluate_grid::markdown(&results, args.grid_width, args.grid_height, args.grid_spp, t.elapsed().as_secs_f64()))
+        let results = crate::evaluate_grid::run(&renderer, &cases, args.grid_width, args.grid_height, args.grid_spp, args.grid_max_spp, out)?;
+        Some(crate::evaluate_grid::markdown(&results, args.grid_width, args.grid_height, args.grid_spp, args.grid_max_spp, t.elapsed().as_secs_f64()))
     };
     let caustics = caustics_cases(&renderer, args.photons)?;
     for (label, m) in &caustics {

@@ -105,10 +105,12 @@ pub struct GridResult {
     pub ratio: f64,
     pub thirds: [f64; 3],
     pub mean_colour_de: f64,
-    /// The reference's Monte Carlo error: half the relative difference between its
-    /// two independent halves (seeds 1 and 2, half the samples each), the largest of
-    /// the whole image's and the thirds'.
+    /// The reference's Monte Carlo error: the standard error of the mean of its
+    /// [`REFERENCE_BATCHES`] independent batches, relative, the largest of the whole
+    /// image's and the thirds'.
     pub mc_error: f64,
+    /// The reference's samples per pixel (the grid's, or more where it was noisy).
+    pub reference_spp: u32,
 }
 
 impl GridResult {
@@ -122,49 +124,97 @@ fn mean_y_rows(img: &XyzImage, rows: std::ops::Range<usize>) -> f64 {
     rows.flat_map(|y| (0..img.width).map(move |x| y * img.width + x)).map(|i| img.xyz[i][1]).sum::<f64>() / n as f64
 }
 
-/// Measures one case: real-time (`renderer`) and reference (`spp`) at `width` × `height`.
-pub fn measure(renderer: &Renderer, case: &GridCase, width: u32, height: u32, spp: u32) -> Result<GridResult, CliError> {
+/// Independent batches of the reference (different seeds): their scatter gives its Monte Carlo error.
+pub const REFERENCE_BATCHES: usize = 8;
+/// A case whose reference error is above this gets twice the samples, again and again
+/// up to its `max_spp` (written down before the grid was re-measured with it, 2026-12-24).
+pub const REFINE_ABOVE_ERROR: f64 = 0.02;
+
+/// Measures one case: real-time (`renderer`) and reference (`spp`, doubled while its
+/// Monte Carlo error exceeds [`REFINE_ABOVE_ERROR`], up to `max_spp`) at `width` × `height`.
+pub fn measure(renderer: &Renderer, case: &GridCase, width: u32, height: u32, spp: u32, max_spp: u32) -> Result<GridResult, CliError> {
     let mut sets = case.sets();
     sets.extend([format!("render.width={width}"), format!("render.height={height}")]);
     let scene = load_scene(None, &sets).map_err(|e| CliError::Usage(e.to_string()))?;
     let rt = renderer.render(&scene).map_err(gpu_error)?;
-    let half = |seed: u64| undersea_reference::Reference::render_with(&scene, (spp / 2).max(1), seed, undersea_reference::tracer::MAX_BOUNCES, &|_| {}).map_err(|e| CliError::Usage(e.to_string()));
-    let (r1, r2) = (half(1)?, half(2)?);
     let img = |xyz: &[[f32; 3]]| XyzImage { width: width as usize, height: height as usize, xyz: xyz.iter().map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]).collect() };
-    let (a, b1, b2) = (img(&rt.xyz), img(&r1.xyz), img(&r2.xyz));
-    let b = XyzImage { width: b1.width, height: b1.height, xyz: b1.xyz.iter().zip(&b2.xyz).map(|(p, q)| std::array::from_fn(|k| 0.5 * (p[k] + q[k]))).collect() };
+    let a = img(&rt.xyz);
     let h = height as usize;
     let third = |k: usize| k * h / 3..(k + 1) * h / 3;
-    let thirds = [0, 1, 2].map(|k| mean_y_rows(&a, third(k)) / mean_y_rows(&b, third(k)));
-    let spread = |rows: std::ops::Range<usize>| {
-        let (y1, y2) = (mean_y_rows(&b1, rows.clone()), mean_y_rows(&b2, rows));
-        (y1 - y2).abs() / (y1 + y2)
+    let batch_spp = (spp / REFERENCE_BATCHES as u32).max(1);
+    let render_batch = |seed: u64| {
+        undersea_reference::Reference::render_with(&scene, batch_spp, seed, undersea_reference::tracer::MAX_BOUNCES, &|_| {})
+            .map(|r| img(&r.xyz))
+            .map_err(|e| CliError::Usage(e.to_string()))
     };
-    let mc_error = [0..h, third(0), third(1), third(2)].into_iter().map(spread).fold(0.0, f64::max);
-    Ok(GridResult { case: case.clone(), ratio: mean_y_rows(&a, 0..h) / mean_y_rows(&b, 0..h), thirds, mean_colour_de: mean_colour_delta_e(&b, &a), mc_error })
+    // Each batch is the mean of `rounds` renders of `batch_spp` (every render its own seed).
+    let mut batches: Vec<XyzImage> = (0..REFERENCE_BATCHES).map(|j| render_batch(1 + j as u64)).collect::<Result<_, _>>()?;
+    let mut rounds = 1u32;
+    let mc_error_of = |batches: &[XyzImage]| {
+        // The standard error of the batches' mean, relative to it, the largest of the
+        // whole image's and the thirds'.
+        [0..h, third(0), third(1), third(2)]
+            .into_iter()
+            .map(|rows| {
+                let y: Vec<f64> = batches.iter().map(|b| mean_y_rows(b, rows.clone())).collect();
+                let n = y.len() as f64;
+                let mean = y.iter().sum::<f64>() / n;
+                let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+                (var / n).sqrt() / mean.max(1e-30)
+            })
+            .fold(0.0, f64::max)
+    };
+    let mut mc_error = mc_error_of(&batches);
+    while mc_error > REFINE_ABOVE_ERROR && 2 * rounds * batch_spp * REFERENCE_BATCHES as u32 <= max_spp {
+        for _ in 0..rounds {
+            for (j, batch) in batches.iter_mut().enumerate() {
+                let more = render_batch(1 + (j + REFERENCE_BATCHES * rounds as usize) as u64)?;
+                let w = 1.0 / (rounds as f64 + 1.0);
+                for (p, q) in batch.xyz.iter_mut().zip(&more.xyz) {
+                    for k in 0..3 {
+                        p[k] += w * (q[k] - p[k]);
+                    }
+                }
+            }
+            rounds += 1;
+        }
+        mc_error = mc_error_of(&batches);
+    }
+    let n = batches.len() as f64;
+    let b = XyzImage { width: a.width, height: a.height, xyz: (0..a.xyz.len()).map(|i| std::array::from_fn(|k| batches.iter().map(|x| x.xyz[i][k]).sum::<f64>() / n)).collect() };
+    let thirds = [0, 1, 2].map(|k| mean_y_rows(&a, third(k)) / mean_y_rows(&b, third(k)));
+    Ok(GridResult {
+        case: case.clone(),
+        ratio: mean_y_rows(&a, 0..h) / mean_y_rows(&b, 0..h),
+        thirds,
+        mean_colour_de: mean_colour_delta_e(&b, &a),
+        mc_error,
+        reference_spp: rounds * batch_spp * REFERENCE_BATCHES as u32,
+    })
 }
 
 /// Runs `cases`, printing a line per case.
-pub fn run(renderer: &Renderer, cases: &[GridCase], width: u32, height: u32, spp: u32, out: &mut dyn Write) -> Result<Vec<GridResult>, CliError> {
+pub fn run(renderer: &Renderer, cases: &[GridCase], width: u32, height: u32, spp: u32, max_spp: u32, out: &mut dyn Write) -> Result<Vec<GridResult>, CliError> {
     let mut v = Vec::with_capacity(cases.len());
     for c in cases {
-        let r = measure(renderer, c, width, height, spp)?;
-        writeln!(out, "{:<60} ratio {:.3}  thirds {:.3} {:.3} {:.3}  ΔE {:.2}  MC ±{:.1}%  {}", c.name(), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, 100.0 * r.mc_error, if r.met() { "met" } else { "NOT MET" }).context("write")?;
+        let r = measure(renderer, c, width, height, spp, max_spp)?;
+        writeln!(out, "{:<60} ratio {:.3}  thirds {:.3} {:.3} {:.3}  ΔE {:.2}  MC ±{:.1}% ({} spp)  {}", c.name(), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, 100.0 * r.mc_error, r.reference_spp, if r.met() { "met" } else { "NOT MET" }).context("write")?;
         v.push(r);
     }
     Ok(v)
 }
 
 /// The grid's section of docs/EVALUATION.md.
-pub fn markdown(results: &[GridResult], width: u32, height: u32, spp: u32, seconds: f64) -> String {
+pub fn markdown(results: &[GridResult], width: u32, height: u32, spp: u32, max_spp: u32, seconds: f64) -> String {
     let met = results.iter().filter(|r| r.met()).count();
     let mut s = String::from("\n## The light field over a grid of views, suns, waters, skies, particles and floors\n\n");
     s += &format!(
-        "Every combination of: camera pitch {:?}° ({} m deep, {}° in azimuth from the sun), sun zenith {:?}°, uniform chlorophyll {:?} mg/m³, sky {:?}, particles {:?} (Henyey–Greenstein g = 0.924), a sand floor at 12 m or none (a black floor at 200 m); flat sea, {}×{} pixels, reference {} spp. Bars (issue 14): mean luminance within 5%, each third of the rows within 8%, ΔE2000 of the mean colour ≤ 1.5. **{met} of {} cases meet all three.** The grid took {:.0} min on this machine (`undersea evaluate`; CI runs four of its cases in `crates/undersea/tests/evaluate_grid.rs`).\n\n",
-        PITCHES_DEG, CAMERA_DEPTH_M, CAMERA_AZIMUTH_FROM_SUN_DEG, SUN_ZENITHS_DEG, CHLOROPHYLLS_MG_M3, SKIES, PARTICLES, width, height, spp, results.len(), seconds / 60.0
+        "Every combination of: camera pitch {:?}° ({} m deep, {}° in azimuth from the sun), sun zenith {:?}°, uniform chlorophyll {:?} mg/m³, sky {:?}, particles {:?} (Henyey–Greenstein g = 0.924), a sand floor at 12 m or none (a black floor at 200 m); flat sea, {}×{} pixels, reference {} spp in {} independent batches, doubled while the standard error of the batches' mean exceeds {}% (of the image or a third), up to {} spp (the rule written down before measuring; the samples each case got are in the table). Bars (issue 14): mean luminance within 5%, each third of the rows within 8%, ΔE2000 of the mean colour ≤ 1.5. **{met} of {} cases meet all three.** The grid took {:.0} min on this machine (`undersea evaluate`; CI runs four of its cases in `crates/undersea/tests/evaluate_grid.rs`).\n\n",
+        PITCHES_DEG, CAMERA_DEPTH_M, CAMERA_AZIMUTH_FROM_SUN_DEG, SUN_ZENITHS_DEG, CHLOROPHYLLS_MG_M3, SKIES, PARTICLES, width, height, spp, REFERENCE_BATCHES, 100.0 * REFINE_ABOVE_ERROR, max_spp, results.len(), seconds / 60.0
     );
-    let noisy = results.iter().filter(|r| !r.met() && r.mc_error > 0.02).count();
-    s += &format!("The reference's Monte Carlo error (half the difference of two independent halves of its samples, the largest over the image and its thirds) is in the table; {noisy} of the cases that miss a bar have a reference error above 2% there, so that their miss is not resolved by this many samples.\n\n");
+    let noisy = results.iter().filter(|r| !r.met() && r.mc_error > REFINE_ABOVE_ERROR).count();
+    let misses = results.iter().filter(|r| !r.met()).count();
+    s += &format!("The reference's Monte Carlo error (the standard error of the mean of its batches, the largest over the image and its thirds) is in the table; {noisy} of the {misses} cases that miss a bar still have a reference error above {}% there, so that their miss is not resolved by this many samples. With Henyey–Greenstein particles in turbid water the reference's noise is heavy-tailed (rare paths of large weight), so that its batches' scatter can understate its error.\n\n", 100.0 * REFINE_ABOVE_ERROR);
     let worst = |f: &dyn Fn(&GridResult) -> f64| results.iter().map(f).fold(0.0, f64::max);
     s += &format!(
         "Worst over the grid: mean luminance {:.1}%, a third {:.1}%, ΔE {:.2}.\n\n",
@@ -172,12 +222,12 @@ pub fn markdown(results: &[GridResult], width: u32, height: u32, spp: u32, secon
         100.0 * worst(&|r| r.thirds.iter().map(|t| (t - 1.0).abs()).fold(0.0, f64::max)),
         worst(&|r| r.mean_colour_de)
     );
-    s += "| pitch | sun | chl | sky | particles | floor | ratio | top | middle | bottom | ΔE | reference MC error | met |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    s += "| pitch | sun | chl | sky | particles | floor | ratio | top | middle | bottom | ΔE | reference MC error | reference spp | met |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in results {
         let c = &r.case;
         s += &format!(
-            "| {:+} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1}% | {} |\n",
-            c.pitch_deg, c.sun_zenith_deg, c.chl_mg_m3, c.sky, c.particles, c.floor_m.map_or("none".into(), |d| format!("{d} m")), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, 100.0 * r.mc_error, if r.met() { "yes" } else { "**no**" }
+            "| {:+} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.1}% | {} | {} |\n",
+            c.pitch_deg, c.sun_zenith_deg, c.chl_mg_m3, c.sky, c.particles, c.floor_m.map_or("none".into(), |d| format!("{d} m")), r.ratio, r.thirds[0], r.thirds[1], r.thirds[2], r.mean_colour_de, 100.0 * r.mc_error, r.reference_spp, if r.met() { "yes" } else { "**no**" }
         );
     }
     s
