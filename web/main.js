@@ -241,7 +241,10 @@ async function main() {
       return;
     }
     state.frames = viewer.frames();
+    const wasSolving = state.solving;
     state.solving = viewer.solving();
+    // The light-field plots follow the table the picture uses: redrawn when a new one is in.
+    if (wasSolving && !state.solving) drawPlots(viewer);
     state.done = viewer.done();
     state.finishedFrames = viewer.finished_frames();
     state.finished = viewer.finished();

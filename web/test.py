@@ -228,17 +228,23 @@ def main():
             cheap = ["render.width=32", "render.height=18", "caustics.surface=false", "caustics.volume=false", "water.optics.band_count=8"]
             b.open(srv.url + "/index.html?" + "&".join("set=" + s for s in cheap))
             b.wait("window.undersea && (window.undersea.error || window.undersea.frames > 3)", 600, "the running view")
-            b.js("window.__ticks = []; const rec = () => { window.__ticks.push([performance.now(), window.undersea.viewer.solving()]); if (window.__ticks.length < 200000) requestAnimationFrame(rec); }; requestAnimationFrame(rec);")
+            b.js("window.__ticks = []; const rec = () => { window.__ticks.push([performance.now(), window.undersea.viewer.solving()]); if (window.__ticks.length < 200000 && !window.undersea.error) requestAnimationFrame(rec); }; requestAnimationFrame(rec);")
+            b.wait("window.__ticks.length > 1", 600, "the tick recorder")
             b.type_into("#sets", "water.optics.chl_mg_m3=3")
             b.click("#apply")
-            b.wait("window.__ticks.some(x => x[1]) && !window.__ticks[window.__ticks.length - 1][1]", 600, "the solve in the running view")
+            # (Right after the edit: a solve that blocked in the handler would be over by now.)
+            check(b.js("return window.undersea.viewer.solving()"), "the running view solves the edited scene beside its frames")
+            b.wait("window.undersea.error || (window.__ticks.some(x => x[1]) && !window.__ticks[window.__ticks.length - 1][1])", 600, "the solve in the running view")
+            check(b.js("return window.undersea.error") is None, f"no error during the solve: {b.js('return window.undersea.error')}")
             ticks = b.js("return window.__ticks")
             first = next(i for i, x in enumerate(ticks) if x[1])
             last = max(i for i, x in enumerate(ticks) if x[1]) + 1  # the first frame with the new table
-            span = ticks[last][0] - ticks[first][0]
-            gaps = [ticks[i + 1][0] - ticks[i][0] for i in range(first, last)]
-            print(f"running view: the solve took {span:.0f} ms over {last - first} frames, longest pause {max(gaps):.0f} ms", flush=True)
-            check(b.js("return window.undersea.error") is None and last - first >= 4 and max(gaps) < 0.5 * span, f"the page drew {last - first} frames while it solved the light field ({span:.0f} ms), longest pause {max(gaps):.0f} ms < half of it")
+            # From the last frame before the edit (the edit's own work, in its click handler, counts too).
+            start = max(first - 1, 0)
+            span = ticks[last][0] - ticks[start][0]
+            gaps = [ticks[i + 1][0] - ticks[i][0] for i in range(start, last)]
+            print(f"running view: the edit and its solve took {span:.0f} ms over {last - first} frames, pauses {[round(g) for g in gaps]} ms", flush=True)
+            check(first >= 1 and last - first >= 4 and max(gaps) < 0.5 * span, f"the page drew {last - first} frames while it solved the light field ({span:.0f} ms from the last frame before the edit), longest pause {max(gaps):.0f} ms < half of it")
             b.js("document.getElementById('sets').value = '';")
 
             # Speed (printed): a 640 x 360 still, navigation to its pixels read back, vs the native

@@ -61,7 +61,8 @@ pub struct LightFieldTable {
     pub facet_texels: Vec<[u16; 4]>,
     /// The same in f32 (`[((group · depth_count + depth) · FACET_THETA_COUNT + θ_n) · FACET_PHI_COUNT + φ_n][band % 4]`).
     pub facet_values: Vec<[f32; 4]>,
-    /// Wall time of the solve [s] (0 when it came from the cache).
+    /// Time of the solve [s]: its wall time, or in a browser's stepped solve the time of its steps
+    /// summed over the frames (0 when it came from the cache).
     pub solve_s: f64,
 }
 
@@ -83,7 +84,8 @@ impl LightFieldInputs {
     }
 }
 
-fn key(scene: &Scene, world: &undersea_world::World) -> String {
+/// The cache key of the light field of `scene` with `world` ([`LightFieldInputs::key`]).
+pub fn key(scene: &Scene, world: &undersea_world::World) -> String {
     let (t, bands) = (&world.tables.header, &world.bands);
     format!(
         "{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{:?}|{}|{}|{}|{:?}",

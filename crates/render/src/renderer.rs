@@ -541,7 +541,7 @@ impl RenderSession {
         let Some(p) = &mut self.pending else { return Ok(()) };
         let Some(result) = p.poll() else { return Ok(()) };
         let table = result?;
-        let still_wanted = crate::light_field::LightFieldInputs::new(&self.scene, &self.res.frame).key() == p.key;
+        let still_wanted = crate::light_field::key(&self.scene, &self.res.frame.world) == p.key;
         self.pending = None;
         if still_wanted {
             self.res.set_light_field(&self.ctx, table);
@@ -568,6 +568,8 @@ impl RenderSession {
             let background = self.background_solves;
             let current = self.res.light_field.clone();
             let mut pending = None;
+            // (Put back if the build fails: the current scene's own solve goes on.)
+            let mut previous = self.pending.take();
             let res = FrameResources::build(
                 &self.ctx,
                 scene,
@@ -583,7 +585,7 @@ impl RenderSession {
                         return crate::light_field::table_for(scene, frame);
                     }
                     Ok(crate::light_field::cached(&key).unwrap_or_else(|| {
-                        pending = Some(match self.pending.take() {
+                        pending = Some(match previous.take() {
                             Some(p) if p.key == key => p,
                             _ => crate::light_field::PendingSolve::start(inputs),
                         });
@@ -591,7 +593,14 @@ impl RenderSession {
                     }))
                 },
                 Some(&self.res),
-            )?;
+            );
+            let res = match res {
+                Ok(r) => r,
+                Err(e) => {
+                    self.pending = pending.or(previous);
+                    return Err(e);
+                }
+            };
             let same_size = (scene.render.width, scene.render.height) == (self.scene.render.width, self.scene.render.height);
             if same_size && scene.render.forward_scatter_blur == self.scene.render.forward_scatter_blur {
                 let start = web_time::Instant::now();

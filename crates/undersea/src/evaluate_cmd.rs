@@ -59,7 +59,7 @@ pub struct EvaluateArgs {
     #[arg(long, default_value_t = 1024)]
     pub grid_spp: u32,
     /// The most reference samples per pixel of a grid case whose reference is noisy
-    /// (its samples are doubled while its Monte Carlo error exceeds 2%).
+    /// (its samples are doubled while its Monte Carlo error exceeds 2%; below --grid-spp: none added).
     #[arg(long, default_value_t = 8192)]
     pub grid_max_spp: u32,
 }
@@ -182,7 +182,7 @@ pub fn run(args: &EvaluateArgs, out: &mut dyn Write) -> Result<(), CliError> {
     undersea_validate::Limit::closed(8.0, 1024.0, "pixels").check("--grid-width", args.grid_width as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(6.0, 1024.0, "pixels").check("--grid-height", args.grid_height as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--grid-spp", args.grid_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
-    undersea_validate::Limit::closed(args.grid_spp as f64, 1e6, "samples").check("--grid-max-spp", args.grid_max_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
+    undersea_validate::Limit::closed(16.0, 1e6, "samples").check("--grid-max-spp", args.grid_max_spp as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     undersea_validate::Limit::closed(64.0, 16384.0, "photons").check("--photons", args.photons as f64).map_err(|e| CliError::Usage(e.to_string()))?;
     crate::output::check_dir_target("--out-dir", &args.out_dir)?;
     crate::output::check_file_target_in("--report", &args.report, &[args.out_dir.as_path()])?;

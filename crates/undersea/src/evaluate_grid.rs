@@ -212,9 +212,12 @@ pub fn markdown(results: &[GridResult], width: u32, height: u32, spp: u32, max_s
         "Every combination of: camera pitch {:?}° ({} m deep, {}° in azimuth from the sun), sun zenith {:?}°, uniform chlorophyll {:?} mg/m³, sky {:?}, particles {:?} (Henyey–Greenstein g = 0.924), a sand floor at 12 m or none (a black floor at 200 m); flat sea, {}×{} pixels, reference {} spp in {} independent batches, doubled while the standard error of the batches' mean exceeds {}% (of the image or a third), up to {} spp (the rule written down before measuring; the samples each case got are in the table). Bars (issue 14): mean luminance within 5%, each third of the rows within 8%, ΔE2000 of the mean colour ≤ 1.5. **{met} of {} cases meet all three.** The grid took {:.0} min on this machine (`undersea evaluate`; CI runs four of its cases in `crates/undersea/tests/evaluate_grid.rs`).\n\n",
         PITCHES_DEG, CAMERA_DEPTH_M, CAMERA_AZIMUTH_FROM_SUN_DEG, SUN_ZENITHS_DEG, CHLOROPHYLLS_MG_M3, SKIES, PARTICLES, width, height, spp, REFERENCE_BATCHES, 100.0 * REFINE_ABOVE_ERROR, max_spp, results.len(), seconds / 60.0
     );
-    let noisy = results.iter().filter(|r| !r.met() && r.mc_error > REFINE_ABOVE_ERROR).count();
-    let misses = results.iter().filter(|r| !r.met()).count();
-    s += &format!("The reference's Monte Carlo error (the standard error of the mean of its batches, the largest over the image and its thirds) is in the table; {noisy} of the {misses} cases that miss a bar still have a reference error above {}% there, so that their miss is not resolved by this many samples. With Henyey–Greenstein particles in turbid water the reference's noise is heavy-tailed (rare paths of large weight), so that its batches' scatter can understate its error.\n\n", 100.0 * REFINE_ABOVE_ERROR);
+    let noisy = results.iter().filter(|r| r.mc_error > REFINE_ABOVE_ERROR).count();
+    let noisy_misses = results.iter().filter(|r| !r.met() && r.mc_error > REFINE_ABOVE_ERROR).count();
+    s += &format!(
+        "The reference's Monte Carlo error (the standard error of the mean of its batches, the largest over the image and its thirds) is in the table. {noisy} cases keep an error above {}% at their last samples ({noisy_misses} of them miss a bar: a miss there is not resolved by this many samples). With Henyey–Greenstein particles in turbid water the reference's noise is heavy-tailed (rare paths of large weight), so that its batches' scatter can understate its error.\n\n",
+        100.0 * REFINE_ABOVE_ERROR
+    );
     let worst = |f: &dyn Fn(&GridResult) -> f64| results.iter().map(f).fold(0.0, f64::max);
     s += &format!(
         "Worst over the grid: mean luminance {:.1}%, a third {:.1}%, ΔE {:.2}.\n\n",

@@ -205,7 +205,9 @@ impl Viewer {
             let shown = self.shown();
             // On a device too slow for the full frame, a moving view shows the preview (as `undersea view`).
             let moving = self.keys != MoveKeys::default() || now_ms < self.looking_until_ms;
-            preview_shown = shown.render.viewer_preview && moving && self.full_frame_ms > PREVIEW_BUDGET_MS;
+            // (Not while the full view solves a band per frame: its frames are slow because of the
+            // solve, and a new preview would solve its own table at once, the freeze the stepping avoids.)
+            preview_shown = shown.render.viewer_preview && moving && self.full_frame_ms > PREVIEW_BUDGET_MS && !self.full.session.solving();
             let view = if preview_shown {
                 let p = preview_scene(&shown);
                 match &mut self.preview {
