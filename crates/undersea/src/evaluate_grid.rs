@@ -142,14 +142,12 @@ pub fn measure(renderer: &Renderer, case: &GridCase, width: u32, height: u32, sp
     let h = height as usize;
     let third = |k: usize| k * h / 3..(k + 1) * h / 3;
     let batch_spp = (spp / REFERENCE_BATCHES as u32).max(1);
-    let render_batch = |seed: u64| {
-        undersea_reference::Reference::render_with(&scene, batch_spp, seed, undersea_reference::tracer::MAX_BOUNCES, &|_| {})
+    let render_batch = |samples: u32, seed: u64| {
+        undersea_reference::Reference::render_with(&scene, samples, seed, undersea_reference::tracer::MAX_BOUNCES, &|_| {})
             .map(|r| img(&r.xyz))
             .map_err(|e| CliError::Usage(e.to_string()))
     };
-    // Each batch is the mean of `rounds` renders of `batch_spp` (every render its own seed).
-    let mut batches: Vec<XyzImage> = (0..REFERENCE_BATCHES).map(|j| render_batch(1 + j as u64)).collect::<Result<_, _>>()?;
-    let mut rounds = 1u32;
+    let mut batches: Vec<XyzImage> = (0..REFERENCE_BATCHES).map(|j| render_batch(batch_spp, 1 + j as u64)).collect::<Result<_, _>>()?;
     let mc_error_of = |batches: &[XyzImage]| {
         // The standard error of the batches' mean, relative to it, the largest of the
         // whole image's and the thirds'.
@@ -165,19 +163,21 @@ pub fn measure(renderer: &Renderer, case: &GridCase, width: u32, height: u32, sp
             .fold(0.0, f64::max)
     };
     let mut mc_error = mc_error_of(&batches);
-    while mc_error > REFINE_ABOVE_ERROR && 2 * rounds * batch_spp * REFERENCE_BATCHES as u32 <= max_spp {
-        for _ in 0..rounds {
-            for (j, batch) in batches.iter_mut().enumerate() {
-                let more = render_batch(1 + (j + REFERENCE_BATCHES * rounds as usize) as u64)?;
-                let w = 1.0 / (rounds as f64 + 1.0);
-                for (p, q) in batch.xyz.iter_mut().zip(&more.xyz) {
-                    for k in 0..3 {
-                        p[k] += w * (q[k] - p[k]);
-                    }
+    // Samples per batch; each doubling renders one more image per batch with as many
+    // samples as the batch has (its own seed) and averages the two.
+    let mut per_batch = batch_spp;
+    let mut doublings = 0u64;
+    while mc_error > REFINE_ABOVE_ERROR && 2 * per_batch * REFERENCE_BATCHES as u32 <= max_spp {
+        doublings += 1;
+        for (j, batch) in batches.iter_mut().enumerate() {
+            let more = render_batch(per_batch, 1 + j as u64 + REFERENCE_BATCHES as u64 * doublings)?;
+            for (p, q) in batch.xyz.iter_mut().zip(&more.xyz) {
+                for k in 0..3 {
+                    p[k] = 0.5 * (p[k] + q[k]);
                 }
             }
-            rounds += 1;
         }
+        per_batch *= 2;
         mc_error = mc_error_of(&batches);
     }
     let n = batches.len() as f64;
@@ -189,7 +189,7 @@ pub fn measure(renderer: &Renderer, case: &GridCase, width: u32, height: u32, sp
         thirds,
         mean_colour_de: mean_colour_delta_e(&b, &a),
         mc_error,
-        reference_spp: rounds * batch_spp * REFERENCE_BATCHES as u32,
+        reference_spp: per_batch * REFERENCE_BATCHES as u32,
     })
 }
 

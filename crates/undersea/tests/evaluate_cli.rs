@@ -8,7 +8,7 @@ use common::run;
 fn evaluate_writes_the_report_and_the_pictures() {
     let d = std::env::temp_dir().join(format!("undersea-evaluate-{}", std::process::id()));
     let report = d.join("EVALUATION.md");
-    let (code, out, err) = run(&["evaluate", "--out-dir", d.join("pictures").to_str().unwrap(), "--report", report.to_str().unwrap(), "--width", "16", "--height", "10", "--spp", "16", "--photons", "512", "--grid", "ci", "--grid-width", "12", "--grid-height", "6", "--grid-spp", "16"]);
+    let (code, out, err) = run(&["evaluate", "--out-dir", d.join("pictures").to_str().unwrap(), "--report", report.to_str().unwrap(), "--width", "16", "--height", "10", "--spp", "16", "--photons", "512", "--grid", "ci", "--grid-width", "12", "--grid-height", "6", "--grid-spp", "16", "--grid-max-spp", "64"]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&report).unwrap();
     for case in ["water_chl_0.05", "water_chl_0.5", "water_chl_5", "snell_window", "floor_5m", "floor_10m", "floor_20m", "rig_light"] {
