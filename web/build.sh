@@ -38,11 +38,9 @@ tmp=$(mktemp -d "$root/web/.dist.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 wasm-bindgen --target web --no-typescript --out-dir "$tmp/pkg" "$wasm"
 cp web/index.html web/main.js "$tmp/"
-# The scenes a page can draw (no model or heightmap files).
-mkdir -p "$tmp/scenes"
-for f in scenes/*.toml; do
-  grep -q '^\[\[objects\]\]' "$f" || grep -q '^heightmap = "[^"]' "$f" || cp "$f" "$tmp/scenes/"
-done
+# The scenes and the files they read (models, heightmaps: the page fetches them), not the scripts that made those.
+cp -r scenes "$tmp/scenes"
+find "$tmp/scenes" -name '*.py' -delete
 rm -rf web/dist
 mv "$tmp" web/dist
 trap - EXIT

@@ -110,15 +110,36 @@ async function main() {
   // The scene file a shared URL names (until the user replaces the scene).
   let sceneText = '';
   let baseUrl = sceneUrl;
+  // The scene file's folder on the server: its relative paths (models, heightmaps) resolve against it.
+  let sceneFolder = '';
   if (sceneUrl) {
     const r = await fetch(sceneUrl);
     if (!r.ok) throw new Error(`scene ${sceneUrl}: HTTP ${r.status} ${r.statusText}`);
     sceneText = await r.text();
+    sceneFolder = sceneUrl.includes('/') ? sceneUrl.slice(0, sceneUrl.lastIndexOf('/')) : '';
   }
+  // The files a scene reads (glTF/OBJ/STL models, their buffers and materials, heightmaps),
+  // fetched from the server and handed to the renderer before it builds the scene.
+  const fetchFiles = async (text, folder, edits) => {
+    const queue = wasm.scene_files(text, folder, edits);
+    const seen = new Set();
+    while (queue.length) {
+      const path = queue.shift();
+      if (seen.has(path)) continue;
+      seen.add(path);
+      if (!wasm.has_file(path)) {
+        const r = await fetch(path);
+        if (!r.ok) throw new Error(`${path}: HTTP ${r.status} ${r.statusText} (a scene's files are fetched from the page's server, relative to the scene file)`);
+        wasm.add_file(path, new Uint8Array(await r.arrayBuffer()));
+      }
+      queue.push(...wasm.file_references(path));
+    }
+  };
+  await fetchFiles(sceneText, sceneFolder, sets);
   // The image fills the window at render.viewer_scale unless the URL sets its size.
   const sized = sets.some((s) => /^\s*render\.(width|height)\s*=/.test(s));
   const fill = sized ? [0, 0] : [Math.round(innerWidth * devicePixelRatio), Math.round(innerHeight * devicePixelRatio)];
-  const viewer = await wasm.Viewer.create(canvas, sceneText, sets, still, fill[0], fill[1]);
+  const viewer = await wasm.Viewer.create(canvas, sceneText, sceneFolder, sets, still, fill[0], fill[1]);
   state.viewer = viewer;
   if (params.has('paused')) viewer.set_paused(true);
   state.adapter = viewer.adapter();
@@ -157,24 +178,36 @@ async function main() {
       return false;
     }
   };
-  $('apply').onclick = () => {
-    const edits = $('sets').value.split('\n').map((s) => s.trim()).filter((s) => s);
-    edit(() => viewer.apply(edits));
+  // A scene's files first (an error is shown like the validator's), then the edit.
+  const editWithFiles = async (text, folder, edits, f) => {
+    try {
+      await fetchFiles(text, folder, edits);
+    } catch (e) {
+      showError(e);
+      return false;
+    }
+    return edit(f);
   };
-  $('apply-scene').onclick = () => {
-    if (edit(() => viewer.load($('scene').value))) [sceneText, baseUrl] = ['', null];
+  $('apply').onclick = async () => {
+    const edits = $('sets').value.split('\n').map((s) => s.trim()).filter((s) => s);
+    await editWithFiles(viewer.scene_toml(), '', edits, () => viewer.apply(edits));
+  };
+  // A scene typed or loaded here names its files relative to the page.
+  $('apply-scene').onclick = async () => {
+    const text = $('scene').value;
+    if (await editWithFiles(text, '', [], () => viewer.load(text, ''))) [sceneText, sceneFolder, baseUrl] = ['', '', null];
   };
   $('file').onchange = async () => {
     const f = $('file').files[0];
     if (!f) return;
     const text = await f.text();
-    if (edit(() => viewer.load(text))) [sceneText, baseUrl] = ['', null];
+    if (await editWithFiles(text, '', [], () => viewer.load(text, ''))) [sceneText, sceneFolder, baseUrl] = ['', '', null];
   };
   $('toggle').onclick = () => $('panel').classList.toggle('hidden');
   $('share').onclick = async () => {
     let edits;
     try {
-      edits = viewer.share_sets(sceneText);
+      edits = viewer.share_sets(sceneText, sceneFolder);
     } catch (e) {
       showError(e);
       return;

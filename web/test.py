@@ -17,7 +17,8 @@ Bars, written before the first measurement (issue 17):
      the explanation, not a blank page.
 Also: the invalid edit leaves the picture as it was; the page's shared URL
 draws the same picture in a new page; a scene file by URL (?scene=) equals
-`undersea render --scene` within bar 1's mean.
+`undersea render --scene` within bar 1's mean, and so does one that reads
+files (scenes/wreck.toml: a glTF model on a .npy heightmap, fetched by the page).
 Printed, not asserted: .wasm size, time to the first frame, the time of a
 640 x 360 still in the browser and natively.
 """
@@ -220,6 +221,13 @@ def main():
             b.open(srv.url + f"/index.html?still&scene={scene}&" + "&".join("set=" + s for s in SIZE))
             wait_still(b, scene)
             compare(f"?scene={scene}", canvas_shot(b), native(SIZE, tmp, "green", scene=os.path.join(ROOT, scene)))
+
+            # A scene that reads files (a glTF wreck on a .npy heightmap, both relative to the
+            # scene file): the page fetches them and draws what `undersea render --scene` does.
+            scene = "scenes/wreck.toml"
+            b.open(srv.url + f"/index.html?still&scene={scene}&" + "&".join("set=" + s for s in SIZE))
+            wait_still(b, scene)
+            compare(f"?scene={scene} (objects, heightmap)", canvas_shot(b), native(SIZE, tmp, "wreck", scene=os.path.join(ROOT, scene)))
 
             # A running view keeps drawing while a changed scene's light field is solved (a band
             # per frame, the previous table meanwhile): the page's longest pause between frames

@@ -7,7 +7,9 @@
 //! the frame loop, and calls [`Viewer`].
 //!
 //! What a browser cannot do is not called here: scenes arrive as TOML text
-//! (the page fetches them), the light field is solved on the page's thread
+//! and the files they read (models, heightmaps) as bytes (the page fetches
+//! them and registers them with [`add_file`]; the native loaders read them
+//! through `undersea_world::files`), the light field is solved on the page's thread
 //! (no background thread: a running view solves a changed scene one band per
 //! frame and draws with the previous table meanwhile, a still solves before its
 //! first frame), and nothing waits for the GPU (frames are left on it, pixels
@@ -29,25 +31,54 @@ fn js_err(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
-/// The scene of a scene file's `text` (the default scene when it is empty)
-/// with `sets` (`KEY=VALUE`, the CLI's `--set` rule) applied, validated with
-/// the CLI's messages.
-fn parse(text: &str, sets: &[String]) -> Result<Scene, JsError> {
-    let base = if text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(text, "scene file").map_err(js_err)? };
-    let scene = base.with_sets(sets).map_err(js_err)?;
-    refuse_files(&scene)?;
-    Ok(scene)
+/// The scene of a scene file's `text` (the default scene when it is empty),
+/// its relative file paths resolved against `folder` (the scene file's folder
+/// on the server, as the native program resolves them against the file's
+/// folder), with `sets` (`KEY=VALUE`, the CLI's `--set` rule) applied,
+/// validated with the CLI's messages. The files it names must have been
+/// registered ([`add_file`]): the page fetches them first ([`scene_files`]).
+fn parse(text: &str, folder: &str, sets: &[String]) -> Result<Scene, JsError> {
+    let mut base = if text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(text, "scene file").map_err(js_err)? };
+    base.resolve_paths(std::path::Path::new(folder));
+    base.with_sets(sets).map_err(js_err)
 }
 
-/// A page cannot read the files that objects and heightmaps name: say so instead of failing later.
-fn refuse_files(scene: &Scene) -> Result<(), JsError> {
-    if !scene.objects.is_empty() {
-        return Err(JsError::new("objects: the web page cannot read model files yet (use the native `undersea render` or `undersea view`)"));
+/// The files a scene reads (its heightmap and its objects' model files), as paths.
+fn named_files(scene: &Scene) -> Vec<String> {
+    let mut files: Vec<String> = scene.objects.iter().map(|o| o.file.clone()).collect();
+    if scene.terrain.kind == undersea_scene::scene::TerrainKind::Heightmap && !scene.terrain.heightmap.trim().is_empty() {
+        files.push(scene.terrain.heightmap.clone());
     }
-    if !scene.terrain.heightmap.trim().is_empty() {
-        return Err(JsError::new("terrain.heightmap: the web page cannot read heightmap files yet (use the native `undersea render` or `undersea view`)"));
-    }
-    Ok(())
+    files
+}
+
+/// The files that the scene file `text` (relative paths against `folder`) with
+/// `sets` reads directly: the page fetches each, registers it with
+/// [`add_file`] and asks [`file_references`] what it names in turn.
+#[wasm_bindgen]
+pub fn scene_files(text: &str, folder: &str, sets: Vec<String>) -> Result<Vec<String>, JsError> {
+    Ok(named_files(&parse(text, folder, &sets)?))
+}
+
+/// Registers `bytes` as the file at `path` (a path [`scene_files`] or
+/// [`file_references`] gave): the loaders read it instead of a file system.
+#[wasm_bindgen]
+pub fn add_file(path: &str, bytes: Vec<u8>) {
+    undersea_world::files::register(std::path::Path::new(path), bytes);
+}
+
+/// Whether a file is registered at `path`.
+#[wasm_bindgen]
+pub fn has_file(path: &str) -> bool {
+    undersea_world::files::is_registered(std::path::Path::new(path))
+}
+
+/// The files the registered file at `path` names in turn (a .gltf's external
+/// buffers, an .obj's MTL files), relative to its folder.
+#[wasm_bindgen]
+pub fn file_references(path: &str) -> Result<Vec<String>, JsError> {
+    let refs = undersea_world::files::references(std::path::Path::new(path)).map_err(|e| JsError::new(&format!("{path}: {e}")))?;
+    Ok(refs.iter().map(|p| p.display().to_string()).collect())
 }
 
 /// The renderer on a canvas: a running view (waves moving, temporal
@@ -134,13 +165,14 @@ fn configure(ctx: &GpuContext, surface: &wgpu::Surface<'static>, width: u32, hei
 
 #[wasm_bindgen]
 impl Viewer {
-    /// A viewer of the scene file `text` (empty: the default scene) with `sets`
+    /// A viewer of the scene file `text` (empty: the default scene; relative
+    /// paths against `folder`, its files registered) with `sets`
     /// on `canvas`, sized to `render.width` × `render.height`, or with
     /// `fill_width` > 0 to the canvas area `fill_width` × `fill_height` [device
     /// pixels] times `render.viewer_scale` (as the native viewer sizes its
     /// image); `still`: draw a still and stop, as `undersea render` does.
-    pub async fn create(canvas: web_sys::HtmlCanvasElement, text: String, sets: Vec<String>, still: bool, fill_width: u32, fill_height: u32) -> Result<Viewer, JsError> {
-        let mut scene = parse(&text, &sets)?;
+    pub async fn create(canvas: web_sys::HtmlCanvasElement, text: String, folder: String, sets: Vec<String>, still: bool, fill_width: u32, fill_height: u32) -> Result<Viewer, JsError> {
+        let mut scene = parse(&text, &folder, &sets)?;
         if fill_width > 0 && fill_height > 0 {
             let (w, h) = internal_size((fill_width as f32, fill_height as f32), scene.render.viewer_scale);
             scene = scene.with_sets(&[format!("render.width={w}"), format!("render.height={h}")]).map_err(js_err)?;
@@ -289,10 +321,12 @@ impl Viewer {
         self.shown().to_toml()
     }
 
-    /// The `KEY=VALUE` list that turns the scene file `base_text` (empty: the default scene)
+    /// The `KEY=VALUE` list that turns the scene file `base_text` (empty: the default scene;
+    /// relative paths against `folder`)
     /// into the scene as shown: what a shared URL carries.
-    pub fn share_sets(&self, base_text: &str) -> Result<Vec<String>, JsError> {
-        let base = if base_text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(base_text, "scene file").map_err(js_err)? };
+    pub fn share_sets(&self, base_text: &str, folder: &str) -> Result<Vec<String>, JsError> {
+        let mut base = if base_text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(base_text, "scene file").map_err(js_err)? };
+        base.resolve_paths(std::path::Path::new(folder));
         undersea_scene::scene::sets_between(&base, &self.shown()).map_err(|e| JsError::new(&e))
     }
 
@@ -321,13 +355,13 @@ impl Viewer {
     /// on an error the scene stays as it was and the error is the validator's message.
     pub fn apply(&mut self, sets: Vec<String>) -> Result<(), JsError> {
         let next = self.scene.with_sets(&sets).map_err(js_err)?;
-        refuse_files(&next)?;
         self.replace(next)
     }
 
-    /// Replaces the scene by the scene file `text` (a file the user loaded).
-    pub fn load(&mut self, text: String) -> Result<(), JsError> {
-        let next = parse(&text, &[])?;
+    /// Replaces the scene by the scene file `text` (a file the user loaded; relative paths
+    /// against `folder`, its files registered).
+    pub fn load(&mut self, text: String, folder: String) -> Result<(), JsError> {
+        let next = parse(&text, &folder, &[])?;
         self.replace(next)
     }
 

@@ -14,7 +14,6 @@
 //! which has no no-data convention, is an error naming the cell.
 
 use std::collections::HashMap;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -56,10 +55,7 @@ pub struct Heightmap {
 pub type HeightmapError = String;
 
 fn read_all(path: &Path) -> Result<Vec<u8>, HeightmapError> {
-    let mut f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut bytes = Vec::new();
-    f.read_to_end(&mut bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(bytes)
+    crate::files::read(path).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// A 2-D float32 or float64 little-endian C-order .npy (NumPy's format 1.0–3.0).
@@ -328,7 +324,7 @@ impl Heightmap {
 
 /// Heightmaps already read, by path, modification time and size: a scene
 /// change that keeps the file (a slider in the viewer) does not read it again.
-type CacheKey = (PathBuf, Option<std::time::SystemTime>, u64, [u64; 6]);
+type CacheKey = (PathBuf, crate::files::Stamp, [u64; 6]);
 
 fn cache() -> &'static Mutex<HashMap<CacheKey, Arc<Heightmap>>> {
     static CACHE: OnceLock<Mutex<HashMap<CacheKey, Arc<Heightmap>>>> = OnceLock::new();
@@ -337,12 +333,12 @@ fn cache() -> &'static Mutex<HashMap<CacheKey, Arc<Heightmap>>> {
 
 /// [`Heightmap::load`] through a cache of the last few files.
 pub fn load_cached(path: &Path, origin_m: [f64; 2], extent_m: [f64; 2], range_m: [f64; 2]) -> Result<Arc<Heightmap>, HeightmapError> {
-    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    if meta.is_dir() {
+    if path.is_dir() {
         return Err(format!("{}: is a folder, not a heightmap file", path.display()));
     }
+    let stamp = crate::files::stamp(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let placement = [origin_m[0], origin_m[1], extent_m[0], extent_m[1], range_m[0], range_m[1]].map(f64::to_bits);
-    let key = (path.to_path_buf(), meta.modified().ok(), meta.len(), placement);
+    let key = (path.to_path_buf(), stamp, placement);
     if let Some(h) = cache().lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
         return Ok(h.clone());
     }

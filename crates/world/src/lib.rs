@@ -9,6 +9,7 @@
 //! [`World`] into GPU constants; the reference path tracer
 //! (`undersea-reference`) reads it directly.
 
+pub mod files;
 pub mod geometry;
 pub mod heightmap;
 pub mod housing;

@@ -51,8 +51,41 @@ fn triangles(mode: Mode, idx: &[u32]) -> Option<Vec<[u32; 3]>> {
     })
 }
 
+/// The buffers of a glTF document: the .glb's binary chunk, `data:` URIs
+/// (base64) and files relative to `folder` (read through [`crate::files`], so
+/// that a web page's registered files serve), each at least its `byteLength`.
+fn gltf_buffers(doc: &gltf::Document, folder: &Path, mut blob: Option<Vec<u8>>) -> Result<Vec<Vec<u8>>, String> {
+    doc.buffers()
+        .map(|b| {
+            let mut data = match b.source() {
+                gltf::buffer::Source::Bin => blob.take().ok_or_else(|| format!("buffer {} is the binary chunk, which the file lacks", b.index()))?,
+                gltf::buffer::Source::Uri(uri) => match uri.strip_prefix("data:") {
+                    Some(rest) => {
+                        let (head, body) = rest.split_once(',').ok_or_else(|| format!("buffer {}: a data URI without a comma", b.index()))?;
+                        if !head.ends_with(";base64") {
+                            return Err(format!("buffer {}: a data URI that is not base64", b.index()));
+                        }
+                        crate::files::base64_decode(body).ok_or_else(|| format!("buffer {}: its data URI is not valid base64", b.index()))?
+                    }
+                    None => {
+                        let file = folder.join(crate::files::percent_decode(uri));
+                        crate::files::read(&file).map_err(|e| format!("buffer {} ({}) cannot be read ({e})", b.index(), file.display()))?
+                    }
+                },
+            };
+            if data.len() < b.length() {
+                return Err(format!("buffer {} holds {} bytes, fewer than its byteLength {}", b.index(), data.len(), b.length()));
+            }
+            while data.len() % 4 != 0 {
+                data.push(0);
+            }
+            Ok(data)
+        })
+        .collect()
+}
+
 pub(super) fn load(path: &str) -> Result<Mesh, String> {
-    if !std::path::Path::new(path).is_file() {
+    if !crate::files::is_file(Path::new(path)) {
         return Err("no such file".into());
     }
     let lower = path.to_ascii_lowercase();
@@ -60,13 +93,14 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
         return load_obj(path);
     }
     if lower.ends_with(".stl") {
-        let bytes = std::fs::read(path).map_err(|e| format!("cannot be read ({e})"))?;
+        let bytes = crate::files::read(Path::new(path)).map_err(|e| format!("cannot be read ({e})"))?;
         return stl(&bytes);
     }
     // The document and its buffers only: images are not read (textures are ignored).
     let unreadable = |e: gltf::Error| format!("not a readable glTF 2.0 file ({e})");
-    let gltf::Gltf { document: doc, blob } = gltf::Gltf::open(path).map_err(unreadable)?;
-    let buffers = gltf::import_buffers(&doc, Some(Path::new(path).parent().unwrap_or_else(|| Path::new("./"))), blob).map_err(unreadable)?;
+    let bytes = crate::files::read(Path::new(path)).map_err(|e| format!("cannot be read ({e})"))?;
+    let gltf::Gltf { document: doc, blob } = gltf::Gltf::from_slice(&bytes).map_err(unreadable)?;
+    let buffers = gltf_buffers(&doc, Path::new(path).parent().unwrap_or_else(|| Path::new("")), blob)?;
     let required: Vec<&str> = doc.extensions_required().collect();
     if !required.is_empty() {
         return Err(format!("requires the glTF extension(s) {} (none are supported)", required.join(", ")));
@@ -97,7 +131,7 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
         }
         let Some(gmesh) = node.mesh() else { continue };
         for prim in gmesh.primitives() {
-            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
             let Some(positions) = reader.read_positions() else {
                 return Err(format!("mesh {} has a primitive without POSITION", gmesh.index()));
             };
@@ -166,7 +200,14 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
 /// there is none or the MTL cannot be read, with a note).
 fn load_obj(path: &str) -> Result<Mesh, String> {
     let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true, ..Default::default() };
-    let (models, materials) = tobj::load_obj(path, &options).map_err(|e| format!("not a readable OBJ file ({e})"))?;
+    // Through crate::files (a web page's registered files), the MTL files relative to the OBJ's folder.
+    let bytes = crate::files::read(Path::new(path)).map_err(|e| format!("cannot be read ({e})"))?;
+    let folder = Path::new(path).parent().unwrap_or_else(|| Path::new("")).to_path_buf();
+    let mtl = |name: &Path| match crate::files::read(&folder.join(name)) {
+        Ok(b) => tobj::load_mtl_buf(&mut std::io::BufReader::new(&b[..])),
+        Err(_) => Err(tobj::LoadError::OpenFileFailed),
+    };
+    let (models, materials) = tobj::load_obj_buf(&mut std::io::BufReader::new(&bytes[..]), &options, mtl).map_err(|e| format!("not a readable OBJ file ({e})"))?;
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {

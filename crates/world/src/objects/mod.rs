@@ -97,7 +97,7 @@ pub fn place(o: &Object, p: [f64; 3]) -> [f64; 3] {
 /// Objects already loaded, by their settings and each file's modification time
 /// and size: a scene change that keeps them (a slider in the viewer) neither
 /// reads the files again nor makes the renderer upload them again.
-type CacheKey = (String, Vec<(Option<std::time::SystemTime>, u64)>);
+type CacheKey = (String, Vec<crate::files::Stamp>);
 
 fn cache() -> &'static std::sync::Mutex<Vec<(CacheKey, std::sync::Arc<Objects>)>> {
     static CACHE: std::sync::OnceLock<std::sync::Mutex<Vec<(CacheKey, std::sync::Arc<Objects>)>>> = std::sync::OnceLock::new();
@@ -107,7 +107,7 @@ fn cache() -> &'static std::sync::Mutex<Vec<(CacheKey, std::sync::Arc<Objects>)>
 impl Objects {
     /// [`Objects::load`] through a cache of the last two sets (the same `Arc` for the same objects).
     pub fn load_cached(objects: &[Object]) -> Result<std::sync::Arc<Objects>, WorldError> {
-        let stamps = objects.iter().map(|o| std::fs::metadata(&o.file).map_or((None, 0), |m| (m.modified().ok(), m.len()))).collect();
+        let stamps = objects.iter().map(|o| crate::files::stamp(std::path::Path::new(&o.file)).unwrap_or((None, 0, 0))).collect();
         let key = (format!("{objects:?}"), stamps);
         if let Some((_, o)) = cache().lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, _)| *k == key) {
             return Ok(o.clone());

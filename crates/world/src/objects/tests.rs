@@ -276,3 +276,46 @@ fn binary_and_ascii_stl_load_the_same_cube_as_gltf() {
     assert!(err("nan.stl", b"solid x\nouter loop\nvertex 0 0 0\nvertex 1 0 NaN\nvertex 0 1 0\nendloop\n").contains("non-finite"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn files_registered_in_memory_load_as_files_on_disk_do() {
+    // As the web page hands them over: paths that are not on the file system, a .gltf whose
+    // buffer is a separate (percent-escaped) file, and an OBJ with its MTL beside it.
+    let (p, idx) = cube();
+    let embedded = gltf_text(&p, &idx, 4, None, [0.8, 0.1, 0.1], "");
+    let uri = embedded.split("base64,").nth(1).unwrap().split('"').next().unwrap();
+    let bin = crate::files::base64_decode(uri).unwrap();
+    let external = embedded.replace(&format!("data:application/octet-stream;base64,{uri}"), "cube%20data.bin");
+    let folder = std::path::Path::new("undersea-memory-test/scenes/models");
+    crate::files::register(&folder.join("cube.gltf"), external.into_bytes());
+    let place = |file: &str| Object { file: file.into(), position_m: [1.0, -3.0, 2.0], rotation_deg: [10.0, 20.0, 30.0], scale: 2.0, label: String::new() };
+    let missing = Objects::load(&[place("undersea-memory-test/scenes/models/cube.gltf")]).unwrap_err();
+    assert!(missing.message.contains("cube data.bin") && missing.message.contains("cannot be read"), "{missing}");
+    assert_eq!(crate::files::references(&folder.join("cube.gltf")).unwrap(), vec![folder.join("cube data.bin")]);
+    crate::files::register(&folder.join("cube data.bin"), bin);
+    let mut obj = String::from("mtllib cube.mtl\nusemtl red\n");
+    for v in &p {
+        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+    }
+    for q in idx.chunks(6) {
+        obj += &format!("f {} {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1, q[5] + 1);
+    }
+    crate::files::register(&folder.join("cube.obj"), obj.into_bytes());
+    crate::files::register(&folder.join("cube.mtl"), b"newmtl red\nKd 0.8 0.1 0.1\n".to_vec());
+    assert_eq!(crate::files::references(&folder.join("cube.obj")).unwrap(), vec![folder.join("cube.mtl")]);
+    let dir = std::env::temp_dir().join(format!("undersea-objects-memory-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let on_disk = Objects::load(&[place(&write(&dir, "cube.gltf", &embedded))]).unwrap();
+    let key = |o: &Objects| {
+        let mut t: Vec<Vec<i64>> = o.positions.iter().map(|t| t.iter().flatten().map(|v| (v * 1e4).round() as i64).collect()).collect();
+        t.sort();
+        t
+    };
+    // (The path through a folder and back names the same registered file.)
+    for file in ["undersea-memory-test/scenes/models/cube.gltf", "undersea-memory-test/scenes/x/../models/cube.obj"] {
+        let o = Objects::load(&[place(file)]).unwrap();
+        assert_eq!(key(&o), key(&on_disk), "{file}: the same placed triangles");
+        assert!((o.materials[0].base_colour[0] - 0.8).abs() < 1e-6 && (o.materials[0].base_colour[1] - 0.1).abs() < 1e-6, "{file}: {:?}", o.materials[0].base_colour);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
