@@ -38,8 +38,13 @@ tmp=$(mktemp -d "$root/web/.dist.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 wasm-bindgen --target web --no-typescript --out-dir "$tmp/pkg" "$wasm"
 cp web/index.html web/main.js "$tmp/"
-# The scenes and the files they read (models, heightmaps: the page fetches them), not the scripts that made those.
-cp -r scenes "$tmp/scenes"
+# The scenes and the files they read (models, heightmaps: the page fetches them), not the
+# scripts that made those: the checkout's tracked files (a copy without git: the folder).
+if git ls-files --error-unmatch scenes/default.toml >/dev/null 2>&1; then
+  git ls-files -z scenes | xargs -0 cp --parents -t "$tmp"
+else
+  cp -r scenes "$tmp/scenes"
+fi
 find "$tmp/scenes" -name '*.py' -delete
 rm -rf web/dist
 mv "$tmp" web/dist

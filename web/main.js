@@ -110,36 +110,72 @@ async function main() {
   // The scene file a shared URL names (until the user replaces the scene).
   let sceneText = '';
   let baseUrl = sceneUrl;
-  // The scene file's folder on the server: its relative paths (models, heightmaps) resolve against it.
+  // The scene file's folder, as a path on its server, and the URL the files' paths resolve
+  // against: a scene's relative paths (models, heightmaps) resolve against its folder, as
+  // natively against the file's.
   let sceneFolder = '';
+  let filesBase = location.href;
   if (sceneUrl) {
-    const r = await fetch(sceneUrl);
+    const u = new URL(sceneUrl, location.href);
+    const r = await fetch(u);
     if (!r.ok) throw new Error(`scene ${sceneUrl}: HTTP ${r.status} ${r.statusText}`);
     sceneText = await r.text();
-    sceneFolder = sceneUrl.includes('/') ? sceneUrl.slice(0, sceneUrl.lastIndexOf('/')) : '';
+    const path = decodeURIComponent(u.pathname);
+    sceneFolder = path.slice(0, path.lastIndexOf('/')) || '/';
+    filesBase = u.href;
   }
   // The files a scene reads (glTF/OBJ/STL models, their buffers and materials, heightmaps),
-  // fetched from the server and handed to the renderer before it builds the scene.
-  const fetchFiles = async (text, folder, edits) => {
-    const queue = wasm.scene_files(text, folder, edits);
+  // fetched and handed to the renderer before it builds the scene. A file that cannot be
+  // fetched is left out: the renderer then says what it says natively of a missing file
+  // (naming the scene's field; a missing MTL only whitens the faces), and the error shown
+  // adds what the server answered.
+  const fetchFiles = async (text, folder, edits, base) => {
+    let queue;
+    try {
+      queue = wasm.scene_files(text, folder, edits);
+    } catch {
+      return []; // (An invalid scene: building it gives the validator's message.)
+    }
     const seen = new Set();
+    const failed = [];
     while (queue.length) {
       const path = queue.shift();
       if (seen.has(path)) continue;
       seen.add(path);
       if (!wasm.has_file(path)) {
-        const r = await fetch(path);
-        if (!r.ok) throw new Error(`${path}: HTTP ${r.status} ${r.statusText} (a scene's files are fetched from the page's server, relative to the scene file)`);
+        let r;
+        try {
+          r = await fetch(new URL(path, base));
+        } catch (e) {
+          failed.push(`${path}: ${e}`);
+          continue;
+        }
+        if (!r.ok) {
+          failed.push(`${path}: HTTP ${r.status} ${r.statusText}`);
+          continue;
+        }
         wasm.add_file(path, new Uint8Array(await r.arrayBuffer()));
       }
-      queue.push(...wasm.file_references(path));
+      try {
+        queue.push(...wasm.file_references(path));
+      } catch {
+        // (An unreadable model: the renderer's loader says why, naming the field.)
+      }
     }
+    return failed;
   };
-  await fetchFiles(sceneText, sceneFolder, sets);
+  // The error of a scene whose files did not all arrive, with what the server said.
+  const withFailures = (e, failed) => (failed.length ? new Error(`${e.message ?? e}\n(not fetched: ${failed.join('; ')})`) : e);
+  const failedAtStart = await fetchFiles(sceneText, sceneFolder, sets, filesBase);
   // The image fills the window at render.viewer_scale unless the URL sets its size.
   const sized = sets.some((s) => /^\s*render\.(width|height)\s*=/.test(s));
   const fill = sized ? [0, 0] : [Math.round(innerWidth * devicePixelRatio), Math.round(innerHeight * devicePixelRatio)];
-  const viewer = await wasm.Viewer.create(canvas, sceneText, sceneFolder, sets, still, fill[0], fill[1]);
+  let viewer;
+  try {
+    viewer = await wasm.Viewer.create(canvas, sceneText, sceneFolder, sets, still, fill[0], fill[1]);
+  } catch (e) {
+    throw withFailures(e, failedAtStart);
+  }
   state.viewer = viewer;
   if (params.has('paused')) viewer.set_paused(true);
   state.adapter = viewer.adapter();
@@ -178,30 +214,32 @@ async function main() {
       return false;
     }
   };
-  // A scene's files first (an error is shown like the validator's), then the edit.
-  const editWithFiles = async (text, folder, edits, f) => {
-    try {
-      await fetchFiles(text, folder, edits);
-    } catch (e) {
-      showError(e);
-      return false;
-    }
-    return edit(f);
+  // A scene's files first, then the edit (only the newest of overlapping edits is applied).
+  let editsStarted = 0;
+  const editWithFiles = async (text, folder, edits, base, f) => {
+    const mine = ++editsStarted;
+    const failed = await fetchFiles(text, folder, edits, base);
+    if (mine !== editsStarted) return false;
+    return edit(() => {
+      try {
+        f();
+      } catch (e) {
+        throw withFailures(e, failed);
+      }
+    });
   };
   $('apply').onclick = async () => {
     const edits = $('sets').value.split('\n').map((s) => s.trim()).filter((s) => s);
-    await editWithFiles(viewer.scene_toml(), '', edits, () => viewer.apply(edits));
+    await editWithFiles(viewer.scene_toml(), '', edits, location.href, () => viewer.apply(edits));
   };
   // A scene typed or loaded here names its files relative to the page.
-  $('apply-scene').onclick = async () => {
-    const text = $('scene').value;
-    if (await editWithFiles(text, '', [], () => viewer.load(text, ''))) [sceneText, sceneFolder, baseUrl] = ['', '', null];
+  const loadText = async (text) => {
+    if (await editWithFiles(text, '', [], location.href, () => viewer.load(text, ''))) [sceneText, sceneFolder, baseUrl, filesBase] = ['', '', null, location.href];
   };
+  $('apply-scene').onclick = () => loadText($('scene').value);
   $('file').onchange = async () => {
     const f = $('file').files[0];
-    if (!f) return;
-    const text = await f.text();
-    if (await editWithFiles(text, '', [], () => viewer.load(text, ''))) [sceneText, sceneFolder, baseUrl] = ['', '', null];
+    if (f) await loadText(await f.text());
   };
   $('toggle').onclick = () => $('panel').classList.toggle('hidden');
   $('share').onclick = async () => {

@@ -85,30 +85,51 @@ pub fn stamp(path: &Path) -> std::io::Result<Stamp> {
     Ok((meta.modified().ok(), meta.len(), 0))
 }
 
+/// The file a glTF buffer's URI names, resolved against the model's `folder`:
+/// a relative reference (percent-escapes decoded) or a `file:` URI; None for a
+/// `data:` URI (the bytes are in it); an error naming the scheme for any other
+/// (a scene's files are local to it).
+pub fn buffer_file(folder: &Path, uri: &str) -> Result<Option<PathBuf>, String> {
+    if uri.starts_with("data:") {
+        return Ok(None);
+    }
+    if let Some(rest) = uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:")) {
+        return Ok(Some(PathBuf::from(percent_decode(rest))));
+    }
+    let scheme = uri.split_once(':').map(|(s, _)| s).filter(|s| s.len() > 1 && s.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c)));
+    if let Some(s) = scheme {
+        return Err(format!("the URI scheme {s:?} (a buffer must be in the file, a data: URI or a file beside it)"));
+    }
+    Ok(Some(normalise(&folder.join(percent_decode(uri)))))
+}
+
+/// The `mtllib` file names of an OBJ's text (the rest of each such line, as
+/// the `tobj` crate reads it: a name may hold spaces).
+pub fn obj_material_libraries(text: &str) -> Vec<&str> {
+    text.lines().filter_map(|l| l.trim().strip_prefix("mtllib")).filter(|r| r.starts_with([' ', '\t'])).map(str::trim).filter(|n| !n.is_empty()).collect()
+}
+
 /// The files that the model file at `path` names in turn, resolved against its
-/// folder: a .gltf's external buffers (not `data:` URIs), an .obj's `mtllib`
-/// files; none for other files. Reads the file as [`read`] does.
+/// folder: a .gltf's or .glb's external buffers (not `data:` URIs), an .obj's
+/// `mtllib` files; none for other files. Reads the file as [`read`] does.
 pub fn references(path: &Path) -> std::io::Result<Vec<PathBuf>> {
     let lower = path.to_string_lossy().to_ascii_lowercase();
     let folder = path.parent().unwrap_or(Path::new(""));
-    if lower.ends_with(".gltf") {
+    let invalid = |e: String| std::io::Error::new(std::io::ErrorKind::InvalidData, e);
+    if lower.ends_with(".gltf") || lower.ends_with(".glb") {
         let bytes = read(path)?;
-        let doc = gltf::Gltf::from_slice(&bytes).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.to_string()))?;
-        return Ok(doc
-            .buffers()
-            .filter_map(|b| match b.source() {
-                gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => Some(normalise(&folder.join(percent_decode(uri)))),
-                _ => None,
-            })
-            .collect());
+        let doc = gltf::Gltf::from_slice(&bytes).map_err(|e| invalid(e.to_string()))?;
+        let mut files = Vec::new();
+        for b in doc.buffers() {
+            if let gltf::buffer::Source::Uri(uri) = b.source() {
+                files.extend(buffer_file(folder, uri).map_err(invalid)?);
+            }
+        }
+        return Ok(files);
     }
     if lower.ends_with(".obj") {
         let text = String::from_utf8_lossy(&read(path)?).into_owned();
-        return Ok(text
-            .lines()
-            .filter_map(|l| l.trim().strip_prefix("mtllib "))
-            .flat_map(|names| names.split_whitespace().map(|n| normalise(&folder.join(n))).collect::<Vec<_>>())
-            .collect());
+        return Ok(obj_material_libraries(&text).into_iter().map(|n| normalise(&folder.join(n))).collect());
     }
     Ok(Vec::new())
 }
@@ -183,6 +204,20 @@ mod tests {
         assert_eq!(percent_decode("a%2"), "a%2");
         assert_eq!(normalise(Path::new("scenes/./objects/../wreck/a.glb")), PathBuf::from("scenes/wreck/a.glb"));
         assert_eq!(normalise(Path::new("../a/b")), PathBuf::from("../a/b"));
+        assert_eq!(normalise(Path::new("/scenes/./x/../a.glb")), PathBuf::from("/scenes/a.glb"));
+    }
+
+    #[test]
+    fn buffer_uris_and_material_libraries_name_the_files_the_loaders_read() {
+        let f = Path::new("scenes/models");
+        assert_eq!(buffer_file(f, "data:application/octet-stream;base64,AAAA").unwrap(), None);
+        assert_eq!(buffer_file(f, "hull%20a.bin").unwrap(), Some(PathBuf::from("scenes/models/hull a.bin")));
+        assert_eq!(buffer_file(f, "../shared/b.bin").unwrap(), Some(PathBuf::from("scenes/shared/b.bin")));
+        assert_eq!(buffer_file(f, "file:///data/x%201.bin").unwrap(), Some(PathBuf::from("/data/x 1.bin")));
+        let e = buffer_file(f, "https://example.org/b.bin").unwrap_err();
+        assert!(e.contains("\"https\""), "{e}");
+        // As tobj reads them: the rest of the line is one name (spaces allowed).
+        assert_eq!(obj_material_libraries("v 0 0 0\nmtllib my boat.mtl\n  mtllib\tb.mtl \nmtllibx c.mtl\nmtllib\n"), vec!["my boat.mtl", "b.mtl"]);
     }
 
     #[test]

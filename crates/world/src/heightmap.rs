@@ -322,7 +322,8 @@ impl Heightmap {
     }
 }
 
-/// Heightmaps already read, by path, modification time and size: a scene
+/// Heightmaps already read, by path and stamp (modification time and size, or
+/// the registration in [`crate::files`]) and placement: a scene
 /// change that keeps the file (a slider in the viewer) does not read it again.
 type CacheKey = (PathBuf, crate::files::Stamp, [u64; 6]);
 

@@ -52,8 +52,9 @@ fn triangles(mode: Mode, idx: &[u32]) -> Option<Vec<[u32; 3]>> {
 }
 
 /// The buffers of a glTF document: the .glb's binary chunk, `data:` URIs
-/// (base64) and files relative to `folder` (read through [`crate::files`], so
-/// that a web page's registered files serve), each at least its `byteLength`.
+/// (base64), `file:` URIs and files relative to `folder` (read through
+/// [`crate::files`], so that a web page's registered files serve), each at
+/// least its `byteLength`.
 fn gltf_buffers(doc: &gltf::Document, folder: &Path, mut blob: Option<Vec<u8>>) -> Result<Vec<Vec<u8>>, String> {
     doc.buffers()
         .map(|b| {
@@ -68,7 +69,7 @@ fn gltf_buffers(doc: &gltf::Document, folder: &Path, mut blob: Option<Vec<u8>>) 
                         crate::files::base64_decode(body).ok_or_else(|| format!("buffer {}: its data URI is not valid base64", b.index()))?
                     }
                     None => {
-                        let file = folder.join(crate::files::percent_decode(uri));
+                        let file = crate::files::buffer_file(folder, uri).map_err(|e| format!("buffer {}: {e}", b.index()))?.ok_or_else(|| format!("buffer {}: a data URI without its data", b.index()))?;
                         crate::files::read(&file).map_err(|e| format!("buffer {} ({}) cannot be read ({e})", b.index(), file.display()))?
                     }
                 },

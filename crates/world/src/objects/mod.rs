@@ -94,8 +94,9 @@ pub fn place(o: &Object, p: [f64; 3]) -> [f64; 3] {
     std::array::from_fn(|k| o.position_m[k] + o.scale * (r[0][k] * p[0] + r[1][k] * p[1] + r[2][k] * p[2]))
 }
 
-/// Objects already loaded, by their settings and each file's modification time
-/// and size: a scene change that keeps them (a slider in the viewer) neither
+/// Objects already loaded, by their settings and each model file's stamp
+/// (modification time and size, or its registration in [`crate::files`]; the
+/// files it names in turn are not stamped): a scene change that keeps them (a slider in the viewer) neither
 /// reads the files again nor makes the renderer upload them again.
 type CacheKey = (String, Vec<crate::files::Stamp>);
 
