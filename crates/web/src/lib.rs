@@ -38,9 +38,14 @@ fn js_err(e: impl std::fmt::Display) -> JsError {
 /// validated with the CLI's messages. The files it names must have been
 /// registered ([`add_file`]): the page fetches them first ([`scene_files`]).
 fn parse(text: &str, folder: &str, sets: &[String]) -> Result<Scene, JsError> {
-    let mut base = if text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(text, "scene file").map_err(js_err)? };
-    base.resolve_paths(std::path::Path::new(folder));
-    base.with_sets(sets).map_err(js_err)
+    scene_file(text, folder)?.with_sets(sets).map_err(js_err)
+}
+
+/// The scene file `text` (empty: the default scene), its relative paths resolved against `folder`; not validated.
+fn scene_file(text: &str, folder: &str) -> Result<Scene, JsError> {
+    let mut scene = if text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(text, "scene file").map_err(js_err)? };
+    scene.resolve_paths(std::path::Path::new(folder));
+    Ok(scene)
 }
 
 /// The files a scene reads (its heightmap and its objects' model files), as paths.
@@ -325,8 +330,7 @@ impl Viewer {
     /// relative paths against `folder`)
     /// into the scene as shown: what a shared URL carries.
     pub fn share_sets(&self, base_text: &str, folder: &str) -> Result<Vec<String>, JsError> {
-        let mut base = if base_text.trim().is_empty() { Scene::default() } else { undersea_scene::scene::parse_scene_text(base_text, "scene file").map_err(js_err)? };
-        base.resolve_paths(std::path::Path::new(folder));
+        let base = scene_file(base_text, folder)?;
         undersea_scene::scene::sets_between(&base, &self.shown()).map_err(|e| JsError::new(&e))
     }
 

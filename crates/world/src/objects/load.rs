@@ -60,17 +60,14 @@ fn gltf_buffers(doc: &gltf::Document, folder: &Path, mut blob: Option<Vec<u8>>) 
         .map(|b| {
             let mut data = match b.source() {
                 gltf::buffer::Source::Bin => blob.take().ok_or_else(|| format!("buffer {} is the binary chunk, which the file lacks", b.index()))?,
-                gltf::buffer::Source::Uri(uri) => match uri.strip_prefix("data:") {
-                    Some(rest) => {
-                        let (head, body) = rest.split_once(',').ok_or_else(|| format!("buffer {}: a data URI without a comma", b.index()))?;
+                gltf::buffer::Source::Uri(uri) => match crate::files::buffer_file(folder, uri).map_err(|e| format!("buffer {}: {e}", b.index()))? {
+                    Some(file) => crate::files::read(&file).map_err(|e| format!("buffer {} ({}) cannot be read ({e})", b.index(), file.display()))?,
+                    None => {
+                        let (head, body) = uri.split_once(',').ok_or_else(|| format!("buffer {}: a data URI without a comma", b.index()))?;
                         if !head.ends_with(";base64") {
                             return Err(format!("buffer {}: a data URI that is not base64", b.index()));
                         }
                         crate::files::base64_decode(body).ok_or_else(|| format!("buffer {}: its data URI is not valid base64", b.index()))?
-                    }
-                    None => {
-                        let file = crate::files::buffer_file(folder, uri).map_err(|e| format!("buffer {}: {e}", b.index()))?.ok_or_else(|| format!("buffer {}: a data URI without its data", b.index()))?;
-                        crate::files::read(&file).map_err(|e| format!("buffer {} ({}) cannot be read ({e})", b.index(), file.display()))?
                     }
                 },
             };

@@ -121,6 +121,26 @@ pub(crate) fn cube() -> (Vec<[f32; 3]>, Vec<u32>) {
     (p, idx)
 }
 
+/// The cube of [`cube`] as an OBJ using material `red` of `cube.mtl` (its quads
+/// as OBJ faces, 1-based).
+fn cube_obj(p: &[[f32; 3]], idx: &[u32]) -> String {
+    let mut obj = String::from("mtllib cube.mtl\nusemtl red\n");
+    for v in p {
+        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+    }
+    for q in idx.chunks(6) {
+        obj += &format!("f {} {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1, q[5] + 1);
+    }
+    obj
+}
+
+/// The placed triangles to 0.1 mm, sorted (the same set whatever the file's order).
+fn placed_triangles(o: &Objects) -> Vec<Vec<i64>> {
+    let mut t: Vec<Vec<i64>> = o.positions.iter().map(|t| t.iter().flatten().map(|v| (v * 1e4).round() as i64).collect()).collect();
+    t.sort();
+    t
+}
+
 fn write(dir: &std::path::Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
@@ -192,14 +212,7 @@ fn an_obj_with_its_mtl_loads_the_same_cube_as_gltf() {
     let dir = std::env::temp_dir().join(format!("undersea-objects-obj-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (p, idx) = cube();
-    let mut obj = String::from("mtllib cube.mtl\nusemtl red\n");
-    for v in &p {
-        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
-    }
-    // Quads (two triangles each in the glTF index list): OBJ faces are 1-based.
-    for q in idx.chunks(6) {
-        obj += &format!("f {} {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1, q[5] + 1);
-    }
+    let obj = cube_obj(&p, &idx);
     write(&dir, "cube.mtl", "newmtl red\nKd 0.8 0.1 0.1\n");
     let obj_file = write(&dir, "cube.obj", &obj);
     let gltf_file = write(&dir, "cube.gltf", &gltf_text(&p, &idx, 4, None, [0.8, 0.1, 0.1], ""));
@@ -207,11 +220,7 @@ fn an_obj_with_its_mtl_loads_the_same_cube_as_gltf() {
     let a = Objects::load(&[place(obj_file)]).unwrap();
     let b = Objects::load(&[place(gltf_file)]).unwrap();
     assert_eq!(a.positions.len(), 12);
-    let key = |o: &Objects| {
-        let mut t: Vec<Vec<i64>> = o.positions.iter().map(|t| t.iter().flatten().map(|v| (v * 1e4).round() as i64).collect()).collect();
-        t.sort();
-        t
-    };
+    let key = placed_triangles;
     assert_eq!(key(&a), key(&b), "the same placed triangles");
     assert_eq!(a.materials[0].base_colour, [0.800000011920929, 0.10000000149011612, 0.10000000149011612]);
     assert_eq!(a.info[0].label, "cube");
@@ -249,11 +258,7 @@ fn binary_and_ascii_stl_load_the_same_cube_as_gltf() {
     let ascii_file = write(&dir, "cube_ascii.STL", &text);
     let gltf_file = write(&dir, "cube.gltf", &gltf_text(&p, &idx, 4, None, [1.0; 3], ""));
     let place = |file: String| Object { file, position_m: [1.0, -3.0, 2.0], rotation_deg: [10.0, 20.0, 30.0], scale: 2.0, label: String::new() };
-    let key = |o: &Objects| {
-        let mut t: Vec<Vec<i64>> = o.positions.iter().map(|t| t.iter().flatten().map(|v| (v * 1e4).round() as i64).collect()).collect();
-        t.sort();
-        t
-    };
+    let key = placed_triangles;
     let g = Objects::load(&[place(gltf_file)]).unwrap();
     for file in [bin_file.display().to_string(), ascii_file] {
         let s = Objects::load(&[place(file.clone())]).unwrap();
@@ -293,24 +298,14 @@ fn files_registered_in_memory_load_as_files_on_disk_do() {
     assert!(missing.message.contains("cube data.bin") && missing.message.contains("cannot be read"), "{missing}");
     assert_eq!(crate::files::references(&folder.join("cube.gltf")).unwrap(), vec![folder.join("cube data.bin")]);
     crate::files::register(&folder.join("cube data.bin"), bin);
-    let mut obj = String::from("mtllib cube.mtl\nusemtl red\n");
-    for v in &p {
-        obj += &format!("v {} {} {}\n", v[0], v[1], v[2]);
-    }
-    for q in idx.chunks(6) {
-        obj += &format!("f {} {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1, q[5] + 1);
-    }
+    let obj = cube_obj(&p, &idx);
     crate::files::register(&folder.join("cube.obj"), obj.into_bytes());
     crate::files::register(&folder.join("cube.mtl"), b"newmtl red\nKd 0.8 0.1 0.1\n".to_vec());
     assert_eq!(crate::files::references(&folder.join("cube.obj")).unwrap(), vec![folder.join("cube.mtl")]);
     let dir = std::env::temp_dir().join(format!("undersea-objects-memory-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let on_disk = Objects::load(&[place(&write(&dir, "cube.gltf", &embedded))]).unwrap();
-    let key = |o: &Objects| {
-        let mut t: Vec<Vec<i64>> = o.positions.iter().map(|t| t.iter().flatten().map(|v| (v * 1e4).round() as i64).collect()).collect();
-        t.sort();
-        t
-    };
+    let key = placed_triangles;
     // (The path through a folder and back names the same registered file.)
     for file in ["undersea-memory-test/scenes/models/cube.gltf", "undersea-memory-test/scenes/x/../models/cube.obj"] {
         let o = Objects::load(&[place(file)]).unwrap();
