@@ -6,7 +6,11 @@
 - icosphere.gltf: the unit sphere as a subdivided icosahedron (1280 triangles,
   smooth normals), base colour (0.2, 0.45, 0.4);
 - wreck.glb: a small boat's hull (12 m long, a lofted U-section that narrows
-  to the bow) with a deckhouse, two materials (rust, weathered paint).
+  to the bow) with a deckhouse, two materials (rust, weathered paint);
+- panel.gltf + panel.png: a 1 m square sign facing its front (+z), textured
+  with a 2 x 2 colour chart (red top-left, green top-right, blue bottom-left,
+  yellow bottom-right as seen from the front; 64 x 64 texels, a white grid
+  line between the cells), sampler clamp-to-edge.
 
 Run it again to rebuild the files bit for bit: python3 scenes/objects/make_objects.py
 
@@ -19,6 +23,7 @@ import json
 import math
 import pathlib
 import struct
+import zlib
 
 HERE = pathlib.Path(__file__).resolve().parent
 
@@ -169,12 +174,74 @@ def hull():
     return tris
 
 
+def write_png(path, w, h, rgb):
+    """An 8-bit RGB PNG of rows of (r, g, b) tuples (zlib, no filter)."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    raw = b"".join(b"\0" + bytes(c for px in row for c in px) for row in rgb)
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+
+
+PANEL_CELLS = [[(200, 30, 30), (40, 170, 60)], [(40, 60, 200), (220, 200, 40)]]
+
+
+def panel():
+    """The sign: the texture and a quad in the asset's xy-plane facing +z. Seen
+    from the front, the asset's +x (its left) is on the viewer's right, so u
+    runs with +x and v (glTF: 0 at the image's top) against +y."""
+    n = 64
+    img = []
+    for y in range(n):
+        row = []
+        for x in range(n):
+            line = x in (31, 32) or y in (31, 32)
+            row.append((235, 235, 235) if line else PANEL_CELLS[y // 32][x // 32])
+        img.append(row)
+    write_png(HERE / "panel.png", n, n, img)
+    # Corners (position, uv); triangles wound counter-clockwise seen from +z.
+    c = [([-0.5, -0.5, 0.0], [0.0, 1.0]), ([0.5, -0.5, 0.0], [1.0, 1.0]), ([0.5, 0.5, 0.0], [1.0, 0.0]), ([-0.5, 0.5, 0.0], [0.0, 0.0])]
+    pos = [p for p, _ in c]
+    uv = [t for _, t in c]
+    nrm = [[0.0, 0.0, 1.0]] * 4
+    idx = [0, 1, 2, 0, 2, 3]
+    blob = b"".join(struct.pack("<3f", *p) for p in pos) + b"".join(struct.pack("<3f", *v) for v in nrm) + b"".join(struct.pack("<2f", *t) for t in uv) + b"".join(struct.pack("<I", i) for i in idx)
+    doc = {
+        "asset": {"version": "2.0", "generator": "undersea scenes/objects/make_objects.py"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "mode": 4, "material": 0}]}],
+        "materials": [{"name": "chart", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0, "roughnessFactor": 1.0}}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"wrapS": 33071, "wrapT": 33071}],
+        "images": [{"uri": "panel.png"}],
+        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 96, "byteLength": 32},
+            {"buffer": 0, "byteOffset": 128, "byteLength": 24},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.0]},
+            {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": 3, "componentType": 5125, "count": 6, "type": "SCALAR"},
+        ],
+    }
+    with open(HERE / "panel.gltf", "w") as f:
+        json.dump(doc, f, separators=(",", ":"))
+
+
 def main():
     write_gltf(HERE / "box.gltf", [flat(box_tris(-0.5, 0.5)) + (0,)], [("grey", (0.5, 0.5, 0.5))])
     write_gltf(HERE / "icosphere.gltf", [icosphere(3) + (0,)], [("sea green", (0.2, 0.45, 0.4))])
     house = box_tris(-0.9, 0.9)
     house = [tuple([p[0], 1.6 + (p[1] + 0.9) * 0.7, p[2] * 1.4 - 1.5] for p in t) for t in house]
     write_glb(HERE / "wreck.glb", [flat(hull()) + (0,), flat(house) + (1,)], [("rust", (0.30, 0.14, 0.07)), ("weathered paint", (0.55, 0.55, 0.5))])
+    panel()
 
 
 def grid_glb(n, path):

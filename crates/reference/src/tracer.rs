@@ -73,6 +73,8 @@ pub struct World<'a> {
     /// The mesh objects (the world's, shared with the real-time renderer) and their band albedos [material * band_count + band].
     pub objects: std::sync::Arc<undersea_world::Objects>,
     pub object_albedo: Vec<f64>,
+    /// The textures' uplift (the world's; `Some` when a material has a texture).
+    pub object_cube: Option<std::sync::Arc<undersea_world::objects::uplift::BandCube>>,
     /// Per band.
     pub albedo: Vec<f64>,
     pub media: Vec<Medium<'a>>,
@@ -247,7 +249,13 @@ impl World<'_> {
     /// The solid at `p` reached along `d`: its normal (facing −d) and band albedo, the floor's or the object's.
     pub(crate) fn solid_at(&self, band: usize, p: [f64; 3], d: [f64; 3], hit: Option<undersea_world::objects::ObjectHit>) -> ([f64; 3], f64) {
         match hit {
-            Some(h) => (self.objects.normal(&h, d), self.object_albedo[self.objects.material[h.triangle as usize] as usize * self.media.len() + band]),
+            Some(h) => {
+                let albedo = match (self.objects.texture_rgb(&h), &self.object_cube) {
+                    (Some(rgb), Some(cube)) => cube.at(rgb, band),
+                    _ => self.object_albedo[self.objects.material[h.triangle as usize] as usize * self.media.len() + band],
+                };
+                (self.objects.normal(&h, d), albedo)
+            }
             None => self.floor_at(band, p),
         }
     }
@@ -653,6 +661,7 @@ impl Reference {
             floor: scene_world.floor.clone(),
             objects: scene_world.objects.clone(),
             object_albedo: scene_world.object_albedo.clone(),
+            object_cube: scene_world.object_cube.clone(),
             albedo: scene_world.floor_albedo.clone(),
             media: (0..scene_world.bands.count()).map(|b| Medium::from_tables(&scene_world.tables, b, particle, match cut_deg {
                 None => ForwardCut::new(particle, FORWARD_CUT_DEG.to_radians()),

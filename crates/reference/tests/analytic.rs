@@ -19,6 +19,7 @@ fn world(c: Coefficients, floor_depth_m: f64, albedo: f64, sky: f64) -> World<'s
         floor: undersea_world::Floor::new(&terrain).unwrap(),
         objects: Default::default(),
         object_albedo: Vec::new(),
+        object_cube: None,
         albedo: vec![albedo],
         media: vec![Medium::Uniform { c, particle: ParticlePhase::HenyeyGreenstein { g: 0.9 } }],
         sky: Box::new(move |_, _| sky),

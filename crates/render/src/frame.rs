@@ -119,8 +119,8 @@ impl Frame {
                 phase_count: tables.header.phase_count,
                 ior: n_w as f32,
                 forward_share: world.forward_share as f32,
+                multiple_scattering: scene.render.multiple_scattering as u32,
                 _pad0: 0.0,
-                _pad1: 0.0,
             },
             surface: Surface {
                 patch_m: if surface.wind_mps > 0.0 { surface.patch_m as f32 } else { 0.0 },
@@ -133,7 +133,7 @@ impl Frame {
             march: March { jitter: 0.0, scramble: 0.0, shaft_fade: 0.0, opaque_distance_m: world.opaque_distance_m as f32 },
             housing: Housing { port: scene.camera.housing.port as u32, distance_m: 0.0, glass_thickness_m: 0.0, glass_ior: 0.0, dome_centre_m: [0.0; 3], _pad0: 0.0 },
             light_field: LightField { depth_step_m: 0.0, depth_count: 0, groups: 0, _pad0: 0 },
-            meshes: crate::objects::meshes(&world.objects),
+            meshes: crate::objects::meshes(&world),
         };
         let band_consts = (0..nb)
             .map(|b| BandConst {

@@ -149,8 +149,9 @@ gpu_struct! {
         pub ior: f32,
         /// F: the particle phase function's share within `render.forward_scatter_deg` (the view's attenuation is c − F b_p).
         pub forward_share: f32,
+        /// 1 with multiple scattering (`render.multiple_scattering`), 0 for single scattering only.
+        pub multiple_scattering: u32,
         pub _pad0: f32,
-        pub _pad1: f32,
     }
 }
 
@@ -260,7 +261,7 @@ gpu_struct! {
     pub struct Meshes {
         /// BVH nodes (2 vec4s each, from 0); 0 = no objects.
         pub node_count: u32,
-        /// Triangles (4 vec4s each: the corners, the octahedral normals).
+        /// Triangles (`TRIANGLE_VEC4S` vec4s each: the corners, the octahedral normals, the texture coordinates).
         pub triangle_offset: u32,
         /// Material band albedos (a float per [material * band_count + band], 4 per vec4).
         pub albedo_offset: u32,
@@ -268,6 +269,21 @@ gpu_struct! {
         /// The highest and lowest point of every object [m] (ends of a shadow ray above the top skip the trace).
         pub top_m: f32,
         pub bottom_m: f32,
+        /// Per material a vec4: (its texture + 1 as bits, 0 = none; the base colour factor, linear sRGB).
+        pub material_offset: u32,
+        /// The texels' uplift (undersea_world's BandCube: a float per [node * band_count + band], 4 per vec4).
+        pub cube_offset: u32,
+        /// Per texture 2 vec4s of bits: (width, height, levels, wrap_s + 4 wrap_t), (its first texel, 0, 0, 0).
+        pub texture_offset: u32,
+        /// The texels, a u32 each (8-bit sRGB: r | g << 8 | b << 16), 4 per vec4, each texture's levels in order.
+        pub texel_offset: u32,
+        /// Nodes per axis of the uplift cube.
+        pub cube_res: u32,
+        /// Per object a vec4: its bounding sphere (centre xyz [m], radius [m]).
+        pub object_offset: u32,
+        /// The particle phase function's share beyond the forward cut within each angle (`crate::objects::forward_lobe`, 4 per vec4).
+        pub lobe_offset: u32,
+        pub lobe_count: u32,
         pub _pad0: u32,
         pub _pad1: u32,
     }
@@ -384,6 +400,7 @@ pub fn prelude() -> &'static str {
     PRELUDE.get_or_init(|| {
         let mut s = String::from("// Generated from crates/render/src/gpu_types.rs: edit the Rust definitions, not this text.\n");
         let _ = writeln!(s, "const MAX_BANDS: u32 = {MAX_BANDS}u;");
+        let _ = writeln!(s, "// vec4s per triangle in the objects buffer (crate::objects).\nconst TRIANGLE_VEC4S: u32 = {}u;", crate::objects::TRIANGLE_VEC4S);
         let _ = writeln!(s, "// The camera's near plane [m] (undersea_world::NEAR_M).\nconst NEAR_M: f32 = {:?};", undersea_world::NEAR_M as f32);
         let _ = writeln!(s, "// A rock's albedo relative to the floor's (undersea_world::ROCK_ALBEDO_FACTOR).\nconst ROCK_ALBEDO_FACTOR: f32 = {:?};", undersea_world::ROCK_ALBEDO_FACTOR as f32);
         let _ = writeln!(s, "// Slope bounds of the floor's detail (undersea_world::terrain): the relief's per relief / feature size, a rock mound's.\nconst DETAIL_RELIEF_SLOPE: f32 = {:?};\nconst DETAIL_ROCK_SLOPE: f32 = {:?};", undersea_world::terrain::DETAIL_RELIEF_SLOPE, undersea_world::terrain::DETAIL_ROCK_SLOPE);

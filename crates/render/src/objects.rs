@@ -5,13 +5,28 @@
 //! - node k: `[2k]` = (min.xyz, first), `[2k + 1]` = (max.xyz, count), the
 //!   integers as bit patterns (count > 0: a leaf of triangles first …
 //!   first + count; 0: an inner node, its left child k + 1, its right `first`);
-//! - triangle i at `triangle_offset + 4i`: the corners (xyz) with the
-//!   material (w of the first) and the object (w of the second), then the three
-//!   vertex normals octahedrally encoded, two snorm16 each ([`oct_encode`]);
-//! - material m, band b: float `m * band_count + b` from `albedo_offset`.
+//! - triangle i at `triangle_offset + 5i`: the corners (xyz) with the
+//!   material (w of the first), the object (w of the second) and u₂ (w of the
+//!   third), then the three vertex normals octahedrally encoded, two snorm16
+//!   each ([`oct_encode`]), with v₂, then (u₀, v₀, u₁, v₁);
+//! - material m, band b: float `m * band_count + b` from `albedo_offset`;
+//! - material m at `material_offset + m`: (texture + 1, base colour factor);
+//! - the uplift cube's band albedos from `cube_offset`, the textures' headers
+//!   from `texture_offset` and their texels from `texel_offset`;
+//! - per object its bounding sphere from `object_offset`, and the particle
+//!   phase function's share between the forward cut and each angle from
+//!   `lobe_offset` ([`forward_lobe`]; the near-object correction of the water
+//!   pass). [`crate::gpu_types::Meshes`] says what each part holds.
+//!
+//! Integers are stored as bit patterns of f32: the texels keep their top byte
+//! zero, so that no pattern is a NaN a driver might canonicalise.
 
 use crate::gpu_types::Meshes;
-use undersea_world::Objects;
+use undersea_world::objects::uplift::CUBE_RES;
+use undersea_world::World;
+
+/// vec4s per triangle.
+pub const TRIANGLE_VEC4S: u32 = 5;
 
 /// Octahedral encoding of a unit vector (Cigolle et al. 2014, JCGT 3(2)) as two snorm16 in a u32 (WGSL `pack2x16snorm`).
 pub fn oct_encode(n: [f32; 3]) -> u32 {
@@ -37,19 +52,73 @@ pub fn oct_decode(w: u32) -> [f32; 3] {
     n.map(|v| v / l)
 }
 
+/// Angles of the [`forward_lobe`] table: θ_k = (π/2) (k / (n − 1))², finer toward the forward peak.
+pub const LOBE_ANGLES: usize = 64;
+
+/// The particle phase function's share of scattering between the view's
+/// forward cut and each angle θ_k of [`LOBE_ANGLES`] (the cumulative
+/// distribution P(θ) less the cut's share F, at least 0): what the water in
+/// front of an object receives from the directions the object hides.
+pub fn forward_lobe(world: &World) -> Vec<f32> {
+    (0..LOBE_ANGLES)
+        .map(|k| {
+            let u = k as f64 / (LOBE_ANGLES - 1) as f64;
+            (world.particle.cdf_angle(std::f64::consts::FRAC_PI_2 * u * u) - world.forward_share).max(0.0) as f32
+        })
+        .collect()
+}
+
 /// Where the parts of the buffer start, and the objects' vertical extent.
-pub fn meshes(objects: &Objects) -> Meshes {
+pub fn meshes(world: &World) -> Meshes {
+    let objects = &world.objects;
     let node_count = objects.bvh.nodes.len() as u32;
     let triangle_count = objects.positions.len() as u32;
     let top = objects.info.iter().map(|i| i.max_m[1]).fold(-1e9, f64::max) as f32;
     let bottom = objects.info.iter().map(|i| i.min_m[1]).fold(1e9, f64::min) as f32;
-    Meshes { node_count, triangle_offset: 2 * node_count, albedo_offset: 2 * node_count + 4 * triangle_count, triangle_count, top_m: top, bottom_m: bottom, _pad0: 0, _pad1: 0 }
+    let cube_floats = world.object_cube.as_ref().map_or(0, |c| c.table.len());
+    let triangle_offset = 2 * node_count;
+    let albedo_offset = triangle_offset + TRIANGLE_VEC4S * triangle_count;
+    let material_offset = albedo_offset + world.object_albedo.len().div_ceil(4) as u32;
+    let cube_offset = material_offset + objects.materials.len() as u32;
+    let texture_offset = cube_offset + cube_floats.div_ceil(4) as u32;
+    let texel_offset = texture_offset + 2 * objects.textures.len() as u32;
+    let texels: usize = objects.textures.iter().map(|t| t.texel_count()).sum();
+    let object_offset = texel_offset + texels.div_ceil(4) as u32;
+    let lobe_offset = object_offset + objects.info.len() as u32;
+    Meshes {
+        node_count,
+        triangle_offset,
+        albedo_offset,
+        triangle_count,
+        top_m: top,
+        bottom_m: bottom,
+        material_offset,
+        cube_offset,
+        texture_offset,
+        texel_offset,
+        cube_res: CUBE_RES as u32,
+        object_offset,
+        lobe_offset,
+        lobe_count: LOBE_ANGLES as u32,
+        _pad0: 0,
+        _pad1: 0,
+    }
+}
+
+/// Floats as vec4s, the last one padded with zeros.
+fn push_floats(data: &mut Vec<[f32; 4]>, v: impl Iterator<Item = f32>) {
+    let v: Vec<f32> = v.collect();
+    for c in v.chunks(4) {
+        data.push(std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0)));
+    }
 }
 
 /// The buffer's contents (at least one vec4) in the layout of [`meshes`].
-pub fn pack(objects: &Objects, albedo: &[f64]) -> Vec<[f32; 4]> {
+pub fn pack(world: &World) -> Vec<[f32; 4]> {
+    let objects = &world.objects;
     let bits = f32::from_bits;
-    let mut data: Vec<[f32; 4]> = Vec::with_capacity(2 * objects.bvh.nodes.len() + 4 * objects.positions.len() + albedo.len() / 4 + 2);
+    let layout = meshes(world);
+    let mut data: Vec<[f32; 4]> = Vec::with_capacity(layout.lobe_offset as usize + LOBE_ANGLES / 4 + 1);
     for n in &objects.bvh.nodes {
         data.push([n.min[0], n.min[1], n.min[2], bits(n.first)]);
         data.push([n.max[0], n.max[1], n.max[2], bits(n.count)]);
@@ -57,19 +126,52 @@ pub fn pack(objects: &Objects, albedo: &[f64]) -> Vec<[f32; 4]> {
     for (i, t) in objects.positions.iter().enumerate() {
         let m = objects.material[i];
         let o = objects.object_of(i as u32);
+        let uv = objects.uvs[i];
         data.push([t[0][0], t[0][1], t[0][2], bits(m)]);
         data.push([t[1][0], t[1][1], t[1][2], bits(o)]);
-        data.push([t[2][0], t[2][1], t[2][2], 0.0]);
+        data.push([t[2][0], t[2][1], t[2][2], uv[2][0]]);
         let n = objects.normals[i];
-        data.push([bits(oct_encode(n[0])), bits(oct_encode(n[1])), bits(oct_encode(n[2])), 0.0]);
+        data.push([bits(oct_encode(n[0])), bits(oct_encode(n[1])), bits(oct_encode(n[2])), uv[2][1]]);
+        data.push([uv[0][0], uv[0][1], uv[1][0], uv[1][1]]);
     }
-    debug_assert_eq!(data.len() as u32, meshes(objects).albedo_offset);
-    for c in albedo.chunks(4) {
-        data.push(std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0) as f32));
+    debug_assert_eq!(data.len() as u32, layout.albedo_offset);
+    push_floats(&mut data, world.object_albedo.iter().map(|&a| a as f32));
+    debug_assert_eq!(data.len() as u32, layout.material_offset);
+    for m in &objects.materials {
+        let c = m.base_colour.map(|v| v as f32);
+        data.push([bits(m.texture.map_or(0, |t| t + 1)), c[0], c[1], c[2]]);
     }
-    if data.is_empty() {
-        data.push([0.0; 4]);
+    if let Some(c) = &world.object_cube {
+        push_floats(&mut data, c.table.iter().copied());
     }
+    debug_assert_eq!(data.len() as u32, layout.texture_offset);
+    let mut first = 0u32;
+    for t in &objects.textures {
+        let l = &t.levels[0];
+        data.push([bits(l.width), bits(l.height), bits(t.levels.len() as u32), bits(t.wrap[0] as u32 + 4 * t.wrap[1] as u32)]);
+        data.push([bits(first), 0.0, 0.0, 0.0]);
+        first += t.texel_count() as u32;
+    }
+    debug_assert_eq!(data.len() as u32, layout.texel_offset);
+    let packed: Vec<u32> = objects.textures.iter().flat_map(|t| t.levels.iter().flat_map(|l| l.texels.iter().map(|p| p[0] as u32 | (p[1] as u32) << 8 | (p[2] as u32) << 16))).collect();
+    for c in packed.chunks(4) {
+        data.push(std::array::from_fn(|k| bits(c.get(k).copied().unwrap_or(0))));
+    }
+    debug_assert_eq!(data.len() as u32, layout.object_offset);
+    // Each object's bounding sphere: about its box's centre, out to its farthest corner.
+    let centres: Vec<[f64; 3]> = objects.info.iter().map(|o| std::array::from_fn(|k| 0.5 * (o.min_m[k] + o.max_m[k]))).collect();
+    let mut radii = vec![0.0f64; objects.info.len()];
+    for (i, t) in objects.positions.iter().enumerate() {
+        let o = objects.object_of(i as u32) as usize;
+        for p in t {
+            radii[o] = radii[o].max((0..3).map(|k| (p[k] as f64 - centres[o][k]).powi(2)).sum::<f64>().sqrt());
+        }
+    }
+    for (c, r) in centres.iter().zip(&radii) {
+        data.push([c[0] as f32, c[1] as f32, c[2] as f32, *r as f32]);
+    }
+    debug_assert_eq!(data.len() as u32, layout.lobe_offset);
+    push_floats(&mut data, forward_lobe(world).into_iter());
     data
 }
 

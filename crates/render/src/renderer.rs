@@ -358,10 +358,10 @@ impl FrameResources {
         };
         lap("heightmap", kept_heightmap.is_some());
         // The objects likewise: uploaded once per set of objects (the world's cache hands out the same Arc) and bands.
-        let kept_objects = previous.filter(|p| Arc::ptr_eq(&p.frame.world.objects, &frame.world.objects) && p.frame.world.object_albedo == frame.world.object_albedo);
+        let kept_objects = previous.filter(|p| Arc::ptr_eq(&p.frame.world.objects, &frame.world.objects) && p.frame.world.object_albedo == frame.world.object_albedo && p.frame.world.object_cube == frame.world.object_cube && p.frame.world.particle == frame.world.particle && p.frame.world.forward_share == frame.world.forward_share);
         let objects = match kept_objects {
             Some(p) => p.objects.clone(),
-            None => buffer_with(ctx, "objects", bytemuck::cast_slice(&crate::objects::pack(&frame.world.objects, &frame.world.object_albedo))),
+            None => buffer_with(ctx, "objects", bytemuck::cast_slice(&crate::objects::pack(&frame.world))),
         };
         lap("objects", kept_objects.is_some());
         let reused = old_mesh.is_some();

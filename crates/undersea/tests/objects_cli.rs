@@ -689,3 +689,109 @@ fn the_floor_beside_and_under_an_object_loses_the_diffuse_light_the_object_hides
     assert!(b.abs() < 0.05, "the sunlit floor beside the box: {b:+.3}");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A level camera 8 m deep, a flat sea and floor (20 m), and `file` 3 m ahead
+/// as a 1.5 m sign facing the camera.
+fn sign_scene(file: &str) -> String {
+    format!(
+        r#"[camera]
+position_m = [0.0, -8.0, 0.0]
+yaw_deg = 0.0
+pitch_deg = 0.0
+vfov_deg = 40.0
+[terrain]
+kind = "flat"
+depth_m = 20.0
+[water.surface]
+wind_mps = 0.0
+[[objects]]
+file = "{file}"
+position_m = [3.0, -8.0, 0.0]
+rotation_deg = [180.0, 0.0, 0.0]
+scale = 1.5
+label = "sign"
+"#
+    )
+}
+
+#[test]
+fn a_textured_sign_shows_its_chart_unmirrored_and_each_cell_reflects_what_the_reference_does() {
+    // scenes/objects/panel.gltf (a 2 × 2 colour chart texture: red top-left,
+    // green top-right, blue bottom-left, yellow bottom-right seen from the
+    // front) and the same sign painted black (base colour factor 0), each
+    // rendered and path-traced (96×54, 1024 spp). The cells: the sign's
+    // mask split in four about its box's centre, 1.5 px clear of the white
+    // grid lines and 1 px of the edges. Bars, per cell, on the light the
+    // sign reflects (the image less the black sign's, which holds the
+    // water's backscatter in front of it): real-time within 10% of the
+    // reference in luminance. The layout a person would check, in the
+    // reflected light of both: the reddest cell (highest linear-sRGB
+    // r / (r + g + b)) top left, the bluest bottom left. The images themselves (backscatter
+    // included) are printed: the water in front of a near object is too
+    // bright in the real-time image (the light field does not know the
+    // object hides the light behind it; issue 16's note).
+    let d = temp("texture");
+    std::fs::copy(asset("panel.png"), d.join("panel.png")).unwrap();
+    let mut black: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(asset("panel.gltf")).unwrap()).unwrap();
+    black["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = serde_json::json!([0.0, 0.0, 0.0, 1.0]);
+    std::fs::write(d.join("black.gltf"), black.to_string()).unwrap();
+    let (lit, dark) = (d.join("lit"), d.join("dark"));
+    for (dir, file) in [(&lit, asset("panel.gltf")), (&dark, d.join("black.gltf").display().to_string())] {
+        std::fs::create_dir_all(dir).unwrap();
+        std::fs::write(dir.join("scene.toml"), sign_scene(&file)).unwrap();
+        reference_and_render(dir, &dir.join("scene.toml"), &[]);
+    }
+    let (shape, instance) = npy(&lit.join("aov/instance.npy"));
+    let (_, instance_dark) = npy(&dark.join("aov/instance.npy"));
+    assert_eq!(instance, instance_dark, "the black sign covers the same pixels");
+    let (h, w) = (shape[0], shape[1]);
+    let px: Vec<(usize, usize)> = (0..h * w).filter(|&i| instance[i] == 1.0).map(|i| (i % w, i / w)).collect();
+    assert!(px.len() > 300, "the sign covers {} px", px.len());
+    let (x0, x1) = (px.iter().map(|p| p.0).min().unwrap(), px.iter().map(|p| p.0).max().unwrap());
+    let (y0, y1) = (px.iter().map(|p| p.1).min().unwrap(), px.iter().map(|p| p.1).max().unwrap());
+    let (xm, ym) = ((x0 + x1) as f64 / 2.0, (y0 + y1) as f64 / 2.0);
+    // Cell 0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right.
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); 4];
+    for &(x, y) in &px {
+        let (fx, fy) = (x as f64 - xm, y as f64 - ym);
+        if fx.abs() < 1.5 || fy.abs() < 1.5 || x <= x0 || x >= x1 || y <= y0 || y >= y1 {
+            continue;
+        }
+        cells[(fx > 0.0) as usize + 2 * (fy > 0.0) as usize].push(y * w + x);
+    }
+    // Each cell's mean XYZ in an image.
+    let means = |path: &Path| -> Vec<[f64; 3]> {
+        let (_, xyz) = npy(path);
+        cells.iter().map(|c| std::array::from_fn(|k| c.iter().map(|&i| xyz[3 * i + k] as f64).sum::<f64>() / c.len() as f64)).collect()
+    };
+    let (rt, rf, rt_dark, rf_dark) = (means(&lit.join("rt.npy")), means(&lit.join("ref.npy")), means(&dark.join("rt.npy")), means(&dark.join("ref.npy")));
+    let names = ["top-left (red)", "top-right (green)", "bottom-left (blue)", "bottom-right (yellow)"];
+    for c in 0..4 {
+        let (s_rt, s_ref) = (rt[c][1] - rt_dark[c][1], rf[c][1] - rf_dark[c][1]);
+        eprintln!(
+            "cell {}: {} px; reflected luminance real-time {s_rt:.4} reference {s_ref:.4} ({:+.1}%); whole image {:+.1}%, black sign {:+.1}%",
+            names[c],
+            cells[c].len(),
+            100.0 * (s_rt / s_ref - 1.0),
+            100.0 * (rt[c][1] / rf[c][1] - 1.0),
+            100.0 * (rt_dark[c][1] / rf_dark[c][1] - 1.0)
+        );
+        assert!(s_ref > 0.0 && (s_rt / s_ref - 1.0).abs() < 0.10, "cell {}: reflected luminance {s_rt} against the reference's {s_ref}", names[c]);
+        // The water in front of the sign too: the image itself within 10%.
+        assert!((rt[c][1] / rf[c][1] - 1.0).abs() < 0.10, "cell {}: the image's luminance {} against the reference's {}", names[c], rt[c][1], rf[c][1]);
+    }
+    // The black sign over its four cells together (issue 16's bar is on an object's region): within 10%.
+    let whole = |v: &[[f64; 3]]| (0..4).map(|c| v[c][1] * cells[c].len() as f64).sum::<f64>();
+    let (b_rt, b_ref) = (whole(&rt_dark), whole(&rf_dark));
+    eprintln!("black sign: luminance {:+.1}%", 100.0 * (b_rt / b_ref - 1.0));
+    assert!((b_rt / b_ref - 1.0).abs() < 0.10, "the black sign's luminance {b_rt} against the reference's {b_ref}");
+    let m = undersea_optics::colour::linear_srgb_from_xyz_matrix();
+    for (name, img, dark) in [("reference", &rf, &rf_dark), ("real-time", &rt, &rt_dark)] {
+        let rgb: Vec<[f64; 3]> = img.iter().zip(dark.iter()).map(|(v, b)| undersea_optics::colour::mul3(&m, std::array::from_fn(|k| v[k] - b[k]))).collect();
+        let share = |c: usize, k: usize| rgb[c][k] / rgb[c].iter().sum::<f64>();
+        let reddest = (0..4).max_by(|&a, &b| share(a, 0).total_cmp(&share(b, 0))).unwrap();
+        let bluest = (0..4).max_by(|&a, &b| share(a, 2).total_cmp(&share(b, 2))).unwrap();
+        assert_eq!((names[reddest], names[bluest]), (names[0], names[2]), "{name}: the cells' linear sRGB {rgb:?}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -85,7 +85,7 @@ pub fn stamp(path: &Path) -> std::io::Result<Stamp> {
     Ok((meta.modified().ok(), meta.len(), 0))
 }
 
-/// The file a glTF buffer's URI names, resolved against the model's `folder`:
+/// The file a glTF buffer's or image's URI names, resolved against the model's `folder`:
 /// a relative reference (percent-escapes decoded) or a `file:` URI; None for a
 /// `data:` URI (the bytes are in it); an error naming the scheme for any other
 /// (a scene's files are local to it).
@@ -98,7 +98,7 @@ pub fn buffer_file(folder: &Path, uri: &str) -> Result<Option<PathBuf>, String> 
     }
     let scheme = uri.split_once(':').map(|(s, _)| s).filter(|s| s.len() > 1 && s.chars().all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c)));
     if let Some(s) = scheme {
-        return Err(format!("the URI scheme {s:?} (a buffer must be in the file, a data: URI or a file beside it)"));
+        return Err(format!("the URI scheme {s:?} (a buffer or image must be in the file, a data: URI or a file beside it)"));
     }
     Ok(Some(normalise(&folder.join(percent_decode(uri)))))
 }
@@ -109,9 +109,16 @@ pub fn obj_material_libraries(text: &str) -> Vec<&str> {
     text.lines().filter_map(|l| l.trim().strip_prefix("mtllib")).filter(|r| r.starts_with([' ', '\t'])).map(str::trim).filter(|n| !n.is_empty()).collect()
 }
 
+/// The `map_Kd` texture names of an MTL file's text (the rest of each such
+/// line, as `tobj` reads it).
+pub fn mtl_textures(text: &str) -> Vec<&str> {
+    text.lines().filter_map(|l| l.trim().strip_prefix("map_Kd")).filter(|r| r.starts_with([' ', '\t'])).map(str::trim).filter(|n| !n.is_empty()).collect()
+}
+
 /// The files that the model file at `path` names in turn, resolved against its
-/// folder: a .gltf's or .glb's external buffers (not `data:` URIs), an .obj's
-/// `mtllib` files; none for other files. Reads the file as [`read`] does.
+/// folder: a .gltf's or .glb's external buffers and images (not `data:` URIs),
+/// an .obj's `mtllib` files, an .mtl's `map_Kd` textures; none for other
+/// files. Reads the file as [`read`] does.
 pub fn references(path: &Path) -> std::io::Result<Vec<PathBuf>> {
     let lower = path.to_string_lossy().to_ascii_lowercase();
     let folder = path.parent().unwrap_or(Path::new(""));
@@ -125,7 +132,16 @@ pub fn references(path: &Path) -> std::io::Result<Vec<PathBuf>> {
                 files.extend(buffer_file(folder, uri).map_err(invalid)?);
             }
         }
+        for i in doc.images() {
+            if let gltf::image::Source::Uri { uri, .. } = i.source() {
+                files.extend(buffer_file(folder, uri).map_err(invalid)?);
+            }
+        }
         return Ok(files);
+    }
+    if lower.ends_with(".mtl") {
+        let text = String::from_utf8_lossy(&read(path)?).into_owned();
+        return Ok(mtl_textures(&text).into_iter().map(|n| normalise(&folder.join(n))).collect());
     }
     if lower.ends_with(".obj") {
         let text = String::from_utf8_lossy(&read(path)?).into_owned();

@@ -72,6 +72,8 @@ pub struct World {
     pub objects: std::sync::Arc<Objects>,
     /// Their materials' band albedos, row-major [material][band].
     pub object_albedo: Vec<f64>,
+    /// The texels' uplift for these bands (`Some` when a material has a texture).
+    pub object_cube: Option<std::sync::Arc<objects::uplift::BandCube>>,
     /// The sensor's band weights (X, Y, Z or the camera's raw response) [nm] and its XYZ → raw matrix.
     pub sensor_weights: Vec<[f64; 3]>,
     pub xyz_to_raw: [[f64; 3]; 3],
@@ -124,6 +126,7 @@ impl World {
             floor_albedo,
             floor,
             object_albedo: objects.band_albedos(&bands),
+            object_cube: objects.has_textures().then(|| std::sync::Arc::new(objects::uplift::BandCube::new(&bands))),
             objects,
             sensor_weights,
             xyz_to_raw,

@@ -1,6 +1,7 @@
 //! Reading one glTF 2.0 or OBJ file into triangles in the asset's frame (what
 //! mod.rs lists as supported, ignored and refused).
 
+use super::texture::{Texture, Wrap};
 use gltf::mesh::Mode;
 use std::path::Path;
 
@@ -9,10 +10,58 @@ pub(super) struct Mesh {
     pub positions: Vec<[[f64; 3]; 3]>,
     /// Unit vertex normals where the file has them.
     pub normals: Vec<[Option<[f64; 3]>; 3]>,
-    /// Per triangle an index into `base_colours`.
+    /// Texture coordinates of the corners (glTF's convention: origin top-left; 0 where the file has none).
+    pub uvs: Vec<[[f32; 2]; 3]>,
+    /// Per triangle an index into `materials`.
     pub material: Vec<u32>,
-    /// Linear sRGB base colour factors, one per distinct glTF material used (the default material white).
-    pub base_colours: Vec<[f64; 3]>,
+    /// One per distinct material used (the default material white).
+    pub materials: Vec<MeshMaterial>,
+    /// The base-colour textures the materials name.
+    pub textures: Vec<Texture>,
+}
+
+/// A material as read: glTF's base colour factor (linear sRGB; OBJ's Kd) and its texture.
+pub(super) struct MeshMaterial {
+    pub base_colour: [f64; 3],
+    pub texture: Option<usize>,
+}
+
+impl Mesh {
+    fn empty() -> Mesh {
+        Mesh { positions: Vec::new(), normals: Vec::new(), uvs: Vec::new(), material: Vec::new(), materials: Vec::new(), textures: Vec::new() }
+    }
+}
+
+fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
+    match mode {
+        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+    }
+}
+
+/// The encoded bytes of a glTF image: a buffer view, a `data:` URI or a file beside the asset.
+fn image_bytes(image: &gltf::Image, folder: &Path, buffers: &[Vec<u8>]) -> Result<Vec<u8>, String> {
+    let name = format!("image {}", image.index());
+    match image.source() {
+        gltf::image::Source::View { view, .. } => {
+            let data = buffers.get(view.buffer().index()).ok_or_else(|| format!("{name}: its buffer view names a missing buffer"))?;
+            data.get(view.offset()..view.offset() + view.length()).map(|b| b.to_vec()).ok_or_else(|| format!("{name}: its buffer view lies beyond its buffer"))
+        }
+        gltf::image::Source::Uri { uri, .. } => match crate::files::buffer_file(folder, uri).map_err(|e| format!("{name}: {e}"))? {
+            Some(file) => crate::files::read(&file).map_err(|e| format!("{name} ({}) cannot be read ({e})", file.display())),
+            None => data_uri(uri).map_err(|e| format!("{name}: {e}")),
+        },
+    }
+}
+
+/// The bytes of a base64 `data:` URI.
+fn data_uri(uri: &str) -> Result<Vec<u8>, String> {
+    let (head, body) = uri.split_once(',').ok_or("a data URI without a comma")?;
+    if !head.ends_with(";base64") {
+        return Err("a data URI that is not base64".into());
+    }
+    crate::files::base64_decode(body).ok_or_else(|| "its data URI is not valid base64".into())
 }
 
 type M4 = [[f64; 4]; 4];
@@ -62,13 +111,7 @@ fn gltf_buffers(doc: &gltf::Document, folder: &Path, mut blob: Option<Vec<u8>>) 
                 gltf::buffer::Source::Bin => blob.take().ok_or_else(|| format!("buffer {} is the binary chunk, which the file lacks", b.index()))?,
                 gltf::buffer::Source::Uri(uri) => match crate::files::buffer_file(folder, uri).map_err(|e| format!("buffer {}: {e}", b.index()))? {
                     Some(file) => crate::files::read(&file).map_err(|e| format!("buffer {} ({}) cannot be read ({e})", b.index(), file.display()))?,
-                    None => {
-                        let (head, body) = uri.split_once(',').ok_or_else(|| format!("buffer {}: a data URI without a comma", b.index()))?;
-                        if !head.ends_with(";base64") {
-                            return Err(format!("buffer {}: a data URI that is not base64", b.index()));
-                        }
-                        crate::files::base64_decode(body).ok_or_else(|| format!("buffer {}: its data URI is not valid base64", b.index()))?
-                    }
+                    None => data_uri(uri).map_err(|e| format!("buffer {}: {e}", b.index()))?,
                 },
             };
             if data.len() < b.length() {
@@ -94,20 +137,24 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
         let bytes = crate::files::read(Path::new(path)).map_err(|e| format!("cannot be read ({e})"))?;
         return stl(&bytes);
     }
-    // The document and its buffers only: images are not read (textures are ignored).
     let unreadable = |e: gltf::Error| format!("not a readable glTF 2.0 file ({e})");
     let bytes = crate::files::read(Path::new(path)).map_err(|e| format!("cannot be read ({e})"))?;
     let gltf::Gltf { document: doc, blob } = gltf::Gltf::from_slice(&bytes).map_err(unreadable)?;
-    let buffers = gltf_buffers(&doc, Path::new(path).parent().unwrap_or_else(|| Path::new("")), blob)?;
+    let folder = Path::new(path).parent().unwrap_or_else(|| Path::new(""));
+    let buffers = gltf_buffers(&doc, folder, blob)?;
     let required: Vec<&str> = doc.extensions_required().collect();
     if !required.is_empty() {
         return Err(format!("requires the glTF extension(s) {} (none are supported)", required.join(", ")));
     }
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or("has no scene")?;
-    let mut mesh = Mesh { positions: Vec::new(), normals: Vec::new(), material: Vec::new(), base_colours: Vec::new() };
-    // glTF material index (None = the default material) → index into base_colours.
+    let mut mesh = Mesh::empty();
+    // glTF material index (None = the default material) → index into mesh.materials; texture index → mesh.textures.
     let mut materials: Vec<(Option<usize>, u32)> = Vec::new();
+    let mut textures: Vec<(usize, usize)> = Vec::new();
     let mut ignored: Vec<String> = Vec::new();
+    if doc.extensions_used().any(|e| e == "KHR_texture_transform") {
+        ignored.push("KHR_texture_transform".into());
+    }
     let identity: M4 = std::array::from_fn(|c| std::array::from_fn(|r| if r == c { 1.0 } else { 0.0 }));
     let mut stack: Vec<(gltf::Node, M4)> = scene.nodes().map(|n| (n, identity)).collect();
     let mut note = |s: &str| {
@@ -154,8 +201,16 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
             }
             let mat = prim.material();
             let pbr = mat.pbr_metallic_roughness();
-            if pbr.base_color_texture().is_some() {
-                note("base-colour textures (the base colour factor is used)");
+            let base_texture = pbr.base_color_texture();
+            let uvs: Option<Vec<[f32; 2]>> = base_texture.as_ref().and_then(|t| reader.read_tex_coords(t.tex_coord())).map(|c| c.into_f32().collect());
+            if base_texture.is_some() && uvs.as_ref().is_none_or(|u| u.len() < positions.len()) {
+                return Err(format!("mesh {} has a base-colour texture but no TEXCOORD_{} for every vertex", gmesh.index(), base_texture.as_ref().map_or(0, |t| t.tex_coord())));
+            }
+            if uvs.as_ref().is_some_and(|u| u.iter().flatten().any(|v| !v.is_finite())) {
+                return Err(format!("mesh {} has non-finite texture coordinates", gmesh.index()));
+            }
+            if mat.alpha_mode() != gltf::material::AlphaMode::Opaque {
+                note("alpha (every surface is opaque)");
             }
             if mat.normal_texture().is_some() {
                 note("normal textures");
@@ -168,8 +223,25 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
                 Some(&(_, i)) => i,
                 None => {
                     let c = pbr.base_color_factor();
-                    mesh.base_colours.push([c[0] as f64, c[1] as f64, c[2] as f64]);
-                    let i = mesh.base_colours.len() as u32 - 1;
+                    let texture = match &base_texture {
+                        None => None,
+                        Some(info) => {
+                            let t = info.texture();
+                            Some(match textures.iter().find(|(k, _)| *k == t.index()) {
+                                Some(&(_, i)) => i,
+                                None => {
+                                    let sampler = t.sampler();
+                                    let bytes = image_bytes(&t.source(), folder, &buffers).map_err(|e| format!("texture {}: {e}", t.index()))?;
+                                    let tex = Texture::decode(&bytes, [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())]).map_err(|e| format!("texture {} (image {}) {e}", t.index(), t.source().index()))?;
+                                    mesh.textures.push(tex);
+                                    textures.push((t.index(), mesh.textures.len() - 1));
+                                    mesh.textures.len() - 1
+                                }
+                            })
+                        }
+                    };
+                    mesh.materials.push(MeshMaterial { base_colour: [c[0] as f64, c[1] as f64, c[2] as f64], texture });
+                    let i = mesh.materials.len() as u32 - 1;
                     materials.push((key, i));
                     i
                 }
@@ -177,6 +249,7 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
             for t in tris {
                 mesh.positions.push(t.map(|i| positions[i as usize]));
                 mesh.normals.push(t.map(|i| normals.as_ref().map(|n| n[i as usize])));
+                mesh.uvs.push(t.map(|i| uvs.as_ref().map_or([0.0; 2], |u| u[i as usize])));
                 mesh.material.push(local_index);
             }
         }
@@ -213,8 +286,8 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
             Vec::new()
         }
     };
-    let mut mesh = Mesh { positions: Vec::new(), normals: Vec::new(), material: Vec::new(), base_colours: Vec::new() };
-    // OBJ material index (None: the default white) → index into base_colours.
+    let mut mesh = Mesh::empty();
+    // OBJ material index (None: the default white) → index into mesh.materials.
     let mut used: Vec<(Option<usize>, u32)> = Vec::new();
     for model in &models {
         let m = &model.mesh;
@@ -223,6 +296,7 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
             return Err(format!("object {:?} has non-finite positions", model.name));
         }
         let n: Vec<[f64; 3]> = m.normals.chunks_exact(3).map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]).collect();
+        let uv: Vec<[f32; 2]> = m.texcoords.chunks_exact(2).map(|c| if c[0].is_finite() && c[1].is_finite() { [c[0], c[1]] } else { [0.0; 2] }).collect();
         if let Some(&bad) = m.indices.iter().find(|&&i| i as usize >= p.len()) {
             return Err(format!("object {:?} has index {bad} beyond its {} vertices", model.name, p.len()));
         }
@@ -231,14 +305,30 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
             Some(&(_, i)) => i,
             None => {
                 let kd = key.and_then(|i| materials[i].diffuse).unwrap_or([1.0; 3]);
-                mesh.base_colours.push([kd[0] as f64, kd[1] as f64, kd[2] as f64]);
-                used.push((key, mesh.base_colours.len() as u32 - 1));
-                mesh.base_colours.len() as u32 - 1
+                // map_Kd (modulated by Kd, as glTF's factor): a texture that cannot be read leaves Kd alone, with a note, as a missing MTL does.
+                let texture = match key.and_then(|i| materials[i].diffuse_texture.as_deref()).filter(|_| uv.len() >= p.len()) {
+                    None => None,
+                    Some(name) => match crate::files::read(&folder.join(name)).map_err(|e| e.to_string()).and_then(|b| Texture::decode(&b, [Wrap::Repeat; 2])) {
+                        Ok(t) => {
+                            mesh.textures.push(t);
+                            Some(mesh.textures.len() - 1)
+                        }
+                        Err(e) => {
+                            eprintln!("note: {path}: its map_Kd {name} is not used ({e})");
+                            None
+                        }
+                    },
+                };
+                mesh.materials.push(MeshMaterial { base_colour: [kd[0] as f64, kd[1] as f64, kd[2] as f64], texture });
+                used.push((key, mesh.materials.len() as u32 - 1));
+                mesh.materials.len() as u32 - 1
             }
         };
         for t in m.indices.chunks_exact(3) {
             let t = [t[0] as usize, t[1] as usize, t[2] as usize];
             mesh.positions.push(t.map(|i| p[i]));
+            // OBJ's v runs up from the image's bottom; glTF's (ours) down from its top.
+            mesh.uvs.push(t.map(|i| uv.get(i).map_or([0.0; 2], |c| [c[0], 1.0 - c[1]])));
             mesh.normals.push(t.map(|i| n.get(i).map(|v| {
                 let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
                 v.map(|x| x / l)
@@ -305,5 +395,5 @@ pub(super) fn stl(bytes: &[u8]) -> Result<Mesh, String> {
         return Err("has no facets".into());
     }
     let n = positions.len();
-    Ok(Mesh { positions, normals: vec![[None; 3]; n], material: vec![0; n], base_colours: vec![[1.0; 3]] })
+    Ok(Mesh { positions, normals: vec![[None; 3]; n], uvs: vec![[[0.0; 2]; 3]; n], material: vec![0; n], materials: vec![MeshMaterial { base_colour: [1.0; 3], texture: None }], textures: Vec::new() })
 }

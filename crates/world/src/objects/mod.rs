@@ -8,18 +8,26 @@
 //! Supported and not (docs/scenes.md): triangles, triangle strips and fans of
 //! every mesh of the file's default scene (or its first), through the node
 //! hierarchy's transforms; vertex normals (computed from the faces where the
-//! file has none); the base colour factor of the metallic-roughness material.
-//! OBJ (`tobj`): polygons as fans, normals, the MTL's diffuse colour Kd.
+//! file has none); the base colour factor of the metallic-roughness material
+//! and its base-colour texture ([`texture`]: PNG or JPEG from a buffer view, a
+//! data URI or a file; its TEXCOORD set; the sampler's wrap modes), the
+//! texels uplifted to spectra through [`uplift::BandCube`].
+//! OBJ (`tobj`): polygons as fans, normals, texture coordinates, the MTL's
+//! diffuse colour Kd and its map_Kd texture.
 //! STL, binary or ASCII (read here): its facets, white, face normals (its
 //! stored normals are not read); like OBJ, its numbers are taken as metres, y up.
-//! Ignored, with a note in the log: points and lines (no surface), base-colour
-//! and normal textures, metallic and roughness (every surface is Lambertian),
-//! skins, morph targets, animations, cameras and lights. Errors: a file that
-//! cannot be read or parsed, a required extension, a mesh without positions,
-//! no triangles at all, non-finite positions, more than [`MAX_TRIANGLES`].
+//! Ignored, with a note in the log: points and lines (no surface), normal
+//! textures, metallic and roughness (every surface is Lambertian), alpha
+//! (every surface is opaque), KHR_texture_transform, skins, morph targets,
+//! animations, cameras and lights. Errors: a file that cannot be read or
+//! parsed, a required extension, a mesh without positions, no triangles at
+//! all, non-finite positions or texture coordinates, a base-colour texture
+//! whose image cannot be read or decoded or whose mesh lacks its TEXCOORD
+//! set, more than [`MAX_TRIANGLES`] or more than [`MAX_OBJECT_BYTES`] on the GPU.
 
 pub mod bvh;
 mod load;
+pub mod texture;
 pub mod uplift;
 
 use crate::geometry::{camera_basis, cross, dot, normalize, V3};
@@ -28,15 +36,31 @@ use undersea_optics::colour::SpectralBands;
 use undersea_scene::Object;
 
 pub use bvh::Bvh;
+pub use texture::Texture;
 
-/// Most triangles of all objects together (what one GPU storage binding of 128 MiB holds with the nodes).
-pub const MAX_TRIANGLES: usize = 1_500_000;
+/// Most triangles of all objects together (what one GPU storage binding of 128 MiB holds with the nodes and a texture or two).
+pub const MAX_TRIANGLES: usize = 1_200_000;
+
+/// Most bytes the objects' nodes, triangles and textures take on the GPU
+/// together (the renderer's objects buffer is one storage binding: wgpu's
+/// default limit, 128 MiB).
+pub const MAX_OBJECT_BYTES: usize = 128 << 20;
+
+/// Bytes per triangle on the GPU (5 vec4s: corners, normals, texture coordinates; `undersea-render`'s objects.rs).
+pub const GPU_TRIANGLE_BYTES: usize = 80;
+
+/// The BVH's share per triangle on the GPU (about 2/3 of a 32-byte node per triangle with leaves of up to 4).
+pub const GPU_NODE_BYTES_PER_TRIANGLE: usize = 24;
 
 /// A material: the base colour as a smooth spectrum.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
     /// glTF's base colour factor (linear sRGB).
     pub base_colour: [f64; 3],
+    /// The base-colour texture (index into [`Objects::textures`]), multiplied by the factor.
+    pub texture: Option<u32>,
+    /// The spectrum of the factor (times the texture's mean colour when it has one:
+    /// what the renderer's occlusion rays and other averages read).
     pub spectrum: uplift::Uplifted,
     /// The object it belongs to (index into the scene's objects).
     pub object: u32,
@@ -60,10 +84,13 @@ pub struct ObjectInfo {
 pub struct Objects {
     pub info: Vec<ObjectInfo>,
     pub materials: Vec<Material>,
-    /// Per triangle: its corners [m] (world), unit vertex normals, material index.
+    /// Per triangle: its corners [m] (world), unit vertex normals, texture coordinates, material index.
     pub positions: Vec<[[f32; 3]; 3]>,
     pub normals: Vec<[[f32; 3]; 3]>,
+    pub uvs: Vec<[[f32; 2]; 3]>,
     pub material: Vec<u32>,
+    /// The base-colour textures of every object.
+    pub textures: Vec<Texture>,
     /// The hierarchy; its leaves index the arrays above directly (order = identity).
     pub bvh: Bvh,
 }
@@ -146,8 +173,16 @@ impl Objects {
             };
             let rot = object_rotation(o.rotation_deg);
             let first_material = out.materials.len() as u32;
-            for rgb in &mesh.base_colours {
-                out.materials.push(Material { base_colour: *rgb, spectrum: uplift::uplift(*rgb), object: i as u32 });
+            let first_texture = out.textures.len() as u32;
+            for m in &mesh.materials {
+                let mean = m.texture.map_or([1.0; 3], |t| mesh.textures[t].mean());
+                let rgb: [f64; 3] = std::array::from_fn(|k| m.base_colour[k] * mean[k]);
+                out.materials.push(Material { base_colour: m.base_colour, texture: m.texture.map(|t| first_texture + t as u32), spectrum: uplift::uplift(rgb), object: i as u32 });
+            }
+            out.textures.extend(mesh.textures);
+            let bytes = (out.positions.len() + mesh.positions.len()) * (GPU_TRIANGLE_BYTES + GPU_NODE_BYTES_PER_TRIANGLE) + 4 * out.textures.iter().map(|t| t.texel_count()).sum::<usize>();
+            if bytes > MAX_OBJECT_BYTES {
+                return Err(WorldError { field, message: format!("{}: its triangles and textures bring the scene's objects to about {} MiB on the GPU, more than the {} MiB the renderer carries (fewer triangles or smaller textures)", o.file, bytes >> 20, MAX_OBJECT_BYTES >> 20) });
             }
             let mut min_m = [f64::INFINITY; 3];
             let mut max_m = [f64::NEG_INFINITY; 3];
@@ -174,6 +209,7 @@ impl Objects {
                 });
                 out.positions.push(w);
                 out.normals.push(n);
+                out.uvs.push(mesh.uvs[t]);
                 out.material.push(first_material + mesh.material[t]);
             }
             out.info.push(ObjectInfo { label, semantic, triangles: mesh.positions.len(), min_m, max_m });
@@ -185,9 +221,11 @@ impl Objects {
     /// Builds the hierarchy and puts the triangles in its leaf order.
     fn build_bvh(&mut self) {
         let bvh = Bvh::build(&self.positions);
+        self.uvs.resize(self.positions.len(), [[0.0; 2]; 3]);
         let take = |v: &Vec<[[f32; 3]; 3]>| bvh.order.iter().map(|&i| v[i as usize]).collect::<Vec<_>>();
         self.positions = take(&self.positions);
         self.normals = take(&self.normals);
+        self.uvs = bvh.order.iter().map(|&i| self.uvs[i as usize]).collect();
         self.material = bvh.order.iter().map(|&i| self.material[i as usize]).collect();
         self.bvh = Bvh { nodes: bvh.nodes, order: (0..self.positions.len() as u32).collect() };
     }
@@ -241,6 +279,23 @@ impl Objects {
         let det = d11 * d22 - d12 * d12;
         let (u, v) = if det.abs() > 0.0 { ((d22 * q1 - d12 * q2) / det, (d11 * q2 - d12 * q1) / det) } else { (0.0, 0.0) };
         self.normal(&ObjectHit { t: 0.0, triangle: tri, u: u.clamp(0.0, 1.0), v: v.clamp(0.0, 1.0) }, d)
+    }
+
+    /// The linear sRGB base colour at a hit on a textured material (the factor
+    /// times the texture's level 0, bilinear), None for an untextured one.
+    pub fn texture_rgb(&self, h: &ObjectHit) -> Option<[f64; 3]> {
+        let m = &self.materials[self.material[h.triangle as usize] as usize];
+        let t = &self.textures[m.texture? as usize];
+        let c = self.uvs[h.triangle as usize];
+        let w = [1.0 - h.u - h.v, h.u, h.v];
+        let uv: [f64; 2] = std::array::from_fn(|k| (0..3).map(|i| w[i] * c[i][k] as f64).sum());
+        let rgb = t.bilinear(0, uv);
+        Some(std::array::from_fn(|k| m.base_colour[k] * rgb[k]))
+    }
+
+    /// Whether any material has a texture (the renderers then need a [`uplift::BandCube`]).
+    pub fn has_textures(&self) -> bool {
+        !self.textures.is_empty()
     }
 
     /// Each material's band albedos (band averages of its spectrum), row-major [material][band].

@@ -314,3 +314,76 @@ fn files_registered_in_memory_load_as_files_on_disk_do() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// scenes/objects/panel.gltf's texture (make_objects.py), its cell colours as the PNG holds them.
+const PANEL_CELLS: [[[u8; 3]; 2]; 2] = [[[200, 30, 30], [40, 170, 60]], [[40, 60, 200], [220, 200, 40]]];
+
+fn panel_asset(name: &str) -> String {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/objects").join(name).display().to_string()
+}
+
+/// The base colour seen by rays onto the front of the panel `placed` (its asset +z), per cell.
+fn panel_colours(o: &Objects, placed: &Object) -> [[[f64; 3]; 2]; 2] {
+    let front = object_rotation(placed.rotation_deg)[2];
+    std::array::from_fn(|row| {
+        std::array::from_fn(|col| {
+            // Cell centres at ±0.25 (asset units); +x is u = 1 (the image's right seen from the front), +y is v = 0 (its top).
+            let p = place(placed, [if col == 0 { -0.25 } else { 0.25 }, if row == 0 { 0.25 } else { -0.25 }, 0.0]);
+            let h = o.intersect(std::array::from_fn(|k| p[k] + 5.0 * front[k]), front.map(|v| -v), 1e3).unwrap();
+            o.texture_rgb(&h).unwrap()
+        })
+    })
+}
+
+#[test]
+fn a_base_colour_texture_maps_by_its_coordinates_in_gltf_and_obj_alike() {
+    let placed = Object { file: panel_asset("panel.gltf"), position_m: [1.0, -7.0, 2.0], rotation_deg: [40.0, -10.0, 5.0], scale: 2.0, ..Default::default() };
+    let o = Objects::load(std::slice::from_ref(&placed)).unwrap();
+    assert_eq!(o.textures.len(), 1);
+    let t = &o.textures[0];
+    assert_eq!((t.levels[0].width, t.levels[0].height, t.levels.len()), (64, 64, 7));
+    assert_eq!(t.wrap, [texture::Wrap::ClampToEdge; 2]);
+    let seen = panel_colours(&o, &placed);
+    for (row, cells) in PANEL_CELLS.iter().enumerate() {
+        for (col, want) in cells.iter().enumerate() {
+            let want = want.map(texture::srgb_decode);
+            for k in 0..3 {
+                assert!((seen[row][col][k] - want[k]).abs() < 1e-9, "cell ({row}, {col}): {:?} against {want:?}", seen[row][col]);
+            }
+        }
+    }
+    // The material's own spectrum is the texture's mean colour's (what averages such as occlusion rays read).
+    let mean = t.mean();
+    assert!((o.materials[0].spectrum.linear_srgb()[0] - mean[0]).abs() < 1e-3, "{:?} {mean:?}", o.materials[0].spectrum.linear_srgb());
+    // The same quad as OBJ with map_Kd and a Kd that halves it: OBJ's v runs up from the image's bottom.
+    let dir = std::env::temp_dir().join(format!("undersea-objects-texture-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(panel_asset("panel.png"), dir.join("chart.png")).unwrap();
+    write(&dir, "panel.mtl", "newmtl chart\nKd 0.5 0.5 0.5\nmap_Kd chart.png\n");
+    let obj = write(&dir, "panel.obj", "mtllib panel.mtl\nv -0.5 -0.5 0\nv 0.5 -0.5 0\nv 0.5 0.5 0\nv -0.5 0.5 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl chart\nf 1/1 2/2 3/3 4/4\n");
+    let placed_obj = Object { file: obj.clone(), ..placed.clone() };
+    let from_obj = Objects::load(std::slice::from_ref(&placed_obj)).unwrap();
+    let seen_obj = panel_colours(&from_obj, &placed_obj);
+    for row in 0..2 {
+        for col in 0..2 {
+            for k in 0..3 {
+                assert!((seen_obj[row][col][k] - 0.5 * seen[row][col][k]).abs() < 1e-9, "OBJ cell ({row}, {col}): {:?}", seen_obj[row][col]);
+            }
+        }
+    }
+    // What a web page must fetch: the glTF's image, the MTL's texture.
+    assert_eq!(crate::files::references(std::path::Path::new(&panel_asset("panel.gltf"))).unwrap(), [crate::files::normalise(&std::path::Path::new(&panel_asset("panel.png")))]);
+    assert_eq!(crate::files::references(&dir.join("panel.mtl")).unwrap(), [crate::files::normalise(&dir.join("chart.png"))]);
+    // A glTF whose image is missing is an error naming the texture and the image; an OBJ's map_Kd only a note.
+    let gltf = std::fs::read_to_string(panel_asset("panel.gltf")).unwrap().replace("panel.png", "gone.png");
+    let e = Objects::load(&[Object { file: write(&dir, "gone.gltf", &gltf), ..Default::default() }]).unwrap_err();
+    assert!(e.field == "objects[0].file" && e.message.contains("texture 0: image 0") && e.message.contains("gone.png") && e.message.contains("cannot be read"), "{e}");
+    std::fs::remove_file(dir.join("chart.png")).unwrap();
+    let untextured = Objects::load(&[Object { file: obj, ..Default::default() }]).unwrap();
+    assert!(untextured.textures.is_empty() && untextured.materials[0].base_colour == [0.5; 3]);
+    // Not an image at all.
+    std::fs::write(dir.join("panel.png"), b"not a png").unwrap();
+    let e = Objects::load(&[Object { file: write(&dir, "junk.gltf", &std::fs::read_to_string(panel_asset("panel.gltf")).unwrap()), ..Default::default() }]).unwrap_err();
+    assert!(e.message.contains("texture 0 (image 0) is not a readable PNG or JPEG image"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -4,10 +4,11 @@
 //! wavelength mapped to [0, 1] over 360–830 nm, S(x) = ½ + x / (2 √(1 + x²)),
 //! with the three coefficients fitted (Gauss–Newton, Levenberg damping) so
 //! that the spectrum lit by D65 has the colour's linear sRGB. A scene holds a
-//! handful of materials, so each colour is fitted at load rather than looked
-//! up in a precomputed cube (pbrt-v4's and Mitsuba 3's way for textures).
+//! handful of materials, so each material's colour is fitted at load; a
+//! texture's texels are looked up in a cube of fitted spectra ([`cube`],
+//! [`BandCube`]: pbrt-v4's and Mitsuba 3's way), generated here, not copied.
 
-use undersea_optics::colour::{cie1931_cmf, cie_d65, linear_srgb_from_xyz_matrix, mul3, CMF_RANGE_NM};
+use undersea_optics::colour::{cie1931_cmf, cie_d65, linear_srgb_from_xyz_matrix, mul3, srgb_encode, SpectralBands, CMF_RANGE_NM};
 
 /// Quadrature step of the fit [nm].
 const STEP_NM: f64 = 5.0;
@@ -37,22 +38,33 @@ impl Uplifted {
     }
 }
 
+/// The quadrature of [`srgb_of`]: per wavelength [nm] its weights D65 · x̄ȳz̄ / ∫ D65 ȳ.
+fn quadrature() -> &'static [(f64, [f64; 3])] {
+    static Q: std::sync::OnceLock<Vec<(f64, [f64; 3])>> = std::sync::OnceLock::new();
+    Q.get_or_init(|| {
+        let n = ((CMF_RANGE_NM.1 - CMF_RANGE_NM.0) / STEP_NM).round() as usize;
+        let nodes: Vec<(f64, [f64; 3])> = (0..n)
+            .map(|i| {
+                let l = CMF_RANGE_NM.0 + (i as f64 + 0.5) * STEP_NM;
+                let e = cie_d65(l);
+                (l, cie1931_cmf(l).map(|c| e * c))
+            })
+            .collect();
+        let white_y: f64 = nodes.iter().map(|(_, w)| w[1]).sum();
+        nodes.into_iter().map(|(l, w)| (l, w.map(|v| v / white_y))).collect()
+    })
+}
+
 /// Linear sRGB (D65 white = [1, 1, 1]) of a reflectance spectrum lit by D65.
 pub fn srgb_of(r: impl Fn(f64) -> f64) -> [f64; 3] {
     let mut xyz = [0.0; 3];
-    let mut white_y = 0.0;
-    let n = ((CMF_RANGE_NM.1 - CMF_RANGE_NM.0) / STEP_NM).round() as usize;
-    for i in 0..n {
-        let l = CMF_RANGE_NM.0 + (i as f64 + 0.5) * STEP_NM;
-        let e = cie_d65(l);
-        let cmf = cie1931_cmf(l);
+    for &(l, w) in quadrature() {
         let rl = r(l);
         for c in 0..3 {
-            xyz[c] += e * rl * cmf[c];
+            xyz[c] += rl * w[c];
         }
-        white_y += e * cmf[1];
     }
-    mul3(&linear_srgb_from_xyz_matrix(), xyz.map(|v| v / white_y))
+    mul3(&linear_srgb_from_xyz_matrix(), xyz)
 }
 
 /// The smooth spectrum whose D65-lit colour is the linear sRGB `rgb`
@@ -60,6 +72,12 @@ pub fn srgb_of(r: impl Fn(f64) -> f64) -> [f64; 3] {
 /// 1 only in the limit). Converges to ~1e-6 in linear RGB for colours inside
 /// the space's gamut (all physically meaningful reflectances of sRGB).
 pub fn uplift(rgb: [f64; 3]) -> Uplifted {
+    uplift_from(rgb, None)
+}
+
+/// [`uplift`] starting from `start`'s coefficients (a neighbouring colour's
+/// fit: fewer iterations) instead of the grey of the same luminance.
+pub fn uplift_from(rgb: [f64; 3], start: Option<Uplifted>) -> Uplifted {
     let target = rgb.map(|v| v.clamp(1e-3, 0.999));
     let residual = |c: [f64; 3]| {
         let s = Uplifted { coefficients: c }.linear_srgb();
@@ -69,7 +87,7 @@ pub fn uplift(rgb: [f64; 3]) -> Uplifted {
     // Start from the grey of the same luminance: S(c₂) = Y.
     let y = 0.2126 * target[0] + 0.7152 * target[1] + 0.0722 * target[2];
     let x = 2.0 * y - 1.0;
-    let mut c = [0.0, 0.0, x / (1.0 - x * x).max(1e-9).sqrt()];
+    let mut c = start.map_or([0.0, 0.0, x / (1.0 - x * x).max(1e-9).sqrt()], |s| s.coefficients);
     let mut r = residual(c);
     let mut lambda = 1e-3;
     for _ in 0..200 {
@@ -123,6 +141,72 @@ pub fn uplift(rgb: [f64; 3]) -> Uplifted {
     Uplifted { coefficients: c }
 }
 
+/// Nodes per axis of the uplift cube ([`cube`]).
+pub const CUBE_RES: usize = 32;
+
+/// The uplift of every colour a texture can hold, as pbrt-v4 and Mitsuba 3 do
+/// for textures (Jakob & Hanika 2019, §4): the fitted spectra at the nodes of a
+/// [`CUBE_RES`]³ grid over the sRGB-encoded unit cube (node (i, j, k) the
+/// colour encoded (i, j, k) / (RES − 1): finer toward black, where the
+/// spectra change fastest), index (i · RES + j) · RES + k. Fitted once per
+/// process, the first time a scene has a texture.
+pub fn cube() -> &'static [Uplifted] {
+    static CUBE: std::sync::OnceLock<Vec<Uplifted>> = std::sync::OnceLock::new();
+    CUBE.get_or_init(|| {
+        use rayon::prelude::*;
+        let node = |i: usize| crate::objects::texture::srgb_decode_unit(i as f64 / (CUBE_RES - 1) as f64);
+        // Rows of constant (i, j) in parallel; along a row each fit starts from the previous one's
+        // (Jakob & Hanika's walk from a converged neighbour), the row's first from the fit of its grey.
+        (0..CUBE_RES * CUBE_RES)
+            .into_par_iter()
+            .flat_map_iter(|row| {
+                let (i, j) = (row / CUBE_RES, row % CUBE_RES);
+                let mut prev: Option<Uplifted> = None;
+                (0..CUBE_RES).map(move |k| {
+                    let u = uplift_from([node(i), node(j), node(k)], prev);
+                    prev = Some(u);
+                    u
+                })
+            })
+            .collect()
+    })
+}
+
+/// The cube's spectra as band albedos for one set of bands: what both
+/// renderers read for a textured surface (trilinear between nodes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandCube {
+    pub bands: usize,
+    /// [node][band], nodes in [`cube`]'s order.
+    pub table: Vec<f32>,
+}
+
+impl BandCube {
+    pub fn new(bands: &SpectralBands) -> BandCube {
+        let nb = bands.count();
+        let table = cube().iter().flat_map(|u| (0..nb).map(move |b| bands.band_average(b, |l| u.at(l)) as f32)).collect();
+        BandCube { bands: nb, table }
+    }
+
+    /// Band `band`'s albedo of the linear sRGB colour `rgb` (each channel
+    /// clamped to [0, 1]): trilinear in the encoded cube, the arithmetic of
+    /// WGSL `object_band_albedo` (lib/objects.wgsl).
+    pub fn at(&self, rgb: [f64; 3], band: usize) -> f64 {
+        let r = (CUBE_RES - 1) as f64;
+        let e = rgb.map(|c| srgb_encode(c) * r);
+        let i0 = e.map(|v| (v.floor() as usize).min(CUBE_RES - 2));
+        let f: [f64; 3] = std::array::from_fn(|k| e[k] - i0[k] as f64);
+        let mut sum = 0.0;
+        for corner in 0..8 {
+            let o = [corner >> 2 & 1, corner >> 1 & 1, corner & 1];
+            let w: f64 = (0..3).map(|k| if o[k] == 1 { f[k] } else { 1.0 - f[k] }).product();
+            let n = ((i0[0] + o[0]) * CUBE_RES + i0[1] + o[1]) * CUBE_RES + i0[2] + o[2];
+            sum += w * self.table[n * self.bands + band] as f64;
+        }
+        sum
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -141,6 +225,39 @@ mod tests {
                 let r = u.at(l as f64);
                 assert!((0.0..=1.0).contains(&r), "{rgb:?} at {l} nm: {r}");
             }
+        }
+    }
+
+    #[test]
+    fn the_band_cube_matches_the_direct_fit_between_its_nodes() {
+        // Random colours (a fixed xorshift sequence), not nodes: the trilinear
+        // cube against the colour's own fit, band by band, and the cube at a
+        // node equal to that node's fit.
+        let bands = SpectralBands::uniform(12).unwrap();
+        let cube = BandCube::new(&bands);
+        let mut s = 0x9e3779b97f4a7c15u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst = 0.0f64;
+        for _ in 0..60 {
+            let rgb = [next(), next(), next()].map(|v| 0.02 + 0.9 * v);
+            let u = uplift(rgb);
+            for b in 0..bands.count() {
+                let direct = bands.band_average(b, |l| u.at(l));
+                worst = worst.max((cube.at(rgb, b) - direct).abs());
+            }
+        }
+        // 0.005 at 32³ (0.044 at 16³, in saturated blues' red bands).
+        assert!(worst < 0.01, "worst band albedo difference {worst}");
+        let node = [3usize, 9, 14];
+        let rgb = node.map(|i| crate::objects::texture::srgb_decode_unit(i as f64 / (CUBE_RES - 1) as f64));
+        let u = uplift(rgb);
+        for b in 0..bands.count() {
+            assert!((cube.at(rgb, b) - bands.band_average(b, |l| u.at(l))).abs() < 1e-5);
         }
     }
 

@@ -658,10 +658,14 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         var n: vec3<f32>;
         var rock = 0.0;
         var material = 0u;
+        // The object's base colour there (x = -1: its material has no texture).
+        var base_rgb = vec3<f32>(-1.0, 0.0, 0.0);
         if (on_object) {
             n = object_normal(obj, d);
             material = object_material(obj.tri);
             seg.object_tri = obj.tri + 1u;
+            let pixel_angle = 2.0 * frame.view.tan_half_vfov / f32(frame.image.height);
+            base_rgb = object_base_colour(obj, footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2));
         } else {
             n = terrain_normal(p);
             rock = terrain_sdf(p).y;
@@ -700,7 +704,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
             let g = integral_at(z, b);
             var rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
             if (on_object) {
-                rho = object_albedo(material, b, nb);
+                rho = object_band_albedo(material, base_rgb, b, nb);
             }
             // The sun's beam on the facet, and the diffuse light field's irradiance on it
             // (E(n) of the solve's radiance over the facet's hemisphere: E_d facing up, E_u facing down).
@@ -713,13 +717,36 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
             seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky);
             seg.radiance[b] += seg.transmittance[b] * seg.floor_radiance[b];
         }
+        // The water just in front of an object: from the directions the object
+        // hides, it receives the object's radiance instead of the light field's
+        // (docs/rendering.md, "The water in front of an object"). Daylight only,
+        // with multiple scattering: it is the object's light scattered once more.
+        if (on_object && frame.medium.multiple_scattering != 0u) {
+            let k = hidden_lobe_lengths(object_sphere(obj.tri), p, d, t_end);
+            let uvd = lf_direction(d);
+            let sz = depth_sample(z);
+            for (var g = 0u; g < frame.light_field.groups; g += 1u) {
+                let l = lf_radiance_group(uvd, z, g);
+                for (var j = 0u; j < 4u; j += 1u) {
+                    let b = 4u * g + j;
+                    if (b < nb) {
+                        let io = iop_s(sz, b);
+                        let l_water = diffuse_source(l[j], integral_at(z, b).y, b);
+                        // (At most the whole path's: the water's light replaced by the object's.)
+                        let tr = seg.transmittance[b];
+                        let share = min(io.y * ((1.0 - io.w) * k.x + io.w * k.y), (1.0 - tr) / max(tr, 1e-20));
+                        seg.radiance[b] -= tr * (l_water - seg.floor_radiance[b]) * share;
+                    }
+                }
+            }
+        }
         // Artificial lights on the floor (only when there are any: the arrays cost on software devices).
         if (frame.image.light_count > 0u) {
             let e_lights = light_irradiance(p, n);
             for (var b = 0u; b < nb; b += 1u) {
                 var rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
                 if (on_object) {
-                    rho = object_albedo(material, b, nb);
+                    rho = object_band_albedo(material, base_rgb, b, nb);
                 }
                 let l_light = rho / PI * e_lights[b];
                 seg.floor_radiance[b] += l_light;

@@ -1,0 +1,197 @@
+//! Base-colour textures of mesh objects: the decoded image (PNG or JPEG, the
+//! two formats glTF 2.0 allows without extensions) as 8-bit sRGB, its mip
+//! chain (2 × 2 box averages in linear light), the glTF sampler's wrap modes,
+//! and bilinear reads. The real-time renderer reads the same levels from the
+//! objects buffer (`lib/objects.wgsl`, trilinear by the pixel's footprint); the
+//! reference path tracer reads level 0 bilinearly (its samples over a pixel
+//! do the filtering).
+
+/// The largest level 0 kept [texels per side]: a larger image is halved
+/// (2 × 2 box averages) until it fits, so that the objects buffer holds it.
+pub const MAX_TEXTURE_SIZE: u32 = 2048;
+
+/// A glTF sampler's wrap mode along one axis (`WRAP_S`, `WRAP_T`; OBJ: repeat).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wrap {
+    Repeat = 0,
+    ClampToEdge = 1,
+    MirroredRepeat = 2,
+}
+
+impl Wrap {
+    /// Texel index `i` of a row of `n` under this mode.
+    pub fn index(self, i: i64, n: i64) -> i64 {
+        match self {
+            Wrap::Repeat => i.rem_euclid(n),
+            Wrap::ClampToEdge => i.clamp(0, n - 1),
+            Wrap::MirroredRepeat => {
+                let m = i.rem_euclid(2 * n);
+                if m >= n {
+                    2 * n - 1 - m
+                } else {
+                    m
+                }
+            }
+        }
+    }
+}
+
+/// One mip level: 8-bit sRGB texels, row-major from the top-left (glTF's UV origin).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Level {
+    pub width: u32,
+    pub height: u32,
+    pub texels: Vec<[u8; 3]>,
+}
+
+/// A base-colour texture with its mip chain down to 1 × 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Texture {
+    pub wrap: [Wrap; 2],
+    pub levels: Vec<Level>,
+}
+
+/// The sRGB decoding (IEC 61966-2-1) of an encoded value in [0, 1].
+pub fn srgb_decode_unit(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The sRGB decoding of an 8-bit value.
+pub fn srgb_decode(v: u8) -> f64 {
+    srgb_decode_unit(v as f64 / 255.0)
+}
+
+fn encode(linear: f64) -> u8 {
+    (undersea_optics::colour::srgb_encode(linear) * 255.0).round().clamp(0.0, 255.0) as u8
+}
+
+/// The next level: each texel the linear-light mean of the 2 × 2 (or fewer, at an odd edge) below it.
+fn halve(l: &Level) -> Level {
+    let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
+    let mut texels = Vec::with_capacity((w * h) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = [0.0; 3];
+            let mut n = 0.0;
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                let (sx, sy) = (2 * x + dx, 2 * y + dy);
+                if sx < l.width && sy < l.height {
+                    let t = l.texels[(sy * l.width + sx) as usize];
+                    for c in 0..3 {
+                        sum[c] += srgb_decode(t[c]);
+                    }
+                    n += 1.0;
+                }
+            }
+            texels.push(sum.map(|s| encode(s / n)));
+        }
+    }
+    Level { width: w, height: h, texels }
+}
+
+impl Texture {
+    /// A texture of `width` × `height` sRGB texels (row-major), halved until
+    /// it fits [`MAX_TEXTURE_SIZE`], with its mip chain.
+    pub fn new(width: u32, height: u32, texels: Vec<[u8; 3]>, wrap: [Wrap; 2]) -> Texture {
+        assert_eq!(texels.len(), (width * height) as usize);
+        let mut top = Level { width, height, texels };
+        while top.width > MAX_TEXTURE_SIZE || top.height > MAX_TEXTURE_SIZE {
+            top = halve(&top);
+        }
+        let mut levels = vec![top];
+        while levels.last().is_some_and(|l| l.width > 1 || l.height > 1) {
+            levels.push(halve(levels.last().unwrap()));
+        }
+        Texture { wrap, levels }
+    }
+
+    /// An encoded image (PNG or JPEG, by its content), its alpha dropped.
+    pub fn decode(bytes: &[u8], wrap: [Wrap; 2]) -> Result<Texture, String> {
+        let img = image::load_from_memory(bytes).map_err(|e| format!("is not a readable PNG or JPEG image ({e})"))?.to_rgb8();
+        let (w, h) = img.dimensions();
+        let texels = img.pixels().map(|p| p.0).collect();
+        Ok(Texture::new(w, h, texels, wrap))
+    }
+
+    /// The linear colour of level `level` at texel `(x, y)` (wrapped).
+    pub fn texel(&self, level: usize, x: i64, y: i64) -> [f64; 3] {
+        let l = &self.levels[level];
+        let (x, y) = (self.wrap[0].index(x, l.width as i64), self.wrap[1].index(y, l.height as i64));
+        l.texels[(y * l.width as i64 + x) as usize].map(srgb_decode)
+    }
+
+    /// Bilinear linear colour of level `level` at `uv` (texel centres at (i + ½) / size).
+    pub fn bilinear(&self, level: usize, uv: [f64; 2]) -> [f64; 3] {
+        let l = &self.levels[level];
+        let (x, y) = (uv[0] * l.width as f64 - 0.5, uv[1] * l.height as f64 - 0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let (a, b, c, d) = (self.texel(level, x0, y0), self.texel(level, x0 + 1, y0), self.texel(level, x0, y0 + 1), self.texel(level, x0 + 1, y0 + 1));
+        std::array::from_fn(|k| (a[k] * (1.0 - fx) + b[k] * fx) * (1.0 - fy) + (c[k] * (1.0 - fx) + d[k] * fx) * fy)
+    }
+
+    /// The image's mean linear colour (its last level).
+    pub fn mean(&self) -> [f64; 3] {
+        self.texel(self.levels.len() - 1, 0, 0)
+    }
+
+    /// Texels of every level together.
+    pub fn texel_count(&self) -> usize {
+        self.levels.iter().map(|l| l.texels.len()).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_modes_follow_the_gltf_sampler() {
+        let n = 4;
+        let repeat: Vec<i64> = (-5..9).map(|i| Wrap::Repeat.index(i, n)).collect();
+        assert_eq!(repeat, [3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0]);
+        let clamp: Vec<i64> = (-2..6).map(|i| Wrap::ClampToEdge.index(i, n)).collect();
+        assert_eq!(clamp, [0, 0, 0, 1, 2, 3, 3, 3]);
+        // Mirrored: 0 1 2 3 | 3 2 1 0 | 0 1 …, and left of 0 the mirror image.
+        let mirror: Vec<i64> = (-3..10).map(|i| Wrap::MirroredRepeat.index(i, n)).collect();
+        assert_eq!(mirror, [2, 1, 0, 0, 1, 2, 3, 3, 2, 1, 0, 0, 1]);
+    }
+
+    #[test]
+    fn the_mip_chain_keeps_the_mean_in_linear_light() {
+        // A 5 × 3 image (odd sides) of black and white texels: its chain ends at 1 × 1 and
+        // each level's linear mean stays the image's (odd edges are averaged over fewer texels, so nearly).
+        let texels: Vec<[u8; 3]> = (0..15).map(|i| if i % 2 == 0 { [255; 3] } else { [0; 3] }).collect();
+        let t = Texture::new(5, 3, texels, [Wrap::Repeat; 2]);
+        let dims: Vec<(u32, u32)> = t.levels.iter().map(|l| (l.width, l.height)).collect();
+        assert_eq!(dims, [(5, 3), (2, 1), (1, 1)]);
+        // A 2 × 2 checker averages to linear 0.5 (sRGB 188), not to encoded 0.5 (128).
+        let c = Texture::new(2, 2, vec![[255; 3], [0; 3], [0; 3], [255; 3]], [Wrap::Repeat; 2]);
+        assert_eq!(c.levels[1].texels[0], [188; 3]);
+        assert!((c.mean()[0] - 0.5).abs() < 0.003, "{:?}", c.mean());
+    }
+
+    #[test]
+    fn bilinear_reads_hit_texel_centres_and_blend_between_them() {
+        let t = Texture::new(2, 1, vec![[255, 0, 0], [0, 0, 255]], [Wrap::ClampToEdge; 2]);
+        assert_eq!(t.bilinear(0, [0.25, 0.5]), [1.0, 0.0, 0.0]);
+        assert_eq!(t.bilinear(0, [0.75, 0.5]), [0.0, 0.0, 1.0]);
+        let mid = t.bilinear(0, [0.5, 0.5]);
+        assert!((mid[0] - 0.5).abs() < 1e-12 && (mid[2] - 0.5).abs() < 1e-12, "{mid:?}");
+        // Repeat wraps the left edge onto the right texel.
+        let r = Texture::new(2, 1, vec![[255, 0, 0], [0, 0, 255]], [Wrap::Repeat; 2]);
+        assert!((r.bilinear(0, [0.0, 0.5])[2] - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn large_images_are_halved_to_the_limit() {
+        let t = Texture::new(MAX_TEXTURE_SIZE * 2, 2, vec![[10, 20, 30]; (MAX_TEXTURE_SIZE * 4) as usize], [Wrap::Repeat; 2]);
+        assert_eq!((t.levels[0].width, t.levels[0].height), (MAX_TEXTURE_SIZE, 1));
+        assert_eq!(t.levels[0].texels[7], [10, 20, 30]);
+    }
+}
