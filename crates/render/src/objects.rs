@@ -18,8 +18,13 @@
 //!   `lobe_offset` ([`forward_lobe`]; the near-object correction of the water
 //!   pass). [`crate::gpu_types::Meshes`] says what each part holds.
 //!
-//! Integers are stored as bit patterns of f32: the texels keep their top byte
-//! zero, so that no pattern is a NaN a driver might canonicalise.
+//! Integers are stored as bit patterns of f32 and read back by `bitcast`
+//! only. The texels keep their top byte zero and the headers, indices and
+//! counts are small, so none of these is a NaN pattern; the octahedral
+//! normals are (an exactly upward normal packs to 0x7fff0000), as since they
+//! were introduced: a backend that canonicalised NaNs on a storage load would
+//! break them (lavapipe does not; other backends are untested here; an open
+//! item: a u32 view of the buffer).
 
 use crate::gpu_types::Meshes;
 use undersea_world::objects::uplift::CUBE_RES;
@@ -141,6 +146,7 @@ pub fn pack(world: &World) -> Vec<[f32; 4]> {
         let c = m.base_colour.map(|v| v as f32);
         data.push([bits(m.texture.map_or(0, |t| t + 1)), c[0], c[1], c[2]]);
     }
+    debug_assert_eq!(data.len() as u32, layout.cube_offset);
     if let Some(c) = &world.object_cube {
         push_floats(&mut data, c.table.iter().copied());
     }

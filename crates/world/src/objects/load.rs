@@ -274,6 +274,8 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
     // Through crate::files (a web page's registered files), the MTL files relative to the OBJ's folder.
     let bytes = crate::files::read(Path::new(path)).map_err(|e| format!("cannot be read ({e})"))?;
     let folder = Path::new(path).parent().unwrap_or_else(|| Path::new("")).to_path_buf();
+    // A map_Kd names its image relative to its MTL file (which lies relative to the OBJ).
+    let texture_folders: Vec<std::path::PathBuf> = crate::files::obj_material_libraries(&String::from_utf8_lossy(&bytes)).iter().filter_map(|m| folder.join(m).parent().map(Path::to_path_buf)).collect();
     let mtl = |name: &Path| match crate::files::read(&folder.join(name)) {
         Ok(b) => tobj::load_mtl_buf(&mut std::io::BufReader::new(&b[..])),
         Err(_) => Err(tobj::LoadError::OpenFileFailed),
@@ -296,7 +298,13 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
             return Err(format!("object {:?} has non-finite positions", model.name));
         }
         let n: Vec<[f64; 3]> = m.normals.chunks_exact(3).map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]).collect();
-        let uv: Vec<[f32; 2]> = m.texcoords.chunks_exact(2).map(|c| if c[0].is_finite() && c[1].is_finite() { [c[0], c[1]] } else { [0.0; 2] }).collect();
+        let uv: Vec<[f32; 2]> = m.texcoords.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+        if uv.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(format!("object {:?} has non-finite texture coordinates", model.name));
+        }
+        if !uv.is_empty() && uv.len() < p.len() {
+            return Err(format!("object {:?} has texture coordinates for {} of its {} vertices", model.name, uv.len(), p.len()));
+        }
         if let Some(&bad) = m.indices.iter().find(|&&i| i as usize >= p.len()) {
             return Err(format!("object {:?} has index {bad} beyond its {} vertices", model.name, p.len()));
         }
@@ -306,9 +314,9 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
             None => {
                 let kd = key.and_then(|i| materials[i].diffuse).unwrap_or([1.0; 3]);
                 // map_Kd (modulated by Kd, as glTF's factor): a texture that cannot be read leaves Kd alone, with a note, as a missing MTL does.
-                let texture = match key.and_then(|i| materials[i].diffuse_texture.as_deref()).filter(|_| uv.len() >= p.len()) {
+                let texture = match key.and_then(|i| materials[i].diffuse_texture.as_deref()) {
                     None => None,
-                    Some(name) => match crate::files::read(&folder.join(name)).map_err(|e| e.to_string()).and_then(|b| Texture::decode(&b, [Wrap::Repeat; 2])) {
+                    Some(name) => match texture_folders.iter().map(|f| f.join(name)).find(|f| crate::files::is_file(f)).ok_or_else(|| "no such file beside its MTL".to_string()).and_then(|f| crate::files::read(&f).map_err(|e| e.to_string())).and_then(|b| Texture::decode(&b, [Wrap::Repeat; 2])) {
                         Ok(t) => {
                             mesh.textures.push(t);
                             Some(mesh.textures.len() - 1)
@@ -324,6 +332,9 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
                 mesh.materials.len() as u32 - 1
             }
         };
+        if uv.is_empty() && mesh.materials[local as usize].texture.is_some() {
+            eprintln!("note: {path}: object {:?} has a textured material but no vt (its faces read the texture's corner texel)", model.name);
+        }
         for t in m.indices.chunks_exact(3) {
             let t = [t[0] as usize, t[1] as usize, t[2] as usize];
             mesh.positions.push(t.map(|i| p[i]));

@@ -49,7 +49,8 @@ pub const MAX_OBJECT_BYTES: usize = 128 << 20;
 /// Bytes per triangle on the GPU (5 vec4s: corners, normals, texture coordinates; `undersea-render`'s objects.rs).
 pub const GPU_TRIANGLE_BYTES: usize = 80;
 
-/// The BVH's share per triangle on the GPU (about 2/3 of a 32-byte node per triangle with leaves of up to 4).
+/// The BVH's share per triangle on the GPU in the per-object estimate (about 2/3 of a
+/// 32-byte node per triangle with leaves of up to 4; the total is checked exactly, [`Objects::gpu_bytes`]).
 pub const GPU_NODE_BYTES_PER_TRIANGLE: usize = 24;
 
 /// A material: the base colour as a smooth spectrum.
@@ -215,6 +216,11 @@ impl Objects {
             out.info.push(ObjectInfo { label, semantic, triangles: mesh.positions.len(), min_m, max_m });
         }
         out.build_bvh();
+        // The exact size once the hierarchy is built (the estimate above names the object that overflows first).
+        let bytes = out.gpu_bytes();
+        if bytes > MAX_OBJECT_BYTES {
+            return Err(WorldError { field: "objects".into(), message: format!("the objects' triangles, hierarchy and textures take {} MiB on the GPU, more than the {} MiB the renderer carries (fewer triangles or smaller textures)", bytes >> 20, MAX_OBJECT_BYTES >> 20) });
+        }
         Ok(out)
     }
 
@@ -232,6 +238,16 @@ impl Objects {
 
     pub fn is_empty(&self) -> bool {
         self.positions.is_empty()
+    }
+
+    /// Bytes of the renderer's objects buffer, at most (`undersea-render`'s
+    /// objects.rs): 32 per node, [`GPU_TRIANGLE_BYTES`] per triangle, 4 per
+    /// texel, the uplift cube at the most bands (4 MiB), 16 per material and
+    /// object and their band albedos, the lobe table.
+    pub fn gpu_bytes(&self) -> usize {
+        let texels: usize = self.textures.iter().map(|t| t.texel_count()).sum();
+        let cube = if self.textures.is_empty() { 0 } else { 4 * uplift::CUBE_RES.pow(3) * 32 };
+        32 * self.bvh.nodes.len() + GPU_TRIANGLE_BYTES * self.positions.len() + 4 * texels + cube + (16 + 4 * 32) * self.materials.len() + 16 * self.info.len() + 256 + 32
     }
 
     /// The object (index into the scene's objects) triangle `tri` belongs to.

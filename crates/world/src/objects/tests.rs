@@ -354,7 +354,8 @@ fn a_base_colour_texture_maps_by_its_coordinates_in_gltf_and_obj_alike() {
     }
     // The material's own spectrum is the texture's mean colour's (what averages such as occlusion rays read).
     let mean = t.mean();
-    assert!((o.materials[0].spectrum.linear_srgb()[0] - mean[0]).abs() < 1e-3, "{:?} {mean:?}", o.materials[0].spectrum.linear_srgb());
+    let own = o.materials[0].spectrum.linear_srgb();
+    assert!((0..3).all(|k| (own[k] - mean[k]).abs() < 1e-3), "{own:?} {mean:?}");
     // The same quad as OBJ with map_Kd and a Kd that halves it: OBJ's v runs up from the image's bottom.
     let dir = std::env::temp_dir().join(format!("undersea-objects-texture-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -371,6 +372,17 @@ fn a_base_colour_texture_maps_by_its_coordinates_in_gltf_and_obj_alike() {
             }
         }
     }
+    // An MTL in a subfolder names its texture relative to itself.
+    std::fs::create_dir_all(dir.join("mats")).unwrap();
+    std::fs::copy(panel_asset("panel.png"), dir.join("mats/chart.png")).unwrap();
+    write(&dir, "mats/sub.mtl", "newmtl chart\nKd 1 1 1\nmap_Kd chart.png\n");
+    let sub = write(&dir, "sub.obj", &std::fs::read_to_string(&obj).unwrap().replace("mtllib panel.mtl", "mtllib mats/sub.mtl"));
+    let from_sub = Objects::load(&[Object { file: sub, ..placed.clone() }]).unwrap();
+    assert_eq!(from_sub.textures.len(), 1, "the MTL's folder's chart.png");
+    assert_eq!(crate::files::references(&dir.join("mats/sub.mtl")).unwrap(), [crate::files::normalise(&dir.join("mats/chart.png"))]);
+    // Non-finite texture coordinates are an error in OBJ as in glTF.
+    let e = Objects::load(&[Object { file: write(&dir, "nan.obj", &std::fs::read_to_string(&obj).unwrap().replace("vt 1 1", "vt nan 1")), ..Default::default() }]).unwrap_err();
+    assert!(e.message.contains("non-finite texture coordinates"), "{e}");
     // What a web page must fetch: the glTF's image, the MTL's texture.
     assert_eq!(crate::files::references(std::path::Path::new(&panel_asset("panel.gltf"))).unwrap(), [crate::files::normalise(&std::path::Path::new(&panel_asset("panel.png")))]);
     assert_eq!(crate::files::references(&dir.join("panel.mtl")).unwrap(), [crate::files::normalise(&dir.join("chart.png"))]);

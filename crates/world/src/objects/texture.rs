@@ -1,13 +1,13 @@
 //! Base-colour textures of mesh objects: the decoded image (PNG or JPEG, the
 //! two formats glTF 2.0 allows without extensions) as 8-bit sRGB, its mip
-//! chain (2 × 2 box averages in linear light), the glTF sampler's wrap modes,
+//! chain (box averages in linear light, 3 taps along an odd side), the glTF sampler's wrap modes,
 //! and bilinear reads. The real-time renderer reads the same levels from the
 //! objects buffer (`lib/objects.wgsl`, trilinear by the pixel's footprint); the
 //! reference path tracer reads level 0 bilinearly (its samples over a pixel
 //! do the filtering).
 
 /// The largest level 0 kept [texels per side]: a larger image is halved
-/// (2 × 2 box averages) until it fits, so that the objects buffer holds it.
+/// (as the mip levels are) until it fits, so that the objects buffer holds it.
 pub const MAX_TEXTURE_SIZE: u32 = 2048;
 
 /// A glTF sampler's wrap mode along one axis (`WRAP_S`, `WRAP_T`; OBJ: repeat).
@@ -69,25 +69,40 @@ fn encode(linear: f64) -> u8 {
     (undersea_optics::colour::srgb_encode(linear) * 255.0).round().clamp(0.0, 255.0) as u8
 }
 
-/// The next level: each texel the linear-light mean of the 2 × 2 (or fewer, at an odd edge) below it.
+/// The weights of the texels of a row of `n` that output texel `i` of the
+/// next level (`max(1, n / 2)` wide) averages: 2 taps of ½ for even n, for odd
+/// n the 3 taps (m − i, m, i + 1) / n with m = (n − 1) / 2, so that every texel
+/// counts and each level keeps the mean of the one below (a box filter over
+/// each output texel's footprint of n / (n / 2) input texels).
+fn taps(n: u32, i: u32) -> Vec<(u32, f64)> {
+    if n == 1 {
+        vec![(0, 1.0)]
+    } else if n % 2 == 0 {
+        vec![(2 * i, 0.5), (2 * i + 1, 0.5)]
+    } else {
+        let (m, nf) = ((n - 1) / 2, n as f64);
+        vec![(2 * i, (m - i) as f64 / nf), (2 * i + 1, m as f64 / nf), (2 * i + 2, (i + 1) as f64 / nf)]
+    }
+}
+
+/// The next level: each texel the linear-light weighted mean of the texels
+/// below it ([`taps`] along each axis).
 fn halve(l: &Level) -> Level {
     let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
     let mut texels = Vec::with_capacity((w * h) as usize);
     for y in 0..h {
+        let ty = taps(l.height, y);
         for x in 0..w {
             let mut sum = [0.0; 3];
-            let mut n = 0.0;
-            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                let (sx, sy) = (2 * x + dx, 2 * y + dy);
-                if sx < l.width && sy < l.height {
+            for &(sy, wy) in &ty {
+                for (sx, wx) in taps(l.width, x) {
                     let t = l.texels[(sy * l.width + sx) as usize];
                     for c in 0..3 {
-                        sum[c] += srgb_decode(t[c]);
+                        sum[c] += wx * wy * srgb_decode(t[c]);
                     }
-                    n += 1.0;
                 }
             }
-            texels.push(sum.map(|s| encode(s / n)));
+            texels.push(sum.map(encode));
         }
     }
     Level { width: w, height: h, texels }
@@ -135,9 +150,16 @@ impl Texture {
         std::array::from_fn(|k| (a[k] * (1.0 - fx) + b[k] * fx) * (1.0 - fy) + (c[k] * (1.0 - fx) + d[k] * fx) * fy)
     }
 
-    /// The image's mean linear colour (its last level).
+    /// The mean linear colour of level 0.
     pub fn mean(&self) -> [f64; 3] {
-        self.texel(self.levels.len() - 1, 0, 0)
+        let l = &self.levels[0];
+        let mut sum = [0.0; 3];
+        for t in &l.texels {
+            for c in 0..3 {
+                sum[c] += srgb_decode(t[c]);
+            }
+        }
+        sum.map(|v| v / l.texels.len() as f64)
     }
 
     /// Texels of every level together.
@@ -164,16 +186,26 @@ mod tests {
 
     #[test]
     fn the_mip_chain_keeps_the_mean_in_linear_light() {
-        // A 5 × 3 image (odd sides) of black and white texels: its chain ends at 1 × 1 and
-        // each level's linear mean stays the image's (odd edges are averaged over fewer texels, so nearly).
+        // A 5 × 3 image (odd sides) of white and black texels, 8 of 15 white: its chain
+        // ends at 1 × 1, every texel counts, and each level's linear mean stays the image's
+        // (to the 8-bit rounding of the levels).
         let texels: Vec<[u8; 3]> = (0..15).map(|i| if i % 2 == 0 { [255; 3] } else { [0; 3] }).collect();
         let t = Texture::new(5, 3, texels, [Wrap::Repeat; 2]);
         let dims: Vec<(u32, u32)> = t.levels.iter().map(|l| (l.width, l.height)).collect();
         assert_eq!(dims, [(5, 3), (2, 1), (1, 1)]);
+        assert!((t.mean()[0] - 8.0 / 15.0).abs() < 1e-12, "{:?}", t.mean());
+        for (k, l) in t.levels.iter().enumerate() {
+            let m: f64 = l.texels.iter().map(|p| srgb_decode(p[0])).sum::<f64>() / l.texels.len() as f64;
+            assert!((m - 8.0 / 15.0).abs() < 0.004, "level {k}: mean {m}");
+        }
+        // The right column alone white: the 1 × 1 level sees it (a floor halving dropped it).
+        let edge: Vec<[u8; 3]> = (0..9).map(|i| if i % 3 == 2 { [255; 3] } else { [0; 3] }).collect();
+        let e = Texture::new(3, 3, edge, [Wrap::Repeat; 2]);
+        assert!((srgb_decode(e.levels[1].texels[0][0]) - 1.0 / 3.0).abs() < 0.004, "{:?}", e.levels[1].texels);
         // A 2 × 2 checker averages to linear 0.5 (sRGB 188), not to encoded 0.5 (128).
         let c = Texture::new(2, 2, vec![[255; 3], [0; 3], [0; 3], [255; 3]], [Wrap::Repeat; 2]);
         assert_eq!(c.levels[1].texels[0], [188; 3]);
-        assert!((c.mean()[0] - 0.5).abs() < 0.003, "{:?}", c.mean());
+        assert!((c.mean()[0] - 0.5).abs() < 1e-12, "{:?}", c.mean());
     }
 
     #[test]

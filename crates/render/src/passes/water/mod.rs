@@ -193,7 +193,7 @@ pub struct WaterInputs<'a> {
     /// The floor's heightmap (`R32Float`, 1×1 when the floor has none).
     pub heightmap: &'a wgpu::TextureView,
     pub light_field_irradiance: &'a wgpu::Buffer,
-    /// The mesh objects (`crate::objects::pack`; one zeroed vec4 when there are none).
+    /// The mesh objects (`crate::objects::pack`; with none, only the phase lobe table the correction for the water in front of an object reads).
     pub objects: &'a wgpu::Buffer,
 }
 

@@ -732,10 +732,11 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
                     if (b < nb) {
                         let io = iop_s(sz, b);
                         let l_water = diffuse_source(l[j], integral_at(z, b).y, b);
-                        // (At most the whole path's: the water's light replaced by the object's.)
+                        // (The path's light at least 0: where L_w(d) is far brighter than the
+                        // average the march's J holds, looking toward the sun, the first order overshoots.)
                         let tr = seg.transmittance[b];
-                        let share = min(io.y * ((1.0 - io.w) * k.x + io.w * k.y), (1.0 - tr) / max(tr, 1e-20));
-                        seg.radiance[b] -= tr * (l_water - seg.floor_radiance[b]) * share;
+                        let share = io.y * ((1.0 - io.w) * k.x + io.w * k.y);
+                        seg.radiance[b] = max(seg.radiance[b] - tr * (l_water - seg.floor_radiance[b]) * share, tr * seg.floor_radiance[b]);
                     }
                 }
             }
