@@ -795,3 +795,93 @@ fn a_textured_sign_shows_its_chart_unmirrored_and_each_cell_reflects_what_the_re
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+#[test]
+fn mirrored_repeat_and_a_second_texture_read_on_the_gpu_as_in_the_reference() {
+    // The GPU's wrap arithmetic (negative texel indices, mirrored repeat), a
+    // texture that is not the buffer's first (scenes/objects/panel.gltf is
+    // loaded before it, behind the camera) and mip levels of odd sides (48 × 40:
+    // 24 × 20, 12 × 10, 6 × 5, 3 × 2, 1 × 1), against the reference's CPU
+    // twin. A 1.6 m sign 2.5 m ahead with texture coordinates −1 … 1 over a
+    // 2 × 2 chart, sampler MIRRORED_REPEAT: 4 × 4 cells (the left and top halves
+    // the chart mirrored). Bars, per cell (its box's sixteenth, 1.5 px clear of
+    // the cell lines and 1 px of the edges): luminance within 10% of the
+    // reference's; and the layout mirrored repeat gives, in both images: the
+    // chart's bright cells (green, yellow) in the outer columns, its yellow in
+    // the outer rows of those.
+    let d = temp("mirrored");
+    let colours = [[[220u8, 40, 40], [60, 200, 70]], [[50, 70, 220], [230, 220, 60]]];
+    let mut img = image::RgbImage::new(48, 40);
+    for (x, y, p) in img.enumerate_pixels_mut() {
+        *p = image::Rgb(colours[(y >= 20) as usize][(x >= 24) as usize]);
+    }
+    img.save(d.join("tiles.png")).unwrap();
+    // The quad in the asset's xy-plane facing +z: u runs with +x, v against +y, both over −1 … 1.
+    let pos: [[f32; 3]; 4] = [[-0.5, -0.5, 0.0], [0.5, -0.5, 0.0], [0.5, 0.5, 0.0], [-0.5, 0.5, 0.0]];
+    let uv: [[f32; 2]; 4] = [[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]];
+    let mut bin: Vec<u8> = Vec::new();
+    pos.iter().flatten().for_each(|v| bin.extend(v.to_le_bytes()));
+    [[0.0f32, 0.0, 1.0]; 4].iter().flatten().for_each(|v| bin.extend(v.to_le_bytes()));
+    uv.iter().flatten().for_each(|v| bin.extend(v.to_le_bytes()));
+    [0u32, 1, 2, 0, 2, 3].iter().for_each(|v| bin.extend(v.to_le_bytes()));
+    std::fs::write(d.join("tiles.bin"), &bin).unwrap();
+    let gltf = serde_json::json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0.0}}],
+        "textures": [{"source": 0, "sampler": 0}], "samplers": [{"wrapS": 33648, "wrapT": 33648}], "images": [{"uri": "tiles.png"}],
+        "buffers": [{"byteLength": bin.len(), "uri": "tiles.bin"}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 48}, {"buffer": 0, "byteOffset": 96, "byteLength": 32}, {"buffer": 0, "byteOffset": 128, "byteLength": 24}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.0]},
+            {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": 3, "componentType": 5125, "count": 6, "type": "SCALAR"}
+        ]
+    });
+    std::fs::write(d.join("tiles.gltf"), gltf.to_string()).unwrap();
+    let scene = d.join("scene.toml");
+    let text = sign_scene(&d.join("tiles.gltf").display().to_string()).replace("position_m = [3.0, -8.0, 0.0]", "position_m = [2.5, -8.0, 0.0]").replace("scale = 1.5", "scale = 1.6");
+    std::fs::write(&scene, format!("{text}[[objects]]\nfile = \"{}\"\nposition_m = [-4.0, -8.0, 0.0]\nlabel = \"behind\"\n", asset("panel.gltf"))).unwrap();
+    reference_and_render(&d, &scene, &[]);
+    let (shape, instance) = npy(&d.join("aov/instance.npy"));
+    let (h, w) = (shape[0], shape[1]);
+    assert!(!instance.contains(&2.0), "the first sign stays behind the camera");
+    let px: Vec<(usize, usize)> = (0..h * w).filter(|&i| instance[i] == 1.0).map(|i| (i % w, i / w)).collect();
+    let (x0, x1) = (px.iter().map(|p| p.0).min().unwrap(), px.iter().map(|p| p.0).max().unwrap());
+    let (y0, y1) = (px.iter().map(|p| p.1).min().unwrap(), px.iter().map(|p| p.1).max().unwrap());
+    let (cw, ch) = ((x1 + 1 - x0) as f64 / 4.0, (y1 + 1 - y0) as f64 / 4.0);
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); 16];
+    for &(x, y) in &px {
+        let (fx, fy) = ((x - x0) as f64 + 0.5, (y - y0) as f64 + 0.5);
+        let (cx, cy) = ((fx / cw).floor().min(3.0), (fy / ch).floor().min(3.0));
+        let (ex, ey) = ((fx - cx * cw).min((cx + 1.0) * cw - fx), (fy - cy * ch).min((cy + 1.0) * ch - fy));
+        if ex > 1.5 && ey > 1.5 && x > x0 && x < x1 && y > y0 && y < y1 {
+            cells[(cy as usize) * 4 + cx as usize].push(y * w + x);
+        }
+    }
+    assert!(cells.iter().all(|c| c.len() >= 9), "cell sizes {:?}", cells.iter().map(Vec::len).collect::<Vec<_>>());
+    let means = |name: &str| -> Vec<[f64; 3]> {
+        let (_, xyz) = npy(&d.join(name));
+        cells.iter().map(|c| std::array::from_fn(|k| c.iter().map(|&i| xyz[3 * i + k] as f64).sum::<f64>() / c.len() as f64)).collect()
+    };
+    let (rt, rf) = (means("rt.npy"), means("ref.npy"));
+    // u over −1 … 1 mirrored: the image's columns read the chart's texels at u = 0.75, 0.25 (mirrored), then 0.25, 0.75,
+    // so the chart's bright right column (green, yellow) lies in image columns 0 and 3, its dark left one (red, blue) in 1
+    // and 2; likewise its bottom row (blue, yellow) in image rows 0 and 3. Plain repeat would put them elsewhere.
+    for (name, img) in [("reference", &rf), ("real-time", &rt)] {
+        let y = |row: usize, col: usize| img[row * 4 + col][1];
+        for row in 0..4 {
+            assert!(y(row, 0).min(y(row, 3)) > y(row, 1).max(y(row, 2)), "{name}: row {row}'s luminances {:?}", (0..4).map(|c| y(row, c)).collect::<Vec<_>>());
+        }
+        for col in [0, 3] {
+            assert!(y(0, col).min(y(3, col)) > y(1, col).max(y(2, col)), "{name}: column {col}'s luminances {:?}", (0..4).map(|r| y(r, col)).collect::<Vec<_>>());
+        }
+    }
+    for c in 0..16 {
+        let e = rt[c][1] / rf[c][1] - 1.0;
+        eprintln!("cell {c}: {} px, luminance {:+.1}%", cells[c].len(), 100.0 * e);
+        assert!(e.abs() < 0.10, "cell {c}: luminance {} against the reference's {}", rt[c][1], rf[c][1]);
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
