@@ -179,6 +179,12 @@ pub fn srgb_encode(linear: f64) -> f64 {
     if v <= 0.0031308 { 12.92 * v } else { 1.055 * v.powf(1.0 / 2.4) - 0.055 }
 }
 
+/// The inverse sRGB transfer function (encoded → linear), IEC 61966-2-1.
+pub fn srgb_decode(encoded: f64) -> f64 {
+    let c = encoded.clamp(0.0, 1.0);
+    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+}
+
 pub fn mul3(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
     [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
 }

@@ -51,18 +51,9 @@ pub struct Texture {
     pub levels: Vec<Level>,
 }
 
-/// The sRGB decoding (IEC 61966-2-1) of an encoded value in [0, 1].
-pub fn srgb_decode_unit(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 /// The sRGB decoding of an 8-bit value.
 pub fn srgb_decode(v: u8) -> f64 {
-    srgb_decode_unit(v as f64 / 255.0)
+    undersea_optics::colour::srgb_decode(v as f64 / 255.0)
 }
 
 fn encode(linear: f64) -> u8 {

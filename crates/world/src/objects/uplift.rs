@@ -154,7 +154,7 @@ pub fn cube() -> &'static [Uplifted] {
     static CUBE: std::sync::OnceLock<Vec<Uplifted>> = std::sync::OnceLock::new();
     CUBE.get_or_init(|| {
         use rayon::prelude::*;
-        let node = |i: usize| crate::objects::texture::srgb_decode_unit(i as f64 / (CUBE_RES - 1) as f64);
+        let node = |i: usize| undersea_optics::colour::srgb_decode(i as f64 / (CUBE_RES - 1) as f64);
         // Rows of constant (i, j) in parallel; along a row each fit starts from the previous one's
         // (Jakob & Hanika's walk from a converged neighbour), the row's first from the fit of its grey.
         (0..CUBE_RES * CUBE_RES)
@@ -254,7 +254,7 @@ mod tests {
         eprintln!("band albedo against the colour's own fit: mean {:.4}, worst {worst:.4}", sum / n);
         assert!(sum / n < 0.003 && worst < 0.03, "mean {} worst {worst}", sum / n);
         let node = [3usize, 9, 14];
-        let rgb = node.map(|i| crate::objects::texture::srgb_decode_unit(i as f64 / (CUBE_RES - 1) as f64));
+        let rgb = node.map(|i| undersea_optics::colour::srgb_decode(i as f64 / (CUBE_RES - 1) as f64));
         let u = uplift(rgb);
         for b in 0..bands.count() {
             assert!((cube.at(rgb, b) - bands.band_average(b, |l| u.at(l))).abs() < 1e-5);

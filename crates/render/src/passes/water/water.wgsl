@@ -664,19 +664,20 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
             n = object_normal(obj, d);
             material = object_material(obj.tri);
             seg.object_tri = obj.tri + 1u;
-            let pixel_angle = 2.0 * frame.view.tan_half_vfov / f32(frame.image.height);
-            base_rgb = object_base_colour(obj, footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2));
         } else {
             n = terrain_normal(p);
             rock = terrain_sdf(p).y;
+        }
+        // Pixel footprint on the surface: distance × pixel angle / |cos| of the view incidence
+        // (the caustics' filter and the texture's mip level).
+        let pixel_m = footprint_t * 2.0 * frame.view.tan_half_vfov / f32(frame.image.height) / max(abs(dot(d, n)), 0.2);
+        if (on_object) {
+            base_rgb = object_base_colour(obj, pixel_m);
         }
         // Off the surface along the normal: the shadow ray must not meet its own facet.
         let vis = sun_visibility(p + n * select(0.0, 0.01, on_object));
         var c = 1.0;
         if (frame.caustics.enabled != 0u) {
-            // Pixel footprint on the floor: distance × pixel angle / |cos| of the view incidence.
-            let pixel_angle = 2.0 * frame.view.tan_half_vfov / f32(frame.image.height);
-            let pixel_m = footprint_t * pixel_angle / max(abs(dot(d, n)), 0.2);
             let footprint_m = sqrt(pixel_m * pixel_m + sun_blur_m(-p.y) * sun_blur_m(-p.y));
             if (on_object) {
                 c = object_caustic(p, footprint_m);
