@@ -11,6 +11,12 @@
   with a 2 x 2 colour chart (red top-left, green top-right, blue bottom-left,
   yellow bottom-right as seen from the front; 64 x 64 texels, a white grid
   line between the cells), sampler clamp-to-edge.
+- plate.gltf + plate_normal.png + plate_mr.png: the same 1 m square facing +z,
+  light grey (0.8), with a normal texture whose top half (v < 1/2) tilts the
+  normal 25 degrees toward +v (the image's bottom: the asset's -y) and whose
+  bottom half tilts it toward -v (+y), and a metallic-roughness texture whose
+  left half (u < 1/2, the asset's -x) is metal of roughness 0.45 and whose
+  right half is a dielectric of roughness 0.7 (32 x 32 texels each).
 
 Run it again to rebuild the files bit for bit: python3 scenes/objects/make_objects.py
 
@@ -235,6 +241,63 @@ def panel():
         json.dump(doc, f, separators=(",", ":"))
 
 
+def quad_document(materials, textures, images):
+    """The 1 m square of panel() (facing +z, u along +x, v against +y) with the given glTF parts."""
+    c = [([-0.5, -0.5, 0.0], [0.0, 1.0]), ([0.5, -0.5, 0.0], [1.0, 1.0]), ([0.5, 0.5, 0.0], [1.0, 0.0]), ([-0.5, 0.5, 0.0], [0.0, 0.0])]
+    pos = [p for p, _ in c]
+    uv = [t for _, t in c]
+    nrm = [[0.0, 0.0, 1.0]] * 4
+    idx = [0, 1, 2, 0, 2, 3]
+    blob = b"".join(struct.pack("<3f", *p) for p in pos) + b"".join(struct.pack("<3f", *v) for v in nrm) + b"".join(struct.pack("<2f", *t) for t in uv) + b"".join(struct.pack("<I", i) for i in idx)
+    return {
+        "asset": {"version": "2.0", "generator": "undersea scenes/objects/make_objects.py"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "mode": 4, "material": 0}]}],
+        "materials": materials,
+        "textures": textures,
+        "samplers": [{"wrapS": 33071, "wrapT": 33071}],
+        "images": images,
+        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 96, "byteLength": 32},
+            {"buffer": 0, "byteOffset": 128, "byteLength": 24},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.0]},
+            {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": 3, "componentType": 5125, "count": 6, "type": "SCALAR"},
+        ],
+    }
+
+
+# The plate's normal tilt [deg] and its halves' (metallic, roughness).
+PLATE_TILT_DEG = 25.0
+PLATE_HALVES = [(1.0, 0.45), (0.0, 0.7)]
+
+
+def plate():
+    """The plate: a tangent-space normal texture (x along +u, y toward -v, z out
+    of the surface; texel = (n + 1) / 2) and a metallic-roughness texture
+    (green = roughness, blue = metallic)."""
+    n = 32
+    s, c = math.sin(math.radians(PLATE_TILT_DEG)), math.cos(math.radians(PLATE_TILT_DEG))
+    enc = lambda v: int(round((v + 1.0) * 0.5 * 255.0))
+    normal = [[(enc(0.0), enc(-s if y < n // 2 else s), enc(c))] * n for y in range(n)]
+    mr = [[(0, int(round(PLATE_HALVES[x >= n // 2][1] * 255.0)), int(round(PLATE_HALVES[x >= n // 2][0] * 255.0))) for x in range(n)] for _ in range(n)]
+    write_png(HERE / "plate_normal.png", n, n, normal)
+    write_png(HERE / "plate_mr.png", n, n, mr)
+    materials = [{"name": "plate", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1.0], "metallicFactor": 1.0, "roughnessFactor": 1.0, "metallicRoughnessTexture": {"index": 1}}, "normalTexture": {"index": 0}}]
+    textures = [{"source": 0, "sampler": 0}, {"source": 1, "sampler": 0}]
+    images = [{"uri": "plate_normal.png"}, {"uri": "plate_mr.png"}]
+    with open(HERE / "plate.gltf", "w") as f:
+        json.dump(quad_document(materials, textures, images), f, separators=(",", ":"))
+
+
 def main():
     write_gltf(HERE / "box.gltf", [flat(box_tris(-0.5, 0.5)) + (0,)], [("grey", (0.5, 0.5, 0.5))])
     write_gltf(HERE / "icosphere.gltf", [icosphere(3) + (0,)], [("sea green", (0.2, 0.45, 0.4))])
@@ -242,6 +305,7 @@ def main():
     house = [tuple([p[0], 1.6 + (p[1] + 0.9) * 0.7, p[2] * 1.4 - 1.5] for p in t) for t in house]
     write_glb(HERE / "wreck.glb", [flat(hull()) + (0,), flat(house) + (1,)], [("rust", (0.30, 0.14, 0.07)), ("weathered paint", (0.55, 0.55, 0.5))])
     panel()
+    plate()
 
 
 def grid_glb(n, path):

@@ -356,8 +356,10 @@ fn photon(world: &World, camera: &Pinhole, band: usize, o: [f64; 3], d: [f64; 3]
                 }
                 Flight::Through if t_max == t_floor => {
                     p = add(p, d, t_floor);
-                    let (n, rho) = world.solid_at(band, p, d, solid.and_then(|h| h.1));
-                    connect(world, camera, band, p, |l| rho * dot(n, l).max(0.0) / std::f64::consts::PI, beta, rng, splat);
+                    let (n, brdf) = world.solid_at(band, p, d, solid.and_then(|h| h.1));
+                    // (The BRDF is reciprocal: the light arrives from −d, leaves toward l.)
+                    let wi = d.map(|x| -x);
+                    connect(world, camera, band, p, |l| brdf.eval(n, wi, l) * dot(n, l).max(0.0), beta, rng, splat);
                     events += 1;
                     if first_only {
                         return;
@@ -365,9 +367,9 @@ fn photon(world: &World, camera: &Pinhole, band: usize, o: [f64; 3], d: [f64; 3]
                     if events >= world.max_events {
                         return;
                     }
-                    beta *= rho;
-                    let u = uniform(rng);
-                    d = around(n, u.sqrt(), std::f64::consts::TAU * uniform(rng));
+                    let Some(next) = brdf.sample(n, wi, [uniform(rng), uniform(rng), uniform(rng)]) else { return };
+                    beta *= brdf.eval(n, wi, next.l) * dot(n, next.l) / next.pdf;
+                    d = next.l;
                     p = add(p, n, 2e-3);
                 }
                 Flight::Through if t_surf.is_some_and(|t| t == t_max) => {

@@ -11,6 +11,7 @@ use undersea_world::camera_basis;
 
 use crate::medium::{uniform, Flight, ForwardCut, Medium};
 use crate::surface::Surface;
+use undersea_world::objects::brdf::{dielectric_f0, Brdf};
 use undersea_world::Floor;
 
 #[derive(Debug)]
@@ -246,17 +247,23 @@ impl World<'_> {
         self.objects.intersect(p, d, t_max).is_some() || self.floor.intersect(p, d, t_max).is_some()
     }
 
-    /// The solid at `p` reached along `d`: its normal (facing −d) and band albedo, the floor's or the object's.
-    pub(crate) fn solid_at(&self, band: usize, p: [f64; 3], d: [f64; 3], hit: Option<undersea_world::objects::ObjectHit>) -> ([f64; 3], f64) {
+    /// The solid at `p` reached along `d`: its shading normal (facing −d) and
+    /// its reflection in the band: the floor's Lambertian albedo, or the
+    /// object's material (base colour, metallic, roughness and normal texture).
+    pub(crate) fn solid_at(&self, band: usize, p: [f64; 3], d: [f64; 3], hit: Option<undersea_world::objects::ObjectHit>) -> ([f64; 3], Brdf) {
         match hit {
             Some(h) => {
                 let albedo = match (self.objects.texture_rgb(&h), &self.object_cube) {
                     (Some(rgb), Some(cube)) => cube.at(rgb, band),
                     _ => self.object_albedo[self.objects.material[h.triangle as usize] as usize * self.media.len() + band],
                 };
-                (self.objects.normal(&h, d), albedo)
+                let s = self.objects.surface(&h, d);
+                (s.normal, Brdf::gltf(albedo, s.metallic, s.roughness, dielectric_f0(self.ior)).with_geometric(s.geometric))
             }
-            None => self.floor_at(band, p),
+            None => {
+                let (n, rho) = self.floor_at(band, p);
+                (n, Brdf::lambert(rho))
+            }
         }
     }
 
@@ -267,9 +274,9 @@ impl World<'_> {
         (n, self.albedo[band] * (1.0 + (undersea_world::ROCK_ALBEDO_FACTOR - 1.0) * rock))
     }
 
-    /// The aureole connection from an underwater vertex `p` whose own direction
-    /// sampling has density `own(s)` (phase function or cosine; the integrand
-    /// is `own` times the floor's albedo, which the caller applies): a direction s
+    /// The aureole connection from an underwater vertex `p` whose integrand is
+    /// `f(s)` (phase function, or BRDF × cosine) and whose own direction
+    /// sampling has density `own(s)`: a direction s
     /// drawn from the particle phase function about the refracted sun's centre
     /// `axis` (density q(s)), a free flight along it, and the sun NEE at the
     /// vertex it reaches (a scattering or the floor), weighted by the balance
@@ -278,15 +285,17 @@ impl World<'_> {
     /// the next vertex's sun NEE, which evaluates the whole forward peak toward
     /// the sun (Petzold ∝ θ^−1.34), sees the directions near the sun only when
     /// the vertex's own sampling happens to pick them.
-    fn aureole_connection(&self, band: usize, p: [f64; 3], own: impl Fn([f64; 3]) -> f64, axis: [f64; 3], rng: &mut Rng) -> f64 {
+    fn aureole_connection(&self, band: usize, p: [f64; 3], f: impl Fn([f64; 3]) -> f64, own: impl Fn([f64; 3]) -> f64, axis: [f64; 3], rng: &mut Rng) -> f64 {
         let medium = &self.media[band];
         let lobe = medium.particle_phase();
         let s = around(axis, lobe.sample(1.0, uniform(rng)), std::f64::consts::TAU * uniform(rng));
-        let f = own(s);
-        if f <= 0.0 {
+        let own_s = own(s);
+        let f_s = f(s);
+        if own_s <= 0.0 || f_s <= 0.0 {
             return 0.0;
         }
-        let weight = f / (f + self.aureole_share * lobe.eval(dot(axis, s)));
+        // f / (own + α q) = (f / own) × the balance weight own / (own + α q).
+        let weight = f_s / own_s * own_s / (own_s + self.aureole_share * lobe.eval(dot(axis, s)));
         let t_surf = self.surface.intersect(p, s, 1e5).unwrap_or(f64::INFINITY);
         let solid = self.solid(p, s, 1e5);
         let t_floor = solid.map_or(f64::INFINITY, |h| h.0);
@@ -301,9 +310,9 @@ impl World<'_> {
             }
             Flight::Through if t_max == t_floor => {
                 let c = add(p, s, t_floor);
-                let (n, rho) = self.solid_at(band, c, s, solid.and_then(|h| h.1));
-                let cosine = |l: [f64; 3]| dot(n, l).max(0.0) / std::f64::consts::PI;
-                weight * self.sun_nee(band, c, |l| rho * cosine(l), cosine, rng)
+                let (n, brdf) = self.solid_at(band, c, s, solid.and_then(|h| h.1));
+                let v = s.map(|x| -x);
+                weight * self.sun_nee(band, c, |l| brdf.eval(n, v, l) * dot(n, l).max(0.0), |l| brdf.pdf(n, v, l), rng)
             }
             Flight::Through => 0.0,
         }
@@ -393,7 +402,7 @@ impl World<'_> {
                         // After the last allowed event there is no next vertex: the path goes on
                         // only to meet the sky (and the sun's disk, MIS) without scattering again.
                         if let Some(a) = axis.filter(|_| events < self.max_events && uniform(rng) < self.aureole_share) {
-                            l += beta * self.aureole_connection(band, p, eval, a, rng);
+                            l += beta * self.aureole_connection(band, p, eval, eval, a, rng);
                         }
                         let cos_t = phase.sample(uniform(rng), uniform(rng));
                         d = around(dd, cos_t, std::f64::consts::TAU * uniform(rng));
@@ -409,23 +418,25 @@ impl World<'_> {
                         first_diffuse.get_or_insert(true);
                         straight_from_first = first && self.light_traced_sun == LightTracedSun::FirstEvent;
                         p = add(p, d, t_floor);
-                        let (n, rho) = self.solid_at(band, p, d, solid.and_then(|h| h.1));
-                        let cosine = |s: [f64; 3]| dot(n, s).max(0.0) / std::f64::consts::PI;
-                        let sun = if straight_from_first { 0.0 } else { nee_share * self.sun_nee(band, p, |s| rho * cosine(s), cosine, rng) };
-                        l += beta * (sun + self.lights_nee(band, p, |s| rho * cosine(s), rng));
+                        let (n, brdf) = self.solid_at(band, p, d, solid.and_then(|h| h.1));
+                        let v = d.map(|x| -x);
+                        let f = |s: [f64; 3]| brdf.eval(n, v, s) * dot(n, s).max(0.0);
+                        let own = |s: [f64; 3]| brdf.pdf(n, v, s);
+                        let sun = if straight_from_first { 0.0 } else { nee_share * self.sun_nee(band, p, f, own, rng) };
+                        l += beta * (sun + self.lights_nee(band, p, f, rng));
                         events += 1;
                         // With probability α (the balance heuristic counts α samples of it; the
                         // next vertex's NEE keeps the complement whether or not one was drawn).
                         // After the last allowed event there is no next vertex: the path goes on
                         // only to meet the sky (and the sun's disk, MIS) without scattering again.
                         if let Some(a) = axis.filter(|_| events < self.max_events && uniform(rng) < self.aureole_share) {
-                            l += beta * rho * self.aureole_connection(band, p, cosine, a, rng);
+                            l += beta * self.aureole_connection(band, p, f, own, a, rng);
                         }
-                        // Cosine-weighted bounce: the estimator's weight is the albedo.
-                        beta *= rho;
-                        let u = uniform(rng);
-                        d = around(n, u.sqrt(), std::f64::consts::TAU * uniform(rng));
-                        last_pdf = u.sqrt() / std::f64::consts::PI;
+                        // The bounce drawn from the BRDF (cosine-weighted for a Lambertian floor: the weight is its albedo).
+                        let Some(next) = brdf.sample(n, v, [uniform(rng), uniform(rng), uniform(rng)]) else { break };
+                        beta *= f(next.l) / next.pdf;
+                        d = next.l;
+                        last_pdf = next.pdf;
                         nee_share = axis.map_or(1.0, |a| self.aureole_weight(medium, last_pdf, d, a));
                         p = add(p, n, 2e-3);
                         specular_only = false;

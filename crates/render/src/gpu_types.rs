@@ -269,11 +269,13 @@ gpu_struct! {
         /// The highest and lowest point of every object [m] (ends of a shadow ray above the top skip the trace).
         pub top_m: f32,
         pub bottom_m: f32,
-        /// Per material a vec4: (its texture + 1 as bits, 0 = none; the base colour factor, linear sRGB).
+        /// Per material 2 vec4s: (its base-colour texture + 1 as bits, 0 = none; the base colour
+        /// factor, linear sRGB), (metallic, roughness, bits of (metallic-roughness texture + 1) |
+        /// (normal texture + 1) << 16, the normal texture's scale).
         pub material_offset: u32,
         /// The texels' uplift (undersea_world's BandCube: a float per [node * band_count + band], 4 per vec4).
         pub cube_offset: u32,
-        /// Per texture 2 vec4s of bits: (width, height, levels, wrap_s + 4 wrap_t), (its first texel, 0, 0, 0).
+        /// Per texture 2 vec4s of bits: (width, height, levels, wrap_s + 4 wrap_t + 16 for data (not sRGB)), (its first texel, 0, 0, 0).
         pub texture_offset: u32,
         /// The texels, a u32 each (8-bit sRGB: r | g << 8 | b << 16), 4 per vec4, each texture's levels in order.
         pub texel_offset: u32,
@@ -284,8 +286,10 @@ gpu_struct! {
         /// The particle phase function's share beyond the forward cut within each angle (`crate::objects::forward_lobe`, 4 per vec4).
         pub lobe_offset: u32,
         pub lobe_count: u32,
-        pub _pad0: u32,
-        pub _pad1: u32,
+        /// The specular lobe's directional albedos (undersea_world::objects::brdf::albedo_table: (A, B) per [view cosine][roughness], 2 per vec4).
+        pub brdf_offset: u32,
+        /// The dielectric's Fresnel reflectance at normal incidence against this water (brdf::dielectric_f0).
+        pub f0_dielectric: f32,
     }
 }
 
@@ -405,6 +409,7 @@ pub fn prelude() -> &'static str {
         let _ = writeln!(s, "// A rock's albedo relative to the floor's (undersea_world::ROCK_ALBEDO_FACTOR).\nconst ROCK_ALBEDO_FACTOR: f32 = {:?};", undersea_world::ROCK_ALBEDO_FACTOR as f32);
         let _ = writeln!(s, "// Slope bounds of the floor's detail (undersea_world::terrain): the relief's per relief / feature size, a rock mound's.\nconst DETAIL_RELIEF_SLOPE: f32 = {:?};\nconst DETAIL_ROCK_SLOPE: f32 = {:?};", undersea_world::terrain::DETAIL_RELIEF_SLOPE, undersea_world::terrain::DETAIL_ROCK_SLOPE);
         let _ = writeln!(s, "// The BVH traversal's stack depth (undersea_world::objects::bvh::STACK_DEPTH).\nconst BVH_STACK_DEPTH: u32 = {}u;", undersea_world::objects::bvh::STACK_DEPTH);
+        let _ = writeln!(s, "// The objects' BRDF (undersea_world::objects::brdf): the smallest roughness, the albedo table's side.\nconst MIN_ROUGHNESS: f32 = {:?};\nconst BRDF_TABLE_SIZE: u32 = {}u;", undersea_world::objects::brdf::MIN_ROUGHNESS as f32, undersea_world::objects::brdf::ALBEDO_TABLE_SIZE);
         let _ = writeln!(s, "// Cells per side of a heightmap slope tile (undersea_world::heightmap::TILE_CELLS).\nconst HM_TILE_CELLS: u32 = {}u;", undersea_world::heightmap::TILE_CELLS);
         for decl in [
             View::wgsl_declaration(),

@@ -10,13 +10,15 @@
 //!   third), then the three vertex normals octahedrally encoded, two snorm16
 //!   each ([`oct_encode`]), with v₂, then (u₀, v₀, u₁, v₁);
 //! - material m, band b: float `m * band_count + b` from `albedo_offset`;
-//! - material m at `material_offset + m`: (texture + 1, base colour factor);
+//! - material m at `material_offset + 2m`: (texture + 1, base colour factor),
+//!   (metallic, roughness, the metallic-roughness and normal textures + 1, normal scale);
 //! - the uplift cube's band albedos from `cube_offset`, the textures' headers
 //!   from `texture_offset` and their texels from `texel_offset`;
 //! - per object its bounding sphere from `object_offset`, and the particle
 //!   phase function's share between the forward cut and each angle from
 //!   `lobe_offset` ([`forward_lobe`]; the near-object correction of the water
-//!   pass). [`crate::gpu_types::Meshes`] says what each part holds.
+//!   pass), and the specular lobe's directional albedos from `brdf_offset`.
+//!   [`crate::gpu_types::Meshes`] says what each part holds.
 //!
 //! Integers are stored as bit patterns of f32 and read back by `bitcast`
 //! only. The texels keep their top byte zero and the headers, indices and
@@ -27,6 +29,7 @@
 //! item: a u32 view of the buffer).
 
 use crate::gpu_types::Meshes;
+use undersea_world::objects::brdf::{albedo_table, dielectric_f0};
 use undersea_world::objects::uplift::CUBE_RES;
 use undersea_world::World;
 
@@ -84,12 +87,13 @@ pub fn meshes(world: &World) -> Meshes {
     let triangle_offset = 2 * node_count;
     let albedo_offset = triangle_offset + TRIANGLE_VEC4S * triangle_count;
     let material_offset = albedo_offset + world.object_albedo.len().div_ceil(4) as u32;
-    let cube_offset = material_offset + objects.materials.len() as u32;
+    let cube_offset = material_offset + 2 * objects.materials.len() as u32;
     let texture_offset = cube_offset + cube_floats.div_ceil(4) as u32;
     let texel_offset = texture_offset + 2 * objects.textures.len() as u32;
     let texels: usize = objects.textures.iter().map(|t| t.texel_count()).sum();
     let object_offset = texel_offset + texels.div_ceil(4) as u32;
     let lobe_offset = object_offset + objects.info.len() as u32;
+    let brdf_offset = lobe_offset + LOBE_ANGLES.div_ceil(4) as u32;
     Meshes {
         node_count,
         triangle_offset,
@@ -105,8 +109,8 @@ pub fn meshes(world: &World) -> Meshes {
         object_offset,
         lobe_offset,
         lobe_count: LOBE_ANGLES as u32,
-        _pad0: 0,
-        _pad1: 0,
+        brdf_offset,
+        f0_dielectric: dielectric_f0(world.ior) as f32,
     }
 }
 
@@ -145,6 +149,8 @@ pub fn pack(world: &World) -> Vec<[f32; 4]> {
     for m in &objects.materials {
         let c = m.base_colour.map(|v| v as f32);
         data.push([bits(m.texture.map_or(0, |t| t + 1)), c[0], c[1], c[2]]);
+        let textures = m.metal_rough_texture.map_or(0, |t| t + 1) | m.normal_texture.map_or(0, |t| t + 1) << 16;
+        data.push([m.metallic as f32, m.roughness as f32, bits(textures), m.normal_scale as f32]);
     }
     debug_assert_eq!(data.len() as u32, layout.cube_offset);
     if let Some(c) = &world.object_cube {
@@ -154,7 +160,7 @@ pub fn pack(world: &World) -> Vec<[f32; 4]> {
     let mut first = 0u32;
     for t in &objects.textures {
         let l = &t.levels[0];
-        data.push([bits(l.width), bits(l.height), bits(t.levels.len() as u32), bits(t.wrap[0] as u32 + 4 * t.wrap[1] as u32)]);
+        data.push([bits(l.width), bits(l.height), bits(t.levels.len() as u32), bits(t.wrap[0] as u32 + 4 * t.wrap[1] as u32 + if t.linear { 16 } else { 0 })]);
         data.push([bits(first), 0.0, 0.0, 0.0]);
         first += t.texel_count() as u32;
     }
@@ -178,6 +184,8 @@ pub fn pack(world: &World) -> Vec<[f32; 4]> {
     }
     debug_assert_eq!(data.len() as u32, layout.lobe_offset);
     push_floats(&mut data, forward_lobe(world).into_iter());
+    debug_assert_eq!(data.len() as u32, layout.brdf_offset);
+    push_floats(&mut data, albedo_table().iter().flat_map(|ab| ab.iter().copied()));
     data
 }
 

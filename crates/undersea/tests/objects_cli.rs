@@ -885,3 +885,162 @@ fn mirrored_repeat_and_a_second_texture_read_on_the_gpu_as_in_the_reference() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A copy of scenes/objects/icosphere.gltf in `d` named `name` with glTF's
+/// metallic-roughness material: base colour (grey), metallic, roughness.
+fn sphere_material(d: &Path, name: &str, grey: f64, metallic: f64, roughness: f64) -> String {
+    let mut doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(asset("icosphere.gltf")).unwrap()).unwrap();
+    doc["materials"][0]["pbrMetallicRoughness"] = serde_json::json!({"baseColorFactor": [grey, grey, grey, 1.0], "metallicFactor": metallic, "roughnessFactor": roughness});
+    let p = d.join(name);
+    std::fs::write(&p, doc.to_string()).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn a_metal_and_a_plastic_sphere_reflect_the_sun_and_the_water_as_the_reference_does() {
+    // Two spheres of radius 0.5 m 3 m ahead of a level camera 8 m deep, the
+    // sun 30° from the zenith behind the camera (their lit sides seen, the
+    // metal's highlight in view): polished metal (grey 0.9, metallic 1,
+    // roughness 0.45) on the left and plastic (grey 0.6, metallic 0,
+    // roughness 0.3; under water its Fresnel F0 is 0.003, a twelfth of air's)
+    // on the right. Bars written before measuring, 96×54 at 1024 spp: each
+    // sphere's mean luminance within 10% of the reference and ΔE2000 of its
+    // mean colour ≤ 3; the metal's highlight (the centroid of its brightest
+    // 10% of pixels) within 1.5 px of the reference's.
+    let d = temp("metal");
+    let metal = sphere_material(&d, "metal.gltf", 0.9, 1.0, 0.45);
+    let plastic = sphere_material(&d, "plastic.gltf", 0.6, 0.0, 0.3);
+    let scene = d.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            r#"[camera]
+position_m = [0.0, -8.0, 0.0]
+yaw_deg = 0.0
+pitch_deg = 0.0
+vfov_deg = 40.0
+[sun]
+zenith_deg = 30.0
+azimuth_deg = 180.0
+[terrain]
+kind = "flat"
+depth_m = 20.0
+[water.surface]
+wind_mps = 0.0
+[[objects]]
+file = "{metal}"
+position_m = [3.0, -8.0, -0.7]
+scale = 0.5
+label = "metal"
+[[objects]]
+file = "{plastic}"
+position_m = [3.0, -8.0, 0.7]
+scale = 0.5
+label = "plastic"
+"#
+        ),
+    )
+    .unwrap();
+    reference_and_render(&d, &scene, &[]);
+    let masks = compare_by_instance(&d);
+    assert_eq!(masks.len(), 3);
+    for m in &masks[1..] {
+        let (lum, de) = (m["luminance_rel_error"].as_f64().unwrap(), m["mean_colour_delta_e"].as_f64().unwrap());
+        eprintln!("object {}: luminance {:+.1}%, ΔE of the mean colour {de:.2}", m["id"], 100.0 * lum);
+        assert!(lum.abs() < 0.10 && de <= 3.0, "object {}: luminance {lum}, ΔE {de}", m["id"]);
+    }
+    let (shape, instance) = npy(&d.join("aov/instance.npy"));
+    let w = shape[1];
+    let centroid = |path: &Path| -> (f64, f64) {
+        let (_, xyz) = npy(path);
+        let mut px: Vec<(f32, usize)> = (0..instance.len()).filter(|&i| instance[i] == 1.0).map(|i| (xyz[3 * i + 1], i)).collect();
+        px.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let top = &px[..px.len() / 10];
+        let s: f64 = top.iter().map(|p| p.0 as f64).sum();
+        (top.iter().map(|p| p.0 as f64 * (p.1 % w) as f64).sum::<f64>() / s, top.iter().map(|p| p.0 as f64 * (p.1 / w) as f64).sum::<f64>() / s)
+    };
+    let (a, b) = (centroid(&d.join("rt.npy")), centroid(&d.join("ref.npy")));
+    let off = ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+    eprintln!("the metal's highlight: real-time ({:.1}, {:.1}) px, reference ({:.1}, {:.1}) px, {off:.2} px apart", a.0, a.1, b.0, b.1);
+    assert!(off < 1.5, "the metal's highlight {a:?} against the reference's {b:?}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn a_normal_and_metallic_roughness_textured_plate_shades_each_quarter_as_the_reference_does() {
+    // scenes/objects/plate.gltf lying flat 10 m deep, seen from 4.2 m at 45°
+    // down with the sun 40° from the zenith behind the camera: its halves
+    // along the view tilt their normals ±25° (normal texture), its halves
+    // across it are metal (roughness 0.45) and dielectric (0.7)
+    // (metallic-roughness texture). Bars written before measuring, 96×54 at
+    // 1024 spp, per quarter of the plate's mask (1.5 px clear of the split and
+    // 1 px of the edges): luminance within 10% of the reference; and in the
+    // reference the tilt makes each material's halves differ by more than 15%
+    // (so that a renderer ignoring the normal texture fails the first bar).
+    let d = temp("plate");
+    for f in ["plate.gltf", "plate_normal.png", "plate_mr.png"] {
+        std::fs::copy(asset(f), d.join(f)).unwrap();
+    }
+    let scene = d.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            r#"[camera]
+position_m = [-1.5, -7.0, 0.0]
+yaw_deg = 0.0
+pitch_deg = -45.0
+vfov_deg = 40.0
+[sun]
+zenith_deg = 40.0
+azimuth_deg = 180.0
+[terrain]
+kind = "flat"
+depth_m = 20.0
+[water.surface]
+wind_mps = 0.0
+[[objects]]
+file = "{}"
+position_m = [1.5, -10.0, 0.0]
+rotation_deg = [0.0, 90.0, 0.0]
+scale = 1.5
+label = "plate"
+"#,
+            d.join("plate.gltf").display()
+        ),
+    )
+    .unwrap();
+    reference_and_render(&d, &scene, &[]);
+    let (shape, instance) = npy(&d.join("aov/instance.npy"));
+    let (h, w) = (shape[0], shape[1]);
+    let px: Vec<(usize, usize)> = (0..h * w).filter(|&i| instance[i] == 1.0).map(|i| (i % w, i / w)).collect();
+    assert!(px.len() > 200, "the plate covers {} px", px.len());
+    let (x0, x1) = (px.iter().map(|p| p.0).min().unwrap(), px.iter().map(|p| p.0).max().unwrap());
+    let (y0, y1) = (px.iter().map(|p| p.1).min().unwrap(), px.iter().map(|p| p.1).max().unwrap());
+    let (xm, ym) = ((x0 + x1) as f64 / 2.0, (y0 + y1) as f64 / 2.0);
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); 4];
+    for &(x, y) in &px {
+        let (fx, fy) = (x as f64 - xm, y as f64 - ym);
+        if fx.abs() < 1.5 || fy.abs() < 1.5 || x <= x0 || x >= x1 || y <= y0 || y >= y1 {
+            continue;
+        }
+        cells[(fx > 0.0) as usize + 2 * (fy > 0.0) as usize].push(y * w + x);
+    }
+    let lum = |path: &Path| -> Vec<f64> {
+        let (_, xyz) = npy(path);
+        cells.iter().map(|c| c.iter().map(|&i| xyz[3 * i + 1] as f64).sum::<f64>() / c.len() as f64).collect()
+    };
+    let (rt, rf) = (lum(&d.join("rt.npy")), lum(&d.join("ref.npy")));
+    let names = ["far left", "far right", "near left", "near right"];
+    for c in 0..4 {
+        eprintln!("quarter {}: {} px, luminance real-time {:.4} reference {:.4} ({:+.1}%)", names[c], cells[c].len(), rt[c], rf[c], 100.0 * (rt[c] / rf[c] - 1.0));
+    }
+    for c in 0..4 {
+        assert!(cells[c].len() >= 12, "quarter {}: {} px", names[c], cells[c].len());
+        assert!((rt[c] / rf[c] - 1.0).abs() < 0.10, "quarter {}: luminance {} against the reference's {}", names[c], rt[c], rf[c]);
+    }
+    for (a, b) in [(0, 2), (1, 3)] {
+        let contrast = (rf[a] / rf[b]).max(rf[b] / rf[a]);
+        assert!(contrast > 1.15, "the reference's tilted halves {} and {} differ by only {contrast}", names[a], names[b]);
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -20,10 +20,25 @@ pub(super) struct Mesh {
     pub textures: Vec<Texture>,
 }
 
-/// A material as read: glTF's base colour factor (linear sRGB; OBJ's Kd) and its texture.
+/// A material as read: glTF's base colour factor (linear sRGB; OBJ's Kd) and
+/// its texture, the metallic and roughness factors and their texture (blue:
+/// metallic, green: roughness), the normal texture and its scale (indices into
+/// [`Mesh::textures`]).
 pub(super) struct MeshMaterial {
     pub base_colour: [f64; 3],
     pub texture: Option<usize>,
+    pub metallic: f64,
+    pub roughness: f64,
+    pub metal_rough_texture: Option<usize>,
+    pub normal_texture: Option<usize>,
+    pub normal_scale: f64,
+}
+
+impl MeshMaterial {
+    /// A Lambertian material (what OBJ and STL give): glTF's metallic 0 and roughness 1.
+    pub fn matte(base_colour: [f64; 3], texture: Option<usize>) -> MeshMaterial {
+        MeshMaterial { base_colour, texture, metallic: 0.0, roughness: 1.0, metal_rough_texture: None, normal_texture: None, normal_scale: 1.0 }
+    }
 }
 
 impl Mesh {
@@ -150,10 +165,12 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
     let mut mesh = Mesh::empty();
     // glTF material index (None = the default material) → index into mesh.materials; texture index → mesh.textures.
     let mut materials: Vec<(Option<usize>, u32)> = Vec::new();
-    let mut textures: Vec<(usize, usize)> = Vec::new();
+    let mut textures: Vec<(usize, bool, usize)> = Vec::new();
     let mut ignored: Vec<String> = Vec::new();
-    if doc.extensions_used().any(|e| e == "KHR_texture_transform") {
-        ignored.push("KHR_texture_transform".into());
+    for e in doc.extensions_used() {
+        if e == "KHR_texture_transform" || e.starts_with("KHR_materials_") {
+            ignored.push(e.to_string());
+        }
     }
     let identity: M4 = std::array::from_fn(|c| std::array::from_fn(|r| if r == c { 1.0 } else { 0.0 }));
     let mut stack: Vec<(gltf::Node, M4)> = scene.nodes().map(|n| (n, identity)).collect();
@@ -202,45 +219,70 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
             let mat = prim.material();
             let pbr = mat.pbr_metallic_roughness();
             let base_texture = pbr.base_color_texture();
-            let uvs: Option<Vec<[f32; 2]>> = base_texture.as_ref().and_then(|t| reader.read_tex_coords(t.tex_coord())).map(|c| c.into_f32().collect());
-            if base_texture.is_some() && uvs.as_ref().is_none_or(|u| u.len() < positions.len()) {
-                return Err(format!("mesh {} has a base-colour texture but no TEXCOORD_{} for every vertex", gmesh.index(), base_texture.as_ref().map_or(0, |t| t.tex_coord())));
-            }
+            let mr_texture = pbr.metallic_roughness_texture();
+            let normal_texture = mat.normal_texture();
+            // One set of texture coordinates per corner: the base colour's, else the others'.
+            let sets: Vec<(&str, u32)> = [base_texture.as_ref().map(|t| ("base-colour", t.tex_coord())), mr_texture.as_ref().map(|t| ("metallic-roughness", t.tex_coord())), normal_texture.as_ref().map(|t| ("normal", t.tex_coord()))].into_iter().flatten().collect();
+            let uvs: Option<Vec<[f32; 2]>> = match sets.first() {
+                None => None,
+                Some(&(kind, set)) => {
+                    if sets.iter().any(|&(_, s)| s != set) {
+                        note(&format!("a material's textures on different TEXCOORD sets (all read TEXCOORD_{set})"));
+                    }
+                    let uvs: Option<Vec<[f32; 2]>> = reader.read_tex_coords(set).map(|c| c.into_f32().collect());
+                    if uvs.as_ref().is_none_or(|u| u.len() < positions.len()) {
+                        return Err(format!("mesh {} has a {kind} texture but no TEXCOORD_{set} for every vertex", gmesh.index()));
+                    }
+                    uvs
+                }
+            };
             if uvs.as_ref().is_some_and(|u| u.iter().flatten().any(|v| !v.is_finite())) {
                 return Err(format!("mesh {} has non-finite texture coordinates", gmesh.index()));
             }
             if mat.alpha_mode() != gltf::material::AlphaMode::Opaque {
                 note("alpha (every surface is opaque)");
             }
-            if mat.normal_texture().is_some() {
-                note("normal textures");
+            if mat.occlusion_texture().is_some() {
+                note("occlusion textures");
             }
-            if pbr.metallic_factor() > 0.0 || pbr.metallic_roughness_texture().is_some() {
-                note("metallic and roughness (surfaces are Lambertian)");
+            if mat.emissive_texture().is_some() || mat.emissive_factor().iter().any(|&e| e > 0.0) {
+                note("emission");
+            }
+            if normal_texture.is_some() && reader.read_tangents().is_some() {
+                note("TANGENT (tangents follow each triangle's texture coordinates)");
+            }
+            if pbr.roughness_factor() < super::brdf::MIN_ROUGHNESS as f32 && pbr.metallic_roughness_texture().is_none() {
+                note(&format!("roughness below {} (taken as {})", super::brdf::MIN_ROUGHNESS, super::brdf::MIN_ROUGHNESS));
             }
             let key = mat.index();
             let local_index = match materials.iter().find(|(k, _)| *k == key) {
                 Some(&(_, i)) => i,
                 None => {
-                    let c = pbr.base_color_factor();
-                    let texture = match &base_texture {
-                        None => None,
-                        Some(info) => {
-                            let t = info.texture();
-                            Some(match textures.iter().find(|(k, _)| *k == t.index()) {
-                                Some(&(_, i)) => i,
-                                None => {
-                                    let sampler = t.sampler();
-                                    let bytes = image_bytes(&t.source(), folder, &buffers).map_err(|e| format!("texture {}: {e}", t.index()))?;
-                                    let tex = Texture::decode(&bytes, [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())]).map_err(|e| format!("texture {} (image {}) {e}", t.index(), t.source().index()))?;
-                                    mesh.textures.push(tex);
-                                    textures.push((t.index(), mesh.textures.len() - 1));
-                                    mesh.textures.len() - 1
-                                }
-                            })
+                    // A glTF texture read once per encoding (colour or data), shared by the materials that name it.
+                    let mut load_texture = |t: gltf::Texture, linear: bool| -> Result<usize, String> {
+                        if let Some(&(_, _, i)) = textures.iter().find(|&&(k, l, _)| k == t.index() && l == linear) {
+                            return Ok(i);
                         }
+                        let sampler = t.sampler();
+                        let bytes = image_bytes(&t.source(), folder, &buffers).map_err(|e| format!("texture {}: {e}", t.index()))?;
+                        let tex = Texture::decode(&bytes, [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())], linear).map_err(|e| format!("texture {} (image {}) {e}", t.index(), t.source().index()))?;
+                        mesh.textures.push(tex);
+                        textures.push((t.index(), linear, mesh.textures.len() - 1));
+                        Ok(mesh.textures.len() - 1)
                     };
-                    mesh.materials.push(MeshMaterial { base_colour: [c[0] as f64, c[1] as f64, c[2] as f64], texture });
+                    let c = pbr.base_color_factor();
+                    let texture = base_texture.as_ref().map(|i| load_texture(i.texture(), false)).transpose()?;
+                    let metal_rough_texture = mr_texture.as_ref().map(|i| load_texture(i.texture(), true)).transpose()?;
+                    let normal = normal_texture.as_ref().map(|i| load_texture(i.texture(), true)).transpose()?;
+                    mesh.materials.push(MeshMaterial {
+                        base_colour: [c[0] as f64, c[1] as f64, c[2] as f64],
+                        texture,
+                        metallic: pbr.metallic_factor() as f64,
+                        roughness: pbr.roughness_factor() as f64,
+                        metal_rough_texture,
+                        normal_texture: normal,
+                        normal_scale: normal_texture.as_ref().map_or(1.0, |n| n.scale() as f64),
+                    });
                     let i = mesh.materials.len() as u32 - 1;
                     materials.push((key, i));
                     i
@@ -316,7 +358,7 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
                 // map_Kd (modulated by Kd, as glTF's factor): a texture that cannot be read leaves Kd alone, with a note, as a missing MTL does.
                 let texture = match key.and_then(|i| materials[i].diffuse_texture.as_deref()) {
                     None => None,
-                    Some(name) => match texture_folders.iter().map(|f| f.join(name)).find(|f| crate::files::is_file(f)).ok_or_else(|| "no such file beside its MTL".to_string()).and_then(|f| crate::files::read(&f).map_err(|e| e.to_string())).and_then(|b| Texture::decode(&b, [Wrap::Repeat; 2])) {
+                    Some(name) => match texture_folders.iter().map(|f| f.join(name)).find(|f| crate::files::is_file(f)).ok_or_else(|| "no such file beside its MTL".to_string()).and_then(|f| crate::files::read(&f).map_err(|e| e.to_string())).and_then(|b| Texture::decode(&b, [Wrap::Repeat; 2], false)) {
                         Ok(t) => {
                             mesh.textures.push(t);
                             Some(mesh.textures.len() - 1)
@@ -327,7 +369,7 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
                         }
                     },
                 };
-                mesh.materials.push(MeshMaterial { base_colour: [kd[0] as f64, kd[1] as f64, kd[2] as f64], texture });
+                mesh.materials.push(MeshMaterial::matte([kd[0] as f64, kd[1] as f64, kd[2] as f64], texture));
                 used.push((key, mesh.materials.len() as u32 - 1));
                 mesh.materials.len() as u32 - 1
             }
@@ -406,5 +448,5 @@ pub(super) fn stl(bytes: &[u8]) -> Result<Mesh, String> {
         return Err("has no facets".into());
     }
     let n = positions.len();
-    Ok(Mesh { positions, normals: vec![[None; 3]; n], uvs: vec![[[0.0; 2]; 3]; n], material: vec![0; n], materials: vec![MeshMaterial { base_colour: [1.0; 3], texture: None }], textures: Vec::new() })
+    Ok(Mesh { positions, normals: vec![[None; 3]; n], uvs: vec![[[0.0; 2]; 3]; n], material: vec![0; n], materials: vec![MeshMaterial::matte([1.0; 3], None)], textures: Vec::new() })
 }

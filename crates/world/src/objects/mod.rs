@@ -8,23 +8,25 @@
 //! Supported and not (docs/scenes.md): triangles, triangle strips and fans of
 //! every mesh of the file's default scene (or its first), through the node
 //! hierarchy's transforms; vertex normals (computed from the faces where the
-//! file has none); the base colour factor of the metallic-roughness material
-//! and its base-colour texture ([`texture`]: PNG or JPEG from a buffer view, a
+//! file has none); the metallic-roughness material ([`brdf`]): its base
+//! colour factor and texture ([`texture`]: PNG or JPEG from a buffer view, a
 //! data URI or a file; its TEXCOORD set; the sampler's wrap modes), the
-//! texels uplifted to spectra through [`uplift::BandCube`].
+//! texels uplifted to spectra through [`uplift::BandCube`]; its metallic and
+//! roughness factors and texture; its normal texture (tangents per triangle).
 //! OBJ (`tobj`): polygons as fans, normals, texture coordinates, the MTL's
-//! diffuse colour Kd and its map_Kd texture.
+//! diffuse colour Kd and its map_Kd texture (dielectric, roughness 1).
 //! STL, binary or ASCII (read here): its facets, white, face normals (its
 //! stored normals are not read); like OBJ, its numbers are taken as metres, y up.
-//! Ignored, with a note in the log: points and lines (no surface), normal
-//! textures, metallic and roughness (every surface is Lambertian), alpha
-//! (every surface is opaque), KHR_texture_transform, skins, morph targets,
+//! Ignored, with a note in the log: points and lines (no surface), alpha
+//! (every surface is opaque), occlusion textures, emission, TANGENT,
+//! KHR_texture_transform and KHR_materials_*, skins, morph targets,
 //! animations, cameras and lights. Errors: a file that cannot be read or
 //! parsed, a required extension, a mesh without positions, no triangles at
-//! all, non-finite positions or texture coordinates, a base-colour texture
-//! whose image cannot be read or decoded or whose mesh lacks its TEXCOORD
-//! set, more than [`MAX_TRIANGLES`] or more than [`MAX_OBJECT_BYTES`] on the GPU.
+//! all, non-finite positions or texture coordinates, a texture whose image
+//! cannot be read or decoded or whose mesh lacks its TEXCOORD set, more than
+//! [`MAX_TRIANGLES`] or more than [`MAX_OBJECT_BYTES`] on the GPU.
 
+pub mod brdf;
 pub mod bvh;
 mod load;
 pub mod texture;
@@ -53,13 +55,22 @@ pub const GPU_TRIANGLE_BYTES: usize = 80;
 /// 32-byte node per triangle with leaves of up to 4; the total is checked exactly, [`Objects::gpu_bytes`]).
 pub const GPU_NODE_BYTES_PER_TRIANGLE: usize = 24;
 
-/// A material: the base colour as a smooth spectrum.
+/// A material: the base colour as a smooth spectrum, glTF's metallic and
+/// roughness (the specular lobe of [`brdf`]) and its normal texture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
     /// glTF's base colour factor (linear sRGB).
     pub base_colour: [f64; 3],
     /// The base-colour texture (index into [`Objects::textures`]), multiplied by the factor.
     pub texture: Option<u32>,
+    /// glTF's metallic and roughness factors (0 and 1 for OBJ and STL: Lambertian but for the dielectric's weak Fresnel).
+    pub metallic: f64,
+    pub roughness: f64,
+    /// Their texture (blue: metallic, green: roughness; multiplied by the factors).
+    pub metal_rough_texture: Option<u32>,
+    /// The tangent-space normal texture and its scale (glTF's `normalTexture`).
+    pub normal_texture: Option<u32>,
+    pub normal_scale: f64,
     /// The spectrum of the factor (times the texture's mean colour when it has one:
     /// what the renderer's occlusion rays and other averages read).
     pub spectrum: uplift::Uplifted,
@@ -94,6 +105,17 @@ pub struct Objects {
     pub textures: Vec<Texture>,
     /// The hierarchy; its leaves index the arrays above directly (order = identity).
     pub bvh: Bvh,
+}
+
+/// An object's surface at a hit ([`Objects::surface`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    /// The shading normal, facing the viewer.
+    pub normal: [f64; 3],
+    /// The face's own normal, facing the viewer.
+    pub geometric: [f64; 3],
+    pub metallic: f64,
+    pub roughness: f64,
 }
 
 /// A ray's nearest object hit.
@@ -178,7 +200,18 @@ impl Objects {
             for m in &mesh.materials {
                 let mean = m.texture.map_or([1.0; 3], |t| mesh.textures[t].mean());
                 let rgb: [f64; 3] = std::array::from_fn(|k| m.base_colour[k] * mean[k]);
-                out.materials.push(Material { base_colour: m.base_colour, texture: m.texture.map(|t| first_texture + t as u32), spectrum: uplift::uplift(rgb), object: i as u32 });
+                let index = |t: Option<usize>| t.map(|t| first_texture + t as u32);
+                out.materials.push(Material {
+                    base_colour: m.base_colour,
+                    texture: index(m.texture),
+                    metallic: m.metallic,
+                    roughness: m.roughness,
+                    metal_rough_texture: index(m.metal_rough_texture),
+                    normal_texture: index(m.normal_texture),
+                    normal_scale: m.normal_scale,
+                    spectrum: uplift::uplift(rgb),
+                    object: i as u32,
+                });
             }
             out.textures.extend(mesh.textures);
             let bytes = (out.positions.len() + mesh.positions.len()) * (GPU_TRIANGLE_BYTES + GPU_NODE_BYTES_PER_TRIANGLE) + 4 * out.textures.iter().map(|t| t.texel_count()).sum::<usize>();
@@ -242,12 +275,12 @@ impl Objects {
 
     /// Bytes of the renderer's objects buffer, at most (`undersea-render`'s
     /// objects.rs): 32 per node, [`GPU_TRIANGLE_BYTES`] per triangle, 4 per
-    /// texel, the uplift cube at the most bands (4 MiB), 16 per material and
-    /// object and their band albedos, the lobe table.
+    /// texel, the uplift cube at the most bands (4 MiB), 32 per material and 16
+    /// per object and their band albedos, the lobe and BRDF tables.
     pub fn gpu_bytes(&self) -> usize {
         let texels: usize = self.textures.iter().map(|t| t.texel_count()).sum();
         let cube = if self.textures.is_empty() { 0 } else { 4 * uplift::CUBE_RES.pow(3) * 32 };
-        32 * self.bvh.nodes.len() + GPU_TRIANGLE_BYTES * self.positions.len() + 4 * texels + cube + (16 + 4 * 32) * self.materials.len() + 16 * self.info.len() + 256 + 32
+        32 * self.bvh.nodes.len() + GPU_TRIANGLE_BYTES * self.positions.len() + 4 * texels + cube + (32 + 4 * 32) * self.materials.len() + 16 * self.info.len() + 256 + 8 * brdf::ALBEDO_TABLE_SIZE.pow(2) + 32
     }
 
     /// The object (index into the scene's objects) triangle `tri` belongs to.
@@ -309,9 +342,88 @@ impl Objects {
         Some(std::array::from_fn(|k| m.base_colour[k] * rgb[k]))
     }
 
+    /// The texture coordinates at a hit.
+    fn uv_at(&self, h: &ObjectHit) -> [f64; 2] {
+        let c = self.uvs[h.triangle as usize];
+        let w = [1.0 - h.u - h.v, h.u, h.v];
+        std::array::from_fn(|k| (0..3).map(|i| w[i] * c[i][k] as f64).sum())
+    }
+
+    /// The surface at a hit seen along d: its shading normal (the normal
+    /// texture's where the material has one, facing −d), metallic and roughness
+    /// (factors times the texture's blue and green, level 0 bilinear).
+    pub fn surface(&self, h: &ObjectHit, d: [f64; 3]) -> SurfacePoint {
+        let m = &self.materials[self.material[h.triangle as usize] as usize];
+        let mut n = self.normal(h, d);
+        let (mut metallic, mut roughness) = (m.metallic, m.roughness);
+        if let Some(t) = m.metal_rough_texture {
+            let c = self.textures[t as usize].bilinear(0, self.uv_at(h));
+            metallic *= c[2];
+            roughness *= c[1];
+        }
+        if let Some(t) = m.normal_texture {
+            let c = self.textures[t as usize].bilinear(0, self.uv_at(h));
+            let (tangent, bitangent) = self.tangents(h.triangle, n);
+            let x = (2.0 * c[0] - 1.0) * m.normal_scale;
+            let y = (2.0 * c[1] - 1.0) * m.normal_scale;
+            let z = 2.0 * c[2] - 1.0;
+            let p: V3 = normalize(std::array::from_fn(|k| tangent[k] * x + bitangent[k] * y + n[k] * z));
+            // (Kept only facing the viewer: a normal tilted past the view would see nothing.)
+            if p.iter().all(|v| v.is_finite()) && dot(p, d) < 0.0 {
+                n = p;
+            }
+        }
+        SurfacePoint { normal: n, geometric: self.geometric_normal(h.triangle, d), metallic, roughness }
+    }
+
+    /// The face normal of triangle `tri`, turned to face −d.
+    pub fn geometric_normal(&self, tri: u32, d: [f64; 3]) -> [f64; 3] {
+        let g = face_normal(&self.positions[tri as usize]).map(|v| v as f64);
+        if dot(g, d) > 0.0 {
+            g.map(|v| -v)
+        } else {
+            g
+        }
+    }
+
+    /// The tangent frame of triangle `tri` about the shading normal n: the
+    /// tangent along increasing u (Gram–Schmidt against n) and the bitangent
+    /// n × t, turned toward decreasing v (glTF's normal textures have +y up in
+    /// the image, and v runs down it), so a mirrored layout keeps its sense.
+    /// Per triangle, from its corners and texture coordinates (a file's
+    /// TANGENT is not read). CPU twin of `object_tangents` (lib/objects.wgsl).
+    pub fn tangents(&self, tri: u32, n: V3) -> (V3, V3) {
+        let p = self.positions[tri as usize];
+        let q = self.uvs[tri as usize];
+        let e1: V3 = std::array::from_fn(|k| (p[1][k] - p[0][k]) as f64);
+        let e2: V3 = std::array::from_fn(|k| (p[2][k] - p[0][k]) as f64);
+        let (du1, dv1) = ((q[1][0] - q[0][0]) as f64, (q[1][1] - q[0][1]) as f64);
+        let (du2, dv2) = ((q[2][0] - q[0][0]) as f64, (q[2][1] - q[0][1]) as f64);
+        let det = du1 * dv2 - du2 * dv1;
+        let fallback = || {
+            let a = if n[0].abs() < 0.7 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+            let t = normalize(cross(a, n));
+            (t, cross(n, t))
+        };
+        if det.abs() < 1e-20 {
+            return fallback();
+        }
+        // dP/du and dP/dv.
+        let dpdu: V3 = std::array::from_fn(|k| (dv2 * e1[k] - dv1 * e2[k]) / det);
+        let dpdv: V3 = std::array::from_fn(|k| (du1 * e2[k] - du2 * e1[k]) / det);
+        let t: V3 = std::array::from_fn(|k| dpdu[k] - n[k] * dot(n, dpdu));
+        let t = normalize(t);
+        if !t.iter().all(|v| v.is_finite()) {
+            return fallback();
+        }
+        let b = cross(n, t);
+        let sign = if dot(b, dpdv) > 0.0 { -1.0 } else { 1.0 };
+        (t, b.map(|v| v * sign))
+    }
+
     /// Whether any material has a texture (the renderers then need a [`uplift::BandCube`]).
     pub fn has_textures(&self) -> bool {
-        !self.textures.is_empty()
+        self.materials.iter().any(|m| m.texture.is_some())
     }
 
     /// Each material's band albedos (band averages of its spectrum), row-major [material][band].

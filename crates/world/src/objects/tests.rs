@@ -399,3 +399,39 @@ fn a_base_colour_texture_maps_by_its_coordinates_in_gltf_and_obj_alike() {
     assert!(e.message.contains("texture 0 (image 0) is not a readable PNG or JPEG image"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn normal_and_metallic_roughness_textures_turn_and_describe_the_surface_where_their_texels_say() {
+    // scenes/objects/plate.gltf (make_objects.py): its top half (v < ½, the asset's +y side)
+    // tilts the normal 25° toward +v (the asset's −y), its bottom half toward −v; its left
+    // half (the asset's −x, u < ½) is metal of roughness 0.45, its right a dielectric of 0.7.
+    let placed = Object { file: panel_asset("plate.gltf"), position_m: [0.5, -6.0, -1.0], rotation_deg: [30.0, 50.0, -20.0], scale: 1.5, ..Default::default() };
+    let o = Objects::load(std::slice::from_ref(&placed)).unwrap();
+    let rot = object_rotation(placed.rotation_deg);
+    let front = rot[2];
+    let (s, c) = 25f64.to_radians().sin_cos();
+    for (x, y) in [(-0.25, 0.25), (0.25, 0.25), (-0.25, -0.25), (0.25, -0.25)] {
+        let p = place(&placed, [x, y, 0.0]);
+        // Seen obliquely (the normal must not depend on the view, as long as it faces it).
+        let d = normalize(std::array::from_fn(|k| -front[k] + 0.3 * rot[0][k]));
+        let h = o.intersect(std::array::from_fn(|k| p[k] - 5.0 * d[k]), d, 1e3).unwrap();
+        let sp = o.surface(&h, d);
+        let local = if y > 0.0 { [0.0, -s, c] } else { [0.0, s, c] };
+        let want: [f64; 3] = std::array::from_fn(|k| rot[0][k] * local[0] + rot[1][k] * local[1] + rot[2][k] * local[2]);
+        let angle = dot(sp.normal, want).clamp(-1.0, 1.0).acos().to_degrees();
+        assert!(angle < 0.6, "cell ({x}, {y}): normal {:?} vs {want:?}, {angle:.2}°", sp.normal);
+        let (metallic, roughness) = if x < 0.0 { (1.0, 0.45) } else { (0.0, 0.7) };
+        assert!((sp.metallic - metallic).abs() < 1e-9 && (sp.roughness - roughness).abs() < 0.003, "cell ({x}, {y}): {sp:?}");
+    }
+    // A mirrored layout (u decreasing along +x): the tangent follows u, the bitangent still
+    // points to decreasing v, so a texel's tilt lands where the texture's own sense puts it.
+    let mut m = Objects { positions: vec![[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]], normals: vec![[[0.0, 0.0, 1.0]; 3]], material: vec![0], ..Default::default() };
+    for (uvs, tangent) in [([[0.0, 1.0], [1.0, 1.0], [0.0, 0.0]], [1.0, 0.0, 0.0]), ([[1.0, 1.0], [0.0, 1.0], [1.0, 0.0]], [-1.0, 0.0, 0.0])] {
+        m.uvs = vec![uvs];
+        let (t, b) = m.tangents(0, [0.0, 0.0, 1.0]);
+        assert!(dot(t, tangent) > 0.999 && b[1] > 0.999, "uvs {uvs:?}: t {t:?} b {b:?}");
+    }
+    // The plain panel (no normal texture, glTF's default factors: metallic 1, roughness 1 unless given): its own.
+    let panel = Objects::load(&[Object { file: panel_asset("panel.gltf"), ..Default::default() }]).unwrap();
+    assert_eq!((panel.materials[0].metallic, panel.materials[0].roughness, panel.materials[0].normal_texture), (0.0, 1.0, None));
+}

@@ -1,4 +1,4 @@
-//! Base-colour textures of mesh objects: the decoded image (PNG or JPEG, the
+//! Textures of mesh objects (base colour; metallic-roughness and normal data): the decoded image (PNG or JPEG, the
 //! two formats glTF 2.0 allows without extensions) as 8-bit sRGB, its mip
 //! chain (box averages in linear light, 3 taps along an odd side), the glTF sampler's wrap modes,
 //! and bilinear reads. The real-time renderer reads the same levels from the
@@ -44,11 +44,14 @@ pub struct Level {
     pub texels: Vec<[u8; 3]>,
 }
 
-/// A base-colour texture with its mip chain down to 1 × 1.
+/// A texture with its mip chain down to 1 × 1: a base colour (sRGB-encoded
+/// texels) or data (`linear`: a metallic-roughness or normal texture, each
+/// texel's bytes the values × 255).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Texture {
     pub wrap: [Wrap; 2],
     pub levels: Vec<Level>,
+    pub linear: bool,
 }
 
 /// The sRGB decoding of an 8-bit value.
@@ -58,6 +61,24 @@ pub fn srgb_decode(v: u8) -> f64 {
 
 fn encode(linear: f64) -> u8 {
     (undersea_optics::colour::srgb_encode(linear) * 255.0).round().clamp(0.0, 255.0) as u8
+}
+
+/// A texel byte's value: sRGB-decoded for a colour, v / 255 for data.
+fn value(v: u8, linear: bool) -> f64 {
+    if linear {
+        v as f64 / 255.0
+    } else {
+        srgb_decode(v)
+    }
+}
+
+/// The byte of a value (the inverse of [`value`], rounded).
+fn byte(x: f64, linear: bool) -> u8 {
+    if linear {
+        (x * 255.0).round().clamp(0.0, 255.0) as u8
+    } else {
+        encode(x)
+    }
 }
 
 /// The weights of the texels of a row of `n` that output texel `i` of the
@@ -76,9 +97,9 @@ fn taps(n: u32, i: u32) -> Vec<(u32, f64)> {
     }
 }
 
-/// The next level: each texel the linear-light weighted mean of the texels
-/// below it ([`taps`] along each axis).
-fn halve(l: &Level) -> Level {
+/// The next level: each texel the linear-light (for data: the plain)
+/// weighted mean of the texels below it ([`taps`] along each axis).
+fn halve(l: &Level, linear: bool) -> Level {
     let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
     let mut texels = Vec::with_capacity((w * h) as usize);
     for y in 0..h {
@@ -89,11 +110,11 @@ fn halve(l: &Level) -> Level {
                 for (sx, wx) in taps(l.width, x) {
                     let t = l.texels[(sy * l.width + sx) as usize];
                     for c in 0..3 {
-                        sum[c] += wx * wy * srgb_decode(t[c]);
+                        sum[c] += wx * wy * value(t[c], linear);
                     }
                 }
             }
-            texels.push(sum.map(encode));
+            texels.push(sum.map(|v| byte(v, linear)));
         }
     }
     Level { width: w, height: h, texels }
@@ -103,31 +124,36 @@ impl Texture {
     /// A texture of `width` × `height` sRGB texels (row-major), halved until
     /// it fits [`MAX_TEXTURE_SIZE`], with its mip chain.
     pub fn new(width: u32, height: u32, texels: Vec<[u8; 3]>, wrap: [Wrap; 2]) -> Texture {
+        Texture::with_encoding(width, height, texels, wrap, false)
+    }
+
+    /// [`Texture::new`] for a colour (`linear` false) or data texture.
+    pub fn with_encoding(width: u32, height: u32, texels: Vec<[u8; 3]>, wrap: [Wrap; 2], linear: bool) -> Texture {
         assert_eq!(texels.len(), (width * height) as usize);
         let mut top = Level { width, height, texels };
         while top.width > MAX_TEXTURE_SIZE || top.height > MAX_TEXTURE_SIZE {
-            top = halve(&top);
+            top = halve(&top, linear);
         }
         let mut levels = vec![top];
         while levels.last().is_some_and(|l| l.width > 1 || l.height > 1) {
-            levels.push(halve(levels.last().unwrap()));
+            levels.push(halve(levels.last().unwrap(), linear));
         }
-        Texture { wrap, levels }
+        Texture { wrap, levels, linear }
     }
 
-    /// An encoded image (PNG or JPEG, by its content), its alpha dropped.
-    pub fn decode(bytes: &[u8], wrap: [Wrap; 2]) -> Result<Texture, String> {
+    /// An encoded image (PNG or JPEG, by its content), its alpha dropped; a data texture when `linear`.
+    pub fn decode(bytes: &[u8], wrap: [Wrap; 2], linear: bool) -> Result<Texture, String> {
         let img = image::load_from_memory(bytes).map_err(|e| format!("is not a readable PNG or JPEG image ({e})"))?.to_rgb8();
         let (w, h) = img.dimensions();
         let texels = img.pixels().map(|p| p.0).collect();
-        Ok(Texture::new(w, h, texels, wrap))
+        Ok(Texture::with_encoding(w, h, texels, wrap, linear))
     }
 
-    /// The linear colour of level `level` at texel `(x, y)` (wrapped).
+    /// The linear colour (or the data) of level `level` at texel `(x, y)` (wrapped).
     pub fn texel(&self, level: usize, x: i64, y: i64) -> [f64; 3] {
         let l = &self.levels[level];
         let (x, y) = (self.wrap[0].index(x, l.width as i64), self.wrap[1].index(y, l.height as i64));
-        l.texels[(y * l.width as i64 + x) as usize].map(srgb_decode)
+        l.texels[(y * l.width as i64 + x) as usize].map(|v| value(v, self.linear))
     }
 
     /// Bilinear linear colour of level `level` at `uv` (texel centres at (i + ½) / size).
@@ -147,7 +173,7 @@ impl Texture {
         let mut sum = [0.0; 3];
         for t in &l.texels {
             for c in 0..3 {
-                sum[c] += srgb_decode(t[c]);
+                sum[c] += value(t[c], self.linear);
             }
         }
         sum.map(|v| v / l.texels.len() as f64)

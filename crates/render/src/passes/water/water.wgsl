@@ -399,8 +399,10 @@ fn light_scatter(o: vec3<f32>, d: vec3<f32>, t_end: f32, li: u32, u: f32) -> arr
     return l;
 }
 
-// Irradiance of the floor point q (normal n) from every light: I S cos / r² e^{-τ} V.
-fn light_irradiance(q: vec3<f32>, n: vec3<f32>) -> array<f32, MAX_BANDS> {
+// Radiance reflected toward v by the solid at q (shading normal n, band base
+// colours rho) from every light: f I S cos / r² e^{-τ} V, f the object's BRDF
+// (`specular`) or the floor's rho / pi.
+fn light_reflected(q: vec3<f32>, n: vec3<f32>, v: vec3<f32>, rho: array<f32, MAX_BANDS>, surf: ObjectSurface, specular: bool) -> array<f32, MAX_BANDS> {
     var e: array<f32, MAX_BANDS>;
     let nb = frame.image.band_count;
     for (var b = 0u; b < nb; b += 1u) {
@@ -409,9 +411,9 @@ fn light_irradiance(q: vec3<f32>, n: vec3<f32>) -> array<f32, MAX_BANDS> {
     for (var li = 0u; li < frame.image.light_count; li += 1u) {
         let light = lights[li];
         let p = light.position_m;
-        let v = p - q;
-        let r = length(v);
-        let l = v / max(r, 1e-6);
+        let lv = p - q;
+        let r = length(lv);
+        let l = lv / max(r, 1e-6);
         let cos_n = dot(n, l);
         if (cos_n <= 0.0 || !light_in_water(li)) {
             continue;
@@ -424,11 +426,13 @@ fn light_irradiance(q: vec3<f32>, n: vec3<f32>) -> array<f32, MAX_BANDS> {
         if (vis <= 0.0) {
             continue;
         }
+        let terms = brdf_terms(surf, v, l);
         let z_q = -q.y;
         let z_p = -p.y;
         for (var b = 0u; b < nb; b += 1u) {
             let tau = step_optical_depth(integral_at(z_p, b).x, integral_at(z_q, b).x, sigma_t_view(iop_at(0.5 * (z_p + z_q), b)), z_p, z_q, r);
-            e[b] += w * vis * light_intensity(li, b) * exp(-tau);
+            let f = select(rho[b] / PI, brdf_eval(terms, rho[b], surf.metallic), specular);
+            e[b] += f * w * vis * light_intensity(li, b) * exp(-tau);
         }
     }
     return e;
@@ -671,8 +675,12 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         // Pixel footprint on the surface: distance × pixel angle / |cos| of the view incidence
         // (the caustics' filter and the texture's mip level).
         let pixel_m = footprint_t * 2.0 * frame.view.tan_half_vfov / f32(frame.image.height) / max(abs(dot(d, n)), 0.2);
+        // The object's metallic, roughness and normal-texture normal (docs/rendering.md, "Object materials").
+        var surf = ObjectSurface(n, n, 0.0, 1.0);
         if (on_object) {
             base_rgb = object_base_colour(obj, pixel_m);
+            surf = object_surface(obj, d, n, pixel_m);
+            n = surf.n;
         }
         // Off the surface along the normal: the shadow ray must not meet its own facet.
         let vis = sun_visibility(p + n * select(0.0, 0.01, on_object));
@@ -690,32 +698,83 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         seg.floor_t = footprint_t;
         let z = -p.y;
         let l_sun = -frame.sun.dir_water;
-        // The diffuse light on this facet, by its orientation.
+        // The diffuse light on this facet, by its orientation, and the objects' occlusion of it.
         var facet: array<vec4<f32>, 8>;
+        var occlusion: array<vec4<f32>, 8>;
         for (var g = 0u; g < frame.light_field.groups; g += 1u) {
             facet[g] = lf_facet_group(n, z, g);
+            occlusion[g] = vec4<f32>(1.0);
         }
         if (meshes.node_count > 0u) {
-            let occlusion = diffuse_occlusion(p, n, z, u);
+            occlusion = diffuse_occlusion(p, n, z, u);
             for (var g = 0u; g < frame.light_field.groups; g += 1u) {
                 facet[g] *= occlusion[g];
             }
         }
+        var rho_b: array<f32, MAX_BANDS>;
+        for (var b = 0u; b < nb; b += 1u) {
+            rho_b[b] = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
+            if (on_object) {
+                rho_b[b] = object_band_albedo(material, base_rgb, b, nb);
+            }
+        }
+        // An object's specular lobe: the sun's by the BRDF, the diffuse light field's as
+        // its radiance averaged over the lobe times the lobe's directional albedo
+        // F0 A + B, the diffuse part weighted by what that leaves; the floor is Lambertian.
+        let v = -d;
+        var sun_terms = BrdfTerms(0.0, 0.0, false);
+        var ab = vec2<f32>(0.0);
+        var mirror: array<vec4<f32>, 8>;
+        if (on_object) {
+            sun_terms = brdf_terms(surf, v, l_sun);
+            ab = brdf_albedo(dot(n, v), surf.roughness);
+            // The light field's radiance averaged over the lobe (it curves steeply
+            // about the horizon, where the mirror direction alone is far from the
+            // lobe's mean).
+            var w_sum = 0.0;
+            for (var k = 0u; k < LOBE_SAMPLES; k += 1u) {
+                let s = lobe_sample(n, v, surf.roughness, k);
+                // (Below the face's own plane the surface blocks the light: weighed, but dark.)
+                if (s.w > 0.0 && dot(s.xyz, surf.g) > 0.0) {
+                    let uvl = lf_direction(s.xyz);
+                    for (var g = 0u; g < frame.light_field.groups; g += 1u) {
+                        mirror[g] += s.w * lf_radiance_group(uvl, z, g);
+                    }
+                }
+                w_sum += s.w;
+            }
+            if (w_sum <= 0.0) {
+                let uvr = lf_direction(reflect(d, n));
+                for (var g = 0u; g < frame.light_field.groups; g += 1u) {
+                    mirror[g] = lf_radiance_group(uvr, z, g);
+                }
+                w_sum = 1.0;
+            }
+            for (var g = 0u; g < frame.light_field.groups; g += 1u) {
+                mirror[g] *= occlusion[g] / w_sum;
+            }
+        }
+        let spec_dielectric = meshes.f0_dielectric * ab.x + ab.y;
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
-            var rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
-            if (on_object) {
-                rho = object_band_albedo(material, base_rgb, b, nb);
-            }
+            let rho = rho_b[b];
             // The sun's beam on the facet, and the diffuse light field's irradiance on it
             // (E(n) of the solve's radiance over the facet's hemisphere: E_d facing up, E_u facing down).
             let deficit = lf_deficit(lf_index(z), b);
             let e_sun = bands[b].ed_sun_below / cos_w * exp(-(g.x - deficit) / cos_w) * max(0.0, dot(n, l_sun)) * vis;
             let e_norm = (bands[b].ed_sun_below + bands[b].ed_sky_below) * exp(-g.y);
             let e_sky = e_norm * facet[b / 4u][b % 4u];
-            let l_sun_floor = seg.transmittance[b] * rho / PI * e_sun;
+            var f_sun = rho / PI;
+            var diffuse = rho / PI * e_sky;
+            if (on_object) {
+                f_sun = brdf_eval(sun_terms, rho, surf.metallic);
+                let m = surf.metallic;
+                let spec = (1.0 - m) * spec_dielectric + m * (rho * ab.x + ab.y);
+                diffuse = (1.0 - m) * (1.0 - spec_dielectric) * diffuse + spec * e_norm * mirror[b / 4u][b % 4u];
+            }
+            let l_sun_floor = seg.transmittance[b] * f_sun * e_sun;
             seg.floor_sun_xyz += l_sun_floor * vec3<f32>(bands[b].xyz_x, bands[b].xyz_y, bands[b].xyz_z);
-            seg.floor_radiance[b] = rho / PI * (e_sun * c + e_sky);
+            seg.floor_radiance[b] = f_sun * e_sun * c + diffuse;
             seg.radiance[b] += seg.transmittance[b] * seg.floor_radiance[b];
         }
         // The water just in front of an object: from the directions the object
@@ -744,15 +803,10 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         }
         // Artificial lights on the floor (only when there are any: the arrays cost on software devices).
         if (frame.image.light_count > 0u) {
-            let e_lights = light_irradiance(p, n);
+            let l_lights = light_reflected(p, n, v, rho_b, surf, on_object);
             for (var b = 0u; b < nb; b += 1u) {
-                var rho = bands[b].albedo * mix(1.0, ROCK_ALBEDO_FACTOR, rock);
-                if (on_object) {
-                    rho = object_band_albedo(material, base_rgb, b, nb);
-                }
-                let l_light = rho / PI * e_lights[b];
-                seg.floor_radiance[b] += l_light;
-                seg.radiance[b] += seg.transmittance[b] * l_light;
+                seg.floor_radiance[b] += l_lights[b];
+                seg.radiance[b] += seg.transmittance[b] * l_lights[b];
             }
         }
     }

@@ -160,11 +160,13 @@ fn srgb_encode3(c: vec3<f32>) -> vec3<f32> {
     return select(1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * c, c <= vec3<f32>(0.0031308));
 }
 
-// The linear colour of texel (x, y) of the level that starts at texel `first` and is w wide.
-fn texel_linear(first: u32, w: u32, x: i32, y: i32) -> vec3<f32> {
+// The linear colour (sRGB-decoded; a data texture's values as they are) of
+// texel (x, y) of the level that starts at texel `first` and is w wide.
+fn texel_linear(first: u32, w: u32, x: i32, y: i32, data: bool) -> vec3<f32> {
     let i = first + u32(y) * w + u32(x);
     let p = bitcast<u32>(objects_data[meshes.texel_offset + i / 4u][i % 4u]);
-    return srgb_decode3(vec3<f32>(f32(p & 0xffu), f32((p >> 8u) & 0xffu), f32((p >> 16u) & 0xffu)) / 255.0);
+    let c = vec3<f32>(f32(p & 0xffu), f32((p >> 8u) & 0xffu), f32((p >> 16u) & 0xffu)) / 255.0;
+    return select(srgb_decode3(c), c, data);
 }
 
 // Bilinear linear colour of texture `tex`'s mip level `level` at uv (texel
@@ -172,6 +174,7 @@ fn texel_linear(first: u32, w: u32, x: i32, y: i32) -> vec3<f32> {
 fn texture_bilinear(tex: u32, level: u32, uv: vec2<f32>) -> vec3<f32> {
     let head = objects_data[meshes.texture_offset + 2u * tex];
     let wrap = bitcast<u32>(head.w);
+    let data = (wrap & 16u) != 0u;
     var first = bitcast<u32>(objects_data[meshes.texture_offset + 2u * tex + 1u].x);
     var w = bitcast<u32>(head.x);
     var h = bitcast<u32>(head.y);
@@ -187,23 +190,16 @@ fn texture_bilinear(tex: u32, level: u32, uv: vec2<f32>) -> vec3<f32> {
     let f = vec2<f32>(x - x0, y - y0);
     let xa = wrap_texel(i32(x0), i32(w), wrap & 3u);
     let xb = wrap_texel(i32(x0) + 1, i32(w), wrap & 3u);
-    let ya = wrap_texel(i32(y0), i32(h), wrap >> 2u);
-    let yb = wrap_texel(i32(y0) + 1, i32(h), wrap >> 2u);
-    let top = mix(texel_linear(first, w, xa, ya), texel_linear(first, w, xb, ya), f.x);
-    let bottom = mix(texel_linear(first, w, xa, yb), texel_linear(first, w, xb, yb), f.x);
+    let ya = wrap_texel(i32(y0), i32(h), (wrap >> 2u) & 3u);
+    let yb = wrap_texel(i32(y0) + 1, i32(h), (wrap >> 2u) & 3u);
+    let top = mix(texel_linear(first, w, xa, ya, data), texel_linear(first, w, xb, ya, data), f.x);
+    let bottom = mix(texel_linear(first, w, xa, yb, data), texel_linear(first, w, xb, yb, data), f.x);
     return mix(top, bottom, f.y);
 }
 
-// The linear sRGB base colour at a hit: the material's factor times its
-// texture, trilinear between the mip levels that a footprint of `footprint_m`
-// [m] spans; x = -1 for a material without a texture.
-fn object_base_colour(h: ObjectHit, footprint_m: f32) -> vec3<f32> {
-    let rec = objects_data[meshes.material_offset + object_material(h.tri)];
-    let tex_plus_one = bitcast<u32>(rec.x);
-    if (tex_plus_one == 0u) {
-        return vec3<f32>(-1.0, 0.0, 0.0);
-    }
-    let tex = tex_plus_one - 1u;
+// Texture `tex` at a hit, trilinear between the mip levels whose texel
+// matches a footprint of `footprint_m` [m] on the triangle.
+fn texture_at(h: ObjectHit, tex: u32, footprint_m: f32) -> vec3<f32> {
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
     let p0 = objects_data[base].xyz;
     let q = objects_data[base + 4u];
@@ -219,7 +215,179 @@ fn object_base_colour(h: ObjectHit, footprint_m: f32) -> vec3<f32> {
     let l0 = u32(floor(lod));
     let l1 = min(l0 + 1u, levels - 1u);
     let uv = object_uv(h);
-    return rec.yzw * mix(texture_bilinear(tex, l0, uv), texture_bilinear(tex, l1, uv), lod - f32(l0));
+    return mix(texture_bilinear(tex, l0, uv), texture_bilinear(tex, l1, uv), lod - f32(l0));
+}
+
+// The linear sRGB base colour at a hit: the material's factor times its
+// texture (texture_at); x = -1 for a material without a texture.
+fn object_base_colour(h: ObjectHit, footprint_m: f32) -> vec3<f32> {
+    let rec = objects_data[meshes.material_offset + 2u * object_material(h.tri)];
+    let tex_plus_one = bitcast<u32>(rec.x);
+    if (tex_plus_one == 0u) {
+        return vec3<f32>(-1.0, 0.0, 0.0);
+    }
+    return rec.yzw * texture_at(h, tex_plus_one - 1u, footprint_m);
+}
+
+// An object's surface at a hit (CPU twin: Objects::surface).
+struct ObjectSurface {
+    // The shading normal (the normal texture's where there is one), facing the viewer.
+    n: vec3<f32>,
+    // The face's own normal, facing the viewer: light from below its plane is blocked by the surface itself.
+    g: vec3<f32>,
+    metallic: f32,
+    roughness: f32,
+}
+
+// The tangent frame of triangle `tri` about the shading normal n: (tangent
+// along increasing u, bitangent toward decreasing v); CPU twin: Objects::tangents.
+fn object_tangents(tri: u32, n: vec3<f32>) -> array<vec3<f32>, 2> {
+    let base = meshes.triangle_offset + TRIANGLE_VEC4S * tri;
+    let p0 = objects_data[base].xyz;
+    let e1 = objects_data[base + 1u].xyz - p0;
+    let e2 = objects_data[base + 2u].xyz - p0;
+    let q = objects_data[base + 4u];
+    let d1 = q.zw - q.xy;
+    let d2 = vec2<f32>(objects_data[base + 2u].w, objects_data[base + 3u].w) - q.xy;
+    let det = d1.x * d2.y - d2.x * d1.y;
+    let a = select(vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(1.0, 0.0, 0.0), abs(n.x) < 0.7);
+    let t_fallback = normalize(cross(a, n));
+    if (abs(det) < 1e-20) {
+        return array<vec3<f32>, 2>(t_fallback, cross(n, t_fallback));
+    }
+    let dpdu = (d2.y * e1 - d1.y * e2) / det;
+    let dpdv = (d1.x * e2 - d2.x * e1) / det;
+    let tu = dpdu - n * dot(n, dpdu);
+    let len = length(tu);
+    if (!(len > 0.0)) {
+        return array<vec3<f32>, 2>(t_fallback, cross(n, t_fallback));
+    }
+    let t = tu / len;
+    let b = cross(n, t);
+    return array<vec3<f32>, 2>(t, select(b, -b, dot(b, dpdv) > 0.0));
+}
+
+// The surface at a hit seen along d whose interpolated normal is n: metallic
+// and roughness (factors times the texture's blue and green) and the normal
+// texture's normal, trilinear by the footprint as the base colour.
+fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) -> ObjectSurface {
+    let rec = objects_data[meshes.material_offset + 2u * object_material(h.tri) + 1u];
+    let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
+    let p0 = objects_data[base].xyz;
+    var g = normalize(cross(objects_data[base + 1u].xyz - p0, objects_data[base + 2u].xyz - p0));
+    if (dot(g, d) > 0.0) {
+        g = -g;
+    }
+    var s = ObjectSurface(n, g, rec.x, rec.y);
+    let textures = bitcast<u32>(rec.z);
+    let mr = textures & 0xffffu;
+    if (mr != 0u) {
+        let c = texture_at(h, mr - 1u, footprint_m);
+        s.metallic *= c.z;
+        s.roughness *= c.y;
+    }
+    let nt = textures >> 16u;
+    if (nt != 0u) {
+        let c = texture_at(h, nt - 1u, footprint_m);
+        let tb = object_tangents(h.tri, n);
+        let p = normalize(tb[0] * ((2.0 * c.x - 1.0) * rec.w) + tb[1] * ((2.0 * c.y - 1.0) * rec.w) + n * (2.0 * c.z - 1.0));
+        if (all(p == p) && dot(p, d) < 0.0) {
+            s.n = p;
+        }
+    }
+    return s;
+}
+
+// What the BRDF of a pair of directions needs besides the band's base colour
+// (undersea_world::objects::brdf::Brdf::eval): D V and the Schlick weight
+// (1 - v.h)^5; dv = 0 where either direction is below the surface.
+struct BrdfTerms {
+    dv: f32,
+    schlick: f32,
+    lit: bool,
+}
+
+fn brdf_terms(surf: ObjectSurface, v: vec3<f32>, l: vec3<f32>) -> BrdfTerms {
+    let n = surf.n;
+    let roughness = surf.roughness;
+    let nl = dot(n, l);
+    let nv = dot(n, v);
+    if (nl <= 0.0 || nv <= 0.0 || dot(surf.g, l) <= 0.0) {
+        return BrdfTerms(0.0, 0.0, false);
+    }
+    let r = clamp(roughness, MIN_ROUGHNESS, 1.0);
+    let a2 = r * r * r * r;
+    let h = normalize(v + l);
+    let nh = dot(n, h);
+    let x = nh * nh * (a2 - 1.0) + 1.0;
+    let d = a2 / (PI * x * x);
+    let vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2));
+    let s = pow(1.0 - abs(dot(v, h)), 5.0);
+    return BrdfTerms(d * vis, s, true);
+}
+
+// f(v, l) [1/sr] of a band whose base colour is rho.
+fn brdf_eval(t: BrdfTerms, rho: f32, metallic: f32) -> f32 {
+    if (!t.lit) {
+        return 0.0;
+    }
+    let f0 = meshes.f0_dielectric;
+    let fd = f0 + (1.0 - f0) * t.schlick;
+    let fm = rho + (1.0 - rho) * t.schlick;
+    return (1.0 - metallic) * ((1.0 - fd) * rho / PI + fd * t.dv) + metallic * fm * t.dv;
+}
+
+// Directions at which the specular lobe's light is looked up (fixed points,
+// so that a still image is smooth): the lobe's GGX half vectors at
+// stratified u1 and golden-angle azimuths.
+const LOBE_SAMPLES: u32 = 16u;
+
+// Sample k of LOBE_SAMPLES: the direction l (xyz) drawn by the GGX half-vector
+// density and its weight V (n.l) 4 (v.h) / (n.h) (w; 0 below the shading normal's plane),
+// the BRDF's D V n.l over that density without Fresnel: the average over the
+// samples, weighted, is the lobe-weighted mean of the light arriving.
+fn lobe_sample(n: vec3<f32>, v: vec3<f32>, roughness: f32, k: u32) -> vec4<f32> {
+    let r = clamp(roughness, MIN_ROUGHNESS, 1.0);
+    let a2 = r * r * r * r;
+    let t1 = normalize(select(vec3<f32>(n.z, 0.0, -n.x), vec3<f32>(0.0, -n.z, n.y), abs(n.x) < 0.7));
+    let t2 = cross(n, t1);
+    let u1 = (f32(k) + 0.5) / f32(LOBE_SAMPLES);
+    let phi = 2.0 * PI * fract(f32(k) * 0.618034);
+    let cos_h = sqrt((1.0 - u1) / (1.0 + u1 * (a2 - 1.0)));
+    let sin_h = sqrt(max(0.0, 1.0 - cos_h * cos_h));
+    let h = t1 * (sin_h * cos(phi)) + t2 * (sin_h * sin(phi)) + n * cos_h;
+    let vh = dot(v, h);
+    let l = normalize(2.0 * vh * h - v);
+    let nl = dot(n, l);
+    let nv = dot(n, v);
+    if (vh <= 0.0 || nl <= 0.0 || nv <= 0.0) {
+        return vec4<f32>(l, 0.0);
+    }
+    let vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2));
+    return vec4<f32>(l, vis * nl * 4.0 * vh / cos_h);
+}
+
+// The specular lobe's directional albedo split (A, B) at view cosine mu
+// (bilinear in the table of brdf::albedo_table: cosines at cell centres,
+// roughness 0 ... 1 at the nodes).
+fn brdf_albedo(mu: f32, roughness: f32) -> vec2<f32> {
+    let n = BRDF_TABLE_SIZE;
+    let x = clamp(mu * f32(n) - 0.5, 0.0, f32(n - 1u));
+    let y = clamp(roughness, 0.0, 1.0) * f32(n - 1u);
+    let i0 = min(u32(floor(x)), n - 2u);
+    let j0 = min(u32(floor(y)), n - 2u);
+    let fx = x - f32(i0);
+    let fy = y - f32(j0);
+    var ab = vec2<f32>(0.0);
+    for (var c = 0u; c < 4u; c += 1u) {
+        let i = i0 + (c >> 1u);
+        let j = j0 + (c & 1u);
+        let w = select(1.0 - fx, fx, (c >> 1u) == 1u) * select(1.0 - fy, fy, (c & 1u) == 1u);
+        let k = i * n + j;
+        let v = objects_data[meshes.brdf_offset + k / 2u];
+        ab += w * select(v.xy, v.zw, (k & 1u) == 1u);
+    }
+    return ab;
 }
 
 // Band b's albedo at a hit on material m whose base colour is `rgb`
