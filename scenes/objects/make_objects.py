@@ -206,43 +206,15 @@ def panel():
             row.append((235, 235, 235) if line else PANEL_CELLS[y // 32][x // 32])
         img.append(row)
     write_png(HERE / "panel.png", n, n, img)
-    # Corners (position, uv); triangles wound counter-clockwise seen from +z.
-    c = [([-0.5, -0.5, 0.0], [0.0, 1.0]), ([0.5, -0.5, 0.0], [1.0, 1.0]), ([0.5, 0.5, 0.0], [1.0, 0.0]), ([-0.5, 0.5, 0.0], [0.0, 0.0])]
-    pos = [p for p, _ in c]
-    uv = [t for _, t in c]
-    nrm = [[0.0, 0.0, 1.0]] * 4
-    idx = [0, 1, 2, 0, 2, 3]
-    blob = b"".join(struct.pack("<3f", *p) for p in pos) + b"".join(struct.pack("<3f", *v) for v in nrm) + b"".join(struct.pack("<2f", *t) for t in uv) + b"".join(struct.pack("<I", i) for i in idx)
-    doc = {
-        "asset": {"version": "2.0", "generator": "undersea scenes/objects/make_objects.py"},
-        "scene": 0,
-        "scenes": [{"nodes": [0]}],
-        "nodes": [{"mesh": 0}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "mode": 4, "material": 0}]}],
-        "materials": [{"name": "chart", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0, "roughnessFactor": 1.0}}],
-        "textures": [{"source": 0, "sampler": 0}],
-        "samplers": [{"wrapS": 33071, "wrapT": 33071}],
-        "images": [{"uri": "panel.png"}],
-        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(blob).decode()}],
-        "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": 48},
-            {"buffer": 0, "byteOffset": 48, "byteLength": 48},
-            {"buffer": 0, "byteOffset": 96, "byteLength": 32},
-            {"buffer": 0, "byteOffset": 128, "byteLength": 24},
-        ],
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.0]},
-            {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"},
-            {"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"},
-            {"bufferView": 3, "componentType": 5125, "count": 6, "type": "SCALAR"},
-        ],
-    }
+    materials = [{"name": "chart", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0, "roughnessFactor": 1.0}}]
+    doc = quad_document(materials, [{"source": 0, "sampler": 0}], [{"uri": "panel.png"}])
     with open(HERE / "panel.gltf", "w") as f:
         json.dump(doc, f, separators=(",", ":"))
 
 
 def quad_document(materials, textures, images):
-    """The 1 m square of panel() (facing +z, u along +x, v against +y) with the given glTF parts."""
+    """The 1 m square of the sign and the plate (facing +z, u along +x, v against
+    +y; triangles wound counter-clockwise seen from +z) with the given glTF parts."""
     c = [([-0.5, -0.5, 0.0], [0.0, 1.0]), ([0.5, -0.5, 0.0], [1.0, 1.0]), ([0.5, 0.5, 0.0], [1.0, 0.0]), ([-0.5, 0.5, 0.0], [0.0, 0.0])]
     pos = [p for p, _ in c]
     uv = [t for _, t in c]
