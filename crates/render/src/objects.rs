@@ -20,13 +20,12 @@
 //!   pass), and the specular lobe's directional albedos from `brdf_offset`.
 //!   [`crate::gpu_types::Meshes`] says what each part holds.
 //!
-//! Integers are stored as bit patterns of f32 and read back by `bitcast`
-//! only. The texels keep their top byte zero and the headers, indices and
-//! counts are small, so none of these is a NaN pattern; the octahedral
-//! normals are (an exactly upward normal packs to 0x7fff0000), as since they
-//! were introduced: a backend that canonicalised NaNs on a storage load would
-//! break them (lavapipe does not; other backends are untested here; an open
-//! item: a u32 view of the buffer).
+//! The buffer is u32s (`array<vec4<u32>>` in the shader): integers as they
+//! are, floats as their bits, read back by `bitcast` (which keeps every bit).
+//! Some integers (the octahedral normals, an exactly upward one packs to
+//! 0x7fff0000; the texels) are NaN or denormal patterns as floats, which a
+//! float-typed binding would expose to a backend that canonicalises NaNs or
+//! flushes denormals on a load; a u32 binding never does.
 
 use crate::gpu_types::Meshes;
 use undersea_world::objects::brdf::{albedo_table, dielectric_f0};
@@ -114,43 +113,44 @@ pub fn meshes(world: &World) -> Meshes {
     }
 }
 
-/// Floats as vec4s, the last one padded with zeros.
-fn push_floats(data: &mut Vec<[f32; 4]>, v: impl Iterator<Item = f32>) {
-    let v: Vec<f32> = v.collect();
+/// Floats as vec4s of their bits, the last one padded with zeros.
+fn push_floats(data: &mut Vec<[u32; 4]>, v: impl Iterator<Item = f32>) {
+    let v: Vec<u32> = v.map(f32::to_bits).collect();
     for c in v.chunks(4) {
-        data.push(std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0)));
+        data.push(std::array::from_fn(|k| c.get(k).copied().unwrap_or(0)));
     }
 }
 
-/// The buffer's contents (at least one vec4) in the layout of [`meshes`].
-pub fn pack(world: &World) -> Vec<[f32; 4]> {
+/// The buffer's contents (at least one vec4) in the layout of [`meshes`], as
+/// u32s: the integers as they are, the floats as their bits.
+pub fn pack(world: &World) -> Vec<[u32; 4]> {
     let objects = &world.objects;
-    let bits = f32::from_bits;
+    let f = f32::to_bits;
     let layout = meshes(world);
-    let mut data: Vec<[f32; 4]> = Vec::with_capacity(layout.lobe_offset as usize + LOBE_ANGLES / 4 + 1);
+    let mut data: Vec<[u32; 4]> = Vec::with_capacity(layout.brdf_offset as usize + 2 * 32 * 32 / 4 + 1);
     for n in &objects.bvh.nodes {
-        data.push([n.min[0], n.min[1], n.min[2], bits(n.first)]);
-        data.push([n.max[0], n.max[1], n.max[2], bits(n.count)]);
+        data.push([f(n.min[0]), f(n.min[1]), f(n.min[2]), n.first]);
+        data.push([f(n.max[0]), f(n.max[1]), f(n.max[2]), n.count]);
     }
     for (i, t) in objects.positions.iter().enumerate() {
         let m = objects.material[i];
         let o = objects.object_of(i as u32);
         let uv = objects.uvs[i];
-        data.push([t[0][0], t[0][1], t[0][2], bits(m)]);
-        data.push([t[1][0], t[1][1], t[1][2], bits(o)]);
-        data.push([t[2][0], t[2][1], t[2][2], uv[2][0]]);
+        data.push([f(t[0][0]), f(t[0][1]), f(t[0][2]), m]);
+        data.push([f(t[1][0]), f(t[1][1]), f(t[1][2]), o]);
+        data.push([f(t[2][0]), f(t[2][1]), f(t[2][2]), f(uv[2][0])]);
         let n = objects.normals[i];
-        data.push([bits(oct_encode(n[0])), bits(oct_encode(n[1])), bits(oct_encode(n[2])), uv[2][1]]);
-        data.push([uv[0][0], uv[0][1], uv[1][0], uv[1][1]]);
+        data.push([oct_encode(n[0]), oct_encode(n[1]), oct_encode(n[2]), f(uv[2][1])]);
+        data.push([f(uv[0][0]), f(uv[0][1]), f(uv[1][0]), f(uv[1][1])]);
     }
     debug_assert_eq!(data.len() as u32, layout.albedo_offset);
     push_floats(&mut data, world.object_albedo.iter().map(|&a| a as f32));
     debug_assert_eq!(data.len() as u32, layout.material_offset);
     for m in &objects.materials {
-        let c = m.base_colour.map(|v| v as f32);
-        data.push([bits(m.texture.map_or(0, |t| t + 1)), c[0], c[1], c[2]]);
+        let c = m.base_colour.map(|v| f(v as f32));
+        data.push([m.texture.map_or(0, |t| t + 1), c[0], c[1], c[2]]);
         let textures = m.metal_rough_texture.map_or(0, |t| t + 1) | m.normal_texture.map_or(0, |t| t + 1) << 16;
-        data.push([m.metallic as f32, m.roughness as f32, bits(textures), m.normal_scale as f32]);
+        data.push([f(m.metallic as f32), f(m.roughness as f32), textures, f(m.normal_scale as f32)]);
     }
     debug_assert_eq!(data.len() as u32, layout.cube_offset);
     if let Some(c) = &world.object_cube {
@@ -160,14 +160,14 @@ pub fn pack(world: &World) -> Vec<[f32; 4]> {
     let mut first = 0u32;
     for t in &objects.textures {
         let l = &t.levels[0];
-        data.push([bits(l.width), bits(l.height), bits(t.levels.len() as u32), bits(t.wrap[0] as u32 + 4 * t.wrap[1] as u32 + if t.linear { 16 } else { 0 })]);
-        data.push([bits(first), 0.0, 0.0, 0.0]);
+        data.push([l.width, l.height, t.levels.len() as u32, t.wrap[0] as u32 + 4 * t.wrap[1] as u32 + if t.linear { 16 } else { 0 }]);
+        data.push([first, 0, 0, 0]);
         first += t.texel_count() as u32;
     }
     debug_assert_eq!(data.len() as u32, layout.texel_offset);
     let packed: Vec<u32> = objects.textures.iter().flat_map(|t| t.levels.iter().flat_map(|l| l.texels.iter().map(|p| p[0] as u32 | (p[1] as u32) << 8 | (p[2] as u32) << 16))).collect();
     for c in packed.chunks(4) {
-        data.push(std::array::from_fn(|k| bits(c.get(k).copied().unwrap_or(0))));
+        data.push(std::array::from_fn(|k| c.get(k).copied().unwrap_or(0)));
     }
     debug_assert_eq!(data.len() as u32, layout.object_offset);
     // Each object's bounding sphere: about its box's centre, out to its farthest corner.
@@ -180,7 +180,7 @@ pub fn pack(world: &World) -> Vec<[f32; 4]> {
         }
     }
     for (c, r) in centres.iter().zip(&radii) {
-        data.push([c[0] as f32, c[1] as f32, c[2] as f32, *r as f32]);
+        data.push([f(c[0] as f32), f(c[1] as f32), f(c[2] as f32), f(*r as f32)]);
     }
     debug_assert_eq!(data.len() as u32, layout.lobe_offset);
     push_floats(&mut data, forward_lobe(world).into_iter());

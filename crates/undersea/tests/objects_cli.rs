@@ -692,6 +692,30 @@ fn the_floor_beside_and_under_an_object_loses_the_diffuse_light_the_object_hides
 
 /// A level camera 8 m deep, a flat sea and floor (20 m), and `file` 3 m ahead
 /// as a 1.5 m sign facing the camera.
+/// Object 1's pixels in an instance AOV of `shape`: their count, and its
+/// mask split in four about its box's centre (0 top-left, 1 top-right, 2
+/// bottom-left, 3 bottom-right), 1.5 px clear of the split and 1 px of the
+/// box's edges, as pixel indices.
+fn quarters(shape: &[usize], instance: &[f32]) -> (usize, Vec<Vec<usize>>) {
+    let (h, w) = (shape[0], shape[1]);
+    let px: Vec<(usize, usize)> = (0..h * w).filter(|&i| instance[i] == 1.0).map(|i| (i % w, i / w)).collect();
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); 4];
+    if px.is_empty() {
+        return (0, cells);
+    }
+    let (x0, x1) = (px.iter().map(|p| p.0).min().unwrap(), px.iter().map(|p| p.0).max().unwrap());
+    let (y0, y1) = (px.iter().map(|p| p.1).min().unwrap(), px.iter().map(|p| p.1).max().unwrap());
+    let (xm, ym) = ((x0 + x1) as f64 / 2.0, (y0 + y1) as f64 / 2.0);
+    for &(x, y) in &px {
+        let (fx, fy) = (x as f64 - xm, y as f64 - ym);
+        if fx.abs() < 1.5 || fy.abs() < 1.5 || x <= x0 || x >= x1 || y <= y0 || y >= y1 {
+            continue;
+        }
+        cells[(fx > 0.0) as usize + 2 * (fy > 0.0) as usize].push(y * w + x);
+    }
+    (px.len(), cells)
+}
+
 fn sign_scene(file: &str) -> String {
     format!(
         r#"[camera]
@@ -744,21 +768,8 @@ fn a_textured_sign_shows_its_chart_unmirrored_and_each_cell_reflects_what_the_re
     let (shape, instance) = npy(&lit.join("aov/instance.npy"));
     let (_, instance_dark) = npy(&dark.join("aov/instance.npy"));
     assert_eq!(instance, instance_dark, "the black sign covers the same pixels");
-    let (h, w) = (shape[0], shape[1]);
-    let px: Vec<(usize, usize)> = (0..h * w).filter(|&i| instance[i] == 1.0).map(|i| (i % w, i / w)).collect();
-    assert!(px.len() > 300, "the sign covers {} px", px.len());
-    let (x0, x1) = (px.iter().map(|p| p.0).min().unwrap(), px.iter().map(|p| p.0).max().unwrap());
-    let (y0, y1) = (px.iter().map(|p| p.1).min().unwrap(), px.iter().map(|p| p.1).max().unwrap());
-    let (xm, ym) = ((x0 + x1) as f64 / 2.0, (y0 + y1) as f64 / 2.0);
-    // Cell 0 top-left, 1 top-right, 2 bottom-left, 3 bottom-right.
-    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); 4];
-    for &(x, y) in &px {
-        let (fx, fy) = (x as f64 - xm, y as f64 - ym);
-        if fx.abs() < 1.5 || fy.abs() < 1.5 || x <= x0 || x >= x1 || y <= y0 || y >= y1 {
-            continue;
-        }
-        cells[(fx > 0.0) as usize + 2 * (fy > 0.0) as usize].push(y * w + x);
-    }
+    let (px, cells) = quarters(&shape, &instance);
+    assert!(px > 300, "the sign covers {px} px");
     // Each cell's mean XYZ in an image.
     let means = |path: &Path| -> Vec<[f64; 3]> {
         let (_, xyz) = npy(path);
@@ -1011,20 +1022,8 @@ label = "plate"
     .unwrap();
     reference_and_render(&d, &scene, &[]);
     let (shape, instance) = npy(&d.join("aov/instance.npy"));
-    let (h, w) = (shape[0], shape[1]);
-    let px: Vec<(usize, usize)> = (0..h * w).filter(|&i| instance[i] == 1.0).map(|i| (i % w, i / w)).collect();
-    assert!(px.len() > 200, "the plate covers {} px", px.len());
-    let (x0, x1) = (px.iter().map(|p| p.0).min().unwrap(), px.iter().map(|p| p.0).max().unwrap());
-    let (y0, y1) = (px.iter().map(|p| p.1).min().unwrap(), px.iter().map(|p| p.1).max().unwrap());
-    let (xm, ym) = ((x0 + x1) as f64 / 2.0, (y0 + y1) as f64 / 2.0);
-    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); 4];
-    for &(x, y) in &px {
-        let (fx, fy) = (x as f64 - xm, y as f64 - ym);
-        if fx.abs() < 1.5 || fy.abs() < 1.5 || x <= x0 || x >= x1 || y <= y0 || y >= y1 {
-            continue;
-        }
-        cells[(fx > 0.0) as usize + 2 * (fy > 0.0) as usize].push(y * w + x);
-    }
+    let (px, cells) = quarters(&shape, &instance);
+    assert!(px > 200, "the plate covers {px} px");
     let lum = |path: &Path| -> Vec<f64> {
         let (_, xyz) = npy(path);
         cells.iter().map(|c| c.iter().map(|&i| xyz[3 * i + 1] as f64).sum::<f64>() / c.len() as f64).collect()

@@ -126,7 +126,7 @@ impl World {
             floor_albedo,
             floor,
             object_albedo: objects.band_albedos(&bands),
-            object_cube: objects.has_textures().then(|| std::sync::Arc::new(objects::uplift::BandCube::new(&bands))),
+            object_cube: objects.has_textures().then(|| objects::uplift::BandCube::cached(&bands)),
             objects,
             sensor_weights,
             xyz_to_raw,

@@ -182,6 +182,25 @@ pub struct BandCube {
 }
 
 impl BandCube {
+    /// [`BandCube::new`] through a cache of the last two band sets (the same
+    /// `Arc` for the same bands): a scene change that keeps the bands (a viewer
+    /// slider) does not average the cube again.
+    pub fn cached(bands: &SpectralBands) -> std::sync::Arc<BandCube> {
+        type Cache = std::sync::Mutex<Vec<(SpectralBands, std::sync::Arc<BandCube>)>>;
+        static CACHE: std::sync::OnceLock<Cache> = std::sync::OnceLock::new();
+        let cache = CACHE.get_or_init(|| std::sync::Mutex::new(Vec::new()));
+        if let Some((_, c)) = cache.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(b, _)| b == bands) {
+            return c.clone();
+        }
+        let made = std::sync::Arc::new(BandCube::new(bands));
+        let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
+        if c.len() >= 2 {
+            c.remove(0);
+        }
+        c.push((bands.clone(), made.clone()));
+        made
+    }
+
     pub fn new(bands: &SpectralBands) -> BandCube {
         let nb = bands.count();
         let table = cube().iter().flat_map(|u| (0..nb).map(move |b| bands.band_average(b, |l| u.at(l)) as f32)).collect();

@@ -54,4 +54,4 @@ const PI: f32 = 3.141592653589793;
 // Volumetric caustics: the beams' cross-sections at depths k * spacing, k = 1 … slices.
 @group(0) @binding(13) var caustics_volume: texture_2d_array<f32>;
 // The mesh objects' BVH nodes, triangles and material albedos (lib/objects.wgsl; frame.meshes has the offsets).
-@group(0) @binding(23) var<storage, read> objects_data: array<vec4<f32>>;
+@group(0) @binding(23) var<storage, read> objects_bits: array<vec4<u32>>;

@@ -1,11 +1,19 @@
 // Mesh objects: the world's BVH over every object's triangles in one storage
 // buffer of vec4s (layout: crates/render/src/objects.rs), traversed per ray;
 // their materials, base-colour textures and the texels' spectral uplift.
-// The including shader binds `objects_data: array<vec4<f32>>` and sets
+// The including shader binds `objects_bits: array<vec4<u32>>` and sets
 // `meshes` (FrameParams.meshes) before the first call. CPU twin:
 // undersea_world::Objects::intersect (the same nodes, in f64).
 
 var<private> meshes: Meshes;
+
+// Vec4 i of the objects buffer as floats. The buffer is bound as u32s: its
+// integers (indices, counts, packed normals and texels, some of whose bit
+// patterns are NaNs or denormals as floats) are read as they are, and only the
+// float parts pass through a bitcast, which keeps every bit.
+fn obj(i: u32) -> vec4<f32> {
+    return bitcast<vec4<f32>>(objects_bits[i]);
+}
 
 const NO_TRIANGLE: u32 = 0xffffffffu;
 
@@ -35,9 +43,9 @@ fn box_entry(o: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>, t_best:
 // Möller & Trumbore (1997): (t, u, v) of the hit with triangle i, t = INF for none.
 fn hit_triangle(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * i;
-    let p0 = objects_data[base].xyz;
-    let e1 = objects_data[base + 1u].xyz - p0;
-    let e2 = objects_data[base + 2u].xyz - p0;
+    let p0 = obj(base).xyz;
+    let e1 = obj(base + 1u).xyz - p0;
+    let e2 = obj(base + 2u).xyz - p0;
     let p = cross(d, e2);
     let det = dot(e1, p);
     if (abs(det) < 1e-20) {
@@ -69,13 +77,13 @@ fn intersect_objects(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> ObjectHit {
     while (sp > 0u) {
         sp -= 1u;
         let k = stack[sp];
-        let a = objects_data[2u * k];
-        let b = objects_data[2u * k + 1u];
+        let a = obj(2u * k);
+        let b = obj(2u * k + 1u);
         if (box_entry(o, inv, a.xyz, b.xyz, t_best) >= t_best) {
             continue;
         }
-        let first = bitcast<u32>(a.w);
-        let count = bitcast<u32>(b.w);
+        let first = objects_bits[2u * k].w;
+        let count = objects_bits[2u * k + 1u].w;
         if (count > 0u) {
             for (var i = first; i < first + count; i += 1u) {
                 let h = hit_triangle(i, o, d);
@@ -107,13 +115,13 @@ fn oct_decode(w: u32) -> vec3<f32> {
 // The shading normal at a hit (vertex normals interpolated), on the side facing −d.
 fn object_normal(h: ObjectHit, d: vec3<f32>) -> vec3<f32> {
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
-    let p0 = objects_data[base].xyz;
-    var g = normalize(cross(objects_data[base + 1u].xyz - p0, objects_data[base + 2u].xyz - p0));
+    let p0 = obj(base).xyz;
+    var g = normalize(cross(obj(base + 1u).xyz - p0, obj(base + 2u).xyz - p0));
     if (dot(g, d) > 0.0) {
         g = -g;
     }
-    let nn = objects_data[base + 3u];
-    var n = normalize((1.0 - h.u - h.v) * oct_decode(bitcast<u32>(nn.x)) + h.u * oct_decode(bitcast<u32>(nn.y)) + h.v * oct_decode(bitcast<u32>(nn.z)));
+    let nn = objects_bits[base + 3u];
+    var n = normalize((1.0 - h.u - h.v) * oct_decode(nn.x) + h.u * oct_decode(nn.y) + h.v * oct_decode(nn.z));
     if (dot(n, g) < 0.0) {
         n = -n;
     }
@@ -121,20 +129,20 @@ fn object_normal(h: ObjectHit, d: vec3<f32>) -> vec3<f32> {
 }
 
 fn object_material(tri: u32) -> u32 {
-    return bitcast<u32>(objects_data[meshes.triangle_offset + TRIANGLE_VEC4S * tri].w);
+    return objects_bits[meshes.triangle_offset + TRIANGLE_VEC4S * tri].w;
 }
 
 // Band b's albedo of material m (band_count bands per material).
 fn object_albedo(m: u32, b: u32, band_count: u32) -> f32 {
     let i = m * band_count + b;
-    return objects_data[meshes.albedo_offset + i / 4u][i % 4u];
+    return obj(meshes.albedo_offset + i / 4u)[i % 4u];
 }
 
 // The texture coordinates at a hit (the corners' interpolated).
 fn object_uv(h: ObjectHit) -> vec2<f32> {
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
-    let q = objects_data[base + 4u];
-    let uv2 = vec2<f32>(objects_data[base + 2u].w, objects_data[base + 3u].w);
+    let q = obj(base + 4u);
+    let uv2 = vec2<f32>(obj(base + 2u).w, obj(base + 3u).w);
     return (1.0 - h.u - h.v) * q.xy + h.u * q.zw + h.v * uv2;
 }
 
@@ -164,7 +172,7 @@ fn srgb_encode3(c: vec3<f32>) -> vec3<f32> {
 // texel (x, y) of the level that starts at texel `first` and is w wide.
 fn texel_linear(first: u32, w: u32, x: i32, y: i32, data: bool) -> vec3<f32> {
     let i = first + u32(y) * w + u32(x);
-    let p = bitcast<u32>(objects_data[meshes.texel_offset + i / 4u][i % 4u]);
+    let p = objects_bits[meshes.texel_offset + i / 4u][i % 4u];
     let c = vec3<f32>(f32(p & 0xffu), f32((p >> 8u) & 0xffu), f32((p >> 16u) & 0xffu)) / 255.0;
     return select(srgb_decode3(c), c, data);
 }
@@ -172,12 +180,12 @@ fn texel_linear(first: u32, w: u32, x: i32, y: i32, data: bool) -> vec3<f32> {
 // Bilinear linear colour of texture `tex`'s mip level `level` at uv (texel
 // centres at (i + 1/2) / size; CPU twin: Texture::bilinear).
 fn texture_bilinear(tex: u32, level: u32, uv: vec2<f32>) -> vec3<f32> {
-    let head = objects_data[meshes.texture_offset + 2u * tex];
-    let wrap = bitcast<u32>(head.w);
+    let head = objects_bits[meshes.texture_offset + 2u * tex];
+    let wrap = head.w;
     let data = (wrap & 16u) != 0u;
-    var first = bitcast<u32>(objects_data[meshes.texture_offset + 2u * tex + 1u].x);
-    var w = bitcast<u32>(head.x);
-    var h = bitcast<u32>(head.y);
+    var first = objects_bits[meshes.texture_offset + 2u * tex + 1u].x;
+    var w = head.x;
+    var h = head.y;
     for (var k = 0u; k < level; k += 1u) {
         first += w * h;
         w = max(1u, w / 2u);
@@ -201,16 +209,16 @@ fn texture_bilinear(tex: u32, level: u32, uv: vec2<f32>) -> vec3<f32> {
 // matches a footprint of `footprint_m` [m] on the triangle.
 fn texture_at(h: ObjectHit, tex: u32, footprint_m: f32) -> vec3<f32> {
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
-    let p0 = objects_data[base].xyz;
-    let q = objects_data[base + 4u];
+    let p0 = obj(base).xyz;
+    let q = obj(base + 4u);
     let e1 = q.zw - q.xy;
-    let e2 = vec2<f32>(objects_data[base + 2u].w, objects_data[base + 3u].w) - q.xy;
-    let area_m = length(cross(objects_data[base + 1u].xyz - p0, objects_data[base + 2u].xyz - p0));
+    let e2 = vec2<f32>(obj(base + 2u).w, obj(base + 3u).w) - q.xy;
+    let area_m = length(cross(obj(base + 1u).xyz - p0, obj(base + 2u).xyz - p0));
     let area_uv = abs(e1.x * e2.y - e1.y * e2.x);
-    let head = objects_data[meshes.texture_offset + 2u * tex];
-    let levels = bitcast<u32>(head.z);
+    let head = objects_bits[meshes.texture_offset + 2u * tex];
+    let levels = head.z;
     // Level-0 texels per metre on this triangle, and the level whose texel is the footprint.
-    let texels_per_m = sqrt(area_uv * f32(bitcast<u32>(head.x)) * f32(bitcast<u32>(head.y)) / max(area_m, 1e-12));
+    let texels_per_m = sqrt(area_uv * f32(head.x) * f32(head.y) / max(area_m, 1e-12));
     let lod = clamp(log2(max(footprint_m * texels_per_m, 1e-6)), 0.0, f32(levels - 1u));
     let l0 = u32(floor(lod));
     let l1 = min(l0 + 1u, levels - 1u);
@@ -221,8 +229,9 @@ fn texture_at(h: ObjectHit, tex: u32, footprint_m: f32) -> vec3<f32> {
 // The linear sRGB base colour at a hit: the material's factor times its
 // texture (texture_at); x = -1 for a material without a texture.
 fn object_base_colour(h: ObjectHit, footprint_m: f32) -> vec3<f32> {
-    let rec = objects_data[meshes.material_offset + 2u * object_material(h.tri)];
-    let tex_plus_one = bitcast<u32>(rec.x);
+    let m = meshes.material_offset + 2u * object_material(h.tri);
+    let rec = obj(m);
+    let tex_plus_one = objects_bits[m].x;
     if (tex_plus_one == 0u) {
         return vec3<f32>(-1.0, 0.0, 0.0);
     }
@@ -243,12 +252,12 @@ struct ObjectSurface {
 // along increasing u, bitangent toward decreasing v); CPU twin: Objects::tangents.
 fn object_tangents(tri: u32, n: vec3<f32>) -> array<vec3<f32>, 2> {
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * tri;
-    let p0 = objects_data[base].xyz;
-    let e1 = objects_data[base + 1u].xyz - p0;
-    let e2 = objects_data[base + 2u].xyz - p0;
-    let q = objects_data[base + 4u];
+    let p0 = obj(base).xyz;
+    let e1 = obj(base + 1u).xyz - p0;
+    let e2 = obj(base + 2u).xyz - p0;
+    let q = obj(base + 4u);
     let d1 = q.zw - q.xy;
-    let d2 = vec2<f32>(objects_data[base + 2u].w, objects_data[base + 3u].w) - q.xy;
+    let d2 = vec2<f32>(obj(base + 2u).w, obj(base + 3u).w) - q.xy;
     let det = d1.x * d2.y - d2.x * d1.y;
     let a = select(vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(1.0, 0.0, 0.0), abs(n.x) < 0.7);
     let t_fallback = normalize(cross(a, n));
@@ -271,15 +280,15 @@ fn object_tangents(tri: u32, n: vec3<f32>) -> array<vec3<f32>, 2> {
 // and roughness (factors times the texture's blue and green) and the normal
 // texture's normal, trilinear by the footprint as the base colour.
 fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) -> ObjectSurface {
-    let rec = objects_data[meshes.material_offset + 2u * object_material(h.tri) + 1u];
+    let rec = obj(meshes.material_offset + 2u * object_material(h.tri) + 1u);
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
-    let p0 = objects_data[base].xyz;
-    var g = normalize(cross(objects_data[base + 1u].xyz - p0, objects_data[base + 2u].xyz - p0));
+    let p0 = obj(base).xyz;
+    var g = normalize(cross(obj(base + 1u).xyz - p0, obj(base + 2u).xyz - p0));
     if (dot(g, d) > 0.0) {
         g = -g;
     }
     var s = ObjectSurface(n, g, rec.x, rec.y);
-    let textures = bitcast<u32>(rec.z);
+    let textures = objects_bits[meshes.material_offset + 2u * object_material(h.tri) + 1u].z;
     let mr = textures & 0xffffu;
     if (mr != 0u) {
         let c = texture_at(h, mr - 1u, footprint_m);
@@ -384,7 +393,7 @@ fn brdf_albedo(mu: f32, roughness: f32) -> vec2<f32> {
         let j = j0 + (c & 1u);
         let w = select(1.0 - fx, fx, (c >> 1u) == 1u) * select(1.0 - fy, fy, (c & 1u) == 1u);
         let k = i * n + j;
-        let v = objects_data[meshes.brdf_offset + k / 2u];
+        let v = obj(meshes.brdf_offset + k / 2u);
         ab += w * select(v.xy, v.zw, (k & 1u) == 1u);
     }
     return ab;
@@ -408,15 +417,15 @@ fn object_band_albedo(m: u32, rgb: vec3<f32>, b: u32, band_count: u32) -> f32 {
         let w3 = select(1.0 - f, f, o == vec3<u32>(1u));
         let node = ((i0.x + o.x) * res + i0.y + o.y) * res + i0.z + o.z;
         let i = node * band_count + b;
-        sum += w3.x * w3.y * w3.z * objects_data[meshes.cube_offset + i / 4u][i % 4u];
+        sum += w3.x * w3.y * w3.z * obj(meshes.cube_offset + i / 4u)[i % 4u];
     }
     return sum;
 }
 
 // The bounding sphere (centre [m], radius [m]) of the object triangle `tri` belongs to.
 fn object_sphere(tri: u32) -> vec4<f32> {
-    let o = bitcast<u32>(objects_data[meshes.triangle_offset + TRIANGLE_VEC4S * tri + 1u].w);
-    return objects_data[meshes.object_offset + o];
+    let o = objects_bits[meshes.triangle_offset + TRIANGLE_VEC4S * tri + 1u].w;
+    return obj(meshes.object_offset + o);
 }
 
 // The particle phase function's share beyond the forward cut within angle
@@ -425,8 +434,8 @@ fn forward_lobe(alpha: f32) -> f32 {
     let n = meshes.lobe_count;
     let x = sqrt(clamp(alpha / (0.5 * PI), 0.0, 1.0)) * f32(n - 1u);
     let i0 = min(u32(floor(x)), n - 2u);
-    let a = objects_data[meshes.lobe_offset + i0 / 4u][i0 % 4u];
-    let b = objects_data[meshes.lobe_offset + (i0 + 1u) / 4u][(i0 + 1u) % 4u];
+    let a = obj(meshes.lobe_offset + i0 / 4u)[i0 % 4u];
+    let b = obj(meshes.lobe_offset + (i0 + 1u) / 4u)[(i0 + 1u) % 4u];
     return mix(a, b, x - f32(i0));
 }
 
