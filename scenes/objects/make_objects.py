@@ -17,6 +17,9 @@
   bottom half tilts it toward -v (+y), and a metallic-roughness texture whose
   left half (u < 1/2, the asset's -x) is metal of roughness 0.45 and whose
   right half is a dielectric of roughness 0.7 (32 x 32 texels each).
+- grate.gltf + grate.png: the same square with glTF's alpha MASK (cutoff 0.5):
+  a 4 x 4 checker of solid cells and holes in the texture's alpha (RGBA PNG,
+  32 x 32 texels; the top-left cell solid).
 
 Run it again to rebuild the files bit for bit: python3 scenes/objects/make_objects.py
 
@@ -181,13 +184,14 @@ def hull():
 
 
 def write_png(path, w, h, rgb):
-    """An 8-bit RGB PNG of rows of (r, g, b) tuples (zlib, no filter)."""
+    """An 8-bit RGB PNG of rows of (r, g, b) tuples, or RGBA of (r, g, b, a) (zlib, no filter)."""
     def chunk(kind, data):
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
 
+    colour_type = 6 if len(rgb[0][0]) == 4 else 2
     raw = b"".join(b"\0" + bytes(c for px in row for c in px) for row in rgb)
     with open(path, "wb") as f:
-        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, colour_type, 0, 0, 0)) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
 
 
 PANEL_CELLS = [[(200, 30, 30), (40, 170, 60)], [(40, 60, 200), (220, 200, 40)]]
@@ -270,6 +274,18 @@ def plate():
         json.dump(quad_document(materials, textures, images), f, separators=(",", ":"))
 
 
+def grate():
+    """The grate: the 1 m square with an alpha-masked base-colour texture, a
+    4 x 4 checker whose top-left cell (u, v < 1/4) is solid and whose
+    alternate cells are holes (alpha 0; cutoff 0.5)."""
+    n = 32
+    img = [[(130, 115, 100, 255 if (x // 8 + y // 8) % 2 == 0 else 0) for x in range(n)] for y in range(n)]
+    write_png(HERE / "grate.png", n, n, img)
+    materials = [{"name": "grate", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0, "roughnessFactor": 1.0}, "alphaMode": "MASK", "alphaCutoff": 0.5, "doubleSided": True}]
+    with open(HERE / "grate.gltf", "w") as f:
+        json.dump(quad_document(materials, [{"source": 0, "sampler": 0}], [{"uri": "grate.png"}]), f, separators=(",", ":"))
+
+
 def main():
     write_gltf(HERE / "box.gltf", [flat(box_tris(-0.5, 0.5)) + (0,)], [("grey", (0.5, 0.5, 0.5))])
     write_gltf(HERE / "icosphere.gltf", [icosphere(3) + (0,)], [("sea green", (0.2, 0.45, 0.4))])
@@ -278,6 +294,7 @@ def main():
     write_glb(HERE / "wreck.glb", [flat(hull()) + (0,), flat(house) + (1,)], [("rust", (0.30, 0.14, 0.07)), ("weathered paint", (0.55, 0.55, 0.5))])
     panel()
     plate()
+    grate()
 
 
 def grid_glb(n, path):

@@ -269,15 +269,15 @@ gpu_struct! {
         /// The highest and lowest point of every object [m] (ends of a shadow ray above the top skip the trace).
         pub top_m: f32,
         pub bottom_m: f32,
-        /// Per material 2 vec4s: (its base-colour texture + 1 as bits, 0 = none; the base colour
+        /// Per material 3 vec4s: (its base-colour texture + 1 as bits, 0 = none; the base colour
         /// factor, linear sRGB), (metallic, roughness, bits of (metallic-roughness texture + 1) |
-        /// (normal texture + 1) << 16, the normal texture's scale).
+        /// (normal texture + 1) << 16, the normal texture's scale), (alpha factor, alpha cutoff, 0, 0).
         pub material_offset: u32,
         /// The texels' uplift (undersea_world's BandCube: a float per [node * band_count + band], 4 per vec4).
         pub cube_offset: u32,
         /// Per texture 2 vec4s of bits: (width, height, levels, wrap_s + 4 wrap_t + 16 for data (not sRGB)), (its first texel, 0, 0, 0).
         pub texture_offset: u32,
-        /// The texels, a u32 each (8-bit sRGB: r | g << 8 | b << 16), 4 per vec4, each texture's levels in order.
+        /// The texels, a u32 each (8-bit sRGB and alpha: r | g << 8 | b << 16 | a << 24), 4 per vec4, each texture's levels in order.
         pub texel_offset: u32,
         /// Nodes per axis of the uplift cube.
         pub cube_res: u32,
@@ -404,7 +404,7 @@ pub fn prelude() -> &'static str {
     PRELUDE.get_or_init(|| {
         let mut s = String::from("// Generated from crates/render/src/gpu_types.rs: edit the Rust definitions, not this text.\n");
         let _ = writeln!(s, "const MAX_BANDS: u32 = {MAX_BANDS}u;");
-        let _ = writeln!(s, "// vec4s per triangle in the objects buffer (crate::objects).\nconst TRIANGLE_VEC4S: u32 = {}u;", crate::objects::TRIANGLE_VEC4S);
+        let _ = writeln!(s, "// vec4s per triangle and per material in the objects buffer, the masked material's bit (crate::objects).\nconst TRIANGLE_VEC4S: u32 = {}u;\nconst MATERIAL_VEC4S: u32 = {}u;\nconst MASKED_BIT: u32 = {}u;", crate::objects::TRIANGLE_VEC4S, crate::objects::MATERIAL_VEC4S, crate::objects::MASKED_BIT);
         let _ = writeln!(s, "// The camera's near plane [m] (undersea_world::NEAR_M).\nconst NEAR_M: f32 = {:?};", undersea_world::NEAR_M as f32);
         let _ = writeln!(s, "// A rock's albedo relative to the floor's (undersea_world::ROCK_ALBEDO_FACTOR).\nconst ROCK_ALBEDO_FACTOR: f32 = {:?};", undersea_world::ROCK_ALBEDO_FACTOR as f32);
         let _ = writeln!(s, "// Slope bounds of the floor's detail (undersea_world::terrain): the relief's per relief / feature size, a rock mound's.\nconst DETAIL_RELIEF_SLOPE: f32 = {:?};\nconst DETAIL_ROCK_SLOPE: f32 = {:?};", undersea_world::terrain::DETAIL_RELIEF_SLOPE, undersea_world::terrain::DETAIL_ROCK_SLOPE);

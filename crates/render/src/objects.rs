@@ -10,8 +10,10 @@
 //!   third), then the three vertex normals octahedrally encoded, two snorm16
 //!   each ([`oct_encode`]), with v₂, then (u₀, v₀, u₁, v₁);
 //! - material m, band b: float `m * band_count + b` from `albedo_offset`;
-//! - material m at `material_offset + 2m`: (texture + 1, base colour factor),
-//!   (metallic, roughness, the metallic-roughness and normal textures + 1, normal scale);
+//! - material m at `material_offset + 3m`: (texture + 1, base colour factor),
+//!   (metallic, roughness, the metallic-roughness and normal textures + 1, normal scale),
+//!   (alpha factor, alpha cutoff, 0, 0); a masked material's triangles carry
+//!   [`MASKED_BIT`] in their material word;
 //! - the uplift cube's band albedos from `cube_offset`, the textures' headers
 //!   from `texture_offset` and their texels from `texel_offset`;
 //! - per object its bounding sphere from `object_offset`, and the particle
@@ -34,6 +36,12 @@ use undersea_world::World;
 
 /// vec4s per triangle.
 pub const TRIANGLE_VEC4S: u32 = 5;
+
+/// vec4s per material.
+pub const MATERIAL_VEC4S: u32 = 3;
+
+/// The bit of a triangle's material word that marks an alpha-masked material.
+pub const MASKED_BIT: u32 = 1 << 31;
 
 /// Octahedral encoding of a unit vector (Cigolle et al. 2014, JCGT 3(2)) as two snorm16 in a u32 (WGSL `pack2x16snorm`).
 pub fn oct_encode(n: [f32; 3]) -> u32 {
@@ -86,7 +94,7 @@ pub fn meshes(world: &World) -> Meshes {
     let triangle_offset = 2 * node_count;
     let albedo_offset = triangle_offset + TRIANGLE_VEC4S * triangle_count;
     let material_offset = albedo_offset + world.object_albedo.len().div_ceil(4) as u32;
-    let cube_offset = material_offset + 2 * objects.materials.len() as u32;
+    let cube_offset = material_offset + MATERIAL_VEC4S * objects.materials.len() as u32;
     let texture_offset = cube_offset + cube_floats.div_ceil(4) as u32;
     let texel_offset = texture_offset + 2 * objects.textures.len() as u32;
     let texels: usize = objects.textures.iter().map(|t| t.texel_count()).sum();
@@ -136,7 +144,8 @@ pub fn pack(world: &World) -> Vec<[u32; 4]> {
         let m = objects.material[i];
         let o = objects.object_of(i as u32);
         let uv = objects.uvs[i];
-        data.push([f(t[0][0]), f(t[0][1]), f(t[0][2]), m]);
+        let masked = if objects.materials[m as usize].alpha_cutoff.is_some() { MASKED_BIT } else { 0 };
+        data.push([f(t[0][0]), f(t[0][1]), f(t[0][2]), m | masked]);
         data.push([f(t[1][0]), f(t[1][1]), f(t[1][2]), o]);
         data.push([f(t[2][0]), f(t[2][1]), f(t[2][2]), f(uv[2][0])]);
         let n = objects.normals[i];
@@ -151,6 +160,7 @@ pub fn pack(world: &World) -> Vec<[u32; 4]> {
         data.push([m.texture.map_or(0, |t| t + 1), c[0], c[1], c[2]]);
         let textures = m.metal_rough_texture.map_or(0, |t| t + 1) | m.normal_texture.map_or(0, |t| t + 1) << 16;
         data.push([f(m.metallic as f32), f(m.roughness as f32), textures, f(m.normal_scale as f32)]);
+        data.push([f(m.alpha_factor as f32), f(m.alpha_cutoff.unwrap_or(0.0) as f32), 0, 0]);
     }
     debug_assert_eq!(data.len() as u32, layout.cube_offset);
     if let Some(c) = &world.object_cube {
@@ -165,7 +175,11 @@ pub fn pack(world: &World) -> Vec<[u32; 4]> {
         first += t.texel_count() as u32;
     }
     debug_assert_eq!(data.len() as u32, layout.texel_offset);
-    let packed: Vec<u32> = objects.textures.iter().flat_map(|t| t.levels.iter().flat_map(|l| l.texels.iter().map(|p| p[0] as u32 | (p[1] as u32) << 8 | (p[2] as u32) << 16))).collect();
+    let packed: Vec<u32> = objects
+        .textures
+        .iter()
+        .flat_map(|t| t.levels.iter().flat_map(|l| l.texels.iter().enumerate().map(|(i, p)| p[0] as u32 | (p[1] as u32) << 8 | (p[2] as u32) << 16 | (l.alpha.get(i).copied().unwrap_or(255) as u32) << 24)))
+        .collect();
     for c in packed.chunks(4) {
         data.push(std::array::from_fn(|k| c.get(k).copied().unwrap_or(0)));
     }

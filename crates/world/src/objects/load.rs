@@ -32,12 +32,16 @@ pub(super) struct MeshMaterial {
     pub metal_rough_texture: Option<usize>,
     pub normal_texture: Option<usize>,
     pub normal_scale: f64,
+    /// glTF's `alphaMode` MASK: the cutoff below which the surface is not there
+    /// (the base colour factor's alpha times its texture's); None: opaque.
+    pub alpha_cutoff: Option<f64>,
+    pub alpha_factor: f64,
 }
 
 impl MeshMaterial {
     /// A Lambertian material (what OBJ and STL give): glTF's metallic 0 and roughness 1.
     pub fn matte(base_colour: [f64; 3], texture: Option<usize>) -> MeshMaterial {
-        MeshMaterial { base_colour, texture, metallic: 0.0, roughness: 1.0, metal_rough_texture: None, normal_texture: None, normal_scale: 1.0 }
+        MeshMaterial { base_colour, texture, metallic: 0.0, roughness: 1.0, metal_rough_texture: None, normal_texture: None, normal_scale: 1.0, alpha_cutoff: None, alpha_factor: 1.0 }
     }
 }
 
@@ -165,7 +169,7 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
     let mut mesh = Mesh::empty();
     // glTF material index (None = the default material) → index into mesh.materials; texture index → mesh.textures.
     let mut materials: Vec<(Option<usize>, u32)> = Vec::new();
-    let mut textures: Vec<(usize, bool, usize)> = Vec::new();
+    let mut textures: Vec<(usize, bool, bool, usize)> = Vec::new();
     let mut ignored: Vec<String> = Vec::new();
     for e in doc.extensions_used() {
         if e == "KHR_texture_transform" || e.starts_with("KHR_materials_") {
@@ -239,8 +243,9 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
             if uvs.as_ref().is_some_and(|u| u.iter().flatten().any(|v| !v.is_finite())) {
                 return Err(format!("mesh {} has non-finite texture coordinates", gmesh.index()));
             }
-            if mat.alpha_mode() != gltf::material::AlphaMode::Opaque {
-                note("alpha (every surface is opaque)");
+            let masked = mat.alpha_mode() == gltf::material::AlphaMode::Mask;
+            if mat.alpha_mode() == gltf::material::AlphaMode::Blend {
+                note("alpha blending (BLEND surfaces are drawn opaque)");
             }
             if mat.occlusion_texture().is_some() {
                 note("occlusion textures");
@@ -259,21 +264,22 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
                 Some(&(_, i)) => i,
                 None => {
                     // A glTF texture read once per encoding (colour or data), shared by the materials that name it.
-                    let mut load_texture = |t: gltf::Texture, linear: bool| -> Result<usize, String> {
-                        if let Some(&(_, _, i)) = textures.iter().find(|&&(k, l, _)| k == t.index() && l == linear) {
+                    // (A masked material's base colour keeps its alpha.)
+                    let mut load_texture = |t: gltf::Texture, linear: bool, alpha: bool| -> Result<usize, String> {
+                        if let Some(&(_, _, _, i)) = textures.iter().find(|&&(k, l, a, _)| k == t.index() && l == linear && a == alpha) {
                             return Ok(i);
                         }
                         let sampler = t.sampler();
                         let bytes = image_bytes(&t.source(), folder, &buffers).map_err(|e| format!("texture {}: {e}", t.index()))?;
-                        let tex = Texture::decode(&bytes, [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())], linear).map_err(|e| format!("texture {} (image {}) {e}", t.index(), t.source().index()))?;
+                        let tex = Texture::decode(&bytes, [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())], linear, alpha).map_err(|e| format!("texture {} (image {}) {e}", t.index(), t.source().index()))?;
                         mesh.textures.push(tex);
-                        textures.push((t.index(), linear, mesh.textures.len() - 1));
+                        textures.push((t.index(), linear, alpha, mesh.textures.len() - 1));
                         Ok(mesh.textures.len() - 1)
                     };
                     let c = pbr.base_color_factor();
-                    let texture = base_texture.as_ref().map(|i| load_texture(i.texture(), false)).transpose()?;
-                    let metal_rough_texture = mr_texture.as_ref().map(|i| load_texture(i.texture(), true)).transpose()?;
-                    let normal = normal_texture.as_ref().map(|i| load_texture(i.texture(), true)).transpose()?;
+                    let texture = base_texture.as_ref().map(|i| load_texture(i.texture(), false, masked)).transpose()?;
+                    let metal_rough_texture = mr_texture.as_ref().map(|i| load_texture(i.texture(), true, false)).transpose()?;
+                    let normal = normal_texture.as_ref().map(|i| load_texture(i.texture(), true, false)).transpose()?;
                     mesh.materials.push(MeshMaterial {
                         base_colour: [c[0] as f64, c[1] as f64, c[2] as f64],
                         texture,
@@ -282,6 +288,8 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
                         metal_rough_texture,
                         normal_texture: normal,
                         normal_scale: normal_texture.as_ref().map_or(1.0, |n| n.scale() as f64),
+                        alpha_cutoff: masked.then(|| mat.alpha_cutoff().unwrap_or(0.5) as f64),
+                        alpha_factor: c[3] as f64,
                     });
                     let i = mesh.materials.len() as u32 - 1;
                     materials.push((key, i));
@@ -358,7 +366,7 @@ fn load_obj(path: &str) -> Result<Mesh, String> {
                 // map_Kd (modulated by Kd, as glTF's factor): a texture that cannot be read leaves Kd alone, with a note, as a missing MTL does.
                 let texture = match key.and_then(|i| materials[i].diffuse_texture.as_deref()) {
                     None => None,
-                    Some(name) => match texture_folders.iter().map(|f| f.join(name)).find(|f| crate::files::is_file(f)).ok_or_else(|| "no such file beside its MTL".to_string()).and_then(|f| crate::files::read(&f).map_err(|e| e.to_string())).and_then(|b| Texture::decode(&b, [Wrap::Repeat; 2], false)) {
+                    Some(name) => match texture_folders.iter().map(|f| f.join(name)).find(|f| crate::files::is_file(f)).ok_or_else(|| "no such file beside its MTL".to_string()).and_then(|f| crate::files::read(&f).map_err(|e| e.to_string())).and_then(|b| Texture::decode(&b, [Wrap::Repeat; 2], false, false)) {
                         Ok(t) => {
                             mesh.textures.push(t);
                             Some(mesh.textures.len() - 1)

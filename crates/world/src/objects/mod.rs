@@ -12,13 +12,14 @@
 //! colour factor and texture ([`texture`]: PNG or JPEG from a buffer view, a
 //! data URI or a file; its TEXCOORD set; the sampler's wrap modes), the
 //! texels uplifted to spectra through [`uplift::BandCube`]; its metallic and
-//! roughness factors and texture; its normal texture (tangents per triangle).
+//! roughness factors and texture; its normal texture (tangents per triangle);
+//! alpha MASK ([`Objects::present`]).
 //! OBJ (`tobj`): polygons as fans, normals, texture coordinates, the MTL's
 //! diffuse colour Kd and its map_Kd texture (dielectric, roughness 1).
 //! STL, binary or ASCII (read here): its facets, white, face normals (its
 //! stored normals are not read); like OBJ, its numbers are taken as metres, y up.
 //! Ignored, with a note in the log: points and lines (no surface), alpha
-//! (every surface is opaque), occlusion textures, emission, TANGENT,
+//! blending (BLEND is opaque), occlusion textures, emission, TANGENT,
 //! KHR_texture_transform and KHR_materials_*, skins, morph targets,
 //! animations, cameras and lights. Errors: a file that cannot be read or
 //! parsed, a required extension, a mesh without positions, no triangles at
@@ -71,6 +72,10 @@ pub struct Material {
     /// The tangent-space normal texture and its scale (glTF's `normalTexture`).
     pub normal_texture: Option<u32>,
     pub normal_scale: f64,
+    /// glTF's alpha MASK: where the base colour's alpha (factor × texture) is
+    /// below this cutoff the surface is not there, for every ray; None: opaque.
+    pub alpha_cutoff: Option<f64>,
+    pub alpha_factor: f64,
     /// The spectrum of the factor (times the texture's mean colour when it has one:
     /// what the renderer's occlusion rays and other averages read).
     pub spectrum: uplift::Uplifted,
@@ -209,6 +214,8 @@ impl Objects {
                     metal_rough_texture: index(m.metal_rough_texture),
                     normal_texture: index(m.normal_texture),
                     normal_scale: m.normal_scale,
+                    alpha_cutoff: m.alpha_cutoff,
+                    alpha_factor: m.alpha_factor,
                     spectrum: uplift::uplift(rgb),
                     object: i as u32,
                 });
@@ -275,12 +282,12 @@ impl Objects {
 
     /// Bytes of the renderer's objects buffer, at most (`undersea-render`'s
     /// objects.rs): 32 per node, [`GPU_TRIANGLE_BYTES`] per triangle, 4 per
-    /// texel, the uplift cube at the most bands (4 MiB), 32 per material and 16
+    /// texel, the uplift cube at the most bands (4 MiB), 48 per material and 16
     /// per object and their band albedos, the lobe and BRDF tables.
     pub fn gpu_bytes(&self) -> usize {
         let texels: usize = self.textures.iter().map(|t| t.texel_count()).sum();
         let cube = if self.textures.is_empty() { 0 } else { 4 * uplift::CUBE_RES.pow(3) * 32 };
-        32 * self.bvh.nodes.len() + GPU_TRIANGLE_BYTES * self.positions.len() + 4 * texels + cube + (32 + 4 * 32) * self.materials.len() + 16 * self.info.len() + 256 + 8 * brdf::ALBEDO_TABLE_SIZE.pow(2) + 32
+        32 * self.bvh.nodes.len() + GPU_TRIANGLE_BYTES * self.positions.len() + 4 * texels + cube + (48 + 4 * 32) * self.materials.len() + 16 * self.info.len() + 256 + 8 * brdf::ALBEDO_TABLE_SIZE.pow(2) + 32
     }
 
     /// The object (index into the scene's objects) triangle `tri` belongs to.
@@ -294,6 +301,9 @@ impl Objects {
         let mut best_uv = (0.0, 0.0);
         let (t, triangle) = self.bvh.traverse(o, d, t_max, |tri, t_best| {
             let (t, u, v) = intersect_triangle(&self.positions[tri as usize], o, d, t_best)?;
+            if !self.present(&ObjectHit { t, triangle: tri, u, v }) {
+                return None;
+            }
             best_uv = (u, v);
             Some(t)
         })?;
@@ -342,8 +352,20 @@ impl Objects {
         Some(std::array::from_fn(|k| m.base_colour[k] * rgb[k]))
     }
 
+    /// Whether the surface is there at a hit: not where a masked material's
+    /// alpha (factor × its base-colour texture's level 0, bilinear) is below
+    /// its cutoff (CPU twin of `object_present`, lib/objects.wgsl).
+    pub fn present(&self, h: &ObjectHit) -> bool {
+        // (Bare triangles without materials, as some tests build, are there.)
+        let Some(m) = self.material.get(h.triangle as usize).and_then(|&m| self.materials.get(m as usize)) else { return true };
+        match m.alpha_cutoff {
+            None => true,
+            Some(cutoff) => m.alpha_factor * m.texture.map_or(1.0, |t| self.textures[t as usize].alpha(self.uv_at(h))) >= cutoff,
+        }
+    }
+
     /// The texture coordinates at a hit.
-    fn uv_at(&self, h: &ObjectHit) -> [f64; 2] {
+    pub fn uv_at(&self, h: &ObjectHit) -> [f64; 2] {
         let c = self.uvs[h.triangle as usize];
         let w = [1.0 - h.u - h.v, h.u, h.v];
         std::array::from_fn(|k| (0..3).map(|i| w[i] * c[i][k] as f64).sum())

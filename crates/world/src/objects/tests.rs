@@ -435,3 +435,33 @@ fn normal_and_metallic_roughness_textures_turn_and_describe_the_surface_where_th
     let panel = Objects::load(&[Object { file: panel_asset("panel.gltf"), ..Default::default() }]).unwrap();
     assert_eq!((panel.materials[0].metallic, panel.materials[0].roughness, panel.materials[0].normal_texture), (0.0, 1.0, None));
 }
+
+#[test]
+fn an_alpha_mask_removes_the_surface_where_its_texture_is_transparent() {
+    // scenes/objects/grate.gltf: a 4 × 4 checker in the texture's alpha, the top-left cell
+    // (u, v < ¼: the asset's −x, +y corner) solid; rays through each cell's centre.
+    let placed = Object { file: panel_asset("grate.gltf"), position_m: [2.0, -5.0, 1.0], rotation_deg: [10.0, 30.0, 0.0], scale: 2.0, ..Default::default() };
+    let o = Objects::load(std::slice::from_ref(&placed)).unwrap();
+    assert_eq!(o.materials[0].alpha_cutoff, Some(0.5));
+    let front = object_rotation(placed.rotation_deg)[2];
+    for row in 0..4 {
+        for col in 0..4 {
+            let p = place(&placed, [-0.375 + 0.25 * col as f64, 0.375 - 0.25 * row as f64, 0.0]);
+            let hit = o.intersect(std::array::from_fn(|k| p[k] + 3.0 * front[k]), front.map(|v| -v), 1e3);
+            assert_eq!(hit.is_some(), (row + col) % 2 == 0, "cell row {row} column {col}");
+        }
+    }
+    // The same file with BLEND is drawn opaque: it keeps no alpha, and every cell is there.
+    let text = std::fs::read_to_string(panel_asset("grate.gltf")).unwrap();
+    assert!(text.contains(r#""alphaMode":"MASK""#));
+    let text = text.replace(r#""alphaMode":"MASK""#, r#""alphaMode":"BLEND""#);
+    let dir = std::env::temp_dir().join(format!("undersea-grate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(panel_asset("grate.png"), dir.join("grate.png")).unwrap();
+    let file = write(&dir, "blend.gltf", &text);
+    let blend = Objects::load(&[Object { file, ..placed.clone() }]).unwrap();
+    assert!(blend.materials[0].alpha_cutoff.is_none() && blend.textures[0].levels[0].alpha.is_empty());
+    let p = place(&placed, [-0.125, 0.375, 0.0]);
+    assert!(blend.intersect(std::array::from_fn(|k| p[k] + 3.0 * front[k]), front.map(|v| -v), 1e3).is_some());
+    std::fs::remove_dir_all(&dir).ok();
+}

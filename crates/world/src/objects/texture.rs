@@ -36,12 +36,14 @@ impl Wrap {
     }
 }
 
-/// One mip level: 8-bit sRGB texels, row-major from the top-left (glTF's UV origin).
+/// One mip level: 8-bit sRGB texels, row-major from the top-left (glTF's UV
+/// origin), and their 8-bit alpha (linear coverage; empty: opaque).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Level {
     pub width: u32,
     pub height: u32,
     pub texels: Vec<[u8; 3]>,
+    pub alpha: Vec<u8>,
 }
 
 /// A texture with its mip chain down to 1 × 1: a base colour (sRGB-encoded
@@ -102,22 +104,31 @@ fn taps(n: u32, i: u32) -> Vec<(u32, f64)> {
 fn halve(l: &Level, linear: bool) -> Level {
     let (w, h) = ((l.width / 2).max(1), (l.height / 2).max(1));
     let mut texels = Vec::with_capacity((w * h) as usize);
+    let mut alpha = Vec::with_capacity(if l.alpha.is_empty() { 0 } else { (w * h) as usize });
     for y in 0..h {
         let ty = taps(l.height, y);
         for x in 0..w {
             let mut sum = [0.0; 3];
+            let mut a = 0.0;
             for &(sy, wy) in &ty {
                 for (sx, wx) in taps(l.width, x) {
-                    let t = l.texels[(sy * l.width + sx) as usize];
+                    let i = (sy * l.width + sx) as usize;
+                    let t = l.texels[i];
                     for c in 0..3 {
                         sum[c] += wx * wy * value(t[c], linear);
+                    }
+                    if !l.alpha.is_empty() {
+                        a += wx * wy * l.alpha[i] as f64;
                     }
                 }
             }
             texels.push(sum.map(|v| byte(v, linear)));
+            if !l.alpha.is_empty() {
+                alpha.push(a.round().clamp(0.0, 255.0) as u8);
+            }
         }
     }
-    Level { width: w, height: h, texels }
+    Level { width: w, height: h, texels, alpha }
 }
 
 impl Texture {
@@ -129,8 +140,14 @@ impl Texture {
 
     /// [`Texture::new`] for a colour (`linear` false) or data texture.
     pub fn with_encoding(width: u32, height: u32, texels: Vec<[u8; 3]>, wrap: [Wrap; 2], linear: bool) -> Texture {
+        Texture::with_alpha(width, height, texels, Vec::new(), wrap, linear)
+    }
+
+    /// [`Texture::with_encoding`] with an alpha per texel (empty: opaque).
+    pub fn with_alpha(width: u32, height: u32, texels: Vec<[u8; 3]>, alpha: Vec<u8>, wrap: [Wrap; 2], linear: bool) -> Texture {
         assert_eq!(texels.len(), (width * height) as usize);
-        let mut top = Level { width, height, texels };
+        assert!(alpha.is_empty() || alpha.len() == texels.len());
+        let mut top = Level { width, height, texels, alpha };
         while top.width > MAX_TEXTURE_SIZE || top.height > MAX_TEXTURE_SIZE {
             top = halve(&top, linear);
         }
@@ -141,12 +158,33 @@ impl Texture {
         Texture { wrap, levels, linear }
     }
 
-    /// An encoded image (PNG or JPEG, by its content), its alpha dropped; a data texture when `linear`.
-    pub fn decode(bytes: &[u8], wrap: [Wrap; 2], linear: bool) -> Result<Texture, String> {
-        let img = image::load_from_memory(bytes).map_err(|e| format!("is not a readable PNG or JPEG image ({e})"))?.to_rgb8();
+    /// An encoded image (PNG or JPEG, by its content); a data texture when
+    /// `linear`; its alpha kept when `keep_alpha` and the image has any below 255.
+    pub fn decode(bytes: &[u8], wrap: [Wrap; 2], linear: bool, keep_alpha: bool) -> Result<Texture, String> {
+        let img = image::load_from_memory(bytes).map_err(|e| format!("is not a readable PNG or JPEG image ({e})"))?.to_rgba8();
         let (w, h) = img.dimensions();
-        let texels = img.pixels().map(|p| p.0).collect();
-        Ok(Texture::with_encoding(w, h, texels, wrap, linear))
+        let texels = img.pixels().map(|p| [p.0[0], p.0[1], p.0[2]]).collect();
+        let mut alpha: Vec<u8> = if keep_alpha { img.pixels().map(|p| p.0[3]).collect() } else { Vec::new() };
+        if alpha.iter().all(|&a| a == 255) {
+            alpha.clear();
+        }
+        Ok(Texture::with_alpha(w, h, texels, alpha, wrap, linear))
+    }
+
+    /// Level 0's alpha at `uv`, bilinear (1 for an opaque texture).
+    pub fn alpha(&self, uv: [f64; 2]) -> f64 {
+        let l = &self.levels[0];
+        if l.alpha.is_empty() {
+            return 1.0;
+        }
+        let (x, y) = (uv[0] * l.width as f64 - 0.5, uv[1] * l.height as f64 - 0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let a = |dx: i64, dy: i64| {
+            let (i, j) = (self.wrap[0].index(x0 as i64 + dx, l.width as i64), self.wrap[1].index(y0 as i64 + dy, l.height as i64));
+            l.alpha[(j * l.width as i64 + i) as usize] as f64 / 255.0
+        };
+        (a(0, 0) * (1.0 - fx) + a(1, 0) * fx) * (1.0 - fy) + (a(0, 1) * (1.0 - fx) + a(1, 1) * fx) * fy
     }
 
     /// The linear colour (or the data) of level `level` at texel `(x, y)` (wrapped).

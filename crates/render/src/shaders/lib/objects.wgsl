@@ -87,7 +87,7 @@ fn intersect_objects(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> ObjectHit {
         if (count > 0u) {
             for (var i = first; i < first + count; i += 1u) {
                 let h = hit_triangle(i, o, d);
-                if (h.x < t_best) {
+                if (h.x < t_best && object_present(i, h.y, h.z)) {
                     t_best = h.x;
                     hit = ObjectHit(h.x, i, h.y, h.z);
                 }
@@ -100,6 +100,50 @@ fn intersect_objects(o: vec3<f32>, d: vec3<f32>, tmax: f32) -> ObjectHit {
         }
     }
     return hit;
+}
+
+// Whether the surface is there at barycentrics (u, v) of triangle i: not
+// where a masked material's alpha (factor x its base-colour texture's level
+// 0, bilinear) is below its cutoff (CPU twin: Objects::present).
+fn object_present(i: u32, u: f32, v: f32) -> bool {
+    let word = objects_bits[meshes.triangle_offset + TRIANGLE_VEC4S * i].w;
+    if ((word & MASKED_BIT) == 0u) {
+        return true;
+    }
+    let m = meshes.material_offset + MATERIAL_VEC4S * (word & ~MASKED_BIT);
+    let rec = obj(m + 2u);
+    let tex_plus_one = objects_bits[m].x;
+    var alpha = rec.x;
+    if (tex_plus_one != 0u) {
+        alpha *= texture_alpha(tex_plus_one - 1u, object_uv(ObjectHit(0.0, i, u, v)));
+    }
+    return alpha >= rec.y;
+}
+
+// Level 0's alpha of texture `tex` at uv, bilinear (CPU twin: Texture::alpha).
+fn texture_alpha(tex: u32, uv: vec2<f32>) -> f32 {
+    let head = objects_bits[meshes.texture_offset + 2u * tex];
+    let wrap = head.w;
+    let first = objects_bits[meshes.texture_offset + 2u * tex + 1u].x;
+    let w = head.x;
+    let h = head.y;
+    let x = uv.x * f32(w) - 0.5;
+    let y = uv.y * f32(h) - 0.5;
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let f = vec2<f32>(x - x0, y - y0);
+    let xa = wrap_texel(i32(x0), i32(w), wrap & 3u);
+    let xb = wrap_texel(i32(x0) + 1, i32(w), wrap & 3u);
+    let ya = wrap_texel(i32(y0), i32(h), (wrap >> 2u) & 3u);
+    let yb = wrap_texel(i32(y0) + 1, i32(h), (wrap >> 2u) & 3u);
+    let top = mix(texel_alpha(first, w, xa, ya), texel_alpha(first, w, xb, ya), f.x);
+    let bottom = mix(texel_alpha(first, w, xa, yb), texel_alpha(first, w, xb, yb), f.x);
+    return mix(top, bottom, f.y);
+}
+
+fn texel_alpha(first: u32, w: u32, x: i32, y: i32) -> f32 {
+    let i = first + u32(y) * w + u32(x);
+    return f32(objects_bits[meshes.texel_offset + i / 4u][i % 4u] >> 24u) / 255.0;
 }
 
 // Octahedral decoding (crate::objects::oct_encode).
@@ -129,7 +173,7 @@ fn object_normal(h: ObjectHit, d: vec3<f32>) -> vec3<f32> {
 }
 
 fn object_material(tri: u32) -> u32 {
-    return objects_bits[meshes.triangle_offset + TRIANGLE_VEC4S * tri].w;
+    return objects_bits[meshes.triangle_offset + TRIANGLE_VEC4S * tri].w & ~MASKED_BIT;
 }
 
 // Band b's albedo of material m (band_count bands per material).
@@ -229,7 +273,7 @@ fn texture_at(h: ObjectHit, tex: u32, footprint_m: f32) -> vec3<f32> {
 // The linear sRGB base colour at a hit: the material's factor times its
 // texture (texture_at); x = -1 for a material without a texture.
 fn object_base_colour(h: ObjectHit, footprint_m: f32) -> vec3<f32> {
-    let m = meshes.material_offset + 2u * object_material(h.tri);
+    let m = meshes.material_offset + MATERIAL_VEC4S * object_material(h.tri);
     let rec = obj(m);
     let tex_plus_one = objects_bits[m].x;
     if (tex_plus_one == 0u) {
@@ -280,7 +324,7 @@ fn object_tangents(tri: u32, n: vec3<f32>) -> array<vec3<f32>, 2> {
 // and roughness (factors times the texture's blue and green) and the normal
 // texture's normal, trilinear by the footprint as the base colour.
 fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) -> ObjectSurface {
-    let rec = obj(meshes.material_offset + 2u * object_material(h.tri) + 1u);
+    let rec = obj(meshes.material_offset + MATERIAL_VEC4S * object_material(h.tri) + 1u);
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
     let p0 = obj(base).xyz;
     var g = normalize(cross(obj(base + 1u).xyz - p0, obj(base + 2u).xyz - p0));
@@ -288,7 +332,7 @@ fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) ->
         g = -g;
     }
     var s = ObjectSurface(n, g, rec.x, rec.y);
-    let textures = objects_bits[meshes.material_offset + 2u * object_material(h.tri) + 1u].z;
+    let textures = objects_bits[meshes.material_offset + MATERIAL_VEC4S * object_material(h.tri) + 1u].z;
     let mr = textures & 0xffffu;
     if (mr != 0u) {
         let c = texture_at(h, mr - 1u, footprint_m);
