@@ -6,6 +6,7 @@
 
 /// The shared WGSL library, embedded at compile time.
 const LIBRARY: &[(&str, &str)] = &[
+    ("lib/colour.wgsl", include_str!("shaders/lib/colour.wgsl")),
     ("lib/complex.wgsl", include_str!("shaders/lib/complex.wgsl")),
     ("lib/optics.wgsl", include_str!("shaders/lib/optics.wgsl")),
     ("lib/terrain.wgsl", include_str!("shaders/lib/terrain.wgsl")),

@@ -4,6 +4,7 @@
 // transfer). Every constant comes from Rust in DisplayParams. The output
 // texture holds sRGB-encoded values (egui draws in gamma space).
 #include "gen/types.wgsl"
+#include "lib/colour.wgsl"
 
 struct Exposure {
     // 683 / (1.2 · 2^EV)
@@ -55,14 +56,6 @@ fn aces(x: f32) -> f32 {
     return clamp((v * (2.51 * v + 0.03)) / (v * (2.43 * v + 0.59) + 0.14), 0.0, 1.0);
 }
 
-fn srgb_encode(c: f32) -> f32 {
-    let v = clamp(c, 0.0, 1.0);
-    if (v <= 0.0031308) {
-        return 12.92 * v;
-    }
-    return 1.055 * pow(v, 1.0 / 2.4) - 0.055;
-}
-
 fn rows(m: array<vec4<f32>, 3>, v: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(dot(m[0].xyz, v), dot(m[1].xyz, v), dot(m[2].xyz, v));
 }
@@ -112,5 +105,5 @@ fn display(@builtin(global_invocation_id) gid: vec3<u32>) {
         case 1u: { lin = pbr_neutral(into_gamut(rgb)); }
         default: { lin = vec3<f32>(aces(rgb.x), aces(rgb.y), aces(rgb.z)); }
     }
-    textureStore(result, vec2<i32>(gid.xy), vec4<f32>(srgb_encode(lin.x), srgb_encode(lin.y), srgb_encode(lin.z), 1.0));
+    textureStore(result, vec2<i32>(gid.xy), vec4<f32>(srgb_encode3(clamp(lin, vec3<f32>(0.0), vec3<f32>(1.0))), 1.0));
 }

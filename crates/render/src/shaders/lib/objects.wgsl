@@ -5,6 +5,8 @@
 // `meshes` (FrameParams.meshes) before the first call. CPU twin:
 // undersea_world::Objects::intersect (the same nodes, in f64).
 
+#include "lib/colour.wgsl"
+
 var<private> meshes: Meshes;
 
 // Vec4 i of the objects buffer as floats. The buffer is bound as u32s: its
@@ -203,14 +205,6 @@ fn wrap_texel(i: i32, n: i32, mode: u32) -> i32 {
     return ((i % n) + n) % n;
 }
 
-// The sRGB transfer function and its inverse (IEC 61966-2-1), per channel.
-fn srgb_decode3(c: vec3<f32>) -> vec3<f32> {
-    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
-}
-
-fn srgb_encode3(c: vec3<f32>) -> vec3<f32> {
-    return select(1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * c, c <= vec3<f32>(0.0031308));
-}
 
 // The linear colour (sRGB-decoded; a data texture's values as they are) of
 // texel (x, y) of the level that starts at texel `first` and is w wide.
