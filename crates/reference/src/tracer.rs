@@ -11,7 +11,7 @@ use undersea_world::camera_basis;
 
 use crate::medium::{uniform, Flight, ForwardCut, Medium};
 use crate::surface::Surface;
-use undersea_world::objects::brdf::{dielectric_f0, Brdf};
+use undersea_world::objects::brdf::{f0, Brdf};
 use undersea_world::Floor;
 
 #[derive(Debug)]
@@ -258,7 +258,7 @@ impl World<'_> {
                     _ => self.object_albedo[self.objects.material[h.triangle as usize] as usize * self.media.len() + band],
                 };
                 let s = self.objects.surface(&h, d);
-                (s.normal, Brdf::gltf(albedo, s.metallic, s.roughness, dielectric_f0(self.ior)).with_geometric(s.geometric))
+                (s.normal, Brdf::gltf(albedo, s.metallic, s.roughness, f0(s.ior, self.ior)).with_geometric(s.geometric))
             }
             None => {
                 let (n, rho) = self.floor_at(band, p);

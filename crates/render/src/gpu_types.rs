@@ -271,7 +271,8 @@ gpu_struct! {
         pub bottom_m: f32,
         /// Per material 3 vec4s: (its base-colour texture + 1 as bits, 0 = none; the base colour
         /// factor, linear sRGB), (metallic, roughness, bits of (metallic-roughness texture + 1) |
-        /// (normal texture + 1) << 16, the normal texture's scale), (alpha factor, alpha cutoff, 0, 0).
+        /// (normal texture + 1) << 16, the normal texture's scale), (alpha factor, alpha cutoff,
+        /// the dielectric's F0 against this water (brdf::f0), 0).
         pub material_offset: u32,
         /// The texels' uplift (undersea_world's BandCube: a float per [node * band_count + band], 4 per vec4).
         pub cube_offset: u32,
@@ -288,8 +289,7 @@ gpu_struct! {
         pub lobe_count: u32,
         /// The specular lobe's directional albedos (undersea_world::objects::brdf::albedo_table: (A, B) per [view cosine][roughness], 2 per vec4).
         pub brdf_offset: u32,
-        /// The dielectric's Fresnel reflectance at normal incidence against this water (brdf::dielectric_f0).
-        pub f0_dielectric: f32,
+        pub _pad0: u32,
     }
 }
 

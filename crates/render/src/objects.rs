@@ -12,7 +12,7 @@
 //! - material m, band b: float `m * band_count + b` from `albedo_offset`;
 //! - material m at `material_offset + 3m`: (texture + 1, base colour factor),
 //!   (metallic, roughness, the metallic-roughness and normal textures + 1, normal scale),
-//!   (alpha factor, alpha cutoff, 0, 0); a masked material's triangles carry
+//!   (alpha factor, alpha cutoff, the dielectric's F0 against the water, 0); a masked material's triangles carry
 //!   [`MASKED_BIT`] in their material word;
 //! - the uplift cube's band albedos from `cube_offset`, the textures' headers
 //!   from `texture_offset` and their texels from `texel_offset`;
@@ -30,7 +30,7 @@
 //! flushes denormals on a load; a u32 binding never does.
 
 use crate::gpu_types::Meshes;
-use undersea_world::objects::brdf::{albedo_table, dielectric_f0};
+use undersea_world::objects::brdf::{albedo_table, f0};
 use undersea_world::objects::uplift::CUBE_RES;
 use undersea_world::World;
 
@@ -117,7 +117,7 @@ pub fn meshes(world: &World) -> Meshes {
         lobe_offset,
         lobe_count: LOBE_ANGLES as u32,
         brdf_offset,
-        f0_dielectric: dielectric_f0(world.ior) as f32,
+        _pad0: 0,
     }
 }
 
@@ -160,7 +160,7 @@ pub fn pack(world: &World) -> Vec<[u32; 4]> {
         data.push([m.texture.map_or(0, |t| t + 1), c[0], c[1], c[2]]);
         let textures = m.metal_rough_texture.map_or(0, |t| t + 1) | m.normal_texture.map_or(0, |t| t + 1) << 16;
         data.push([f(m.metallic as f32), f(m.roughness as f32), textures, f(m.normal_scale as f32)]);
-        data.push([f(m.alpha_factor as f32), f(m.alpha_cutoff.unwrap_or(0.0) as f32), 0, 0]);
+        data.push([f(m.alpha_factor as f32), f(m.alpha_cutoff.unwrap_or(0.0) as f32), f(f0(m.ior, world.ior) as f32), 0]);
     }
     debug_assert_eq!(data.len() as u32, layout.cube_offset);
     if let Some(c) = &world.object_cube {

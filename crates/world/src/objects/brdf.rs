@@ -30,9 +30,16 @@ pub const DIELECTRIC_IOR: f64 = 1.5;
 /// which the real-time renderer treats as one direction), with a note.
 pub const MIN_ROUGHNESS: f64 = 0.1;
 
-/// The dielectric's Fresnel reflectance at normal incidence against water of index `n_water`.
+/// The dielectric's Fresnel reflectance at normal incidence against water of
+/// index `n_water`, for glTF's default index [`DIELECTRIC_IOR`].
 pub fn dielectric_f0(n_water: f64) -> f64 {
-    ((DIELECTRIC_IOR - n_water) / (DIELECTRIC_IOR + n_water)).powi(2)
+    f0(DIELECTRIC_IOR, n_water)
+}
+
+/// The Fresnel reflectance at normal incidence of a dielectric of index `ior`
+/// (`KHR_materials_ior`, in air's terms) against water of index `n_water`.
+pub fn f0(ior: f64, n_water: f64) -> f64 {
+    ((ior - n_water) / (ior + n_water)).powi(2)
 }
 
 /// One surface point's reflection in one band.
@@ -284,6 +291,9 @@ mod tests {
         let f0w = dielectric_f0(1.34);
         assert!((f0w - 0.00317).abs() < 1e-5, "{f0w}");
         assert!((dielectric_f0(1.0) - 0.04).abs() < 1e-12);
+        // A material of the water's own index reflects nothing at normal incidence; diamond still does.
+        assert_eq!(f0(1.34, 1.34), 0.0);
+        assert!((f0(2.42, 1.34) - 0.0824).abs() < 1e-3, "{}", f0(2.42, 1.34));
     }
 
     #[test]

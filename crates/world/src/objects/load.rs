@@ -36,18 +36,33 @@ pub(super) struct MeshMaterial {
     /// (the base colour factor's alpha times its texture's); None: opaque.
     pub alpha_cutoff: Option<f64>,
     pub alpha_factor: f64,
+    /// `KHR_materials_ior`'s index (glTF's default 1.5 without it).
+    pub ior: f64,
 }
 
 impl MeshMaterial {
     /// A Lambertian material (what OBJ and STL give): glTF's metallic 0 and roughness 1.
     pub fn matte(base_colour: [f64; 3], texture: Option<usize>) -> MeshMaterial {
-        MeshMaterial { base_colour, texture, metallic: 0.0, roughness: 1.0, metal_rough_texture: None, normal_texture: None, normal_scale: 1.0, alpha_cutoff: None, alpha_factor: 1.0 }
+        MeshMaterial { base_colour, texture, metallic: 0.0, roughness: 1.0, metal_rough_texture: None, normal_texture: None, normal_scale: 1.0, alpha_cutoff: None, alpha_factor: 1.0, ior: super::brdf::DIELECTRIC_IOR }
     }
 }
 
 impl Mesh {
     fn empty() -> Mesh {
         Mesh { positions: Vec::new(), normals: Vec::new(), uvs: Vec::new(), material: Vec::new(), materials: Vec::new(), textures: Vec::new() }
+    }
+}
+
+/// A material's `KHR_materials_ior` index: glTF's 1.5 without one; outside
+/// 1 … 5 (0, which the extension allows for "infinite", included) also 1.5, with a note.
+fn ior_of(mat: &gltf::Material, note: &mut impl FnMut(&str)) -> f64 {
+    match mat.ior() {
+        None => super::brdf::DIELECTRIC_IOR,
+        Some(n) if (1.0..=5.0).contains(&n) => n as f64,
+        Some(n) => {
+            note(&format!("KHR_materials_ior {n} (outside 1 to 5: taken as 1.5)"));
+            super::brdf::DIELECTRIC_IOR
+        }
     }
 }
 
@@ -172,7 +187,7 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
     let mut textures: Vec<(usize, bool, bool, usize)> = Vec::new();
     let mut ignored: Vec<String> = Vec::new();
     for e in doc.extensions_used() {
-        if e == "KHR_texture_transform" || e.starts_with("KHR_materials_") {
+        if e == "KHR_texture_transform" || (e.starts_with("KHR_materials_") && e != "KHR_materials_ior") {
             ignored.push(e.to_string());
         }
     }
@@ -290,6 +305,7 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
                         normal_scale: normal_texture.as_ref().map_or(1.0, |n| n.scale() as f64),
                         alpha_cutoff: masked.then(|| mat.alpha_cutoff().unwrap_or(0.5) as f64),
                         alpha_factor: c[3] as f64,
+                        ior: ior_of(&mat, &mut note),
                     });
                     let i = mesh.materials.len() as u32 - 1;
                     materials.push((key, i));

@@ -76,6 +76,8 @@ pub struct Material {
     /// below this cutoff the surface is not there, for every ray; None: opaque.
     pub alpha_cutoff: Option<f64>,
     pub alpha_factor: f64,
+    /// The dielectric's index (`KHR_materials_ior`; glTF's default 1.5): its F₀ against the water ([`brdf::f0`]).
+    pub ior: f64,
     /// The spectrum of the factor (times the texture's mean colour when it has one:
     /// what the renderer's occlusion rays and other averages read).
     pub spectrum: uplift::Uplifted,
@@ -121,6 +123,8 @@ pub struct SurfacePoint {
     pub geometric: [f64; 3],
     pub metallic: f64,
     pub roughness: f64,
+    /// The dielectric's index (its material's).
+    pub ior: f64,
 }
 
 /// A ray's nearest object hit.
@@ -216,6 +220,7 @@ impl Objects {
                     normal_scale: m.normal_scale,
                     alpha_cutoff: m.alpha_cutoff,
                     alpha_factor: m.alpha_factor,
+                    ior: m.ior,
                     spectrum: uplift::uplift(rgb),
                     object: i as u32,
                 });
@@ -395,7 +400,7 @@ impl Objects {
                 n = p;
             }
         }
-        SurfacePoint { normal: n, geometric: self.geometric_normal(h.triangle, d), metallic, roughness }
+        SurfacePoint { normal: n, geometric: self.geometric_normal(h.triangle, d), metallic, roughness, ior: m.ior }
     }
 
     /// The face normal of triangle `tri`, turned to face −d.

@@ -465,3 +465,26 @@ fn an_alpha_mask_removes_the_surface_where_its_texture_is_transparent() {
     assert!(blend.intersect(std::array::from_fn(|k| p[k] + 3.0 * front[k]), front.map(|v| -v), 1e3).is_some());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_materials_index_of_refraction_sets_its_fresnel_against_the_water() {
+    // panel.gltf with KHR_materials_ior: 1.34 is read (a material of the water's own index
+    // has no Fresnel reflection under water); 0 (the extension's "infinite") and 7 fall
+    // back to glTF's 1.5; without the extension, 1.5.
+    let dir = std::env::temp_dir().join(format!("undersea-ior-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(panel_asset("panel.png"), dir.join("panel.png")).unwrap();
+    let text = std::fs::read_to_string(panel_asset("panel.gltf")).unwrap();
+    assert!(text.contains(r#""roughnessFactor":1.0}"#) && text.starts_with(r#"{"asset""#));
+    for (ior, want) in [(Some(1.34), 1.34), (Some(0.0), 1.5), (Some(7.0), 1.5), (None, 1.5)] {
+        let t = match ior {
+            Some(n) => text.replacen(r#"{"asset""#, r#"{"extensionsUsed":["KHR_materials_ior"],"asset""#, 1).replace(r#""roughnessFactor":1.0}"#, &format!(r#""roughnessFactor":1.0}},"extensions":{{"KHR_materials_ior":{{"ior":{n:?}}}}}"#)),
+            None => text.clone(),
+        };
+        let file = write(&dir, "ior.gltf", &t);
+        let o = Objects::load(&[Object { file, ..Default::default() }]).unwrap();
+        assert!((o.materials[0].ior - want).abs() < 1e-6, "ior {ior:?}: {}", o.materials[0].ior);
+    }
+    assert_eq!(brdf::f0(1.34, 1.34), 0.0);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -676,7 +676,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         // (the caustics' filter and the texture's mip level).
         let pixel_m = footprint_t * 2.0 * frame.view.tan_half_vfov / f32(frame.image.height) / max(abs(dot(d, n)), 0.2);
         // The object's metallic, roughness and normal-texture normal (docs/rendering.md, "Object materials").
-        var surf = ObjectSurface(n, n, 0.0, 1.0);
+        var surf = ObjectSurface(n, n, 0.0, 1.0, 0.0);
         if (on_object) {
             base_rgb = object_base_colour(obj, pixel_m);
             surf = object_surface(obj, d, n, pixel_m);
@@ -722,7 +722,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
         // its radiance averaged over the lobe times the lobe's directional albedo
         // F0 A + B, the diffuse part weighted by what that leaves; the floor is Lambertian.
         let v = -d;
-        var sun_terms = BrdfTerms(0.0, 0.0, false);
+        var sun_terms = BrdfTerms(0.0, 0.0, 0.0, false);
         var ab = vec2<f32>(0.0);
         var mirror: array<vec4<f32>, 8>;
         if (on_object) {
@@ -754,7 +754,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
                 mirror[g] *= occlusion[g] / w_sum;
             }
         }
-        let spec_dielectric = meshes.f0_dielectric * ab.x + ab.y;
+        let spec_dielectric = surf.f0 * ab.x + ab.y;
         for (var b = 0u; b < nb; b += 1u) {
             let g = integral_at(z, b);
             let rho = rho_b[b];

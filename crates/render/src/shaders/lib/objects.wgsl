@@ -284,6 +284,8 @@ struct ObjectSurface {
     g: vec3<f32>,
     metallic: f32,
     roughness: f32,
+    // The dielectric's Fresnel reflectance at normal incidence against the water (its material's).
+    f0: f32,
 }
 
 // The tangent frame of triangle `tri` about the shading normal n: (tangent
@@ -325,7 +327,7 @@ fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) ->
     if (dot(g, d) > 0.0) {
         g = -g;
     }
-    var s = ObjectSurface(n, g, rec.x, rec.y);
+    var s = ObjectSurface(n, g, rec.x, rec.y, obj(meshes.material_offset + MATERIAL_VEC4S * object_material(h.tri) + 2u).z);
     let textures = objects_bits[meshes.material_offset + MATERIAL_VEC4S * object_material(h.tri) + 1u].z;
     let mr = textures & 0xffffu;
     if (mr != 0u) {
@@ -346,11 +348,12 @@ fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) ->
 }
 
 // What the BRDF of a pair of directions needs besides the band's base colour
-// (undersea_world::objects::brdf::Brdf::eval): D V and the Schlick weight
-// (1 - v.h)^5; dv = 0 where either direction is below the surface.
+// (undersea_world::objects::brdf::Brdf::eval): D V, the Schlick weight
+// (1 - v.h)^5 and the dielectric's F0; lit = false where either direction is below the surface.
 struct BrdfTerms {
     dv: f32,
     schlick: f32,
+    f0: f32,
     lit: bool,
 }
 
@@ -360,7 +363,7 @@ fn brdf_terms(surf: ObjectSurface, v: vec3<f32>, l: vec3<f32>) -> BrdfTerms {
     let nl = dot(n, l);
     let nv = dot(n, v);
     if (nl <= 0.0 || nv <= 0.0 || dot(surf.g, l) <= 0.0) {
-        return BrdfTerms(0.0, 0.0, false);
+        return BrdfTerms(0.0, 0.0, surf.f0, false);
     }
     let r = clamp(roughness, MIN_ROUGHNESS, 1.0);
     let a2 = r * r * r * r;
@@ -370,7 +373,7 @@ fn brdf_terms(surf: ObjectSurface, v: vec3<f32>, l: vec3<f32>) -> BrdfTerms {
     let d = a2 / (PI * x * x);
     let vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2));
     let s = pow(1.0 - abs(dot(v, h)), 5.0);
-    return BrdfTerms(d * vis, s, true);
+    return BrdfTerms(d * vis, s, surf.f0, true);
 }
 
 // f(v, l) [1/sr] of a band whose base colour is rho.
@@ -378,7 +381,7 @@ fn brdf_eval(t: BrdfTerms, rho: f32, metallic: f32) -> f32 {
     if (!t.lit) {
         return 0.0;
     }
-    let f0 = meshes.f0_dielectric;
+    let f0 = t.f0;
     let fd = f0 + (1.0 - f0) * t.schlick;
     let fm = rho + (1.0 - rho) * t.schlick;
     return (1.0 - metallic) * ((1.0 - fd) * rho / PI + fd * t.dv) + metallic * fm * t.dv;
