@@ -357,9 +357,13 @@ fn photon(world: &World, camera: &Pinhole, band: usize, o: [f64; 3], d: [f64; 3]
                 Flight::Through if t_max == t_floor => {
                     p = add(p, d, t_floor);
                     let (n, brdf) = world.solid_at(band, p, d, solid.and_then(|h| h.1));
-                    // (The BRDF is reciprocal: the light arrives from −d, leaves toward l.)
+                    // (The BRDF is reciprocal: the light arrives from −d, leaves toward l.) With a
+                    // shading normal n off the face's own g, light carried this way takes the adjoint
+                    // form f |wᵢ·n| |l·g| / |wᵢ·g| in place of f |l·n| (Veach 1997, §5.3).
                     let wi = d.map(|x| -x);
-                    connect(world, camera, band, p, |l| brdf.eval(n, wi, l) * dot(n, l).max(0.0), beta, rng, splat);
+                    let g = brdf.geometric.unwrap_or(n);
+                    let adjoint = |l: [f64; 3]| if dot(n, l) > 0.0 { brdf.eval(n, wi, l) * dot(wi, n).abs() * dot(l, g).abs() / dot(wi, g).abs().max(1e-9) } else { 0.0 };
+                    connect(world, camera, band, p, adjoint, beta, rng, splat);
                     events += 1;
                     if first_only {
                         return;
@@ -367,10 +371,10 @@ fn photon(world: &World, camera: &Pinhole, band: usize, o: [f64; 3], d: [f64; 3]
                     if events >= world.max_events {
                         return;
                     }
-                    let Some(next) = brdf.sample(n, wi, [uniform(rng), uniform(rng), uniform(rng)]) else { return };
-                    beta *= brdf.eval(n, wi, next.l) * dot(n, next.l) / next.pdf;
+                    let Some((next, weight)) = crate::tracer::solid_bounce(&brdf, n, wi, rng, adjoint) else { return };
+                    beta *= weight;
                     d = next.l;
-                    p = add(p, n, 2e-3);
+                    p = add(p, g, 2e-3);
                 }
                 Flight::Through if t_surf.is_some_and(|t| t == t_max) => {
                     p = add(p, d, t_max);

@@ -56,6 +56,21 @@ fn normalize(v: [f64; 3]) -> [f64; 3] {
     [v[0] / l, v[1] / l, v[2] / l]
 }
 
+/// The next direction at a solid vertex seen along −v (normal n) and its
+/// weight: the floor's cosine-weighted bounce as it always was (two uniforms,
+/// weight ρ), an object's drawn from its BRDF, weight `integrand(l)` / pdf
+/// (`integrand` the BRDF × cosine, or the light tracer's adjoint form).
+pub(crate) fn solid_bounce(brdf: &Brdf, n: [f64; 3], v: [f64; 3], rng: &mut Rng, integrand: impl Fn([f64; 3]) -> f64) -> Option<(undersea_world::objects::brdf::Sampled, f64)> {
+    if !brdf.specular {
+        let u = uniform(rng);
+        let l = around(n, u.sqrt(), std::f64::consts::TAU * uniform(rng));
+        return Some((undersea_world::objects::brdf::Sampled { l, pdf: u.sqrt() / std::f64::consts::PI }, brdf.rho));
+    }
+    let s = brdf.sample(n, v, [uniform(rng), uniform(rng), uniform(rng)])?;
+    let w = integrand(s.l) / s.pdf;
+    Some((s, w))
+}
+
 /// A unit vector with cosine `cos_t` to `axis` at azimuth `phi`.
 pub(crate) fn around(axis: [f64; 3], cos_t: f64, phi: f64) -> [f64; 3] {
     let s = (1.0 - cos_t * cos_t).max(0.0).sqrt();
@@ -432,13 +447,13 @@ impl World<'_> {
                         if let Some(a) = axis.filter(|_| events < self.max_events && uniform(rng) < self.aureole_share) {
                             l += beta * self.aureole_connection(band, p, f, own, a, rng);
                         }
-                        // The bounce drawn from the BRDF (cosine-weighted for a Lambertian floor: the weight is its albedo).
-                        let Some(next) = brdf.sample(n, v, [uniform(rng), uniform(rng), uniform(rng)]) else { break };
-                        beta *= f(next.l) / next.pdf;
+                        let Some((next, weight)) = solid_bounce(&brdf, n, v, rng, f) else { break };
+                        beta *= weight;
                         d = next.l;
                         last_pdf = next.pdf;
                         nee_share = axis.map_or(1.0, |a| self.aureole_weight(medium, last_pdf, d, a));
-                        p = add(p, n, 2e-3);
+                        // Off the face along its own normal (a normal texture's may lean below it).
+                        p = add(p, brdf.geometric.unwrap_or(n), 2e-3);
                         specular_only = false;
                     }
                     Flight::Through if t_surf.is_some_and(|t| t == t_max) => {

@@ -357,8 +357,8 @@ impl FrameResources {
             None => upload_heightmap(ctx, hm.map(|h| h.as_ref())),
         };
         lap("heightmap", kept_heightmap.is_some());
-        // The objects likewise: uploaded once per set of objects (the world's cache hands out the same Arc) and bands.
-        let kept_objects = previous.filter(|p| Arc::ptr_eq(&p.frame.world.objects, &frame.world.objects) && p.frame.world.object_albedo == frame.world.object_albedo && p.frame.world.object_cube == frame.world.object_cube && p.frame.world.particle == frame.world.particle && p.frame.world.forward_share == frame.world.forward_share);
+        // The objects likewise: uploaded once per set of objects (the world's cache hands out the same Arc), bands, particles and water index (the materials' F0).
+        let kept_objects = previous.filter(|p| Arc::ptr_eq(&p.frame.world.objects, &frame.world.objects) && p.frame.world.object_albedo == frame.world.object_albedo && p.frame.world.object_cube == frame.world.object_cube && p.frame.world.particle == frame.world.particle && p.frame.world.forward_share == frame.world.forward_share && p.frame.world.ior == frame.world.ior);
         let objects = match kept_objects {
             Some(p) => p.objects.clone(),
             None => buffer_with(ctx, "objects", bytemuck::cast_slice(&crate::objects::pack(&frame.world))),

@@ -84,15 +84,19 @@ impl Brdf {
         Brdf { geometric: Some(g), ..self }
     }
 
-    /// f(v, l) [1/sr]: v toward the viewer, l toward the light, n the shading normal (all unit).
+    /// f(v, l) [1/sr]: v toward the viewer, l toward the light, n the shading
+    /// normal (all unit). A view just beyond the shading normal's horizon (an
+    /// interpolated normal near a silhouette) is taken as grazing, n·v = 10⁻⁴,
+    /// rather than black (WGSL `brdf_terms` likewise).
     pub fn eval(&self, n: V3, v: V3, l: V3) -> f64 {
-        let (nl, nv) = (dot(n, l), dot(n, v));
-        if nl <= 0.0 || nv <= 0.0 || self.geometric.is_some_and(|g| dot(g, l) <= 0.0) {
+        let nl = dot(n, l);
+        if nl <= 0.0 || self.geometric.is_some_and(|g| dot(g, l) <= 0.0) {
             return 0.0;
         }
         if !self.specular {
             return self.rho / PI;
         }
+        let nv = dot(n, v).max(1e-4);
         let h = normalize(std::array::from_fn(|k| v[k] + l[k]));
         let vh = dot(v, h).abs();
         let s = (1.0 - vh).powi(5);

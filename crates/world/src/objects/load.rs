@@ -176,9 +176,9 @@ pub(super) fn load(path: &str) -> Result<Mesh, String> {
     let gltf::Gltf { document: doc, blob } = gltf::Gltf::from_slice(&bytes).map_err(unreadable)?;
     let folder = Path::new(path).parent().unwrap_or_else(|| Path::new(""));
     let buffers = gltf_buffers(&doc, folder, blob)?;
-    let required: Vec<&str> = doc.extensions_required().collect();
+    let required: Vec<&str> = doc.extensions_required().filter(|&e| e != "KHR_materials_ior").collect();
     if !required.is_empty() {
-        return Err(format!("requires the glTF extension(s) {} (none are supported)", required.join(", ")));
+        return Err(format!("requires the glTF extension(s) {} (of the required extensions only KHR_materials_ior is supported)", required.join(", ")));
     }
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or("has no scene")?;
     let mut mesh = Mesh::empty();

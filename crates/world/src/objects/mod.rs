@@ -226,6 +226,10 @@ impl Objects {
                 });
             }
             out.textures.extend(mesh.textures);
+            // (The renderer packs two texture indices + 1 into 16 bits each.)
+            if out.textures.len() >= u16::MAX as usize {
+                return Err(WorldError { field, message: format!("{}: its textures bring the scene's objects to {}, more than the {} the renderer indexes", o.file, out.textures.len(), u16::MAX - 1) });
+            }
             let bytes = (out.positions.len() + mesh.positions.len()) * (GPU_TRIANGLE_BYTES + GPU_NODE_BYTES_PER_TRIANGLE) + 4 * out.textures.iter().map(|t| t.texel_count()).sum::<usize>();
             if bytes > MAX_OBJECT_BYTES {
                 return Err(WorldError { field, message: format!("{}: its triangles and textures bring the scene's objects to about {} MiB on the GPU, more than the {} MiB the renderer carries (fewer triangles or smaller textures)", o.file, bytes >> 20, MAX_OBJECT_BYTES >> 20) });
@@ -391,8 +395,12 @@ impl Objects {
         if let Some(t) = m.normal_texture {
             let c = self.textures[t as usize].bilinear(0, self.uv_at(h));
             let (tangent, bitangent) = self.tangents(h.triangle, n);
-            let x = (2.0 * c[0] - 1.0) * m.normal_scale;
-            let y = (2.0 * c[1] - 1.0) * m.normal_scale;
+            // Seen from behind its winding, the whole frame turns over (glTF's double-sided
+            // rule): with n already turned, the texture's x and y turn too.
+            let back = dot(face_normal(&self.positions[h.triangle as usize]).map(|v| v as f64), d) > 0.0;
+            let s = if back { -m.normal_scale } else { m.normal_scale };
+            let x = (2.0 * c[0] - 1.0) * s;
+            let y = (2.0 * c[1] - 1.0) * s;
             let z = 2.0 * c[2] - 1.0;
             let p: V3 = normalize(std::array::from_fn(|k| tangent[k] * x + bitangent[k] * y + n[k] * z));
             // (Kept only facing the viewer: a normal tilted past the view would see nothing.)

@@ -422,7 +422,7 @@ fn light_reflected(q: vec3<f32>, n: vec3<f32>, v: vec3<f32>, rho: array<f32, MAX
         if (w <= 0.0) {
             continue;
         }
-        let vis = light_visibility(q + n * 0.02, p, r);
+        let vis = light_visibility(q + surf.g * 0.02, p, r);
         if (vis <= 0.0) {
             continue;
         }
@@ -682,8 +682,8 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
             surf = object_surface(obj, d, n, pixel_m);
             n = surf.n;
         }
-        // Off the surface along the normal: the shadow ray must not meet its own facet.
-        let vis = sun_visibility(p + n * select(0.0, 0.01, on_object));
+        // Off the surface along the face's own normal: the shadow ray must not meet its own facet.
+        let vis = sun_visibility(p + surf.g * select(0.0, 0.01, on_object));
         var c = 1.0;
         if (frame.caustics.enabled != 0u) {
             let footprint_m = sqrt(pixel_m * pixel_m + sun_blur_m(-p.y) * sun_blur_m(-p.y));

@@ -324,7 +324,9 @@ fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) ->
     let base = meshes.triangle_offset + TRIANGLE_VEC4S * h.tri;
     let p0 = obj(base).xyz;
     var g = normalize(cross(obj(base + 1u).xyz - p0, obj(base + 2u).xyz - p0));
-    if (dot(g, d) > 0.0) {
+    // Seen from behind its winding, the normal texture's x and y turn over with n (glTF's double-sided rule; Objects::surface).
+    let back = dot(g, d) > 0.0;
+    if (back) {
         g = -g;
     }
     var s = ObjectSurface(n, g, rec.x, rec.y, obj(meshes.material_offset + MATERIAL_VEC4S * object_material(h.tri) + 2u).z);
@@ -339,7 +341,8 @@ fn object_surface(h: ObjectHit, d: vec3<f32>, n: vec3<f32>, footprint_m: f32) ->
     if (nt != 0u) {
         let c = texture_at(h, nt - 1u, footprint_m);
         let tb = object_tangents(h.tri, n);
-        let p = normalize(tb[0] * ((2.0 * c.x - 1.0) * rec.w) + tb[1] * ((2.0 * c.y - 1.0) * rec.w) + n * (2.0 * c.z - 1.0));
+        let sc = select(rec.w, -rec.w, back);
+        let p = normalize(tb[0] * ((2.0 * c.x - 1.0) * sc) + tb[1] * ((2.0 * c.y - 1.0) * sc) + n * (2.0 * c.z - 1.0));
         if (all(p == p) && dot(p, d) < 0.0) {
             s.n = p;
         }
@@ -361,8 +364,9 @@ fn brdf_terms(surf: ObjectSurface, v: vec3<f32>, l: vec3<f32>) -> BrdfTerms {
     let n = surf.n;
     let roughness = surf.roughness;
     let nl = dot(n, l);
-    let nv = dot(n, v);
-    if (nl <= 0.0 || nv <= 0.0 || dot(surf.g, l) <= 0.0) {
+    // (A view just beyond the shading normal's horizon, near a silhouette, as grazing: Brdf::eval.)
+    let nv = max(dot(n, v), 1e-4);
+    if (nl <= 0.0 || dot(surf.g, l) <= 0.0) {
         return BrdfTerms(0.0, 0.0, surf.f0, false);
     }
     let r = clamp(roughness, MIN_ROUGHNESS, 1.0);
@@ -372,7 +376,7 @@ fn brdf_terms(surf: ObjectSurface, v: vec3<f32>, l: vec3<f32>) -> BrdfTerms {
     let x = nh * nh * (a2 - 1.0) + 1.0;
     let d = a2 / (PI * x * x);
     let vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2));
-    let s = pow(1.0 - abs(dot(v, h)), 5.0);
+    let s = pow(max(1.0 - abs(dot(v, h)), 0.0), 5.0);
     return BrdfTerms(d * vis, s, surf.f0, true);
 }
 
@@ -409,8 +413,8 @@ fn lobe_sample(n: vec3<f32>, v: vec3<f32>, roughness: f32, k: u32) -> vec4<f32> 
     let vh = dot(v, h);
     let l = normalize(2.0 * vh * h - v);
     let nl = dot(n, l);
-    let nv = dot(n, v);
-    if (vh <= 0.0 || nl <= 0.0 || nv <= 0.0) {
+    let nv = max(dot(n, v), 1e-4);
+    if (vh <= 0.0 || nl <= 0.0) {
         return vec4<f32>(l, 0.0);
     }
     let vis = 0.5 / (nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2));
