@@ -124,23 +124,10 @@ fn object_present(i: u32, u: f32, v: f32) -> bool {
 
 // Level 0's alpha of texture `tex` at uv, bilinear (CPU twin: Texture::alpha).
 fn texture_alpha(tex: u32, uv: vec2<f32>) -> f32 {
-    let head = objects_bits[meshes.texture_offset + 2u * tex];
-    let wrap = head.w;
-    let first = objects_bits[meshes.texture_offset + 2u * tex + 1u].x;
-    let w = head.x;
-    let h = head.y;
-    let x = uv.x * f32(w) - 0.5;
-    let y = uv.y * f32(h) - 0.5;
-    let x0 = floor(x);
-    let y0 = floor(y);
-    let f = vec2<f32>(x - x0, y - y0);
-    let xa = wrap_texel(i32(x0), i32(w), wrap & 3u);
-    let xb = wrap_texel(i32(x0) + 1, i32(w), wrap & 3u);
-    let ya = wrap_texel(i32(y0), i32(h), (wrap >> 2u) & 3u);
-    let yb = wrap_texel(i32(y0) + 1, i32(h), (wrap >> 2u) & 3u);
-    let top = mix(texel_alpha(first, w, xa, ya), texel_alpha(first, w, xb, ya), f.x);
-    let bottom = mix(texel_alpha(first, w, xa, yb), texel_alpha(first, w, xb, yb), f.x);
-    return mix(top, bottom, f.y);
+    let q = bilinear_taps(tex, 0u, uv);
+    let top = mix(texel_alpha(q.first, q.w, q.x.x, q.y.x), texel_alpha(q.first, q.w, q.x.y, q.y.x), q.f.x);
+    let bottom = mix(texel_alpha(q.first, q.w, q.x.x, q.y.y), texel_alpha(q.first, q.w, q.x.y, q.y.y), q.f.x);
+    return mix(top, bottom, q.f.y);
 }
 
 fn texel_alpha(first: u32, w: u32, x: i32, y: i32) -> f32 {
@@ -215,12 +202,21 @@ fn texel_linear(first: u32, w: u32, x: i32, y: i32, data: bool) -> vec3<f32> {
     return select(srgb_decode3(c), c, data);
 }
 
-// Bilinear linear colour of texture `tex`'s mip level `level` at uv (texel
-// centres at (i + 1/2) / size; CPU twin: Texture::bilinear).
-fn texture_bilinear(tex: u32, level: u32, uv: vec2<f32>) -> vec3<f32> {
+// The 2 x 2 texels about uv of texture `tex`'s mip level `level` (texel
+// centres at (i + 1/2) / size, wrapped by its sampler): the level's first
+// texel and width, the columns and rows, the weights; and whether it is data.
+struct BilinearTaps {
+    first: u32,
+    w: u32,
+    x: vec2<i32>,
+    y: vec2<i32>,
+    f: vec2<f32>,
+    data: bool,
+}
+
+fn bilinear_taps(tex: u32, level: u32, uv: vec2<f32>) -> BilinearTaps {
     let head = objects_bits[meshes.texture_offset + 2u * tex];
     let wrap = head.w;
-    let data = (wrap & 16u) != 0u;
     var first = objects_bits[meshes.texture_offset + 2u * tex + 1u].x;
     var w = head.x;
     var h = head.y;
@@ -233,14 +229,17 @@ fn texture_bilinear(tex: u32, level: u32, uv: vec2<f32>) -> vec3<f32> {
     let y = uv.y * f32(h) - 0.5;
     let x0 = floor(x);
     let y0 = floor(y);
-    let f = vec2<f32>(x - x0, y - y0);
-    let xa = wrap_texel(i32(x0), i32(w), wrap & 3u);
-    let xb = wrap_texel(i32(x0) + 1, i32(w), wrap & 3u);
-    let ya = wrap_texel(i32(y0), i32(h), (wrap >> 2u) & 3u);
-    let yb = wrap_texel(i32(y0) + 1, i32(h), (wrap >> 2u) & 3u);
-    let top = mix(texel_linear(first, w, xa, ya, data), texel_linear(first, w, xb, ya, data), f.x);
-    let bottom = mix(texel_linear(first, w, xa, yb, data), texel_linear(first, w, xb, yb, data), f.x);
-    return mix(top, bottom, f.y);
+    let xs = vec2<i32>(wrap_texel(i32(x0), i32(w), wrap & 3u), wrap_texel(i32(x0) + 1, i32(w), wrap & 3u));
+    let ys = vec2<i32>(wrap_texel(i32(y0), i32(h), (wrap >> 2u) & 3u), wrap_texel(i32(y0) + 1, i32(h), (wrap >> 2u) & 3u));
+    return BilinearTaps(first, w, xs, ys, vec2<f32>(x - x0, y - y0), (wrap & 16u) != 0u);
+}
+
+// Bilinear linear colour of texture `tex`'s mip level `level` at uv (CPU twin: Texture::bilinear).
+fn texture_bilinear(tex: u32, level: u32, uv: vec2<f32>) -> vec3<f32> {
+    let q = bilinear_taps(tex, level, uv);
+    let top = mix(texel_linear(q.first, q.w, q.x.x, q.y.x, q.data), texel_linear(q.first, q.w, q.x.y, q.y.x, q.data), q.f.x);
+    let bottom = mix(texel_linear(q.first, q.w, q.x.x, q.y.y, q.data), texel_linear(q.first, q.w, q.x.y, q.y.y, q.data), q.f.x);
+    return mix(top, bottom, q.f.y);
 }
 
 // Texture `tex` at a hit, trilinear between the mip levels whose texel
