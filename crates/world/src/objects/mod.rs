@@ -324,9 +324,8 @@ impl Objects {
         let n = self.normals[h.triangle as usize];
         let w = [1.0 - h.u - h.v, h.u, h.v];
         let s: V3 = normalize(std::array::from_fn(|k| (0..3).map(|c| w[c] * n[c][k] as f64).sum()));
-        let g = face_normal(&self.positions[h.triangle as usize]).map(|v| v as f64);
         // Facing the viewer by the face; the shading normal on the same side.
-        let g = if dot(g, d) > 0.0 { g.map(|v| -v) } else { g };
+        let g = self.geometric_normal(h.triangle, d);
         if dot(s, g) < 0.0 {
             s.map(|v| -v)
         } else {
