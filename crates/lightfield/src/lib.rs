@@ -15,6 +15,7 @@ pub mod legendre;
 pub mod linalg;
 pub mod quadrature;
 pub mod solver;
+pub mod user_angles;
 
 pub use facets::FacetKernel;
 pub use solver::{solve_band, BandField, Boundary, Column, ExactPhase, Irradiance, PhaseMoments, Settings, SourceGrid};

@@ -71,19 +71,43 @@ impl Lu {
         b.copy_from_slice(&x);
     }
 
-    /// Solves A X = B for the row-major n×m `b` in place.
+    /// Solves A X = B for the row-major n×m `b` in place (row operations on
+    /// whole rows of B: the inner loops run over its contiguous columns).
     pub fn solve_matrix(&self, b: &mut [f64], m: usize) {
         let n = self.n;
-        let mut col = vec![0.0; n];
-        for c in 0..m {
-            for i in 0..n {
-                col[i] = b[i * m + c];
-            }
-            self.solve(&mut col);
-            for i in 0..n {
-                b[i * m + c] = col[i];
+        let mut x = vec![0.0; n * m];
+        for (i, &p) in self.perm.iter().enumerate() {
+            x[i * m..(i + 1) * m].copy_from_slice(&b[p * m..(p + 1) * m]);
+        }
+        for i in 1..n {
+            let (done, rest) = x.split_at_mut(i * m);
+            let row = &mut rest[..m];
+            for j in 0..i {
+                let l = self.lu[i * n + j];
+                if l != 0.0 {
+                    for (r, d) in row.iter_mut().zip(&done[j * m..(j + 1) * m]) {
+                        *r -= l * d;
+                    }
+                }
             }
         }
+        for i in (0..n).rev() {
+            let (head, tail) = x.split_at_mut((i + 1) * m);
+            let row = &mut head[i * m..];
+            for j in i + 1..n {
+                let u = self.lu[i * n + j];
+                if u != 0.0 {
+                    for (r, d) in row.iter_mut().zip(&tail[(j - i - 1) * m..(j - i) * m]) {
+                        *r -= u * d;
+                    }
+                }
+            }
+            let inv = 1.0 / self.lu[i * n + i];
+            for r in row.iter_mut() {
+                *r *= inv;
+            }
+        }
+        b.copy_from_slice(&x);
     }
 }
 
@@ -99,6 +123,32 @@ mod tests {
         Lu::new(a, 3).solve(&mut b);
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn solves_a_matrix_right_hand_side_as_its_columns_one_by_one() {
+        let n = 7;
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
+        let m = 5;
+        let b: Vec<f64> = (0..n * m).map(|_| next()).collect();
+        let lu = Lu::new(a.clone(), n);
+        let mut x = b.clone();
+        lu.solve_matrix(&mut x, m);
+        for c in 0..m {
+            let mut col: Vec<f64> = (0..n).map(|i| b[i * m + c]).collect();
+            lu.solve(&mut col);
+            for i in 0..n {
+                assert!((x[i * m + c] - col[i]).abs() < 1e-12, "column {c} row {i}");
+                // And A x = b itself.
+                let r: f64 = (0..n).map(|j| a[i * n + j] * x[j * m + c]).sum();
+                assert!((r - b[i * m + c]).abs() < 1e-12);
+            }
         }
     }
 }

@@ -50,7 +50,7 @@ pub struct PhaseMoments {
     pub particle: Vec<f64>,
     pub water: Vec<f64>,
     /// The functions themselves, for the exact single scattering of the sun
-    /// (the correction of [`BandField::single_scatter_correction`]).
+    /// (the exact single scattering of [`BandField::single_scatter_column`]).
     pub exact: std::sync::Arc<ExactPhase>,
 }
 
@@ -120,11 +120,11 @@ impl Default for Settings {
 
 /// The optics of one node or layer after δ-M scaling.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Scaled {
-    c: f64,
-    b: f64,
+pub(crate) struct Scaled {
+    pub(crate) c: f64,
+    pub(crate) b: f64,
     /// f b′: the scattering put back on the ray [1/m].
-    forward: f64,
+    pub(crate) forward: f64,
 }
 
 /// The solution of one band: L^m at every node and stream.
@@ -144,13 +144,21 @@ pub struct BandField {
     pub sun_beam: Vec<f64>,
     pub sun_cos: f64,
     scattering: bool,
+    /// The streams' radiance below the column (the deep extension), `[m][node − column nodes][s]`.
+    deep: Vec<Vec<Vec<f64>>>,
+    /// The boundaries as the solve had them: the sky's Fourier coefficients at
+    /// the down streams `[m][s]`, the water's index, the floor's albedo (0 for
+    /// deep water or without multiple scattering).
+    sky: Vec<Vec<f64>>,
+    ior: f64,
+    albedo: f64,
     /// For the single-scattering correction: all nodes (with the deep extension)
     /// and per layer the exact (c′, b′, b_w) and δ-M (c̃, b̃, χ̃) optics; the exact
     /// beam per node; the phase functions; the number of Fourier modes solved.
     ss: std::sync::Arc<SingleScatter>,
 }
 
-/// What the exact and the δ-M single scattering of the sun need (see [`BandField::single_scatter_correction`]).
+/// What the exact and the δ-M single scattering of the sun need (see [`BandField::single_scatter_column`]).
 #[derive(Debug)]
 struct SingleScatter {
     z: Vec<f64>,
@@ -174,7 +182,7 @@ fn scaled(a: f64, bw: f64, bp: f64, mom: &PhaseMoments, n_total: usize, delta_m:
 }
 
 /// e^{−x} and the linear-characteristic weights (w₀, w₁)·c of a layer of optical path x.
-fn characteristic(x: f64) -> (f64, f64, f64) {
+pub(crate) fn characteristic(x: f64) -> (f64, f64, f64) {
     let e = (-x).exp();
     if x < 1e-4 {
         // Series of (1 − e)/x = 1 − x/2 + x²/6.
@@ -188,7 +196,7 @@ fn characteristic(x: f64) -> (f64, f64, f64) {
 }
 
 /// ∫₀^T e^{−c(μ/μ₀) s} e^{−c(T − s)} ds for a stream of signed cosine μ, T = Δ/|μ|.
-fn sun_path_integral(c: f64, delta: f64, mu: f64, mu0: f64) -> f64 {
+pub(crate) fn sun_path_integral(c: f64, delta: f64, mu: f64, mu0: f64) -> f64 {
     let t = delta / mu.abs();
     let alpha = c * (1.0 - mu / mu0);
     let decay = (-c * t).exp();
@@ -272,12 +280,12 @@ pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, 
     let ctx = ModeContext { n, streams: &streams, mu_s: &mu_s, w_s: &w_s, refl: &refl, albedo, mu0, z: &z, layer: &layer, beam: &beam, sky: &boundary.sky, scattering: settings.scattering };
     let radiance: Vec<Vec<Vec<f64>>> = {
         use rayon::prelude::*;
-        (0..settings.modes).into_par_iter().map(|m| {
-            let mut x = ctx.solve(m);
-            x.truncate(k_col);
-            x
-        }).collect()
+        (0..settings.modes).into_par_iter().map(|m| ctx.solve(m)).collect()
     };
+    let (radiance, deep): (Vec<_>, Vec<_>) = radiance.into_iter().map(|mut x| {
+        let deep = x.split_off(k_col);
+        (x, deep)
+    }).unzip();
     BandField {
         streams: streams.clone(),
         depth_m: column.depth_m.clone(),
@@ -289,6 +297,10 @@ pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, 
         sun_beam: beam[..k_col].to_vec(),
         sun_cos: mu0,
         scattering: settings.scattering,
+        deep,
+        sky: boundary.sky.clone(),
+        ior: boundary.ior,
+        albedo,
         ss,
     }
 }
@@ -318,14 +330,28 @@ fn mode_kernel(m: usize, sc: &Scaled, chi: &[f64], lam: &[Vec<f64>], lam0: &[f64
         return (k, sun);
     }
     let coef: Vec<f64> = (0..nn).map(|l| if l < m { 0.0 } else { (2 * l + 1) as f64 * chi[l] }).collect();
-    for i in 0..nn {
-        for j in 0..nn {
-            let mut s = 0.0;
+    // Up stream n + i is down stream i mirrored, and Λ_l^m(−μ) = (−1)^{l+m} Λ_l^m(μ):
+    // the sums over even and odd l + m of the down streams give all four quarters.
+    let n = nn / 2;
+    for i in 0..n {
+        for j in 0..n {
+            let (mut even, mut odd) = (0.0, 0.0);
             for l in m..nn {
-                s += coef[l] * lam[i][l] * lam[j][l];
+                let t = coef[l] * lam[i][l] * lam[j][l];
+                if (l + m) % 2 == 0 {
+                    even += t;
+                } else {
+                    odd += t;
+                }
             }
-            k[i * nn + j] = 0.5 * s * w_s[j];
+            let (same, mirrored) = (0.5 * (even + odd), 0.5 * (even - odd));
+            k[i * nn + j] = same * w_s[j];
+            k[(n + i) * nn + n + j] = same * w_s[n + j];
+            k[i * nn + n + j] = mirrored * w_s[n + j];
+            k[(n + i) * nn + j] = mirrored * w_s[j];
         }
+    }
+    for i in 0..nn {
         let mut s = 0.0;
         for l in m..nn {
             s += coef[l] * lam[i][l] * lam0[l];
@@ -388,9 +414,14 @@ impl ModeContext<'_> {
             bm[0][i * nn + n + i] = -self.refl[i];
             r[0][i] = self.sky.get(m).map_or(0.0, |v| v[i]);
         }
+        let mut kernel: Option<(usize, (Vec<f64>, Vec<f64>))> = None;
         for k in 0..k_all - 1 {
             let (sc, chi) = &self.layer[k];
-            let (kw, sun) = mode_kernel(m, sc, chi, &lam, &lam0, self.w_s, self.scattering);
+            // Equal layers (a uniform column, the deep extension) share their kernel.
+            if !matches!(&kernel, Some((prev, _)) if self.layer[*prev] == self.layer[k]) {
+                kernel = Some((k, mode_kernel(m, sc, chi, &lam, &lam0, self.w_s, self.scattering)));
+            }
+            let (kw, sun) = &kernel.as_ref().expect("the layer's kernel").1;
             let d = self.z[k + 1] - self.z[k];
             for i in 0..n {
                 let mu = self.streams.mu[i];
@@ -496,45 +527,59 @@ impl BandField {
         self.streams.len()
     }
 
-    /// L^m at node k for the signed cosine μ, linear between the streams (constant beyond the outermost).
-    pub fn mode_radiance(&self, m: usize, k: usize, mu: f64) -> f64 {
-        let n = self.half();
-        let v = &self.radiance[m][k];
-        // Ascending cosines: up-streams from the most vertical, then the down-streams.
-        let at = |idx: usize| -> (f64, f64) {
-            if idx < n {
-                (-self.streams.mu[n - 1 - idx], v[n + (n - 1 - idx)])
-            } else {
-                (self.streams.mu[idx - n], v[idx - n])
-            }
-        };
-        let total = 2 * n;
-        let (m0, v0) = at(0);
-        if mu <= m0 {
-            return v0;
-        }
-        let (m1, v1) = at(total - 1);
-        if mu >= m1 {
-            return v1;
-        }
-        let mut lo = 0;
-        let mut hi = total - 1;
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if at(mid).0 <= mu {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let (ma, va) = at(lo);
-        let (mb, vb) = at(hi);
-        va + (vb - va) * (mu - ma) / (mb - ma)
+    /// Column nodes and the nodes of the deep extension below them.
+    pub(crate) fn node_count(&self) -> usize {
+        self.ss.z.len()
     }
 
-    /// The diffuse radiance at node k propagating at (μ, φ) (interpolated between streams).
-    pub fn solved_radiance(&self, k: usize, mu: f64, phi: f64) -> f64 {
-        (0..self.radiance.len()).map(|m| (m as f64 * phi).cos() * self.mode_radiance(m, k, mu)).sum()
+    /// Depths [m] of every node (with the deep extension).
+    pub(crate) fn node_depths(&self) -> &[f64] {
+        &self.ss.z
+    }
+
+    /// L^m at node k (column or deep extension) on the streams (down, then up).
+    pub(crate) fn stream_values(&self, m: usize, k: usize) -> &[f64] {
+        let k_col = self.depth_m.len();
+        if k < k_col { &self.radiance[m][k] } else { &self.deep[m][k - k_col] }
+    }
+
+    /// Per layer the optics the solve used (c̃, b̃, χ̃), and the δ-M beam per node.
+    pub(crate) fn layers(&self) -> (&[(Scaled, Vec<f64>)], &[f64]) {
+        (&self.ss.scaled, &self.ss.beam_scaled)
+    }
+
+    /// The floor's albedo as the solve reflects it (0: deep water, or no multiple scattering).
+    pub(crate) fn floor_albedo(&self) -> f64 {
+        self.albedo
+    }
+
+    /// The flat surface's reflectance from below toward the down cosine μ (1
+    /// beyond Snell's cone; 0 without multiple scattering, as in the solve).
+    pub(crate) fn surface_reflectance(&self, mu: f64) -> f64 {
+        if self.scattering { undersea_optics::fresnel::reflectance(mu, self.ior, 1.0) } else { 0.0 }
+    }
+
+    /// The transmitted sky's Fourier coefficient m at the down cosine μ: zero
+    /// outside Snell's cone and at its edge (the transmittance vanishes there),
+    /// linear in the air's zenith cosine between the in-cone streams, the
+    /// nearest stream's beyond the last.
+    pub(crate) fn sky_at(&self, m: usize, mu: f64) -> f64 {
+        let Some(coef) = self.sky.get(m) else { return 0.0 };
+        let mu_c = self.streams.mu_cone;
+        if mu <= mu_c {
+            return 0.0;
+        }
+        let air = |u: f64| (1.0 - self.ior * self.ior * (1.0 - u * u)).max(0.0).sqrt();
+        let x = air(mu);
+        let (mut x0, mut v0) = (0.0, 0.0);
+        for i in self.streams.first_in_cone..self.streams.mu.len() {
+            let (x1, v1) = (air(self.streams.mu[i]), coef.get(i).copied().unwrap_or(0.0));
+            if x <= x1 {
+                return if x1 > x0 { v0 + (v1 - v0) * (x - x0) / (x1 - x0) } else { v1 };
+            }
+            (x0, v0) = (x1, v1);
+        }
+        v0
     }
 
     /// E_d, E_u and E_o of the diffuse light at node k (the beam's planar
@@ -582,11 +627,10 @@ impl BandField {
             if m == 0 && norm > 0.0 {
                 s /= norm;
             }
-            let scat = b * s + self.forward[k] * self.mode_radiance(m, k, mu);
-            total += (m as f64 * phi).cos() * scat;
+            total += (m as f64 * phi).cos() * b * s;
         }
-        // The forward (δ) share scatters the radiance with its sun's single scattering exact.
-        total + self.forward[k] * self.single_scatter_correction(mu, phi)[k]
+        // The forward (δ) share scatters the radiance toward μ itself.
+        total + self.forward[k] * self.radiance(k, mu, phi)
     }
 
     /// The sun's single scattering toward the signed cosine μ and azimuth φ at
@@ -649,45 +693,6 @@ impl BandField {
         out
     }
 
-    /// L_ss,TMS − L_ss,δM at every node toward (μ, φ) (Nakajima & Tanaka 1988's
-    /// TMS correction): the δ-M solve carries the sun's single scattering with a
-    /// phase function of N moments and `modes` Fourier terms, smeared between
-    /// streams; the single scattering with the whole phase function replaces it. The δ-M part is
-    /// interpolated between the streams around μ as the solve's radiance is, so
-    /// that the two cancel.
-    pub fn single_scatter_correction(&self, mu: f64, phi: f64) -> Vec<f64> {
-        let k = self.depth_m.len();
-        if !self.ss.active {
-            return vec![0.0; k];
-        }
-        let exact = self.single_scatter_column(mu, phi, true);
-        let (ma, mb, f) = self.bracket(mu);
-        let a = self.single_scatter_column(ma, phi, false);
-        let b = if f > 0.0 { self.single_scatter_column(mb, phi, false) } else { a.clone() };
-        (0..k).map(|i| exact[i] - (a[i] + f * (b[i] - a[i]))).collect()
-    }
-
-    /// The streams around μ (signed cosines) and the weight of the upper one (as `mode_radiance` interpolates).
-    fn bracket(&self, mu: f64) -> (f64, f64, f64) {
-        let n = self.half();
-        let mut c: Vec<f64> = (0..n).map(|i| -self.streams.mu[n - 1 - i]).chain(self.streams.mu.iter().copied()).collect();
-        c.dedup();
-        if mu <= c[0] {
-            return (c[0], c[0], 0.0);
-        }
-        if mu >= c[c.len() - 1] {
-            return (c[c.len() - 1], c[c.len() - 1], 0.0);
-        }
-        let i = c.partition_point(|&x| x <= mu) - 1;
-        (c[i], c[i + 1], (mu - c[i]) / (c[i + 1] - c[i]))
-    }
-
-    /// The diffuse radiance at node k propagating at (μ, φ): the solve's
-    /// (interpolated between streams) with the sun's single scattering exact.
-    pub fn radiance(&self, k: usize, mu: f64, phi: f64) -> f64 {
-        self.solved_radiance(k, mu, phi) + self.single_scatter_correction(mu, phi)[k]
-    }
-
     /// Whether the field was solved with multiple scattering.
     pub fn scattering(&self) -> bool {
         self.scattering
@@ -699,8 +704,8 @@ impl BandField {
 pub struct SourceGrid {
     mu: Vec<f64>,
     phi: Vec<f64>,
-    /// The single-scattering correction `[o * phi.len() + p][node]`.
-    correction: Vec<Vec<f64>>,
+    /// The diffuse radiance toward every grid direction at every column node, `[o * phi.len() + p][node]`.
+    radiance: Vec<Vec<f64>>,
     /// `[m][o][l]` and `[m][j][l]` (streams in BandField order).
     lam_out: Vec<Vec<Vec<f64>>>,
     lam_streams: Vec<Vec<Vec<f64>>>,
@@ -716,23 +721,21 @@ impl SourceGrid {
         let lam_out = (0..modes).map(|m| mu.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
         let lam_streams = (0..modes).map(|m| mu_s.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
         let weights = (0..nn).map(|j| field.streams.weight[j % n]).collect();
-        let correction = mu.iter().flat_map(|&u| phi.iter().map(move |&p| (u, p))).map(|(u, p)| field.single_scatter_correction(u, p)).collect();
-        Self { mu, phi, lam_out, lam_streams, weights, correction }
+        let projections = crate::user_angles::Projections::new(field);
+        let radiance = mu
+            .iter()
+            .flat_map(|&u| {
+                let u = crate::user_angles::user_cosine(u);
+                let columns = field.mode_columns(&projections, u, crate::user_angles::SunSource::Exact);
+                phi.iter().map(|&p| field.assemble(&columns, u, p)).collect::<Vec<_>>()
+            })
+            .collect();
+        Self { mu, phi, lam_out, lam_streams, weights, radiance }
     }
 
     /// The diffuse radiance L at node k, `[o * phi.len() + p]` ([`BandField::radiance`] on the grid).
-    pub fn radiance(&self, field: &BandField, k: usize) -> Vec<f64> {
-        let np = self.phi.len();
-        let modes = field.radiance.len();
-        let mut out = Vec::with_capacity(self.mu.len() * np);
-        for (o, &mu) in self.mu.iter().enumerate() {
-            let l_m: Vec<f64> = (0..modes).map(|m| field.mode_radiance(m, k, mu)).collect();
-            for (p, &phi) in self.phi.iter().enumerate() {
-                let solved: f64 = l_m.iter().enumerate().map(|(m, l)| (m as f64 * phi).cos() * l).sum();
-                out.push(solved + self.correction[o * np + p][k]);
-            }
-        }
-        out
+    pub fn radiance(&self, k: usize) -> Vec<f64> {
+        self.radiance.iter().map(|column| column[k]).collect()
     }
 
     /// J at node k, `[o * phi.len() + p]`.
@@ -741,8 +744,8 @@ impl SourceGrid {
         let chi = &field.chi[k];
         let b = field.b_scaled[k];
         let (no, np) = (self.mu.len(), self.phi.len());
-        // The forward (δ) share scatters the radiance with its sun's single scattering exact.
-        let mut out: Vec<f64> = (0..no * np).map(|i| field.forward[k] * self.correction[i][k]).collect();
+        // The forward (δ) share scatters the radiance toward the direction itself.
+        let mut out: Vec<f64> = (0..no * np).map(|i| field.forward[k] * self.radiance[i][k]).collect();
         for m in 0..field.radiance.len() {
             let v = &field.radiance[m][k];
             let ls = &self.lam_streams[m];
@@ -765,9 +768,8 @@ impl SourceGrid {
                 }
                 let (s, norm) = (0.5 * s, 0.5 * norm);
                 let s = if m == 0 && norm > 0.0 { s / norm } else { s };
-                let scat = b * s + field.forward[k] * field.mode_radiance(m, k, self.mu[o]);
                 for (p, &phi) in self.phi.iter().enumerate() {
-                    out[o * np + p] += (m as f64 * phi).cos() * scat;
+                    out[o * np + p] += (m as f64 * phi).cos() * b * s;
                 }
             }
         }

@@ -202,7 +202,7 @@ fn the_single_scattering_correction_cancels_the_solves_own_first_order() {
             want += bp * p * (-c * zp / mu0).exp() * (-c * (z - zp).abs() / mu.abs()).exp() / mu.abs() * (hi - lo) / n as f64;
         }
         let got = f.radiance(k, mu, phi);
-        assert!((got / want - 1.0).abs() < 0.005, "μ {mu} φ {phi}: {got} vs {want} (uncorrected {})", f.solved_radiance(k, mu, phi));
+        assert!((got / want - 1.0).abs() < 0.005, "μ {mu} φ {phi}: {got} vs {want} (uncorrected {})", f.uncorrected_radiance(k, mu, phi));
     }
 }
 

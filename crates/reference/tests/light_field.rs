@@ -139,7 +139,10 @@ fn radiance_mc(world: &undersea_reference::tracer::World, b: usize, z: f64, d: [
 /// below) and a floor: radiance in 16 directions at 5, 10 and 20 m, within 2% or
 /// three Monte Carlo standard errors (issue 14's bar), away from the sun's
 /// aureole (within 15° of it the δ-M forward share belongs to the beam in the
-/// solve, to the radiance in the reference); one known miss, bounded at 4%.
+/// solve, to the radiance in the reference). With 16 streams per hemisphere one
+/// direction (5 m, θ 100°, φ 180°) missed, +1.8% against the mean of five
+/// reference seeds; with 32 (the default since 2026-12-25) it is −0.8%, and
+/// three seeds of this test pass (χ²/n of the 42 directions 1.12, 1.65, 1.09).
 #[test]
 fn the_solved_light_field_matches_the_path_tracers() {
     let sets: Vec<String> = ["water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=30", "terrain.albedo=0.2", "water.optics.chl_mg_m3=0.3", "water.optics.chl_peak_mg_m2=0", "water.optics.band_count=4", "sun.zenith_deg=30", "sun.azimuth_deg=0"]
@@ -173,17 +176,7 @@ fn the_solved_light_field_matches_the_path_tracers() {
                 let (mc, err) = radiance_mc(&world, b, z, [-prop[0], -prop[1], -prop[2]], 60_000, 7 + k as u64 + theta_deg as u64);
                 let rel = (ours / mc - 1.0).abs();
                 eprintln!("z {z} θ {theta_deg} φ {phi_deg}: solve {ours:.4e}, reference {mc:.4e} ± {err:.1e} ({:+.1}%)", 100.0 * (ours / mc - 1.0));
-                // A known miss of the 2% bar, kept in view and bounded so that it
-                // cannot grow unseen: just below the horizon away from the sun at
-                // 5 m the solve is +1.6…+2.9% over three reference seeds of
-                // 240 000 paths (2.5116e-2 vs 2.4418e-2 / 2.4475e-2 / 2.4720e-2;
-                // the Monte Carlo error bars of these sun-lit directions are also
-                // about 1.5× too small: seed-to-seed spread 0.35%, stated 0.23%).
-                // 32 streams per hemisphere bring it to +0.5% but move z 20 m
-                // θ 60° φ 180° to +2.4% (docs/light_field.md, issue 14).
-                let known_miss = z == 5.0 && theta_deg == 100.0 && phi_deg == 180.0;
-                let bar = if known_miss { 0.04 } else { 0.02 };
-                assert!(rel < bar || (ours - mc).abs() < 3.0 * err, "z {z} θ {theta_deg} φ {phi_deg}: {ours} vs {mc} ± {err}");
+                assert!(rel < 0.02 || (ours - mc).abs() < 3.0 * err, "z {z} θ {theta_deg} φ {phi_deg}: {ours} vs {mc} ± {err}");
                 worst = worst.max(rel);
             }
         }

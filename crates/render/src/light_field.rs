@@ -270,7 +270,7 @@ impl TableBuild {
             let n = plan.e0[b] * (-world.tables.kd_integral(b, z)).exp();
             let n = if n > 0.0 { 1.0 / n } else { 0.0 };
             rows.j.push(grid.evaluate(&field, k).iter().map(|v| v.max(0.0) * n).collect());
-            rows.radiance.push(grid.radiance(&field, k).iter().map(|v| v.max(0.0) * n).collect());
+            rows.radiance.push(grid.radiance(k).iter().map(|v| v.max(0.0) * n).collect());
             let e = field.irradiance(k);
             rows.irradiance.push([(e.down * n) as f32, (e.up * n) as f32, (e.scalar * n) as f32, field.forward_depth[k] as f32]);
             rows.facets.push(kernel.evaluate(&field, k).iter().map(|v| v.max(0.0) * n).collect());

@@ -467,15 +467,11 @@ impl OpticsArgs {
                 let node = |k: usize, plane: bool| -> Vec<f64> {
                     let e = f.irradiance(k);
                     let beam = f.sun_beam[k];
-                    let mut v = vec![e.down + beam * f.sun_cos, e.down, e.up, e.scalar + beam, f.mode_radiance(0, k, 1.0), f.mode_radiance(0, k, -1.0)];
+                    let mut v = vec![e.down + beam * f.sun_cos, e.down, e.up, e.scalar + beam, f.radiance(k, 1.0, 0.0), f.radiance(k, -1.0, 0.0)];
                     if plane {
                         v.extend(fine.iter().map(|&deg: &f64| {
                             let t = deg.to_radians();
-                            if t.sin().abs() < 1e-9 {
-                                f.mode_radiance(0, k, t.cos())
-                            } else {
-                                f.radiance(k, t.cos(), if deg > 0.0 { 0.0 } else { std::f64::consts::PI })
-                            }
+                            f.radiance(k, t.cos(), if deg > 0.0 { 0.0 } else { std::f64::consts::PI })
                         }));
                     }
                     v

@@ -12,7 +12,7 @@ use undersea_scene::Scene;
 use crate::World;
 
 /// Streams per hemisphere and azimuthal modes of the solve (docs/light_field.md: convergence).
-pub const STREAMS_PER_HEMISPHERE: usize = 16;
+pub const STREAMS_PER_HEMISPHERE: usize = 32;
 pub const MODES: usize = 12;
 /// Most depth samples of the table (the texture's depth is this × band groups × 2, the in-scattering
 /// and the radiance, ≤ 2048, WebGPU's 3-D limit).
