@@ -18,7 +18,7 @@ pub mod solver;
 pub mod user_angles;
 
 pub use facets::FacetKernel;
-pub use solver::{solve_band, BandField, Boundary, Column, ExactPhase, Irradiance, PhaseMoments, Settings, SourceGrid};
+pub use solver::{solve_band, BandField, DEFAULT_MODES, DEFAULT_STREAMS_PER_HEMISPHERE, Boundary, Column, ExactPhase, Irradiance, PhaseMoments, Settings, SourceGrid};
 
 use undersea_optics::phase::{einstein_smoluchowski, ParticlePhase};
 use quadrature::Streams;

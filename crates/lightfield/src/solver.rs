@@ -112,9 +112,18 @@ pub struct Settings {
     pub scattering: bool,
 }
 
+/// The default streams per hemisphere and azimuthal modes (docs/light_field.md:
+/// convergence). Fewer modes than streams per hemisphere ring in azimuth near a
+/// peaked phase function's beam (16 streams with 12 modes: 4.8% off converged
+/// DISORT 43° from the beam in turbid Petzold water; 32 with 24: 3.8%); 24 and
+/// 24 keep every radiance beyond the aureole within 0.8% of it, and the solve
+/// within 2% of the path tracer near the horizon, where 16 streams missed.
+pub const DEFAULT_STREAMS_PER_HEMISPHERE: usize = 32;
+pub const DEFAULT_MODES: usize = 32;
+
 impl Default for Settings {
     fn default() -> Self {
-        Self { streams_per_hemisphere: 16, modes: 16, scattering: true }
+        Self { streams_per_hemisphere: DEFAULT_STREAMS_PER_HEMISPHERE, modes: DEFAULT_MODES, scattering: true }
     }
 }
 
@@ -561,8 +570,9 @@ impl BandField {
 
     /// The transmitted sky's Fourier coefficient m at the down cosine μ: zero
     /// outside Snell's cone and at its edge (the transmittance vanishes there),
-    /// linear in the air's zenith cosine between the in-cone streams, the
-    /// nearest stream's beyond the last.
+    /// linear in the air's zenith cosine between the in-cone streams; beyond
+    /// the last, the last's for m = 0 and falling linearly to 0 at the zenith
+    /// for m ≥ 1 (an azimuthal term vanishes at the pole).
     pub(crate) fn sky_at(&self, m: usize, mu: f64) -> f64 {
         let Some(coef) = self.sky.get(m) else { return 0.0 };
         let mu_c = self.streams.mu_cone;
@@ -579,7 +589,7 @@ impl BandField {
             }
             (x0, v0) = (x1, v1);
         }
-        v0
+        if m == 0 || x0 >= 1.0 { v0 } else { v0 * (1.0 - x) / (1.0 - x0) }
     }
 
     /// E_d, E_u and E_o of the diffuse light at node k (the beam's planar

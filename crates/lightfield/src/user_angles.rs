@@ -193,9 +193,20 @@ impl BandField {
     /// the streams' source integrated along the direction, the sun's single
     /// scattering exact.
     pub fn radiance_column(&self, mu: f64, phi: f64) -> Vec<f64> {
-        let mu = user_cosine(mu);
+        self.radiance_columns(&[(mu, phi)]).remove(0)
+    }
+
+    /// [`Self::radiance_column`] for several directions (μ, φ), the streams'
+    /// projections shared: `[direction][node]`.
+    pub fn radiance_columns(&self, directions: &[(f64, f64)]) -> Vec<Vec<f64>> {
         let p = Projections::new(self);
-        self.assemble(&self.mode_columns(&p, mu, SunSource::Exact), mu, phi)
+        directions
+            .iter()
+            .map(|&(mu, phi)| {
+                let mu = user_cosine(mu);
+                self.assemble(&self.mode_columns(&p, mu, SunSource::Exact), mu, phi)
+            })
+            .collect()
     }
 
     /// The diffuse radiance at node k propagating toward (μ, φ) ([`Self::radiance_column`]).

@@ -8,23 +8,28 @@
 //! the same layers (our layers between nodes, the mean of their ends, consecutive
 //! equal ones merged) and the same unscaled moments χ_l, and does its own δ-M.
 //! Radiances are compared at every other one of our streams (8 zenith angles per
-//! hemisphere) at φ = 0 and 90°, none within 5° of the beam, so that the comparison
-//! does not measure `radiance`'s interpolation between streams; E_d and E_u of
-//! the diffuse light too. Two comparisons:
+//! hemisphere) or, in the third test, halfway between our streams and 1.1° off the
+//! horizon (where ours come from integrating the source function along the
+//! direction), at φ = 0 and 90° and none within 5° of the beam; E_d and E_u of
+//! the diffuse light too. Three comparisons:
 //!
-//! * at equal resolution (32 streams both, all of the 32 azimuthal modes that
-//!   32 streams carry, a fine depth step): the same discrete problem, so every
-//!   value must agree within the bar, at every depth and direction;
-//! * our default resolution (16 streams per hemisphere, 16 modes, 5 cm) against
-//!   converged DISORT (128 streams and its Buras–Emde single-scattering correction
-//!   on the tabulated phase function: within 0.23% of 256 streams for Petzold,
-//!   0.001% for HG), our radiance with its TMS single-scattering correction
-//!   (`BandField::radiance`). Every irradiance, and every radiance more than 25°
-//!   from the beam, within the bar (1%); within 25° of the beam (the sun's aureole,
-//!   where TMS is least exact for Petzold's peak) within 2.5%. Measured: HG ≤ 0.95%
-//!   everywhere; Petzold ≤ 1% beyond 25°, 2.2% at 6° from the beam at 8.5 m.
-//!   Without the correction the radiances near the surface were off by up to 26%.
-//!
+//! * at equal resolution (16 streams per hemisphere both, all of the 32 azimuthal
+//!   modes that 32 streams carry, a fine depth step): the same discrete problem, so
+//!   every value must agree within the bar, at every depth and direction;
+//! * our default resolution ([`Settings::default`]: 32 streams per hemisphere, 32
+//!   modes; 5 cm) against converged DISORT (128 streams and its Buras–Emde
+//!   single-scattering correction on the tabulated phase function: within 0.23% of
+//!   256 streams for Petzold, 0.001% for HG), our radiance with the sun's single
+//!   scattering exact (`BandField::radiance`), at our streams and between them.
+//!   Every irradiance, and every radiance more than 25° from the beam, within the bar
+//!   (1%); within 25° of the beam (the sun's aureole, where the TMS correction is
+//!   least exact for Petzold's peak) and at the surface within 2° of the horizon
+//!   (the grazing up-welling radiance, where the layers' linear source is least
+//!   exact) within 2.5%. Measured (2026-12-25): ≤ 0.80% beyond the aureole, ≤ 1.50%
+//!   within it, ≤ 1.78% grazing. With fewer modes than streams per hemisphere
+//!   (16 / 12, 32 / 24) the radiance 43° from the beam at 3 m in the Petzold case
+//!   was 4.8% and 3.8% off: they ring in azimuth.
+
 //! Needs `python3` with `disortpp` (`pip install disortpp`): without it the tests
 //! are skipped, unless the environment variable CI is set (then they fail).
 
@@ -271,8 +276,9 @@ fn compare(case: &Case, res: &Resolution) -> Comparison {
             for phi in [0.0, 90f64.to_radians()] {
                 let mu: f64 = sign * c;
                 let cos_beam = mu * case.mu0 + ((1.0 - mu * mu) * (1.0 - case.mu0 * case.mu0)).sqrt() * phi.cos();
+                // Within 5° of the beam the δ-M split of the forward peak between the beam
+                // and the diffuse light differs from DISORT's own: left out.
                 if cos_beam.min(1.0).acos() < 5f64.to_radians() {
-                    assert!(res.between_streams, "a stream within 5° of the beam: μ {mu}, φ {phi}");
                     continue;
                 }
                 dirs.push((mu, phi));
@@ -382,14 +388,14 @@ fn default_resolution_against_converged_disort(between_streams: bool) {
     if !disortpp_available() {
         return;
     }
-    let res = Resolution { ours: Settings { streams_per_hemisphere: 16, modes: 16, scattering: true }, dz: 0.05, disort_streams: 128, disort_correction: true, between_streams };
+    let res = Resolution { ours: Settings::default(), dz: 0.05, disort_streams: 128, disort_correction: true, between_streams };
     let mut failures = Vec::new();
     for case in cases() {
         let c = compare(&case, &res);
         // Within the sun's aureole the TMS correction's own approximation (the whole
         // phase function on the δ-M first order) is at its worst: a bar of its own.
         // The grazing up-welling radiance at the surface likewise (measured between the
-        // streams: 1.03–1.43% within 1.2° of the horizon at z = 0, everything else ≤ 1%).
+        // streams at 16 / 16: 1.03–1.43% within 1.2° of the horizon at z = 0, everything else ≤ 1%; at 32 / 32 up to 1.78%).
         let aureole = |r: &&Row| r.from_beam_deg < AUREOLE_DEG;
         let grazing = |r: &&Row| r.grazing && !aureole(r);
         let asserted: Vec<&Row> = c.radiance.iter().filter(|r| !aureole(r) && !grazing(r)).collect();

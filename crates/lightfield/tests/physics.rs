@@ -241,3 +241,35 @@ fn facet_irradiance_is_the_solves_own_up_and_down_and_a_direct_integral_between(
         }
     }
 }
+
+#[test]
+fn the_radiance_toward_a_stream_is_the_streams_and_at_the_poles_has_no_azimuth() {
+    // A scattering column with the interface, a sky and a floor: the source-function
+    // integration toward a stream's own cosine reproduces the solved stream (the same
+    // layers, the same linear characteristics); straight up or down, the azimuth cannot matter.
+    let s = Settings { streams_per_hemisphere: 8, modes: 6, scattering: true };
+    let col = column(20.0, 0.25, 0.06, 0.003, 0.3);
+    let f = solve_band(&col, &phase_moments(ParticlePhase::Petzold, 3f64.to_radians(), 8), &Boundary { ior: IOR, sun_cos: 0.8, sun_beam: 1.0, sky: sky_fourier(8, 6, IOR, 1, |c, p| vec![0.05 * (1.0 + c) * (1.0 + 0.5 * p.cos())]).remove(0), floor_albedo: Some(0.3) }, &s);
+    let n = f.streams.mu.len();
+    let mut worst: f64 = 0.0;
+    for k in [0, 20, 40, 79] {
+        for i in 0..2 * n {
+            let mu = if i < n { f.streams.mu[i] } else { -f.streams.mu[i - n] };
+            for phi in [0.0, 1.0, 3.0] {
+                let solved: f64 = (0..s.modes).map(|m| (m as f64 * phi).cos() * f.radiance[m][k][i]).sum();
+                let got = f.uncorrected_radiance(k, mu, phi);
+                let rel = (got / solved - 1.0).abs();
+                worst = worst.max(rel);
+                // The m = 0 kernel row is normalised (the solve's is balanced both ways): a few 10⁻³ apart at most.
+                assert!(rel < 5e-3, "node {k}, μ {mu:.4}, φ {phi}: integrated {got:e} vs solved {solved:e}");
+            }
+        }
+    }
+    eprintln!("toward the streams: worst {:.2e}", worst);
+    for k in [0, 20, 79] {
+        for mu in [1.0, -1.0] {
+            let (a, b) = (f.radiance(k, mu, 0.0), f.radiance(k, mu, 2.5));
+            assert!((a / b - 1.0).abs() < 1e-9, "node {k}, μ {mu}: φ 0 gives {a:e}, φ 2.5 {b:e}");
+        }
+    }
+}

@@ -464,15 +464,18 @@ impl OpticsArgs {
                 };
                 let nodes = &f.depth_m;
                 let last = nodes.len() - 1;
+                // The radiance at every node toward the zenith, the nadir and the sun's plane's angles.
+                let directions: Vec<(f64, f64)> = [(1.0, 0.0), (-1.0, 0.0)]
+                    .into_iter()
+                    .chain(fine.iter().map(|&deg: &f64| (deg.to_radians().cos(), if deg > 0.0 { 0.0 } else { std::f64::consts::PI })))
+                    .collect();
+                let columns = f.radiance_columns(&directions);
                 let node = |k: usize, plane: bool| -> Vec<f64> {
                     let e = f.irradiance(k);
                     let beam = f.sun_beam[k];
-                    let mut v = vec![e.down + beam * f.sun_cos, e.down, e.up, e.scalar + beam, f.radiance(k, 1.0, 0.0), f.radiance(k, -1.0, 0.0)];
+                    let mut v = vec![e.down + beam * f.sun_cos, e.down, e.up, e.scalar + beam, columns[0][k], columns[1][k]];
                     if plane {
-                        v.extend(fine.iter().map(|&deg: &f64| {
-                            let t = deg.to_radians();
-                            f.radiance(k, t.cos(), if deg > 0.0 { 0.0 } else { std::f64::consts::PI })
-                        }));
+                        v.extend(columns[2..].iter().map(|c| c[k]));
                     }
                     v
                 };

@@ -12,8 +12,8 @@ use undersea_scene::Scene;
 use crate::World;
 
 /// Streams per hemisphere and azimuthal modes of the solve (docs/light_field.md: convergence).
-pub const STREAMS_PER_HEMISPHERE: usize = 32;
-pub const MODES: usize = 12;
+pub const STREAMS_PER_HEMISPHERE: usize = undersea_lightfield::DEFAULT_STREAMS_PER_HEMISPHERE;
+pub const MODES: usize = undersea_lightfield::DEFAULT_MODES;
 /// Most depth samples of the table (the texture's depth is this × band groups × 2, the in-scattering
 /// and the radiance, ≤ 2048, WebGPU's 3-D limit).
 pub const MAX_DEPTH_SAMPLES: usize = 257;
