@@ -113,11 +113,13 @@ pub struct Settings {
 }
 
 /// The default streams per hemisphere and azimuthal modes (docs/light_field.md:
-/// convergence). Fewer modes than streams per hemisphere ring in azimuth near a
-/// peaked phase function's beam (16 streams with 12 modes: 4.8% off converged
-/// DISORT 43° from the beam in turbid Petzold water; 32 with 24: 3.8%); 24 and
-/// 24 keep every radiance beyond the aureole within 0.8% of it, and the solve
-/// within 2% of the path tracer near the horizon, where 16 streams missed.
+/// resolution). Fewer modes than streams per hemisphere ring in azimuth near a
+/// peaked phase function's beam (16 / 12: 4.8% off converged DISORT 43° from the
+/// beam in turbid Petzold water; 32 / 24: 3.8%), and fewer streams miss the path
+/// tracer near the horizon and the edge of Snell's cone (16 / 12 by +3% at 5 m
+/// just below the horizon; 24 / 24 by −2.1…−2.5% at 10 m, 60° from straight down,
+/// on two of three seeds). 32 / 32 is within 0.8% of DISORT beyond the aureole and
+/// within the 2%-or-3σ bar of the path tracer on three seeds.
 pub const DEFAULT_STREAMS_PER_HEMISPHERE: usize = 32;
 pub const DEFAULT_MODES: usize = 32;
 
@@ -155,6 +157,10 @@ pub struct BandField {
     scattering: bool,
     /// The streams' radiance below the column (the deep extension), `[m][node − column nodes][s]`.
     deep: Vec<Vec<Vec<f64>>>,
+    /// Per layer the m = 0 kernel's balance (the radiance toward any direction uses it).
+    pub(crate) balance: Vec<Balance>,
+    /// The streams' Legendre projections, built on first use ([`crate::user_angles`]).
+    pub(crate) projections: std::sync::OnceLock<crate::user_angles::Projections>,
     /// The boundaries as the solve had them: the sky's Fourier coefficients at
     /// the down streams `[m][s]`, the water's index, the floor's albedo (0 for
     /// deep water or without multiple scattering).
@@ -287,11 +293,15 @@ pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, 
     let albedo = if settings.scattering { boundary.floor_albedo.unwrap_or(0.0) } else { 0.0 };
 
     let ctx = ModeContext { n, streams: &streams, mu_s: &mu_s, w_s: &w_s, refl: &refl, albedo, mu0, z: &z, layer: &layer, beam: &beam, sky: &boundary.sky, scattering: settings.scattering };
-    let radiance: Vec<Vec<Vec<f64>>> = {
+    let radiance: Vec<(Vec<Vec<f64>>, Vec<Balance>)> = {
         use rayon::prelude::*;
-        (0..settings.modes).into_par_iter().map(|m| ctx.solve(m)).collect()
+        (0..settings.modes).into_par_iter().map(|m| ctx.solve(m)).collect::<Vec<_>>()
     };
-    let (radiance, deep): (Vec<_>, Vec<_>) = radiance.into_iter().map(|mut x| {
+    let mut balance = Vec::new();
+    let (radiance, deep): (Vec<_>, Vec<_>) = radiance.into_iter().map(|(mut x, b)| {
+        if !b.is_empty() {
+            balance = b;
+        }
         let deep = x.split_off(k_col);
         (x, deep)
     }).unzip();
@@ -307,6 +317,8 @@ pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, 
         sun_cos: mu0,
         scattering: settings.scattering,
         deep,
+        balance,
+        projections: std::sync::OnceLock::new(),
         sky: boundary.sky.clone(),
         ior: boundary.ior,
         albedo,
@@ -331,12 +343,22 @@ struct ModeContext<'a> {
 }
 
 /// b̃ K^m(μ_i, μ_j) w_j (row-major, N×N) and the sun's b̃ p̃^m(μ_i, μ₀) per stream for one layer.
-fn mode_kernel(m: usize, sc: &Scaled, chi: &[f64], lam: &[Vec<f64>], lam0: &[f64], w_s: &[f64], scattering: bool) -> (Vec<f64>, Vec<f64>) {
+/// The m = 0 kernel's balance of one layer: the Sinkhorn scales d_j and the sun source's
+/// normalisation (ones and 1 where the layer does not scatter), for the radiance toward
+/// any direction to use the same kernel ([`crate::user_angles`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Balance {
+    pub(crate) d: Vec<f64>,
+    pub(crate) sun_total: f64,
+}
+
+fn mode_kernel(m: usize, sc: &Scaled, chi: &[f64], lam: &[Vec<f64>], lam0: &[f64], w_s: &[f64], scattering: bool) -> (Vec<f64>, Vec<f64>, Balance) {
     let nn = lam.len();
     let mut k = vec![0.0; nn * nn];
     let mut sun = vec![0.0; nn];
+    let mut balance = Balance { d: vec![1.0; nn], sun_total: 1.0 };
     if !scattering || sc.b <= 0.0 || m >= nn {
-        return (k, sun);
+        return (k, sun, balance);
     }
     let coef: Vec<f64> = (0..nn).map(|l| if l < m { 0.0 } else { (2 * l + 1) as f64 * chi[l] }).collect();
     // Up stream n + i is down stream i mirrored, and Λ_l^m(−μ) = (−1)^{l+m} Λ_l^m(μ):
@@ -396,17 +418,19 @@ fn mode_kernel(m: usize, sc: &Scaled, chi: &[f64], lam: &[Vec<f64>], lam0: &[f64
             for v in sun.iter_mut() {
                 *v /= total;
             }
+            balance.sun_total = total;
         }
+        balance.d = d;
     }
     for v in k.iter_mut() {
         *v *= sc.b;
     }
-    (k, sun)
+    (k, sun, balance)
 }
 
 impl ModeContext<'_> {
-    /// L^m at every node and stream.
-    fn solve(&self, m: usize) -> Vec<Vec<f64>> {
+    /// L^m at every node and stream, and per layer the kernel's balance (m = 0; empty otherwise).
+    fn solve(&self, m: usize) -> (Vec<Vec<f64>>, Vec<Balance>) {
         let n = self.n;
         let nn = 2 * n;
         let k_all = self.z.len();
@@ -423,14 +447,18 @@ impl ModeContext<'_> {
             bm[0][i * nn + n + i] = -self.refl[i];
             r[0][i] = self.sky.get(m).map_or(0.0, |v| v[i]);
         }
-        let mut kernel: Option<(usize, (Vec<f64>, Vec<f64>))> = None;
+        let mut kernel: Option<(usize, (Vec<f64>, Vec<f64>, Balance))> = None;
+        let mut balances = Vec::new();
         for k in 0..k_all - 1 {
             let (sc, chi) = &self.layer[k];
             // Equal layers (a uniform column, the deep extension) share their kernel.
             if !matches!(&kernel, Some((prev, _)) if self.layer[*prev] == self.layer[k]) {
                 kernel = Some((k, mode_kernel(m, sc, chi, &lam, &lam0, self.w_s, self.scattering)));
             }
-            let (kw, sun) = &kernel.as_ref().expect("the layer's kernel").1;
+            let (kw, sun, balance) = &kernel.as_ref().expect("the layer's kernel").1;
+            if m == 0 {
+                balances.push(balance.clone());
+            }
             let d = self.z[k + 1] - self.z[k];
             for i in 0..n {
                 let mu = self.streams.mu[i];
@@ -516,7 +544,7 @@ impl ModeContext<'_> {
             }
             x[k] = v;
         }
-        x
+        (x, balances)
     }
 }
 
@@ -731,12 +759,12 @@ impl SourceGrid {
         let lam_out = (0..modes).map(|m| mu.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
         let lam_streams = (0..modes).map(|m| mu_s.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
         let weights = (0..nn).map(|j| field.streams.weight[j % n]).collect();
-        let projections = crate::user_angles::Projections::new(field);
+        let projections = field.projections();
         let radiance = mu
             .iter()
             .flat_map(|&u| {
                 let u = crate::user_angles::user_cosine(u);
-                let columns = field.mode_columns(&projections, u, crate::user_angles::SunSource::Exact);
+                let columns = field.mode_columns(projections, u, crate::user_angles::SunSource::Exact);
                 phi.iter().map(|&p| field.assemble(&columns, u, p)).collect::<Vec<_>>()
             })
             .collect();

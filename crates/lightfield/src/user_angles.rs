@@ -14,8 +14,10 @@
 //! layer (the solve's own linear characteristics, so that at a stream's cosine
 //! the result is the stream's value). The kernel row for μ is the phase
 //! function's Legendre sum, K^m(μ, μ_j) = ½ Σ_{l≥m} (2l + 1) χ̃_l Λ_l^m(μ) Λ_l^m(μ_j);
-//! for m = 0 it is normalised to Σ_j K w_j = 1 (all the light scattered
-//! toward μ comes from some stream). The boundaries are the solve's:
+//! for m = 0 it carries the layer's Sinkhorn scales d_j of the solve's balanced
+//! kernel and is normalised to Σ_j d_j K w_j = 1 (all the light scattered toward
+//! μ comes from some stream), so that toward a stream it is the solve's row.
+//! The boundaries are the solve's:
 //!
 //! * bottom (μ < 0): the Lambertian floor's ρ/π (E_d + μ₀ E_s) for m = 0, or
 //!   nothing at the bottom of the deep extension;
@@ -35,11 +37,14 @@ use crate::solver::{characteristic, sun_path_integral, BandField};
 
 /// Per mode and node the streams' projections on the Legendre functions,
 /// c_l = Σ_j w_j Λ_l^m(μ_j) L^m_j, shared by every direction of one field.
+#[derive(Debug, Clone)]
 pub struct Projections {
-    /// `[m][node][l]` over every node (with the deep extension).
+    /// `[m][node][l]` over every node (with the deep extension); for m = 0 unused
+    /// (the layers' balanced projections below).
     proj: Vec<Vec<Vec<f64>>>,
-    /// Σ_j w_j Λ_l^0(μ_j): the m = 0 kernel's normalisation.
-    one: Vec<f64>,
+    /// m = 0 per layer, with the layer's Sinkhorn scales d_j (as the solve's kernel):
+    /// Σ_j d_j w_j Λ_l(μ_j) L_j at the layer's top and bottom node, and Σ_j d_j w_j Λ_l(μ_j).
+    balanced: Vec<[Vec<f64>; 3]>,
     /// Σ_j 2 μ_j w_j L^0_j at the last node: the floor's diffuse E_d/π.
     floor_ed_over_pi: f64,
 }
@@ -54,6 +59,9 @@ impl Projections {
         let proj = (0..field.radiance.len())
             .map(|m| {
                 let lam: Vec<Vec<f64>> = mu_s.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect();
+                if m == 0 {
+                    return Vec::new();
+                }
                 (0..k_all)
                     .map(|k| {
                         let v = field.stream_values(m, k);
@@ -69,15 +77,27 @@ impl Projections {
                     .collect()
             })
             .collect();
-        let mut one = vec![0.0; nn];
-        for j in 0..nn {
-            for (l, v) in normalized_legendre(0, nn - 1, mu_s[j]).iter().enumerate() {
-                one[l] += w_s[j] * v;
-            }
-        }
+        let lam0: Vec<Vec<f64>> = mu_s.iter().map(|&u| normalized_legendre(0, nn - 1, u)).collect();
+        let balanced = (0..k_all - 1)
+            .map(|k| {
+                let d = field.balance.get(k).map_or(&[][..], |b| &b.d[..]);
+                let (top, bottom) = (field.stream_values(0, k), field.stream_values(0, k + 1));
+                let mut out = [vec![0.0; nn], vec![0.0; nn], vec![0.0; nn]];
+                for j in 0..nn {
+                    let dw = d.get(j).copied().unwrap_or(1.0) * w_s[j];
+                    for l in 0..nn {
+                        let v = dw * lam0[j][l];
+                        out[0][l] += v * top[j];
+                        out[1][l] += v * bottom[j];
+                        out[2][l] += v;
+                    }
+                }
+                out
+            })
+            .collect();
         let last = field.stream_values(0, k_all - 1);
         let floor_ed_over_pi = (0..n).map(|j| 2.0 * field.streams.mu[j] * field.streams.weight[j] * last[j]).sum();
-        Self { proj, one, floor_ed_over_pi }
+        Self { proj, balanced, floor_ed_over_pi }
     }
 }
 
@@ -96,8 +116,8 @@ impl BandField {
     /// L^m at every node (with the deep extension) toward the signed cosine μ
     /// (|μ| ≥ 10⁻⁴), `[m][node]`, without the sun's single scattering for
     /// [`SunSource::Exact`].
-    pub(crate) fn mode_columns(&self, p: &Projections, mu: f64, sun: SunSource) -> Vec<Vec<f64>> {
-        let up = if mu > 0.0 { Some(self.mode_columns(p, -mu, sun)) } else { None };
+    pub(crate) fn mode_columns(&self, p: &Projections, mu: f64, sun_source: SunSource) -> Vec<Vec<f64>> {
+        let up = if mu > 0.0 { Some(self.mode_columns(p, -mu, sun_source)) } else { None };
         let nn = 2 * self.streams.mu.len();
         let z = self.node_depths();
         let k_all = z.len();
@@ -117,18 +137,26 @@ impl BandField {
                         return (0.0, 0.0, 0.0);
                     }
                     let (mut top, mut bottom, mut norm, mut s_sun) = (0.0, 0.0, 0.0, 0.0);
+                    // m = 0: the layer's balanced kernel, normalised as the solve's rows are
+                    // (Σ_j d_j K(μ, μ_j) w_j → 1), so that toward a stream it is the solve's row.
+                    let (c_top, c_bottom) = if m == 0 { (&p.balanced[k][0], &p.balanced[k][1]) } else { (&proj[k], &proj[k + 1]) };
                     for l in m..nn {
                         let coef = (2 * l + 1) as f64 * chi[l] * lam[l];
-                        top += coef * proj[k][l];
-                        bottom += coef * proj[k + 1][l];
+                        top += coef * c_top[l];
+                        bottom += coef * c_bottom[l];
                         if m == 0 {
-                            norm += coef * p.one[l];
+                            norm += coef * p.balanced[k][2][l];
                         }
                         s_sun += coef * lam0[l];
                     }
-                    let scale = if m == 0 && norm > 0.0 { sc.b / norm } else { 0.5 * sc.b };
-                    let sun = if sun == SunSource::DeltaM { (if m == 0 { 1.0 } else { 2.0 }) * s_sun / (4.0 * std::f64::consts::PI) * sc.b } else { 0.0 };
-                    (scale * top, scale * bottom, sun)
+                    let scale = if m == 0 { if norm > 0.0 { sc.b / norm } else { 0.0 } } else { 0.5 * sc.b };
+                    let s_sun = if sun_source == SunSource::DeltaM {
+                        let total = if m == 0 { self.balance.get(k).map_or(1.0, |b| b.sun_total) } else { 1.0 };
+                        (if m == 0 { 1.0 } else { 2.0 }) * s_sun / (4.0 * std::f64::consts::PI) * sc.b / total
+                    } else {
+                        0.0
+                    };
+                    (scale * top, scale * bottom, s_sun)
                 };
                 let transfer = |k: usize| {
                     let (sc, _) = &layers[k];
@@ -199,14 +227,19 @@ impl BandField {
     /// [`Self::radiance_column`] for several directions (μ, φ), the streams'
     /// projections shared: `[direction][node]`.
     pub fn radiance_columns(&self, directions: &[(f64, f64)]) -> Vec<Vec<f64>> {
-        let p = Projections::new(self);
+        let p = self.projections();
         directions
             .iter()
             .map(|&(mu, phi)| {
                 let mu = user_cosine(mu);
-                self.assemble(&self.mode_columns(&p, mu, SunSource::Exact), mu, phi)
+                self.assemble(&self.mode_columns(p, mu, SunSource::Exact), mu, phi)
             })
             .collect()
+    }
+
+    /// The streams' projections, built once per field.
+    pub(crate) fn projections(&self) -> &Projections {
+        self.projections.get_or_init(|| Projections::new(self))
     }
 
     /// The diffuse radiance at node k propagating toward (μ, φ) ([`Self::radiance_column`]).
@@ -219,8 +252,7 @@ impl BandField {
     /// cosine, the stream's solved value.
     pub fn uncorrected_radiance(&self, k: usize, mu: f64, phi: f64) -> f64 {
         let mu = user_cosine(mu);
-        let p = Projections::new(self);
-        let columns = self.mode_columns(&p, mu, SunSource::DeltaM);
+        let columns = self.mode_columns(self.projections(), mu, SunSource::DeltaM);
         columns.iter().enumerate().map(|(m, c)| (m as f64 * phi).cos() * c[k]).sum()
     }
 }

@@ -394,8 +394,10 @@ fn default_resolution_against_converged_disort(between_streams: bool) {
         let c = compare(&case, &res);
         // Within the sun's aureole the TMS correction's own approximation (the whole
         // phase function on the δ-M first order) is at its worst: a bar of its own.
-        // The grazing up-welling radiance at the surface likewise (measured between the
-        // streams at 16 / 16: 1.03–1.43% within 1.2° of the horizon at z = 0, everything else ≤ 1%; at 32 / 32 up to 1.78%).
+        // The grazing up-welling radiance at the surface likewise: between the streams at
+        // 16 / 16 it was 1.03–1.43% within 1.2° of the horizon at z = 0 (everything else ≤ 1%),
+        // and at 32 / 32 the streams' own grazing values reach 1.78% (HG, 88.9°: the 5 cm
+        // layers), between them 1.68%: both comparisons give those directions the 2.5% bar.
         let aureole = |r: &&Row| r.from_beam_deg < AUREOLE_DEG;
         let grazing = |r: &&Row| r.grazing && !aureole(r);
         let asserted: Vec<&Row> = c.radiance.iter().filter(|r| !aureole(r) && !grazing(r)).collect();

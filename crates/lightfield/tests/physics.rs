@@ -260,8 +260,8 @@ fn the_radiance_toward_a_stream_is_the_streams_and_at_the_poles_has_no_azimuth()
                 let got = f.uncorrected_radiance(k, mu, phi);
                 let rel = (got / solved - 1.0).abs();
                 worst = worst.max(rel);
-                // The m = 0 kernel row is normalised (the solve's is balanced both ways): a few 10⁻³ apart at most.
-                assert!(rel < 5e-3, "node {k}, μ {mu:.4}, φ {phi}: integrated {got:e} vs solved {solved:e}");
+                // The same kernel rows (the m = 0 one with the solve's balance), the same transfer: to rounding.
+                assert!(rel < 1e-9, "node {k}, μ {mu:.4}, φ {phi}: integrated {got:e} vs solved {solved:e}");
             }
         }
     }

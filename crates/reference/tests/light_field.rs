@@ -139,10 +139,11 @@ fn radiance_mc(world: &undersea_reference::tracer::World, b: usize, z: f64, d: [
 /// below) and a floor: radiance in 16 directions at 5, 10 and 20 m, within 2% or
 /// three Monte Carlo standard errors (issue 14's bar), away from the sun's
 /// aureole (within 15° of it the δ-M forward share belongs to the beam in the
-/// solve, to the radiance in the reference). With 16 streams per hemisphere one
-/// direction (5 m, θ 100°, φ 180°) missed, +1.8% against the mean of five
-/// reference seeds; with 32 (the default since 2026-12-25) it is −0.8%, and
-/// three seeds of this test pass (χ²/n of the 42 directions 1.12, 1.65, 1.09).
+/// solve, to the radiance in the reference). With 16 streams per hemisphere and
+/// 12 modes one direction (5 m, θ 100°, φ 180°) missed (+3.2% on this seed); with
+/// 32 and 32 (the default since 2026-12-25) it is +0.5%, −0.4%, −2.2% on seeds
+/// 0, 1000, 2000 of this test, and all three pass (χ²/n of the 42 directions 1.26,
+/// 1.53, 1.06; docs/light_field.md).
 #[test]
 fn the_solved_light_field_matches_the_path_tracers() {
     let sets: Vec<String> = ["water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=30", "terrain.albedo=0.2", "water.optics.chl_mg_m3=0.3", "water.optics.chl_peak_mg_m2=0", "water.optics.band_count=4", "sun.zenith_deg=30", "sun.azimuth_deg=0"]
