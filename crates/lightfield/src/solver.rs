@@ -173,7 +173,9 @@ pub struct BandField {
     ss: std::sync::Arc<SingleScatter>,
 }
 
-/// What the exact and the δ-M single scattering of the sun need (see [`BandField::single_scatter_column`]).
+/// The layers and the beam the solve used: what the radiance toward any direction
+/// ([`crate::user_angles`]) and the sun's exact single scattering
+/// ([`BandField::single_scatter_column`]) integrate through.
 #[derive(Debug)]
 struct SingleScatter {
     z: Vec<f64>,
@@ -184,7 +186,6 @@ struct SingleScatter {
     /// Beam-normal irradiance of the δ-M beam per node.
     beam_scaled: Vec<f64>,
     phase: std::sync::Arc<ExactPhase>,
-    modes: usize,
     active: bool,
 }
 
@@ -282,7 +283,6 @@ pub fn solve_band(column: &Column, moments: &PhaseMoments, boundary: &Boundary, 
         scaled: layer.clone(),
         beam_scaled: beam.clone(),
         phase: moments.exact.clone(),
-        modes: settings.modes,
         active: settings.scattering,
     });
 
@@ -673,13 +673,12 @@ impl BandField {
 
     /// The sun's single scattering toward the signed cosine μ and azimuth φ at
     /// every node in the δ-M medium (the δ-M beam, attenuation c̃), with the whole
-    /// phase function (`exact`: b̃ p/(1 − f) = b′ p, Nakajima & Tanaka 1988's TMS)
-    /// or as the solve carries it (b̃ p̃ with N moments and `modes` Fourier terms).
-    /// The first order of the δ-M problem is light scattered once at a wide angle
+    /// phase function (b̃ p/(1 − f) = b′ p, Nakajima & Tanaka 1988's TMS). The
+    /// first order of the δ-M problem is light scattered once at a wide angle
     /// after any number of scatterings within the forward peak (which stay on the
-    /// beam); only its phase function is replaced. Along the stream across each
-    /// layer the source is the layer's b p(Θ) times the exponential beam, integrated exactly.
-    pub fn single_scatter_column(&self, mu: f64, phi: f64, exact: bool) -> Vec<f64> {
+    /// beam); only its phase function is replaced. Along the direction across each
+    /// layer the source is the layer's b′ p(Θ) times the exponential beam, integrated exactly.
+    pub fn single_scatter_column(&self, mu: f64, phi: f64) -> Vec<f64> {
         let ss = &self.ss;
         let k_all = ss.z.len();
         let mut out = vec![0.0; k_all];
@@ -688,30 +687,10 @@ impl BandField {
         }
         let mu0 = self.sun_cos;
         let cos_t = mu * mu0 + ((1.0 - mu * mu) * (1.0 - mu0 * mu0)).max(0.0).sqrt() * phi.cos();
-        // The δ-M phase function as the solve's modes carry it: Σ_l (2l+1)/(4π) χ̃_l Q_l,
-        // Q_l = Σ_{m<modes} (2 − δ_m0) cos mφ Λ_l^m(μ) Λ_l^m(μ₀).
-        let nn = ss.scaled.first().map_or(0, |(_, c)| c.len());
-        let mut q = vec![0.0; nn];
-        if !exact {
-            for m in 0..ss.modes.min(nn) {
-                let a = normalized_legendre(m, nn - 1, mu);
-                let b = normalized_legendre(m, nn - 1, mu0);
-                let w = if m == 0 { 1.0 } else { 2.0 } * (m as f64 * phi).cos();
-                for l in m..nn {
-                    q[l] += w * a[l] * b[l];
-                }
-            }
-        }
         let (pp, pw) = ss.phase.eval(cos_t);
         let layer = |k: usize| -> (f64, f64) {
-            if exact {
-                let [_, b, fw] = ss.exact[k];
-                (ss.scaled[k].0.c, b * (fw * pw + (1.0 - fw) * pp))
-            } else {
-                let (sc, chi) = &ss.scaled[k];
-                let p: f64 = (0..nn).map(|l| (2 * l + 1) as f64 * chi[l] * q[l]).sum::<f64>() / (4.0 * std::f64::consts::PI);
-                (sc.c, sc.b * p)
-            }
+            let [_, b, fw] = ss.exact[k];
+            (ss.scaled[k].0.c, b * (fw * pw + (1.0 - fw) * pp))
         };
         let beam = &ss.beam_scaled;
         if mu > 0.0 {

@@ -195,14 +195,14 @@ impl BandField {
         let k_col = self.depth_m.len();
         let cos_m: Vec<f64> = (0..columns.len()).map(|m| (m as f64 * phi).cos()).collect();
         let mut out: Vec<f64> = (0..k_col).map(|k| columns.iter().zip(&cos_m).map(|(c, w)| w * c[k]).sum()).collect();
-        let ss = self.single_scatter_column(mu, phi, true);
+        let ss = self.single_scatter_column(mu, phi);
         for (o, s) in out.iter_mut().zip(&ss) {
             *o += s;
         }
         if mu > 0.0 {
             let r = self.surface_reflectance(mu);
             if r > 0.0 {
-                let top = r * self.single_scatter_column(-mu, phi, true)[0];
+                let top = r * self.single_scatter_column(-mu, phi)[0];
                 let (layers, _) = self.layers();
                 let z = self.node_depths();
                 let mut t = 1.0;
