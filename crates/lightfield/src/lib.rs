@@ -27,8 +27,10 @@ use quadrature::Streams;
 /// particles beyond the renderer's forward cut `forward_cut_rad`, for `n` streams per hemisphere.
 pub fn phase_moments(particle: ParticlePhase, forward_cut_rad: f64, streams_per_hemisphere: usize) -> PhaseMoments {
     let l_max = 2 * streams_per_hemisphere;
-    let (p, _) = legendre::truncated_moments(|c| particle.eval(c), forward_cut_rad, l_max);
-    let (w, _) = legendre::truncated_moments(einstein_smoluchowski, 0.0, l_max);
+    let ((p, _), (w, _)) = rayon::join(
+        || legendre::truncated_moments(|c| particle.eval(c), forward_cut_rad, l_max),
+        || legendre::truncated_moments(einstein_smoluchowski, 0.0, l_max),
+    );
     // The functions themselves, beyond the cut and renormalised like the moments.
     let n = 4097;
     let span = std::f64::consts::PI - forward_cut_rad;

@@ -109,6 +109,59 @@ impl Lu {
         }
         b.copy_from_slice(&x);
     }
+
+    /// Y with Y A = B for the row-major `rows`×n `b`: B A⁻¹, without forming A⁻¹.
+    /// With P A = L U, Y Pᵀ L U = B: U and L are solved from the right (as
+    /// column operations, done here on the transposes so that the inner loops
+    /// run over the contiguous `rows`), then the columns are permuted back.
+    pub fn solve_left(&self, b: &[f64], rows: usize) -> Vec<f64> {
+        let n = self.n;
+        // t[j * rows + r] = B[r][j]: row j of Bᵀ.
+        let mut t = vec![0.0; n * rows];
+        for r in 0..rows {
+            for j in 0..n {
+                t[j * rows + r] = b[r * n + j];
+            }
+        }
+        // Uᵀ W = Bᵀ (forward: Uᵀ is lower triangular).
+        for j in 0..n {
+            let (done, rest) = t.split_at_mut(j * rows);
+            let row = &mut rest[..rows];
+            for i in 0..j {
+                let u = self.lu[i * n + j];
+                if u != 0.0 {
+                    for (x, d) in row.iter_mut().zip(&done[i * rows..(i + 1) * rows]) {
+                        *x -= u * d;
+                    }
+                }
+            }
+            let inv = 1.0 / self.lu[j * n + j];
+            for x in row.iter_mut() {
+                *x *= inv;
+            }
+        }
+        // Lᵀ Z = W (backward: Lᵀ is unit upper triangular).
+        for j in (0..n).rev() {
+            let (head, tail) = t.split_at_mut((j + 1) * rows);
+            let row = &mut head[j * rows..];
+            for i in j + 1..n {
+                let l = self.lu[i * n + j];
+                if l != 0.0 {
+                    for (x, d) in row.iter_mut().zip(&tail[(i - j - 1) * rows..(i - j) * rows]) {
+                        *x -= l * d;
+                    }
+                }
+            }
+        }
+        // Y = Z P: column perm[i] of Y is column i of Z.
+        let mut y = vec![0.0; rows * n];
+        for (i, &p) in self.perm.iter().enumerate() {
+            for r in 0..rows {
+                y[r * n + p] = t[i * rows + r];
+            }
+        }
+        y
+    }
 }
 
 #[cfg(test)]
@@ -148,6 +201,29 @@ mod tests {
                 // And A x = b itself.
                 let r: f64 = (0..n).map(|j| a[i * n + j] * x[j * m + c]).sum();
                 assert!((r - b[i * m + c]).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn solves_from_the_left_with_pivoting() {
+        let n = 9;
+        let mut seed = 987654321u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        // Small diagonal: partial pivoting has to reorder the rows.
+        let a: Vec<f64> = (0..n * n).map(|i| if i % (n + 1) == 0 { 0.01 * next() } else { next() }).collect();
+        let rows = 4;
+        let b: Vec<f64> = (0..rows * n).map(|_| next()).collect();
+        let lu = Lu::new(a.clone(), n);
+        assert!(lu.perm.iter().enumerate().any(|(i, &p)| i != p), "the test matrix must pivot");
+        let y = lu.solve_left(&b, rows);
+        for r in 0..rows {
+            for j in 0..n {
+                let ya: f64 = (0..n).map(|i| y[r * n + i] * a[i * n + j]).sum();
+                assert!((ya - b[r * n + j]).abs() < 1e-11, "row {r} column {j}: {ya} vs {}", b[r * n + j]);
             }
         }
     }

@@ -497,51 +497,50 @@ impl ModeContext<'_> {
                 r[kb][row] = self.albedo / std::f64::consts::PI * self.mu0 * self.beam[kb];
             }
         }
-        // Block elimination: B'_k = B_k − A_k G_{k−1}, r'_k = r_k − A_k g_{k−1},
-        // G_k = B'_k⁻¹ C_k, g_k = B'_k⁻¹ r'_k; back: x_k = g_k − G_k x_{k+1}.
-        let mut gm: Vec<Vec<f64>> = Vec::with_capacity(k_all);
-        let mut gv: Vec<Vec<f64>> = Vec::with_capacity(k_all);
+        // Block elimination with the structure of the rows: A_k is non-zero in its
+        // down rows only and C_k in its up rows only. Forward:
+        //   B'_0 = B_0, r'_0 = r_0;  Y_{k+1} = A_{k+1} B'_k⁻¹ (n rows, solved from the left),
+        //   B'_{k+1} = B_{k+1} − Y_{k+1} C_k,  r'_{k+1} = r_{k+1} − Y_{k+1} r'_k;
+        // back: x_k = B'_k⁻¹ (r'_k − C_k x_{k+1}). Forming B'⁻¹ C (the textbook G_k)
+        // would solve for 2n right-hand sides and multiply by all of A's 2n columns.
+        let mut lus: Vec<Lu> = Vec::with_capacity(k_all);
+        let mut b = std::mem::take(&mut bm[0]);
         for k in 0..k_all {
-            let mut b = std::mem::take(&mut bm[k]);
-            let mut rk = std::mem::take(&mut r[k]);
-            if k > 0 {
-                let a = &am[k];
-                let (gp, gvp) = (&gm[k - 1], &gv[k - 1]);
-                // Only the down rows of A are non-zero.
+            let lu = Lu::new(b, nn);
+            if k + 1 < k_all {
+                let y = lu.solve_left(&am[k + 1][..n * nn], n);
+                b = std::mem::take(&mut bm[k + 1]);
+                let c = &cm[k];
+                let (done, rest) = r.split_at_mut(k + 1);
+                let (rk, rnext) = (&done[k], &mut rest[0]);
                 for i in 0..n {
-                    for l in 0..nn {
-                        let f = a[i * nn + l];
-                        if f == 0.0 {
-                            continue;
-                        }
-                        rk[i] -= f * gvp[l];
-                        let (brow, grow) = (&mut b[i * nn..(i + 1) * nn], &gp[l * nn..(l + 1) * nn]);
-                        for (x, y) in brow.iter_mut().zip(grow) {
-                            *x -= f * y;
+                    let yi = &y[i * nn..(i + 1) * nn];
+                    rnext[i] -= yi.iter().zip(rk.iter()).map(|(a, b)| a * b).sum::<f64>();
+                    let brow = &mut b[i * nn..(i + 1) * nn];
+                    for l in n..nn {
+                        let f = yi[l];
+                        if f != 0.0 {
+                            for (x, c) in brow.iter_mut().zip(&c[l * nn..(l + 1) * nn]) {
+                                *x -= f * c;
+                            }
                         }
                     }
                 }
+            } else {
+                b = Vec::new();
             }
-            let lu = Lu::new(b, nn);
-            let mut c = std::mem::take(&mut cm[k]);
-            if k + 1 < k_all {
-                lu.solve_matrix(&mut c, nn);
-            }
-            lu.solve(&mut rk);
-            gm.push(c);
-            gv.push(rk);
+            lus.push(lu);
         }
         let mut x = vec![vec![0.0; nn]; k_all];
-        x[k_all - 1] = gv[k_all - 1].clone();
-        for k in (0..k_all - 1).rev() {
-            let mut v = gv[k].clone();
-            for i in 0..nn {
-                let mut s = 0.0;
-                for j in 0..nn {
-                    s += gm[k][i * nn + j] * x[k + 1][j];
+        for k in (0..k_all).rev() {
+            let mut v = std::mem::take(&mut r[k]);
+            if k + 1 < k_all {
+                let (c, next) = (&cm[k], &x[k + 1]);
+                for i in n..nn {
+                    v[i] -= c[i * nn..(i + 1) * nn].iter().zip(next.iter()).map(|(a, b)| a * b).sum::<f64>();
                 }
-                v[i] -= s;
             }
+            lus[k].solve(&mut v);
             x[k] = v;
         }
         (x, balances)
@@ -739,12 +738,24 @@ impl SourceGrid {
         let lam_streams = (0..modes).map(|m| mu_s.iter().map(|&u| normalized_legendre(m, nn - 1, u)).collect()).collect();
         let weights = (0..nn).map(|j| field.streams.weight[j % n]).collect();
         let projections = field.projections();
-        let radiance = mu
+        let sun = crate::user_angles::SunSource::Exact;
+        let cosines: Vec<f64> = mu.iter().map(|&u| crate::user_angles::user_cosine(u)).collect();
+        // The up directions first: a down direction whose mirror −μ is on the grid
+        // (the table's symmetric zenith grid) reuses its up-welling columns.
+        let mut columns: Vec<Option<Vec<Vec<f64>>>> = cosines.iter().map(|&u| (u <= 0.0).then(|| field.mode_columns(projections, u, sun))).collect();
+        for o in 0..cosines.len() {
+            if cosines[o] > 0.0 {
+                let mirror = (0..cosines.len()).find(|&q| cosines[q] <= 0.0 && (cosines[q] + cosines[o]).abs() < 1e-12);
+                let up = mirror.and_then(|q| columns[q].as_deref());
+                columns[o] = Some(field.mode_columns_over(projections, cosines[o], sun, up));
+            }
+        }
+        let radiance = cosines
             .iter()
-            .flat_map(|&u| {
-                let u = crate::user_angles::user_cosine(u);
-                let columns = field.mode_columns(projections, u, crate::user_angles::SunSource::Exact);
-                phi.iter().map(|&p| field.assemble(&columns, u, p)).collect::<Vec<_>>()
+            .zip(&columns)
+            .flat_map(|(&u, c)| {
+                let c = c.as_ref().expect("every direction's columns");
+                phi.iter().map(|&p| field.assemble(c, u, p)).collect::<Vec<_>>()
             })
             .collect();
         Self { mu, phi, lam_out, lam_streams, weights, radiance }

@@ -117,13 +117,37 @@ impl BandField {
     /// (|μ| ≥ 10⁻⁴), `[m][node]`, without the sun's single scattering for
     /// [`SunSource::Exact`].
     pub(crate) fn mode_columns(&self, p: &Projections, mu: f64, sun_source: SunSource) -> Vec<Vec<f64>> {
-        let up = if mu > 0.0 { Some(self.mode_columns(p, -mu, sun_source)) } else { None };
+        self.mode_columns_over(p, mu, sun_source, None)
+    }
+
+    /// [`Self::mode_columns`], a down direction given its up-welling columns at −μ
+    /// (`up`, from an earlier call) instead of integrating them again.
+    pub(crate) fn mode_columns_over(&self, p: &Projections, mu: f64, sun_source: SunSource, up: Option<&[Vec<f64>]>) -> Vec<Vec<f64>> {
+        let own_up;
+        let up = match (mu > 0.0, up) {
+            (false, _) => None,
+            (true, Some(up)) => Some(up),
+            (true, None) => {
+                own_up = self.mode_columns_over(p, -mu, sun_source, None);
+                Some(&own_up[..])
+            }
+        };
         let nn = 2 * self.streams.mu.len();
         let z = self.node_depths();
         let k_all = z.len();
         let mu0 = self.sun_cos;
         let (layers, beam) = self.layers();
         let abs_mu = mu.abs();
+        // Each layer's transfer along μ (the same for every mode).
+        let transfers: Vec<(f64, f64, f64, f64)> = (0..k_all - 1)
+            .map(|k| {
+                let (sc, _) = &layers[k];
+                let d = z[k + 1] - z[k];
+                let (e, w0, w1) = characteristic(sc.c * d / abs_mu);
+                let (w0, w1) = if sc.c > 0.0 { (w0 / sc.c, w1 / sc.c) } else { (0.5 * d / abs_mu, 0.5 * d / abs_mu) };
+                (e, w0, w1, sun_path_integral(sc.c, d, mu, mu0))
+            })
+            .collect();
         (0..self.radiance.len())
             .map(|m| {
                 let lam = normalized_legendre(m, nn - 1, mu);
@@ -158,28 +182,21 @@ impl BandField {
                     };
                     (scale * top, scale * bottom, s_sun)
                 };
-                let transfer = |k: usize| {
-                    let (sc, _) = &layers[k];
-                    let d = z[k + 1] - z[k];
-                    let (e, w0, w1) = characteristic(sc.c * d / abs_mu);
-                    let (w0, w1) = if sc.c > 0.0 { (w0 / sc.c, w1 / sc.c) } else { (0.5 * d / abs_mu, 0.5 * d / abs_mu) };
-                    (e, w0, w1, sun_path_integral(sc.c, d, mu, mu0))
-                };
                 if mu < 0.0 {
                     if m == 0 {
                         out[k_all - 1] = self.floor_albedo() * (p.floor_ed_over_pi + mu0 * beam[k_all - 1] / std::f64::consts::PI);
                     }
                     for k in (0..k_all - 1).rev() {
                         let (s_top, s_bottom, sun) = source(k);
-                        let (e, w0, w1, q) = transfer(k);
+                        let (e, w0, w1, q) = transfers[k];
                         out[k] = e * out[k + 1] + w0 * s_bottom + w1 * s_top + sun * beam[k + 1] * q;
                     }
                 } else {
-                    let up = up.as_ref().expect("the up-welling columns of a down direction");
+                    let up = up.expect("the up-welling columns of a down direction");
                     out[0] = self.sky_at(m, mu) + self.surface_reflectance(mu) * up[m][0];
                     for k in 0..k_all - 1 {
                         let (s_top, s_bottom, sun) = source(k);
-                        let (e, w0, w1, q) = transfer(k);
+                        let (e, w0, w1, q) = transfers[k];
                         out[k + 1] = e * out[k] + w0 * s_top + w1 * s_bottom + sun * beam[k] * q;
                     }
                 }
