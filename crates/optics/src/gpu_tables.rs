@@ -48,9 +48,47 @@ pub struct GpuDepthIntegral {
     pub particle_scattering_depth: f32,
 }
 
+/// The phase function p(θ) seen through the refracted sun's disk: its mean
+/// over a disk of angular radius `radius_rad` whose centre is θ from the
+/// forward direction [1/sr]. The sun is not a point: toward the disk itself a
+/// forward-peaked function (Petzold's grows like θ^−1.3…−1.6 to the smallest
+/// measured angles) has no value at θ = 0, but its mean over the disk is finite.
+/// Beyond 4 radii the mean is p(θ) within a few parts in 10⁴ and p(θ) is returned.
+///
+/// Polar about the forward direction, p̄ = (1/πr²) ∫₀^{θ+r} p(t) t α(t) dt, α(t)
+/// the angle of the circle of radius t that lies inside the disk (small-angle
+/// geometry: the disk is a fraction of a degree), with t = (θ + r) s³ so that
+/// the integrand stays bounded near t = 0.
+pub fn sun_disk_phase(p: impl Fn(f64) -> f64, theta_rad: f64, radius_rad: f64) -> f64 {
+    let r = radius_rad;
+    if r <= 0.0 || theta_rad >= 4.0 * r {
+        return p(theta_rad.cos());
+    }
+    let theta = theta_rad.max(0.0);
+    let outer = theta + r;
+    let n = 4000;
+    let mut sum = 0.0;
+    for i in 0..n {
+        let s = (i as f64 + 0.5) / n as f64;
+        let t = outer * s * s * s;
+        let dt = 3.0 * outer * s * s / n as f64;
+        let arc = if t <= r - theta {
+            std::f64::consts::TAU
+        } else if theta <= 0.0 {
+            0.0
+        } else {
+            2.0 * ((t * t + theta * theta - r * r) / (2.0 * t * theta)).clamp(-1.0, 1.0).acos()
+        };
+        sum += p(t.cos()) * t * arc * dt;
+    }
+    sum / (std::f64::consts::PI * r * r)
+}
+
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuPhaseEntry {
+    /// The particle phase function seen through the refracted sun's disk
+    /// ([`sun_disk_phase`]: p itself beyond 4 disk radii, 0.8° in water) [1/sr].
     pub particle_per_sr: f32,
     pub water_per_sr: f32,
     /// The phase functions averaged over the refracted sky ([`SkyCone`]) at the
@@ -253,7 +291,7 @@ impl OpticsTables {
             .iter()
             .zip(&sky)
             .map(|(theta, sky)| GpuPhaseEntry {
-                particle_per_sr: particle.eval(theta.cos()) as f32,
+                particle_per_sr: sun_disk_phase(|c| particle.eval(c), *theta, crate::sky::SUN_ANGULAR_RADIUS_RAD / cfg.water_ior) as f32,
                 water_per_sr: einstein_smoluchowski(theta.cos()) as f32,
                 sky_particle_per_sr: sky[0] as f32,
                 sky_water_per_sr: sky[1] as f32,
@@ -481,6 +519,40 @@ mod tests {
         let u = (n / 2) as f64 / (n - 1) as f64;
         let theta = std::f64::consts::PI * u * u;
         assert!((mid.particle_per_sr as f64 / PetzoldPhase::get().eval_angle(theta) - 1.0).abs() < 1e-6);
+        // Toward the sun itself the table holds the mean over the refracted disk:
+        // finite, though Petzold's function itself has no value at θ = 0.
+        let r = crate::sky::SUN_ANGULAR_RADIUS_RAD / 1.34;
+        assert!(t.phase[0].particle_per_sr.is_finite() && (t.phase[0].particle_per_sr as f64) < PetzoldPhase::get().eval_angle(0.1 * r));
+        assert!((t.phase[0].particle_per_sr as f64) > PetzoldPhase::get().eval_angle(r));
+    }
+
+    #[test]
+    fn the_sun_disk_phase_is_the_disks_mean() {
+        let r = 0.004;
+        // The angle itself: its mean over a disk centred on the axis is 2r/3, and
+        // elsewhere the mean distance of the disk's points from the axis (sampled).
+        let f = |c: f64| c.clamp(-1.0, 1.0).acos();
+        assert!((sun_disk_phase(f, 0.0, r) - 2.0 * r / 3.0).abs() < 1e-3 * r);
+        for theta in [0.0, 0.5 * r, r, 2.0 * r, 3.5 * r] {
+            let m = sun_disk_phase(f, theta, r);
+            // The mean distance of a disk's points from a point θ from its centre, by sampling.
+            let mut acc = 0.0;
+            let k = 400;
+            for i in 0..k {
+                for j in 0..k {
+                    let (x, y) = (-r + 2.0 * r * (i as f64 + 0.5) / k as f64, -r + 2.0 * r * (j as f64 + 0.5) / k as f64);
+                    if x * x + y * y <= r * r {
+                        acc += ((theta + x).powi(2) + y * y).sqrt();
+                    }
+                }
+            }
+            let area = std::f64::consts::PI * r * r;
+            let direct = acc * (2.0 * r / k as f64).powi(2) / area;
+            assert!((m / direct - 1.0).abs() < 2e-3, "theta {theta}: {m} vs a sampled {direct}");
+        }
+        // A constant stays itself; beyond four radii p is returned as it is.
+        assert!((sun_disk_phase(|_| 2.5, 0.0, r) - 2.5).abs() < 1e-3);
+        assert_eq!(sun_disk_phase(f, 5.0 * r, r), f((5.0f64 * r).cos()));
     }
 
     #[test]

@@ -307,6 +307,61 @@ fn a_lens_on_the_waterline_splits_the_image_per_pixel() {
     assert!(sky_row > 3.0 * water_row, "the upper half must see the sky, the lower half the water");
 }
 
+/// The light a pinhole image receives from a scene: Σ Y Ω over its pixels (Y in
+/// cd/m², Ω each pixel's solid angle): lux, if the image held all of it.
+fn image_illuminance(img: &RenderOutput, vfov_deg: f64) -> f64 {
+    let (w, h) = (img.width as f64, img.height as f64);
+    let tan_half = (vfov_deg.to_radians() / 2.0).tan();
+    let (du, dv) = (2.0 * tan_half * w / h / w, 2.0 * tan_half / h);
+    let mut sum = 0.0;
+    for y in 0..img.height {
+        for x in 0..img.width {
+            let u = ((x as f64 + 0.5) / w * 2.0 - 1.0) * tan_half * w / h;
+            let v = (1.0 - (y as f64 + 0.5) / h * 2.0) * tan_half;
+            sum += luminance(img, x, y) * du * dv / (1.0 + u * u + v * v).powf(1.5);
+        }
+    }
+    sum
+}
+
+#[test]
+fn the_suns_image_carries_the_same_light_at_any_resolution_and_position_in_its_pixel() {
+    let Some(r) = renderer() else { return };
+    // Straight up at the sun through a flat sea from 4 m: the sun's refracted disk
+    // (0.2° in radius) is smaller than a pixel of the wide view and spans several of
+    // the narrow fine one. The sun's light in the image, Σ ΔY Ω (the image with the
+    // sun less the one without), must not depend on where the disk falls in its
+    // pixel or on the pixel's size: a pixel sees the mean over its footprint.
+    let sun_light = |n: u32, vfov: f64, pitch: f64| {
+        let at = |irradiance: f64| {
+            let img = r
+                .render(&scene(&[
+                    "camera.position_m=[0,-4,0]", &format!("camera.pitch_deg={pitch}"), &format!("camera.vfov_deg={vfov}"),
+                    "water.surface.wind_mps=0", "terrain.kind=flat", "terrain.depth_m=60", "sky.model=uniform", "sky.radiance=0.05",
+                    &format!("sun.irradiance={irradiance}"), "sun.zenith_deg=0", &format!("render.width={n}"), &format!("render.height={n}"),
+                ]))
+                .unwrap();
+            image_illuminance(&img, vfov)
+        };
+        at(1.0) - at(0.0)
+    };
+    // The wide view (33 px over 40°: 1.25° per pixel at the centre): the disk on the
+    // centre pixel's centre, a quarter and half a pixel below it (on the edge between two).
+    let pixel_deg = 2.0 * (20f64.to_radians().tan() / 33.0).atan().to_degrees();
+    let wide: Vec<f64> = [0.0, 0.25, 0.5].iter().map(|k| sun_light(33, 40.0, 90.0 - k * pixel_deg)).collect();
+    // The narrow view (4°): 17 px (0.24°, the disk about two pixels across) and 65 px
+    // (0.06°: resolved, where a pixel's centre stands for its footprint).
+    let narrow = [sun_light(17, 4.0, 90.0), sun_light(65, 4.0, 90.0)];
+    eprintln!("the sun's light in the image: wide view, disk shifted 0, 1/4, 1/2 pixel: {wide:?}; narrow view 17 px, 65 px: {narrow:?}");
+    for v in &wide {
+        assert!((v / wide[0] - 1.0).abs() < 0.02, "the sun's light moves with the disk's place in its pixel: {wide:?}");
+    }
+    assert!((narrow[0] / narrow[1] - 1.0).abs() < 0.02, "the sun's light depends on the pixel size: {narrow:?}");
+    // The wide view holds the narrow one plus the light scattered beyond 2° of the sun
+    // (the aureole and the rest of the sunlit water): more, but mostly the disk.
+    assert!(wide[0] > narrow[1] && wide[0] < 1.5 * narrow[1], "wide {wide:?}, narrow {narrow:?}");
+}
+
 #[test]
 fn the_cpu_floor_is_the_shaders_floor() {
     let Some(r) = common::context() else { return };

@@ -458,6 +458,44 @@ struct Segment {
     object_tri: u32,
 }
 
+// The angular radius [rad] of the disk of the pixel's footprint's solid angle
+// in the water (set per pixel by render()).
+var<private> footprint_rad: f32;
+
+// The phase table toward the camera (cos_theta from the sun's propagation)
+// averaged over the pixel's footprint, where the footprint reaches the forward
+// peak: the sun's single-scattered aureole falls by orders of magnitude within a
+// degree or two, and a pixel sees its mean over the footprint, not its value at
+// the centre (a point sample on the sun's direction over-counts it, one beside
+// it under-counts it). The footprint is a disk of the pixel's solid angle whose
+// centre is theta from the forward direction; polar about that direction the
+// mean is (1 / pi r^2) int p(t) t alpha(t) dt, alpha(t) the arc of the circle of
+// radius t inside the disk (as the table's own mean over the sun's disk,
+// undersea_optics::gpu_tables::sun_disk_phase), with t = (theta + r) s^3.
+fn footprint_phase(cos_theta: f32) -> vec4<f32> {
+    let r = footprint_rad;
+    let theta = acos(clamp(cos_theta, -1.0, 1.0));
+    if (r <= 0.0 || theta >= 4.0 * r) {
+        return phase_lookup(cos_theta);
+    }
+    let outer = theta + r;
+    let n = 32u;
+    var sum = vec4<f32>(0.0);
+    for (var i = 0u; i < n; i += 1u) {
+        let s = (f32(i) + 0.5) / f32(n);
+        let t = outer * s * s * s;
+        let dt = 3.0 * outer * s * s / f32(n);
+        var arc = 0.0;
+        if (t <= r - theta) {
+            arc = 2.0 * PI;
+        } else if (theta > 0.0) {
+            arc = 2.0 * acos(clamp((t * t + theta * theta - r * r) / (2.0 * t * theta), -1.0, 1.0));
+        }
+        sum += phase_lookup(cos(t)) * (t * arc * dt);
+    }
+    return sum / (PI * r * r);
+}
+
 // The two sources of the march at one point, per band: (x) the refracted
 // sun's (delta-M) beam, beam-normal, single-scattered with the whole phase
 // function (without the caustic factor), (y) everything else, scattered in
@@ -574,7 +612,7 @@ fn water_segment(o: vec3<f32>, d: vec3<f32>, t_end: f32, hit_floor: bool, obj: O
     let floor_seen = hit_floor && t_end <= frame.march.opaque_distance_m;
     let ds = 1.0 / f32(steps);
     let cos_w = frame.sun.cos_water;
-    let ph = phase_lookup(dot(frame.sun.dir_water, -d));
+    let ph = footprint_phase(dot(frame.sun.dir_water, -d));
     // The light field's direction toward the camera (the same all along the ray).
     let lf_uv = lf_direction(d);
     let groups = frame.light_field.groups;
@@ -826,8 +864,31 @@ fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32
     return water_segment(o, d, min(tg, t_end), tg < INF, hit, steps, t_offset, u);
 }
 
-// A uniform number in [0, 1) per pixel (integer hash, Jarzynski & Olano 2020 "pcg").
+// The camera ray through the image point `px` (pixels from the image's top-left
+// corner). It starts on the lens (the near plane, NEAR_M ahead of the pinhole)
+// and is above or below the water by where it starts there: a camera whose lens
+// the waterline crosses sees the split per pixel. In a housing it leaves the
+// pinhole in air and starts outside the port's glass (`ok` false where the glass
+// reflects it totally).
+fn camera_ray(px: vec2<f32>) -> PortRay {
+    let w = f32(frame.image.width);
+    let h = f32(frame.image.height);
+    let ndc = vec2<f32>(px.x / w * 2.0 - 1.0, 1.0 - px.y / h * 2.0);
+    let tan_half = frame.view.tan_half_vfov;
+    let d = normalize(frame.view.forward + ndc.x * tan_half * (w / h) * frame.view.right + ndc.y * tan_half * frame.view.up);
+    let c = frame.view.position_m;
+    let port = frame.housing.port;
+    if (port == 0u) {
+        return PortRay(c + d * (NEAR_M / dot(d, frame.view.forward)), d, true);
+    }
+    let n_out = select(1.0, frame.medium.ior, c.y < surface_height(c.xz));
+    if (port == 1u) {
+        return flat_port(c, d, frame.view.forward, frame.housing.distance_m, frame.housing.glass_thickness_m, frame.housing.glass_ior, n_out);
+    }
+    return dome_port(c, d, frame.housing.dome_centre_m, frame.housing.distance_m, frame.housing.glass_thickness_m, frame.housing.glass_ior, n_out);
+}
 
+// A uniform number in [0, 1) per pixel (integer hash, Jarzynski & Olano 2020 "pcg").
 fn pixel_hash(p: vec2<u32>) -> f32 {
     var v = p.x * 1664525u + p.y * 1013904223u + 374761393u;
     v = v * 747796405u + 2891336453u;
@@ -856,26 +917,13 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     let n_w = frame.medium.ior;
     // This frame's march offset, scrambled per pixel from the second frame on.
     let march_u = fract(frame.march.jitter + frame.march.scramble * pixel_hash(gid.xy));
-    let aspect = f32(w) / f32(h);
-    let ndc = vec2<f32>((f32(gid.x) + 0.5) / f32(w) * 2.0 - 1.0, 1.0 - (f32(gid.y) + 0.5) / f32(h) * 2.0);
-    let tan_half = frame.view.tan_half_vfov;
-    var d = normalize(frame.view.forward + ndc.x * tan_half * aspect * frame.view.right + ndc.y * tan_half * frame.view.up);
-    // Each pixel's ray starts on the lens (the near plane, NEAR_M ahead of the
-    // pinhole), and is above or below the water by where it starts there: a
-    // camera whose lens the waterline crosses sees the split per pixel.
-    var o = frame.view.position_m + d * (NEAR_M / dot(d, frame.view.forward));
-    // In a housing the ray leaves the pinhole in air and starts outside the port's glass.
     let port = frame.housing.port;
     let pix0 = vec2<i32>(i32(gid.x), i32(gid.y));
+    let centre = vec2<f32>(f32(gid.x) + 0.5, f32(gid.y) + 0.5);
+    let pr = camera_ray(centre);
+    var o = pr.origin;
+    var d = pr.dir;
     if (port != 0u) {
-        let c = frame.view.position_m;
-        let n_out = select(1.0, n_w, c.y < surface_height(c.xz));
-        var pr: PortRay;
-        if (port == 1u) {
-            pr = flat_port(c, d, frame.view.forward, frame.housing.distance_m, frame.housing.glass_thickness_m, frame.housing.glass_ior, n_out);
-        } else {
-            pr = dome_port(c, d, frame.housing.dome_centre_m, frame.housing.distance_m, frame.housing.glass_thickness_m, frame.housing.glass_ior, n_out);
-        }
         if (!pr.ok) {
             // Totally reflected inside the glass: no light from outside reaches this pixel.
             let fi0 = (gid.y * w + gid.x) * 3u;
@@ -888,9 +936,17 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
             textureStore(out_reproject, pix0, vec4<f32>(d, 0.0));
             return;
         }
-        o = pr.origin;
-        d = pr.dir;
     }
+    // The pixel's corners' rays (in order around it), for the sun disk's share of its footprint.
+    var corner_d: array<vec3<f32>, 4>;
+    let corner_px = array<vec2<f32>, 4>(vec2<f32>(-0.5, -0.5), vec2<f32>(0.5, -0.5), vec2<f32>(0.5, 0.5), vec2<f32>(-0.5, 0.5));
+    for (var i = 0u; i < 4u; i += 1u) {
+        let cr = camera_ray(centre + corner_px[i]);
+        corner_d[i] = select(d, cr.dir, cr.ok);
+    }
+    // The same corners in air where the ray meets the sky (set with sky_dir below).
+    var corner_sky = corner_d;
+    footprint_rad = sqrt(length(corner_d[1] - corner_d[0]) * length(corner_d[3] - corner_d[0]) / PI);
     var radiance: array<f32, MAX_BANDS>;
     var under = o.y < surface_height(o.xz);
     // The primary ray meets the surface where the rasterised mesh says; where the
@@ -965,6 +1021,12 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
                 sky_dir = normalize(n_w * d - (n_w * cos_i - sqrt(k)) * n);
                 // Radiance / n^2 is invariant across the interface.
                 sky_weight = (1.0 - r) * n_w * n_w;
+                // The corners refracted at the same facet (at the window's edge, onto the horizon).
+                for (var i = 0u; i < 4u; i += 1u) {
+                    let ci = abs(dot(corner_d[i], n));
+                    let kc = max(1.0 - n_w * n_w * (1.0 - ci * ci), 0.0);
+                    corner_sky[i] = normalize(n_w * corner_d[i] - (n_w * ci - sqrt(kc)) * n);
+                }
             }
         }
     } else if (ts >= INF) {
@@ -981,9 +1043,15 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
             cos_i = -cos_i;
         }
         let r = fresnel(cos_i, 1.0, n_w);
+        // Refraction into the water narrows the footprint (by 1/n at normal incidence).
+        footprint_rad /= n_w;
         let refl = reflect(d, n);
         sky_dir = vec3<f32>(refl.x, abs(refl.y), refl.z);
         sky_weight = r;
+        for (var i = 0u; i < 4u; i += 1u) {
+            let rc = reflect(corner_d[i], n);
+            corner_sky[i] = vec3<f32>(rc.x, abs(rc.y), rc.z);
+        }
         let eta = 1.0 / n_w;
         let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
         let into = normalize(eta * d + (eta * cos_i - sqrt(max(k, 0.0))) * n);
@@ -1047,7 +1115,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     if (sky_weight > 0.0) {
-        let sky = sky_spectrum(sky_dir, true);
+        let sky = sky_spectrum(sky_dir, sun_coverage(sky_dir, corner_sky));
         for (var b = 0u; b < nb; b += 1u) {
             radiance[b] += sky_weight * through[b] * sky[b];
             if (under) {
