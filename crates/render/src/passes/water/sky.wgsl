@@ -7,10 +7,10 @@ fn perez(c0: vec4<f32>, c1: vec4<f32>, theta: f32, gamma: f32) -> f32 {
     return (1.0 + c0.x * exp(c0.y / cos_t)) * (1.0 + c0.z * exp(c0.w * gamma) + c1.x * cos(gamma) * cos(gamma));
 }
 
-// Sky radiance of every band for a direction in air, plus the sun disk's
-// radiance times `sun_share` (the share of the pixel's footprint on the disk,
-// `sun_coverage`).
-fn sky_spectrum(dir: vec3<f32>, sun_share: f32) -> array<f32, MAX_BANDS> {
+// Sky radiance of every band for a direction in air, without the sun's disk
+// (its radiance is bands[b].sun_radiance over the share of a pixel's footprint
+// that `sun_coverage` gives).
+fn sky_spectrum(dir: vec3<f32>) -> array<f32, MAX_BANDS> {
     var l: array<f32, MAX_BANDS>;
     let nb = frame.image.band_count;
     if (frame.sky.uniform == 1u) {
@@ -35,11 +35,6 @@ fn sky_spectrum(dir: vec3<f32>, sun_share: f32) -> array<f32, MAX_BANDS> {
         let k = lum / max(683.0 * norm, 1e-20);
         for (var b = 0u; b < nb; b += 1u) {
             l[b] *= k;
-        }
-    }
-    if (sun_share > 0.0) {
-        for (var b = 0u; b < nb; b += 1u) {
-            l[b] += sun_share * bands[b].sun_radiance;
         }
     }
     return l;

@@ -1093,10 +1093,8 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let z0 = -job_o[0].y;
                 let z1 = -(job_o[0].y + job_d[0].y * seg.length);
                 for (var b = 0u; b < nb; b += 1u) {
-                    if (frame.image.forward_blur != 0u) {
-                        let io_m = iop_at(0.5 * (z0 + z1), b);
-                        form_fwd[b] = frame.medium.forward_share * step_optical_depth(particle_integral_at(z0, b), particle_integral_at(z1, b), io_m.y * (1.0 - io_m.w), z0, z1, seg.length);
-                    }
+                    let io_m = iop_at(0.5 * (z0 + z1), b);
+                    form_fwd[b] = frame.medium.forward_share * step_optical_depth(particle_integral_at(z0, b), particle_integral_at(z1, b), io_m.y * (1.0 - io_m.w), z0, z1, seg.length);
                     form_t[b] = seg.transmittance[b];
                     form_b[b] = seg.radiance[b] - seg.transmittance[b] * seg.floor_radiance[b];
                     form_j[b] = seg.floor_radiance[b];
@@ -1115,11 +1113,22 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     if (sky_weight > 0.0) {
-        let sky = sky_spectrum(sky_dir, sun_coverage(sky_dir, corner_sky));
+        let sky = sky_spectrum(sky_dir);
+        let sun_share = sun_coverage(sky_dir, corner_sky);
         for (var b = 0u; b < nb; b += 1u) {
-            radiance[b] += sky_weight * through[b] * sky[b];
+            var sun = sun_share * bands[b].sun_radiance;
+            // Seen through the water the sun's disk loses its small-angle forward
+            // scattering too: the view's transmittance credits it back (the
+            // scattered light of an extended source stays near its direction),
+            // but for the disk that light is the aureole around it, which the
+            // march's single scattering (the whole phase function) draws. With
+            // the forward-scatter blur on, the blur spreads it instead.
+            if (under && frame.image.forward_blur == 0u) {
+                sun *= exp(-form_fwd[b]);
+            }
+            radiance[b] += sky_weight * through[b] * (sky[b] + sun);
             if (under) {
-                form_j[b] += sky_weight * sky[b];
+                form_j[b] += sky_weight * (sky[b] + sun);
             }
         }
     }
