@@ -50,45 +50,58 @@ pub struct GpuDepthIntegral {
 
 /// The phase function p(θ) seen through the refracted sun's disk: its mean
 /// over a disk of angular radius `radius_rad` whose centre is θ from the
-/// forward direction [1/sr]. The sun is not a point: toward the disk itself a
-/// forward-peaked function (Petzold's grows like θ^−1.3…−1.6 to the smallest
-/// measured angles) has no value at θ = 0, but its mean over the disk is finite.
-/// Beyond 4 radii the mean is p(θ) within a few parts in 10⁴ and p(θ) is returned.
+/// forward direction [1/sr], `p` given the angle [rad]. The sun is not a point:
+/// toward the disk itself a forward-peaked function (Petzold's grows like
+/// θ^−1.3…−1.6 to the smallest measured angles) has no value at θ = 0, but its
+/// mean over the disk is finite. The mean exceeds p(θ) by about a² r²/(8 θ²) for
+/// p ∝ θ^−a (the disk's second moment times the curvature): beyond 20 radii that
+/// is under 10⁻³ and p(θ) is returned.
 ///
-/// Polar about the forward direction, p̄ = (1/πr²) ∫₀^{θ+r} p(t) t α(t) dt, α(t)
+/// Polar about the forward direction, p̄ = ∫ p(t) t α(t) dt / ∫ t α(t) dt, α(t)
 /// the angle of the circle of radius t that lies inside the disk (small-angle
-/// geometry: the disk is a fraction of a degree), with t = (θ + r) s³ so that
-/// the integrand stays bounded near t = 0.
+/// geometry: the disk is a fraction of a degree; the denominator is πr² up to
+/// the quadrature's error, which it cancels for a constant). For θ ≤ r, t runs
+/// over [0, θ + r] as (θ + r) s³ (bounded near t = 0); beyond, over
+/// [θ − r, θ + r] as θ − r cos πx, whose dt ∝ sin πx takes the arc's
+/// square-root ends.
 pub fn sun_disk_phase(p: impl Fn(f64) -> f64, theta_rad: f64, radius_rad: f64) -> f64 {
     let r = radius_rad;
-    if r <= 0.0 || theta_rad >= 4.0 * r {
-        return p(theta_rad.cos());
-    }
     let theta = theta_rad.max(0.0);
-    let outer = theta + r;
-    let n = 4000;
-    let mut sum = 0.0;
-    for i in 0..n {
-        let s = (i as f64 + 0.5) / n as f64;
-        let t = outer * s * s * s;
-        let dt = 3.0 * outer * s * s / n as f64;
-        let arc = if t <= r - theta {
+    if r <= 0.0 || theta >= 20.0 * r {
+        return p(theta);
+    }
+    let arc = |t: f64| {
+        if t <= r - theta {
             std::f64::consts::TAU
-        } else if theta <= 0.0 {
+        } else if theta <= 0.0 || t <= 0.0 {
             0.0
         } else {
             2.0 * ((t * t + theta * theta - r * r) / (2.0 * t * theta)).clamp(-1.0, 1.0).acos()
+        }
+    };
+    let n = 2000;
+    let (mut sum, mut norm) = (0.0, 0.0);
+    for i in 0..n {
+        let x = (i as f64 + 0.5) / n as f64;
+        let (t, dt) = if theta <= r {
+            let outer = theta + r;
+            (outer * x * x * x, 3.0 * outer * x * x / n as f64)
+        } else {
+            let q = std::f64::consts::PI * x;
+            (theta - r * q.cos(), r * std::f64::consts::PI * q.sin() / n as f64)
         };
-        sum += p(t.cos()) * t * arc * dt;
+        let w = t * arc(t) * dt;
+        sum += p(t) * w;
+        norm += w;
     }
-    sum / (std::f64::consts::PI * r * r)
+    if norm > 0.0 { sum / norm } else { p(theta) }
 }
 
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuPhaseEntry {
     /// The particle phase function seen through the refracted sun's disk
-    /// ([`sun_disk_phase`]: p itself beyond 4 disk radii, 0.8° in water) [1/sr].
+    /// ([`sun_disk_phase`]: p itself beyond 20 disk radii, 4° in water) [1/sr].
     pub particle_per_sr: f32,
     pub water_per_sr: f32,
     /// The phase functions averaged over the refracted sky ([`SkyCone`]) at the
@@ -287,11 +300,16 @@ impl OpticsTables {
         let n = cfg.phase_count;
         let thetas: Vec<f64> = (0..n).map(|i| std::f64::consts::PI * (i as f64 / (n - 1) as f64).powi(2)).collect();
         let sky = SkyCone::new(cfg.water_ior).averaged_phase(particle, &thetas);
+        // By angle, not its cosine: within 10⁻⁸ rad of forward the cosine is 1.
+        let particle_at_angle = |t: f64| match particle {
+            ParticlePhase::Petzold => crate::phase::PetzoldPhase::get().eval_angle(t),
+            other => other.eval(t.cos()),
+        };
         let phase = thetas
             .iter()
             .zip(&sky)
             .map(|(theta, sky)| GpuPhaseEntry {
-                particle_per_sr: sun_disk_phase(|c| particle.eval(c), *theta, crate::sky::SUN_ANGULAR_RADIUS_RAD / cfg.water_ior) as f32,
+                particle_per_sr: sun_disk_phase(particle_at_angle, *theta, crate::sky::SUN_ANGULAR_RADIUS_RAD / cfg.water_ior) as f32,
                 water_per_sr: einstein_smoluchowski(theta.cos()) as f32,
                 sky_particle_per_sr: sky[0] as f32,
                 sky_water_per_sr: sky[1] as f32,
@@ -530,29 +548,38 @@ mod tests {
     fn the_sun_disk_phase_is_the_disks_mean() {
         let r = 0.004;
         // The angle itself: its mean over a disk centred on the axis is 2r/3, and
-        // elsewhere the mean distance of the disk's points from the axis (sampled).
-        let f = |c: f64| c.clamp(-1.0, 1.0).acos();
-        assert!((sun_disk_phase(f, 0.0, r) - 2.0 * r / 3.0).abs() < 1e-3 * r);
-        for theta in [0.0, 0.5 * r, r, 2.0 * r, 3.5 * r] {
-            let m = sun_disk_phase(f, theta, r);
-            // The mean distance of a disk's points from a point θ from its centre, by sampling.
-            let mut acc = 0.0;
-            let k = 400;
+        // elsewhere the mean distance of the disk's points from the axis (sampled);
+        // and a power law like Petzold's, against the same sampling.
+        let f = |t: f64| t;
+        let g = |t: f64| t.max(1e-9).powf(-1.5);
+        assert!((sun_disk_phase(f, 0.0, r) - 2.0 * r / 3.0).abs() < 1e-4 * r);
+        // ∫₀^r t^−1.5 2πt dt / πr² = 4 r^−1.5.
+        assert!((sun_disk_phase(g, 0.0, r) / (4.0 * r.powf(-1.5)) - 1.0).abs() < 1e-3);
+        for theta in [0.0, 0.5 * r, r, 2.0 * r, 3.5 * r, 8.0 * r, 19.0 * r] {
+            let k = 600;
+            let (mut acc_f, mut acc_g, mut count) = (0.0, 0.0, 0usize);
             for i in 0..k {
                 for j in 0..k {
                     let (x, y) = (-r + 2.0 * r * (i as f64 + 0.5) / k as f64, -r + 2.0 * r * (j as f64 + 0.5) / k as f64);
                     if x * x + y * y <= r * r {
-                        acc += ((theta + x).powi(2) + y * y).sqrt();
+                        let d = ((theta + x).powi(2) + y * y).sqrt();
+                        acc_f += d;
+                        acc_g += g(d);
+                        count += 1;
                     }
                 }
             }
-            let area = std::f64::consts::PI * r * r;
-            let direct = acc * (2.0 * r / k as f64).powi(2) / area;
-            assert!((m / direct - 1.0).abs() < 2e-3, "theta {theta}: {m} vs a sampled {direct}");
+            let (mf, mg) = (sun_disk_phase(f, theta, r), sun_disk_phase(g, theta, r));
+            assert!((mf / (acc_f / count as f64) - 1.0).abs() < 1e-3, "theta {theta}: {mf} vs a sampled {}", acc_f / count as f64);
+            // (The sampled mean of the singular power law is itself coarse near the axis.)
+            let tol = if theta < 1.5 * r { 5e-2 } else { 2e-3 };
+            assert!((mg / (acc_g / count as f64) - 1.0).abs() < tol, "theta {theta}: {mg} vs a sampled {}", acc_g / count as f64);
         }
-        // A constant stays itself; beyond four radii p is returned as it is.
-        assert!((sun_disk_phase(|_| 2.5, 0.0, r) - 2.5).abs() < 1e-3);
-        assert_eq!(sun_disk_phase(f, 5.0 * r, r), f((5.0f64 * r).cos()));
+        // A constant stays itself; beyond twenty radii p is returned as it is, and
+        // there it is within 10⁻³ of the mean (no step at the switch).
+        assert!((sun_disk_phase(|_| 2.5, 0.3 * r, r) - 2.5).abs() < 1e-9);
+        assert_eq!(sun_disk_phase(f, 21.0 * r, r), 21.0 * r);
+        assert!((sun_disk_phase(g, 19.9 * r, r) / g(19.9 * r) - 1.0).abs() < 1.5e-3);
     }
 
     #[test]

@@ -98,7 +98,8 @@ gpu_struct! {
         pub march_steps: u32,
         /// Artificial lights in the `lights` buffer.
         pub light_count: u32,
-        /// The forward-scatter blur is on (1): the water pass writes τ_f into the image formation.
+        /// The forward-scatter blur is on (1) or off (0). The water pass writes τ_f into the
+        /// image formation either way (the sun's disk seen through the water uses it).
         pub forward_blur: u32,
         pub _pad0: u32,
         pub _pad1: u32,

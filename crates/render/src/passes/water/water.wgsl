@@ -469,31 +469,46 @@ var<private> footprint_rad: f32;
 // the centre (a point sample on the sun's direction over-counts it, one beside
 // it under-counts it). The footprint is a disk of the pixel's solid angle whose
 // centre is theta from the forward direction; polar about that direction the
-// mean is (1 / pi r^2) int p(t) t alpha(t) dt, alpha(t) the arc of the circle of
-// radius t inside the disk (as the table's own mean over the sun's disk,
-// undersea_optics::gpu_tables::sun_disk_phase), with t = (theta + r) s^3.
+// mean is int p(t) t alpha(t) dt / int t alpha(t) dt, alpha(t) the arc of the
+// circle of radius t inside the disk (as the table's own mean over the sun's
+// disk, undersea_optics::gpu_tables::sun_disk_phase): for theta <= r over
+// [0, theta + r] as (theta + r) s^3, beyond over [theta - r, theta + r] as
+// theta - r cos(pi x). Beyond 8 radii the mean is p within about a^2/500 for
+// p ~ theta^-a (0.5% for Petzold's a = 1.55) and the table is read as it is.
 fn footprint_phase(cos_theta: f32) -> vec4<f32> {
     let r = footprint_rad;
     let theta = acos(clamp(cos_theta, -1.0, 1.0));
-    if (r <= 0.0 || theta >= 4.0 * r) {
+    if (r <= 0.0 || theta >= 8.0 * r) {
         return phase_lookup(cos_theta);
     }
-    let outer = theta + r;
     let n = 32u;
     var sum = vec4<f32>(0.0);
+    var norm = 0.0;
     for (var i = 0u; i < n; i += 1u) {
-        let s = (f32(i) + 0.5) / f32(n);
-        let t = outer * s * s * s;
-        let dt = 3.0 * outer * s * s / f32(n);
+        let x = (f32(i) + 0.5) / f32(n);
+        var t: f32;
+        var dt: f32;
+        if (theta <= r) {
+            t = (theta + r) * x * x * x;
+            dt = 3.0 * (theta + r) * x * x / f32(n);
+        } else {
+            t = theta - r * cos(PI * x);
+            dt = r * PI * sin(PI * x) / f32(n);
+        }
         var arc = 0.0;
         if (t <= r - theta) {
             arc = 2.0 * PI;
-        } else if (theta > 0.0) {
+        } else if (theta > 0.0 && t > 0.0) {
             arc = 2.0 * acos(clamp((t * t + theta * theta - r * r) / (2.0 * t * theta), -1.0, 1.0));
         }
-        sum += phase_lookup(cos(t)) * (t * arc * dt);
+        let w = t * arc * dt;
+        sum += phase_lookup(cos(t)) * w;
+        norm += w;
     }
-    return sum / (PI * r * r);
+    if (norm <= 0.0) {
+        return phase_lookup(cos_theta);
+    }
+    return sum / norm;
 }
 
 // The two sources of the march at one point, per band: (x) the refracted
@@ -864,6 +879,16 @@ fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32
     return water_segment(o, d, min(tg, t_end), tg < INF, hit, steps, t_offset, u);
 }
 
+// The direction from the pinhole through the image point `px` (pixels from the
+// image's top-left corner).
+fn pinhole_dir(px: vec2<f32>) -> vec3<f32> {
+    let w = f32(frame.image.width);
+    let h = f32(frame.image.height);
+    let ndc = vec2<f32>(px.x / w * 2.0 - 1.0, 1.0 - px.y / h * 2.0);
+    let tan_half = frame.view.tan_half_vfov;
+    return normalize(frame.view.forward + ndc.x * tan_half * (w / h) * frame.view.right + ndc.y * tan_half * frame.view.up);
+}
+
 // The camera ray through the image point `px` (pixels from the image's top-left
 // corner). It starts on the lens (the near plane, NEAR_M ahead of the pinhole)
 // and is above or below the water by where it starts there: a camera whose lens
@@ -871,11 +896,7 @@ fn water_ray(o: vec3<f32>, d: vec3<f32>, steps: u32, t_limit: f32, t_offset: f32
 // pinhole in air and starts outside the port's glass (`ok` false where the glass
 // reflects it totally).
 fn camera_ray(px: vec2<f32>) -> PortRay {
-    let w = f32(frame.image.width);
-    let h = f32(frame.image.height);
-    let ndc = vec2<f32>(px.x / w * 2.0 - 1.0, 1.0 - px.y / h * 2.0);
-    let tan_half = frame.view.tan_half_vfov;
-    let d = normalize(frame.view.forward + ndc.x * tan_half * (w / h) * frame.view.right + ndc.y * tan_half * frame.view.up);
+    let d = pinhole_dir(px);
     let c = frame.view.position_m;
     let port = frame.housing.port;
     if (port == 0u) {
@@ -933,7 +954,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
             textureStore(out_xyz, pix0, vec4<f32>(0.0, 0.0, 0.0, 1.0));
             textureStore(out_floor_sun, pix0, vec4<f32>(0.0, 0.0, 0.0, 1.0));
             textureStore(out_floor_geometry, pix0, vec4<f32>(0.0));
-            textureStore(out_reproject, pix0, vec4<f32>(d, 0.0));
+            textureStore(out_reproject, pix0, vec4<f32>(pinhole_dir(centre), 0.0));
             return;
         }
     }
@@ -1121,8 +1142,9 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
             // scattering too: the view's transmittance credits it back (the
             // scattered light of an extended source stays near its direction),
             // but for the disk that light is the aureole around it, which the
-            // march's single scattering (the whole phase function) draws. With
-            // the forward-scatter blur on, the blur spreads it instead.
+            // march's single scattering (the whole phase function) draws. (With
+            // the forward-scatter blur on the disk keeps it and the blur spreads
+            // it, while the march still draws its aureole: counted twice there.)
             if (under && frame.image.forward_blur == 0u) {
                 sun *= exp(-form_fwd[b]);
             }
